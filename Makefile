@@ -1,0 +1,56 @@
+# dem2d: the two commands a new user needs.
+#   make run    install what is missing, build, run the headline example, print its result
+#   make test   the same set-up, then every test (C unit tests, then pytest)
+# A second call reinstalls and rebuilds nothing that is up to date.
+
+BUILD  := build
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMPS := .make
+# Debian 12 packages: compiler and build tools, the three C libraries, venv
+DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+HEADLINE := configs/melt.ini
+HEADLINE_DIR := runs/melt
+
+.PHONY: all build run test bench deps clean
+
+all: build
+
+$(STAMPS)/deb: Makefile
+	@mkdir -p $(STAMPS)
+	@missing=$$(for p in $(DEB_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	    echo "make: installing Debian packages:" $$missing; \
+	    $(SUDO) apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+	@touch $@
+
+deps: $(STAMPS)/deb $(VENV)/.installed
+
+$(VENV)/.installed: requirements.txt $(STAMPS)/deb
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r requirements.txt
+	@touch $@
+
+$(BUILD)/build.ninja: $(STAMPS)/deb
+	@if [ -f $@ ]; then touch $@; else meson setup $(BUILD) -Dwerror=true; fi
+
+build: $(BUILD)/build.ninja
+	@meson compile -C $(BUILD) >/dev/null || meson compile -C $(BUILD)
+
+run: build $(VENV)/.installed
+	./$(BUILD)/dem2d $(HEADLINE) -o $(HEADLINE_DIR) --force
+	$(PY) -m dem2d_analysis.summary $(HEADLINE_DIR)
+
+test: build $(VENV)/.installed
+	meson test -C $(BUILD) --print-errorlogs
+	$(PY) -m pytest
+
+bench: build $(VENV)/.installed
+	$(PY) bench/bench.py
+
+clean:
+	rm -rf $(BUILD) $(STAMPS) runs

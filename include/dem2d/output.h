@@ -1,0 +1,73 @@
+/** @file output.h
+ * The writer interface: every backend implements open, write snapshot,
+ * write log row and close (a NULL member means "not written by this
+ * backend"); the engine talks only to output_*, which calls each backend
+ * in turn. Layout of the files: docs/output.md.
+ */
+#ifndef DEM2D_OUTPUT_H
+#define DEM2D_OUTPUT_H
+
+#include <stddef.h>
+#include "dem2d/materials.h"
+#include "dem2d/particles.h"
+
+/** What a backend knows of the run. */
+struct output_run {
+    const char *dir;          /**< the output directory, already created */
+    const char *config_text;  /**< the resolved configuration (INI) */
+    long long seed;
+    const char *version;
+    const struct materials *mt;
+};
+
+struct output_frame {
+    long long step;
+    double time;
+    const struct particles *p;
+};
+
+struct output_log_row {
+    long long step;
+    double time, kinetic, mie, spring, px, py;
+    size_t n_particles;
+};
+
+struct output_backend {
+    const char *name;
+    size_t state_size;
+    int (*open)(void *state, const struct output_run *run);
+    int (*write_snapshot)(void *state, const struct output_run *run, const struct output_frame *f);
+    int (*write_log)(void *state, const struct output_run *run, const struct output_log_row *row);
+    int (*close)(void *state);
+};
+
+extern const struct output_backend output_hdf5_backend;
+extern const struct output_backend output_csv_backend;
+
+struct output {
+    struct output_run run;
+    char *dir;
+    size_t n;
+    const struct output_backend *backend[4];
+    void *state[4];
+};
+
+/** Check, and with force clear, the output directory. An existing one that
+ * holds results (energy.csv, config.ini, snapshots/) is refused without
+ * force: DEM2D_EINPUT. Creates nothing. */
+int output_check_dir(const char *dir, int force);
+/** Create the directory, write config.ini atomically and open the backends. */
+int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
+                const struct materials *mt);
+int output_snapshot(struct output *o, const struct output_frame *f);
+int output_log(struct output *o, const struct output_log_row *row);
+/** Close every backend; safe on a zeroed or half-opened struct. */
+int output_close(struct output *o);
+
+/** Write a file atomically: a temporary name beside it, fsync, rename,
+ * fsync of the directory. Used by backends for small files. */
+int output_write_file_atomic(const char *dir, const char *name, const char *text);
+/** fsync a path (a file or a directory). */
+int output_fsync_path(const char *path);
+
+#endif

@@ -1,0 +1,52 @@
+/** @file pair.h
+ * The pair kernel for one pair of disks: Mie 6/7 attraction between
+ * separated disks, linear spring for overlap (MODEL.md 2-3). It knows
+ * nothing of cells; forces.c loops over pairs and calls it.
+ *
+ * With sigma = r_i + r_j, g = gamma * correction and s = sigma / r:
+ *   sigma <= r < r_cut:  w = g sigma (-7 s^6 + 6 s^7)
+ *                        (= -A r^-6 + B r^-7, A = 7 g sigma^7, B = 6 A sigma / 7)
+ *                        dw/dr = 42 g (s^7 - s^8)  (> 0: the disks attract)
+ *   r < sigma:           w = -g sigma + k_rep (sigma - r)^2 / 2,
+ *                        k_rep = stiffness_factor * 42 g / sigma
+ * Minimum w(sigma) = -g sigma, zero force at sigma, k_mie = w''(sigma) = 42 g / sigma.
+ * With the energy shift, w(r_cut) is subtracted for every r < r_cut.
+ * Units: lengths m, g J/m^2 (unit thickness), forces N, energies J.
+ */
+#ifndef DEM2D_PAIR_H
+#define DEM2D_PAIR_H
+
+#include <math.h>
+#include "dem2d/materials.h"
+
+/** Result of one pair evaluation. */
+struct pair_result {
+    double f_over_r;  /**< repulsive-positive force / r: F_i = f_over_r * (x_i - x_j) */
+    double w_mie;     /**< Mie part of the energy (incl. -g sigma under overlap and the shift) */
+    double w_spring;  /**< overlap spring energy */
+};
+
+/** Evaluate the law at squared distance r2 for contact distance sigma.
+ * Returns 0 (and leaves *res alone) when r >= r_cut. */
+static inline int pair_mie_spring(const struct pair_law *law, double sigma, double r2, struct pair_result *res)
+{
+    double r, g = law->g;
+    if (r2 >= law->cutoff2 * sigma * sigma)
+        return 0;
+    r = sqrt(r2);
+    if (r < sigma) {
+        double k = law->k_factor * g / sigma, d = sigma - r;
+        res->f_over_r = r > 0 ? k * d / r : 0.0;
+        res->w_mie = -g * sigma * (1.0 + law->shift);
+        res->w_spring = 0.5 * k * d * d;
+    } else {
+        double s = sigma / r, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s;
+        /* repulsive-positive F = -dw/dr = 42 g s^7 (s - 1) */
+        res->f_over_r = 42.0 * g * s7 * (s - 1.0) / r;
+        res->w_mie = g * sigma * (-7.0 * s6 + 6.0 * s7 - law->shift);
+        res->w_spring = 0.0;
+    }
+    return 1;
+}
+
+#endif

@@ -1,0 +1,159 @@
+/** @file params.h
+ * The configuration: one descriptor table of every section and key (type,
+ * unit, default, range, help) drives the INI parser, the validator, the
+ * `--check` echo, the resolved config.ini written with every result, and
+ * the generated reference (configs/reference.ini, docs/config.md).
+ */
+#ifndef DEM2D_PARAMS_H
+#define DEM2D_PARAMS_H
+
+#include <stddef.h>
+#include "dem2d/util.h"
+
+enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE };
+
+/** Key flags. */
+#define PARAM_REQUIRED 1u   /**< must be given; no default */
+#define PARAM_OPTIONAL 2u   /**< no default; unset means "not given" */
+#define PARAM_MIN_OPEN 4u   /**< the minimum itself is not allowed */
+#define PARAM_AUTO 8u       /**< the word "auto" is reserved (not yet available) */
+
+struct param_key {
+    const char *key;
+    enum param_type type;
+    size_t offset;        /**< into the section's struct */
+    const char *def;      /**< default as text, NULL when required/optional */
+    double min, max;      /**< numeric range */
+    unsigned flags;
+    const char *unit;     /**< SI unit, "1" for pure numbers, "" for text */
+    const char *choices;  /**< "a|b|c" for PARAM_CHOICE (stored as index) */
+    const char *help;
+};
+
+enum section_kind {
+    SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT, SECTION_PARTICLES,
+    SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK, SECTION_N
+};
+
+struct section_desc {
+    const char *prefix;     /**< "material" */
+    int n_names;            /**< 0: [run]; 1: [material.NAME]; 2: [pair.A.B] */
+    const char *pattern;    /**< how the reference writes it: "material.NAME" */
+    size_t size;            /**< sizeof the section's struct */
+    const struct param_key *keys;
+    size_t n_keys;
+    const char *help;
+};
+
+struct run_params {
+    long long steps;
+    double dt;
+    long long seed;
+};
+
+struct domain_params {
+    double xmin, xmax, ymin, ymax;
+    int periodic_x, periodic_y;
+    double wall_stiffness;
+};
+
+enum output_format { OUTPUT_HDF5 };
+
+struct output_params {
+    char *dir;
+    long long snapshot_every, log_every;
+    int format;
+};
+
+struct particles_params {
+    char *file;
+};
+
+/** The pair-law keys shared by [material.NAME] and [pair.A.B]. */
+struct law_params {
+    double gamma, correction, cutoff_factor, stiffness_factor;
+    int energy_shift;
+};
+
+struct material_params {
+    double density;
+    struct law_params law;
+};
+
+struct pair_params {
+    struct law_params law;
+};
+
+enum generator_kind { GENERATOR_HEX, GENERATOR_RANDOM, GENERATOR_FILE };
+enum motion_kind { MOTION_FREE, MOTION_FIXED, MOTION_PRESCRIBED };
+
+struct block_params {
+    int generator;
+    char *material;
+    char *file;
+    double xmin, xmax, ymin, ymax;
+    double radius, spacing, radius_min, radius_max;
+    long long count, max_attempts;
+    double kinetic_energy;
+    int motion;
+    double vx, vy;
+};
+
+/** Where a key's value came from. */
+struct param_origin {
+    const char *file;   /**< the config path or "--set" */
+    int line;           /**< 0 when defaulted */
+    int set;            /**< 0 default or unset, 1 given */
+};
+
+struct param_section {
+    enum section_kind kind;
+    char *name;         /**< as written: "material.fluid" */
+    char *sub[2];       /**< the NAME parts */
+    void *data;         /**< struct run_params, ... */
+    struct param_origin *origin;  /**< one per key of the kind */
+    const char *file;
+    int line;           /**< line of the header, 0 if not in the file */
+};
+
+struct params {
+    char *path;         /**< the config file as given */
+    char *base_dir;     /**< its folder: relative paths start here */
+    size_t n_sections;
+    struct param_section *sections;
+    struct textbuf errors;   /**< every problem found, one per line */
+    size_t n_errors;
+};
+
+/** Read, override with `--set SECTION.KEY=VALUE` strings, apply defaults,
+ * check every key and the cross-field rules. DEM2D_EINPUT with every
+ * problem collected in p->errors; DEM2D_ERUN on memory failure. */
+int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets);
+void params_free(struct params *p);
+
+/** Record a problem "FILE:LINE: [section] key: message". */
+void params_error(struct params *p, const char *file, int line, const char *section,
+                  const char *key, const char *fmt, ...);
+
+const struct section_desc *params_section_desc(enum section_kind kind);
+size_t params_count(const struct params *p, enum section_kind kind);
+struct param_section *params_nth(const struct params *p, enum section_kind kind, size_t i);
+/** The singleton sections (always present after params_load). */
+const struct run_params *params_run(const struct params *p);
+const struct domain_params *params_domain(const struct params *p);
+const struct output_params *params_output(const struct params *p);
+int params_is_set(const struct param_section *s, const char *key);
+const struct param_origin *params_origin(const struct param_section *s, const char *key);
+
+/** Replace the output directory (the -o option). */
+int params_set_output_dir(struct params *p, const char *dir);
+
+/** The fully resolved configuration as INI text with units and help as
+ * comments: readable back by params_load. */
+int params_write_ini(const struct params *p, struct textbuf *out);
+/** Every section and key with defaults: configs/reference.ini. */
+void params_write_reference(FILE *f);
+/** The same as a Markdown table: docs/config.md. */
+void params_write_markdown(FILE *f);
+
+#endif

@@ -1,0 +1,48 @@
+/** @file util.h
+ * Status codes, checked allocation and diagnostics shared by every module.
+ *
+ * Modules return a status and never exit; only main.c turns a status into
+ * the process exit code (0 success, 1 runtime failure, 2 bad input).
+ */
+#ifndef DEM2D_UTIL_H
+#define DEM2D_UTIL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#define DEM2D_PI 3.14159265358979323846
+
+enum dem2d_status {
+    DEM2D_OK = 0,
+    DEM2D_ERUN = 1,   /**< failure while running (I/O, memory) */
+    DEM2D_EINPUT = 2  /**< bad usage, configuration or particle file */
+};
+
+/** Print "dem2d: error: ..." to stderr. */
+#define DEM2D_ERROR(...) util_message("error", __VA_ARGS__)
+#define DEM2D_WARN(...) util_message("warning", __VA_ARGS__)
+
+void util_message(const char *kind, const char *fmt, ...);
+
+/** Checked allocation: NULL with a message on failure, never exits.
+ * Sizes are multiplied with an overflow check. */
+void *util_calloc(size_t n, size_t size);
+void *util_realloc(void *p, size_t n, size_t size);
+char *util_strdup(const char *s);
+
+/** Growable text buffer used to assemble messages and INI text. */
+struct textbuf {
+    char *s;
+    size_t len, cap;
+    int failed;
+};
+void textbuf_printf(struct textbuf *b, const char *fmt, ...);
+void textbuf_free(struct textbuf *b);
+
+/** Shortest "%.{15,16,17}g" form of x that reads back to the same double. */
+void util_format_double(char *out, size_t size, double x);
+
+/** Levenshtein distance, for did-you-mean suggestions. */
+size_t util_edit_distance(const char *a, const char *b);
+
+#endif

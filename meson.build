@@ -1,0 +1,28 @@
+project('dem2d', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>=1.0',
+  default_options : ['c_std=c99', 'warning_level=3', 'buildtype=release', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+gsl = dependency('gsl')
+hdf5 = dependency('hdf5', language : 'c')
+inih = dependency('inih')
+m = cc.find_library('m', required : false)
+
+add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+if get_option('native')
+  add_project_arguments('-march=native', language : 'c')
+endif
+
+conf = configuration_data()
+conf.set_quoted('DEM2D_VERSION', meson.project_version())
+configure_file(output : 'dem2d_version.h', configuration : conf)
+
+inc = include_directories('include', '.')
+deps = [gsl, hdf5, inih, m]
+
+subdir('src')
+# at the top of the build directory: build/dem2d
+dem2d = executable('dem2d', 'src/main.c', dependencies : dem2d_core_dep, install : true)
+subdir('tests')

@@ -1,0 +1,153 @@
+/** @file cells.c
+ * Cell list by counting sort and the half-shell stencil. */
+#include "dem2d/cells.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int ensure(size_t **a, size_t *cap, size_t n)
+{
+    size_t *q;
+    if (n <= *cap)
+        return DEM2D_OK;
+    q = util_realloc(*a, n, sizeof *q);
+    if (!q)
+        return DEM2D_ERUN;
+    *a = q;
+    *cap = n;
+    return DEM2D_OK;
+}
+
+int cells_build(struct cells *c, const struct particles *p, const struct domain_params *dom, double range)
+{
+    size_t i, n = p->n, max_cells = 4 * n + 64;
+    double nxd, nyd;
+    c->lx = dom->xmax - dom->xmin;
+    c->ly = dom->ymax - dom->ymin;
+    c->periodic_x = dom->periodic_x;
+    c->periodic_y = dom->periodic_y;
+    nxd = floor(c->lx / range);
+    nyd = floor(c->ly / range);
+    nxd = nxd < 1 ? 1 : nxd;
+    nyd = nyd < 1 ? 1 : nyd;
+    /* a sparse system needs no more cells than a few per particle */
+    while (nxd * nyd > (double)max_cells) {
+        nxd = nxd > 1 ? floor(nxd / 2) : 1;
+        nyd = nyd > 1 ? floor(nyd / 2) : 1;
+    }
+    c->nx = (int)nxd;
+    c->ny = (int)nyd;
+    c->brute = (c->periodic_x && c->nx < 3) || (c->periodic_y && c->ny < 3);
+    if (c->brute)
+        c->nx = c->ny = 1;
+    c->hx = c->lx / c->nx;
+    c->hy = c->ly / c->ny;
+    c->n_cells = (size_t)c->nx * (size_t)c->ny;
+    if (ensure(&c->start, &c->cap_cells, c->n_cells + 1) != DEM2D_OK)
+        return DEM2D_ERUN;
+    {
+        size_t cap = c->cap_particles;
+        if (ensure(&c->order, &cap, n) != DEM2D_OK)
+            return DEM2D_ERUN;
+        cap = c->cap_particles;
+        if (ensure(&c->cell_of, &cap, n) != DEM2D_OK)
+            return DEM2D_ERUN;
+        if (n > c->cap_particles)
+            c->cap_particles = n;
+    }
+    memset(c->start, 0, (c->n_cells + 1) * sizeof *c->start);
+    for (i = 0; i < n; i++) {
+        long cx = (long)floor((p->x[i] - dom->xmin) / c->hx), cy = (long)floor((p->y[i] - dom->ymin) / c->hy);
+        cx = cx < 0 ? 0 : cx >= c->nx ? c->nx - 1 : cx;
+        cy = cy < 0 ? 0 : cy >= c->ny ? c->ny - 1 : cy;
+        c->cell_of[i] = (size_t)cy * (size_t)c->nx + (size_t)cx;
+        c->start[c->cell_of[i] + 1]++;
+    }
+    for (i = 0; i < c->n_cells; i++)
+        c->start[i + 1] += c->start[i];
+    /* stable fill: the start of each cell advances, then is restored */
+    for (i = 0; i < n; i++)
+        c->order[c->start[c->cell_of[i]]++] = i;
+    for (i = c->n_cells; i > 0; i--)
+        c->start[i] = c->start[i - 1];
+    c->start[0] = 0;
+    return DEM2D_OK;
+}
+
+void cells_free(struct cells *c)
+{
+    free(c->start);
+    free(c->order);
+    free(c->cell_of);
+    memset(c, 0, sizeof *c);
+}
+
+int cells_neighbour(const struct cells *c, size_t ci, int k, size_t *cj, double *sx, double *sy)
+{
+    static const int off[CELLS_STENCIL][2] = {{0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    long cx = (long)(ci % (size_t)c->nx) + off[k][0], cy = (long)(ci / (size_t)c->nx) + off[k][1];
+    *sx = *sy = 0;
+    if (k > 0 && c->brute)
+        return 0;
+    if (cx < 0 || cx >= c->nx) {
+        if (!c->periodic_x || c->nx < 3)
+            return 0;
+        *sx = cx < 0 ? -c->lx : c->lx;
+        cx = (cx + c->nx) % c->nx;
+    }
+    if (cy >= c->ny) {
+        if (!c->periodic_y || c->ny < 3)
+            return 0;
+        *sy = c->ly;
+        cy = 0;
+    }
+    *cj = (size_t)cy * (size_t)c->nx + (size_t)cx;
+    return 1;
+}
+
+long cells_collect_pairs(const struct cells *c, const struct particles *p,
+                         double (*range2)(const struct particles *, size_t, size_t, void *), void *ctx,
+                         size_t **pairs)
+{
+    size_t ci, cap = 0, n = 0;
+    *pairs = NULL;
+    for (ci = 0; ci < c->n_cells; ci++) {
+        int k;
+        for (k = 0; k < CELLS_STENCIL; k++) {
+            size_t cj, a, b;
+            double sx, sy;
+            if (!cells_neighbour(c, ci, k, &cj, &sx, &sy))
+                continue;
+            for (a = c->start[ci]; a < c->start[ci + 1]; a++) {
+                size_t i = c->order[a];
+                for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
+                    size_t j = c->order[b];
+                    double dx = p->x[i] - p->x[j] - sx, dy = p->y[i] - p->y[j] - sy;
+                    if (c->brute) {
+                        if (c->periodic_x)
+                            dx -= c->lx * nearbyint(dx / c->lx);
+                        if (c->periodic_y)
+                            dy -= c->ly * nearbyint(dy / c->ly);
+                    }
+                    if (dx * dx + dy * dy >= range2(p, i, j, ctx))
+                        continue;
+                    if (2 * n + 2 > cap) {
+                        size_t *q = util_realloc(*pairs, cap ? 2 * cap : 64, sizeof *q);
+                        if (!q) {
+                            free(*pairs);
+                            *pairs = NULL;
+                            return -1;
+                        }
+                        *pairs = q;
+                        cap = cap ? 2 * cap : 64;
+                    }
+                    (*pairs)[2 * n] = i;
+                    (*pairs)[2 * n + 1] = j;
+                    n++;
+                }
+            }
+        }
+    }
+    return (long)n;
+}

@@ -1,0 +1,243 @@
+/** @file generators.c
+ * The [particles.NAME] generators: hex lattice, random non-overlapping fill,
+ * particle CSV, and random initial velocities of a chosen mean kinetic
+ * energy with zero block momentum, drawn from the run's seeded generator. */
+#include "dem2d/setup.h"
+
+#include <gsl/gsl_randist.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Along an axis the lattice or fill is half-open and wraps when the axis is
+ * periodic and the region spans the whole domain; otherwise disks lie
+ * wholly inside the region. */
+static int wraps(int periodic, double lo, double hi, double dlo, double dhi)
+{
+    return periodic && lo == dlo && hi == dhi;
+}
+
+static int generate_hex(struct particles *pt, const struct domain_params *dom, const struct block_params *b,
+                        int material)
+{
+    double a = b->spacing, h = a * sqrt(3.0) / 2.0, r = b->radius, eps = 1e-12 * a;
+    int wx = wraps(dom->periodic_x, b->xmin, b->xmax, dom->xmin, dom->xmax);
+    int wy = wraps(dom->periodic_y, b->ymin, b->ymax, dom->ymin, dom->ymax);
+    double x0 = wx ? b->xmin + 0.25 * a : b->xmin + r, y0 = wy ? b->ymin + 0.25 * h : b->ymin + r;
+    long j, i;
+    for (j = 0;; j++) {
+        double y = y0 + (double)j * h;
+        if (wy ? y >= b->ymax - eps : y + r > b->ymax + eps)
+            break;
+        for (i = 0;; i++) {
+            double x = x0 + (double)i * a + ((j % 2) ? 0.5 * a : 0.0), px = x, py = y;
+            if (wx ? x >= b->xmax - eps : x + r > b->xmax + eps)
+                break;
+            if (!setup_place(dom, &px, &py, r))
+                continue;
+            if (particles_add(pt, px, py, r, material, b->motion, 0, 0, 0) != DEM2D_OK)
+                return DEM2D_ERUN;
+        }
+    }
+    return DEM2D_OK;
+}
+
+/* A uniform grid over the domain for the overlap test of the random fill. */
+struct fill_grid {
+    int nx, ny;
+    double hx, hy;
+    long *head, *next;
+};
+
+static long grid_cell(const struct fill_grid *g, const struct domain_params *dom, double x, double y)
+{
+    int cx = (int)((x - dom->xmin) / g->hx), cy = (int)((y - dom->ymin) / g->hy);
+    cx = cx < 0 ? 0 : cx >= g->nx ? g->nx - 1 : cx;
+    cy = cy < 0 ? 0 : cy >= g->ny ? g->ny - 1 : cy;
+    return (long)cy * g->nx + cx;
+}
+
+static int overlaps(const struct fill_grid *g, const struct particles *pt, const struct domain_params *dom,
+                    double x, double y, double r)
+{
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    long c = grid_cell(g, dom, x, y);
+    int cx = (int)(c % g->nx), cy = (int)(c / g->nx), dx, dy;
+    int rx = g->nx < 3 ? g->nx : 3, ry = g->ny < 3 ? g->ny : 3;
+    for (dy = 0; dy < ry; dy++)
+        for (dx = 0; dx < rx; dx++) {
+            int ox = g->nx < 3 ? dx : cx + dx - 1, oy = g->ny < 3 ? dy : cy + dy - 1;
+            long j;
+            if (ox < 0 || ox >= g->nx) {
+                if (!dom->periodic_x)
+                    continue;
+                ox = (ox + g->nx) % g->nx;
+            }
+            if (oy < 0 || oy >= g->ny) {
+                if (!dom->periodic_y)
+                    continue;
+                oy = (oy + g->ny) % g->ny;
+            }
+            for (j = g->head[(long)oy * g->nx + ox]; j >= 0; j = g->next[j]) {
+                double ddx = x - pt->x[j], ddy = y - pt->y[j], s = r + pt->radius[j];
+                if (dom->periodic_x)
+                    ddx -= lx * nearbyint(ddx / lx);
+                if (dom->periodic_y)
+                    ddy -= ly * nearbyint(ddy / ly);
+                if (ddx * ddx + ddy * ddy < s * s)
+                    return 1;
+            }
+        }
+    return 0;
+}
+
+static int generate_random(struct particles *pt, const struct domain_params *dom, const struct block_params *b,
+                           int material, gsl_rng *rng, struct params *errs, const struct param_section *s)
+{
+    struct fill_grid g;
+    double rmax = b->radius_max, lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    size_t i, total = pt->n + (size_t)b->count;
+    long placed = 0;
+    int wx = wraps(dom->periodic_x, b->xmin, b->xmax, dom->xmin, dom->xmax);
+    int wy = wraps(dom->periodic_y, b->ymin, b->ymax, dom->ymin, dom->ymax);
+    int rc = DEM2D_OK;
+
+    for (i = 0; i < pt->n; i++)
+        if (pt->radius[i] > rmax)
+            rmax = pt->radius[i];
+    g.nx = (int)fmin(lx / (2 * rmax), 4096.0);
+    g.ny = (int)fmin(ly / (2 * rmax), 4096.0);
+    g.nx = g.nx < 1 ? 1 : g.nx;
+    g.ny = g.ny < 1 ? 1 : g.ny;
+    g.hx = lx / g.nx;
+    g.hy = ly / g.ny;
+    g.head = util_calloc((size_t)g.nx * (size_t)g.ny, sizeof *g.head);
+    g.next = util_calloc(total, sizeof *g.next);
+    if (!g.head || !g.next) {
+        free(g.head);
+        free(g.next);
+        return DEM2D_ERUN;
+    }
+    for (i = 0; i < (size_t)g.nx * (size_t)g.ny; i++)
+        g.head[i] = -1;
+    for (i = 0; i < pt->n; i++) {
+        long c = grid_cell(&g, dom, pt->x[i], pt->y[i]);
+        g.next[i] = g.head[c];
+        g.head[c] = (long)i;
+    }
+    while (placed < b->count) {
+        double r = b->radius_min + (b->radius_max - b->radius_min) * gsl_rng_uniform(rng);
+        double x0 = wx ? b->xmin : b->xmin + r, x1 = wx ? b->xmax : b->xmax - r;
+        double y0 = wy ? b->ymin : b->ymin + r, y1 = wy ? b->ymax : b->ymax - r;
+        long attempt;
+        int done = 0;
+        if (x1 <= x0 || y1 <= y0) {
+            params_error(errs, errs->path, s->line, s->name, "radius_max", "a disk of radius %g does not fit the region", r);
+            rc = DEM2D_EINPUT;
+            break;
+        }
+        for (attempt = 0; attempt < b->max_attempts && !done; attempt++) {
+            double x = x0 + (x1 - x0) * gsl_rng_uniform(rng), y = y0 + (y1 - y0) * gsl_rng_uniform(rng);
+            if (!setup_place(dom, &x, &y, r) || overlaps(&g, pt, dom, x, y, r))
+                continue;
+            if (particles_add(pt, x, y, r, material, b->motion, 0, 0, 0) != DEM2D_OK) {
+                rc = DEM2D_ERUN;
+                break;
+            }
+            {
+                long c = grid_cell(&g, dom, x, y);
+                g.next[pt->n - 1] = g.head[c];
+                g.head[c] = (long)(pt->n - 1);
+            }
+            done = 1;
+        }
+        if (rc != DEM2D_OK)
+            break;
+        if (!done) {
+            params_error(errs, errs->path, s->line, s->name, "count",
+                         "placed only %ld of %lld disks without overlap after %lld attempts for the next one "
+                         "(lower count or the radii, or enlarge the region)",
+                         placed, b->count, b->max_attempts);
+            rc = DEM2D_EINPUT;
+            break;
+        }
+        placed++;
+    }
+    free(g.head);
+    free(g.next);
+    return rc;
+}
+
+/* Gaussian velocities, the block's momentum removed, scaled so that the mean
+ * translational kinetic energy per disk is exactly the target. */
+static int give_velocities(struct particles *pt, size_t from, const struct block_params *b, gsl_rng *rng,
+                           struct params *errs, const struct param_section *s)
+{
+    size_t i, n = pt->n - from;
+    double px = 0, py = 0, m = 0, ke = 0, scale;
+    if (b->motion == MOTION_FIXED)
+        return DEM2D_OK;
+    if (b->kinetic_energy > 0) {
+        if (n < 2) {
+            params_error(errs, errs->path, s->line, s->name, "kinetic_energy",
+                         "needs at least two disks to give zero momentum");
+            return DEM2D_EINPUT;
+        }
+        for (i = from; i < pt->n; i++) {
+            pt->vx[i] = gsl_ran_gaussian_ziggurat(rng, 1.0);
+            pt->vy[i] = gsl_ran_gaussian_ziggurat(rng, 1.0);
+            px += pt->mass[i] * pt->vx[i];
+            py += pt->mass[i] * pt->vy[i];
+            m += pt->mass[i];
+        }
+        for (i = from; i < pt->n; i++) {
+            pt->vx[i] -= px / m;
+            pt->vy[i] -= py / m;
+            ke += 0.5 * pt->mass[i] * (pt->vx[i] * pt->vx[i] + pt->vy[i] * pt->vy[i]);
+        }
+        scale = sqrt(b->kinetic_energy * (double)n / ke);
+        for (i = from; i < pt->n; i++) {
+            pt->vx[i] *= scale;
+            pt->vy[i] *= scale;
+        }
+    }
+    for (i = from; i < pt->n; i++) {
+        pt->vx[i] += b->vx;
+        pt->vy[i] += b->vy;
+    }
+    return DEM2D_OK;
+}
+
+int setup_generate(struct particles *pt, const struct materials *mt, const struct params *prm,
+                   const struct param_section *s, gsl_rng *rng, struct params *errs)
+{
+    const struct block_params *b = s->data;
+    const struct domain_params *dom = params_domain(prm);
+    size_t from = pt->n;
+    int material = b->material ? materials_find(mt, b->material) : -1, rc;
+    switch (b->generator) {
+    case GENERATOR_FILE: {
+        struct textbuf path = {0};
+        textbuf_printf(&path, "%s%s", b->file[0] == '/' ? "" : prm->base_dir, b->file);
+        if (path.failed)
+            return DEM2D_ERUN;
+        rc = setup_read_csv(pt, mt, dom, path.s, errs);
+        textbuf_free(&path);
+        return rc;
+    }
+    case GENERATOR_HEX:
+        rc = generate_hex(pt, dom, b, material);
+        break;
+    default:
+        rc = generate_random(pt, dom, b, material, rng, errs, s);
+        break;
+    }
+    if (rc != DEM2D_OK)
+        return rc;
+    if (pt->n == from) {
+        params_error(errs, errs->path, s->line, s->name, NULL, "the block holds no disk (region too small?)");
+        return DEM2D_EINPUT;
+    }
+    particles_update_mass(pt, mt, from);
+    return give_velocities(pt, from, b, rng, errs, s);
+}

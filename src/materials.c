@@ -1,0 +1,104 @@
+/** @file materials.c
+ * Materials from [material.NAME] sections and the pair table with its
+ * [pair.A.B] overrides and mixing rules (MODEL.md 1-3). */
+#include "dem2d/materials.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void materials_resolve_law(struct pair_law *law, const struct law_params *src)
+{
+    double c = src->cutoff_factor;
+    law->src = *src;
+    law->g = src->gamma * src->correction;
+    law->cutoff_factor = c;
+    law->cutoff2 = c * c;
+    law->k_factor = 42.0 * src->stiffness_factor;
+    /* w(r_cut) = g sigma (-7 c^-6 + 6 c^-7), MODEL.md 2 with s = 1/c */
+    law->shift = src->energy_shift ? -7.0 * pow(c, -6.0) + 6.0 * pow(c, -7.0) : 0.0;
+}
+
+int materials_find(const struct materials *mt, const char *name)
+{
+    size_t i;
+    for (i = 0; i < mt->n; i++)
+        if (strcmp(mt->m[i].name, name) == 0)
+            return (int)i;
+    return -1;
+}
+
+static void mix(struct law_params *out, const struct law_params *a, const struct law_params *b)
+{
+    out->gamma = sqrt(a->gamma * b->gamma);
+    out->correction = sqrt(a->correction * b->correction);
+    out->cutoff_factor = a->cutoff_factor > b->cutoff_factor ? a->cutoff_factor : b->cutoff_factor;
+    out->stiffness_factor = sqrt(a->stiffness_factor * b->stiffness_factor);
+    out->energy_shift = a->energy_shift || b->energy_shift;
+}
+
+int materials_init(struct materials *mt, const struct params *p)
+{
+    size_t i, a, b, n = params_count(p, SECTION_MATERIAL);
+    memset(mt, 0, sizeof *mt);
+    mt->m = util_calloc(n, sizeof *mt->m);
+    mt->law = util_calloc(n * n, sizeof *mt->law);
+    if (!mt->m || !mt->law)
+        return DEM2D_ERUN;
+    mt->n = n;
+    for (i = 0; i < n; i++) {
+        const struct param_section *s = params_nth(p, SECTION_MATERIAL, i);
+        const struct material_params *mp = s->data;
+        mt->m[i].name = util_strdup(s->sub[0]);
+        if (!mt->m[i].name)
+            return DEM2D_ERUN;
+        mt->m[i].density = mp->density;
+        mt->m[i].law = mp->law;
+    }
+    for (a = 0; a < n; a++)
+        for (b = 0; b < n; b++) {
+            struct law_params l;
+            if (a == b)
+                l = mt->m[a].law;
+            else
+                mix(&l, &mt->m[a].law, &mt->m[b].law);
+            materials_resolve_law(&mt->law[a * n + b], &l);
+        }
+    for (i = 0; i < params_count(p, SECTION_PAIR); i++) {
+        const struct param_section *s = params_nth(p, SECTION_PAIR, i);
+        const struct pair_params *pp = s->data;
+        int ia = materials_find(mt, s->sub[0]), ib = materials_find(mt, s->sub[1]);
+        struct law_params l;
+        if (ia < 0 || ib < 0)
+            return DEM2D_EINPUT; /* params_validate has reported it */
+        l = materials_law(mt, ia, ib)->src;
+        if (params_is_set(s, "gamma"))
+            l.gamma = pp->law.gamma;
+        if (params_is_set(s, "correction"))
+            l.correction = pp->law.correction;
+        if (params_is_set(s, "cutoff_factor"))
+            l.cutoff_factor = pp->law.cutoff_factor;
+        if (params_is_set(s, "stiffness_factor"))
+            l.stiffness_factor = pp->law.stiffness_factor;
+        if (params_is_set(s, "energy_shift"))
+            l.energy_shift = pp->law.energy_shift;
+        materials_resolve_law(&mt->law[(size_t)ia * n + (size_t)ib], &l);
+        materials_resolve_law(&mt->law[(size_t)ib * n + (size_t)ia], &l);
+    }
+    mt->max_cutoff_factor = 1.0;
+    for (i = 0; i < n * n; i++)
+        if (mt->law[i].cutoff_factor > mt->max_cutoff_factor)
+            mt->max_cutoff_factor = mt->law[i].cutoff_factor;
+    return DEM2D_OK;
+}
+
+void materials_free(struct materials *mt)
+{
+    size_t i;
+    if (mt->m)
+        for (i = 0; i < mt->n; i++)
+            free(mt->m[i].name);
+    free(mt->m);
+    free(mt->law);
+    memset(mt, 0, sizeof *mt);
+}

@@ -1,0 +1,212 @@
+/** @file output.c
+ * The output directory and the dispatch to the writer backends. */
+#include "dem2d/output.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "dem2d_version.h"
+
+static int exists(const char *dir, const char *name)
+{
+    struct textbuf b = {0};
+    struct stat st;
+    int r;
+    textbuf_printf(&b, "%s/%s", dir, name);
+    r = b.s && stat(b.s, &st) == 0;
+    textbuf_free(&b);
+    return r;
+}
+
+static int remove_in(const char *dir, const char *name)
+{
+    struct textbuf b = {0};
+    int rc = DEM2D_OK;
+    textbuf_printf(&b, "%s/%s", dir, name);
+    if (!b.s)
+        return DEM2D_ERUN;
+    if (unlink(b.s) != 0 && errno != ENOENT) {
+        DEM2D_ERROR("%s: cannot remove: %s", b.s, strerror(errno));
+        rc = DEM2D_ERUN;
+    }
+    textbuf_free(&b);
+    return rc;
+}
+
+int output_check_dir(const char *dir, int force)
+{
+    struct stat st;
+    if (stat(dir, &st) != 0)
+        return DEM2D_OK;
+    if (!S_ISDIR(st.st_mode)) {
+        DEM2D_ERROR("%s: exists and is not a directory", dir);
+        return DEM2D_EINPUT;
+    }
+    if (!exists(dir, "energy.csv") && !exists(dir, "config.ini") && !exists(dir, "snapshots"))
+        return DEM2D_OK;
+    if (!force) {
+        DEM2D_ERROR("%s: holds the results of an earlier run; use --force to replace them, "
+                    "or -o to choose another directory", dir);
+        return DEM2D_EINPUT;
+    }
+    if (remove_in(dir, "energy.csv") || remove_in(dir, "config.ini"))
+        return DEM2D_ERUN;
+    if (exists(dir, "snapshots")) {
+        struct textbuf b = {0};
+        DIR *d;
+        struct dirent *e;
+        int rc = DEM2D_OK;
+        textbuf_printf(&b, "%s/snapshots", dir);
+        if (!b.s)
+            return DEM2D_ERUN;
+        d = opendir(b.s);
+        if (!d) {
+            DEM2D_ERROR("%s: cannot open: %s", b.s, strerror(errno));
+            textbuf_free(&b);
+            return DEM2D_ERUN;
+        }
+        while ((e = readdir(d)) != NULL && rc == DEM2D_OK)
+            if (strncmp(e->d_name, "snap_", 5) == 0 || strncmp(e->d_name, ".snap_", 6) == 0)
+                rc = remove_in(b.s, e->d_name);
+        closedir(d);
+        textbuf_free(&b);
+        return rc;
+    }
+    return DEM2D_OK;
+}
+
+static int make_dirs(const char *dir)
+{
+    char *s = util_strdup(dir), *c;
+    int rc = DEM2D_OK;
+    if (!s)
+        return DEM2D_ERUN;
+    for (c = s + 1;; c++) {
+        if (*c == '/' || *c == '\0') {
+            char keep = *c;
+            *c = '\0';
+            if (mkdir(s, 0777) != 0 && errno != EEXIST) {
+                DEM2D_ERROR("%s: cannot create directory: %s", s, strerror(errno));
+                rc = DEM2D_ERUN;
+                break;
+            }
+            *c = keep;
+            if (!keep)
+                break;
+        }
+    }
+    free(s);
+    return rc;
+}
+
+int output_fsync_path(const char *path)
+{
+    int fd = open(path, O_RDONLY), rc = 0;
+    if (fd < 0)
+        return -1;
+    if (fsync(fd) != 0 && errno != EINVAL)
+        rc = -1;
+    close(fd);
+    return rc;
+}
+
+int output_write_file_atomic(const char *dir, const char *name, const char *text)
+{
+    struct textbuf tmp = {0}, fin = {0};
+    FILE *f;
+    int rc = DEM2D_ERUN;
+    textbuf_printf(&tmp, "%s/.%s.tmp", dir, name);
+    textbuf_printf(&fin, "%s/%s", dir, name);
+    if (!tmp.s || !fin.s)
+        goto done;
+    f = fopen(tmp.s, "w");
+    if (!f) {
+        DEM2D_ERROR("%s: cannot write: %s", tmp.s, strerror(errno));
+        goto done;
+    }
+    if (fputs(text, f) < 0 || fflush(f) != 0 || fsync(fileno(f)) != 0) {
+        DEM2D_ERROR("%s: write failed: %s", tmp.s, strerror(errno));
+        fclose(f);
+        unlink(tmp.s);
+        goto done;
+    }
+    if (fclose(f) != 0 || rename(tmp.s, fin.s) != 0) {
+        DEM2D_ERROR("%s: write failed: %s", fin.s, strerror(errno));
+        unlink(tmp.s);
+        goto done;
+    }
+    output_fsync_path(dir);
+    rc = DEM2D_OK;
+done:
+    textbuf_free(&tmp);
+    textbuf_free(&fin);
+    return rc;
+}
+
+int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
+                const struct materials *mt)
+{
+    size_t i;
+    memset(o, 0, sizeof *o);
+    o->dir = util_strdup(dir);
+    if (!o->dir || make_dirs(dir) != DEM2D_OK)
+        return DEM2D_ERUN;
+    o->run.dir = o->dir;
+    o->run.config_text = config_text;
+    o->run.seed = seed;
+    o->run.version = DEM2D_VERSION;
+    o->run.mt = mt;
+    if (output_write_file_atomic(dir, "config.ini", config_text) != DEM2D_OK)
+        return DEM2D_ERUN;
+    o->backend[o->n++] = &output_hdf5_backend;
+    o->backend[o->n++] = &output_csv_backend;
+    for (i = 0; i < o->n; i++) {
+        o->state[i] = util_calloc(1, o->backend[i]->state_size);
+        if (!o->state[i])
+            return DEM2D_ERUN;
+        if (o->backend[i]->open && o->backend[i]->open(o->state[i], &o->run) != DEM2D_OK) {
+            free(o->state[i]);
+            o->state[i] = NULL;
+            return DEM2D_ERUN;
+        }
+    }
+    return DEM2D_OK;
+}
+
+int output_snapshot(struct output *o, const struct output_frame *f)
+{
+    size_t i;
+    for (i = 0; i < o->n; i++)
+        if (o->backend[i]->write_snapshot && o->backend[i]->write_snapshot(o->state[i], &o->run, f) != DEM2D_OK)
+            return DEM2D_ERUN;
+    return DEM2D_OK;
+}
+
+int output_log(struct output *o, const struct output_log_row *row)
+{
+    size_t i;
+    for (i = 0; i < o->n; i++)
+        if (o->backend[i]->write_log && o->backend[i]->write_log(o->state[i], &o->run, row) != DEM2D_OK)
+            return DEM2D_ERUN;
+    return DEM2D_OK;
+}
+
+int output_close(struct output *o)
+{
+    size_t i;
+    int rc = DEM2D_OK;
+    for (i = 0; i < o->n; i++) {
+        if (o->state[i] && o->backend[i]->close && o->backend[i]->close(o->state[i]) != DEM2D_OK)
+            rc = DEM2D_ERUN;
+        free(o->state[i]);
+        o->state[i] = NULL;
+    }
+    free(o->dir);
+    memset(o, 0, sizeof *o);
+    return rc;
+}

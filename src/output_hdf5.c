@@ -1,0 +1,204 @@
+/** @file output_hdf5.c
+ * Snapshots as one HDF5 file per step, DIR/snapshots/snap_<step>.h5 with
+ * the step zero-padded to ten digits. Each is written under a temporary
+ * name, fsynced and renamed, so a killed run or a full disk never leaves a
+ * damaged file under a snapshot name, and earlier snapshots stay valid. */
+#include "dem2d/output.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <hdf5.h>
+
+struct hdf5_state {
+    char *snap_dir;
+};
+
+static int hdf5_open(void *state, const struct output_run *run)
+{
+    struct hdf5_state *s = state;
+    struct textbuf b = {0};
+    textbuf_printf(&b, "%s/snapshots", run->dir);
+    if (!b.s)
+        return DEM2D_ERUN;
+    if (mkdir(b.s, 0777) != 0 && errno != EEXIST) {
+        DEM2D_ERROR("%s: cannot create directory: %s", b.s, strerror(errno));
+        textbuf_free(&b);
+        return DEM2D_ERUN;
+    }
+    s->snap_dir = b.s;
+    /* errors are reported by dem2d, not printed by the library */
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    return DEM2D_OK;
+}
+
+static int attr_string(hid_t loc, const char *name, const char *value)
+{
+    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a;
+    herr_t st = -1;
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    if (a >= 0) {
+        st = H5Awrite(a, t, &value);
+        H5Aclose(a);
+    }
+    H5Sclose(sp);
+    H5Tclose(t);
+    return st < 0 ? -1 : 0;
+}
+
+static int attr_scalar(hid_t loc, const char *name, hid_t type, const void *value)
+{
+    hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t st = -1;
+    if (a >= 0) {
+        st = H5Awrite(a, type, value);
+        H5Aclose(a);
+    }
+    H5Sclose(sp);
+    return st < 0 ? -1 : 0;
+}
+
+static int dataset(hid_t loc, const char *name, hid_t file_type, hid_t mem_type, size_t n, const void *data,
+                   const char *units)
+{
+    hsize_t dims[1];
+    hid_t sp, d;
+    herr_t st = -1;
+    dims[0] = (hsize_t)n;
+    sp = H5Screate_simple(1, dims, NULL);
+    d = H5Dcreate2(loc, name, file_type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (d >= 0) {
+        st = H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+        if (st >= 0 && units)
+            st = attr_string(d, "units", units);
+        H5Dclose(d);
+    }
+    H5Sclose(sp);
+    return st < 0 ? -1 : 0;
+}
+
+static int write_materials(hid_t file, const struct materials *mt)
+{
+    hid_t g = H5Gcreate2(file, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), t;
+    size_t i, width = 1;
+    char *names;
+    double *v;
+    int err = 0;
+    if (g < 0)
+        return -1;
+    for (i = 0; i < mt->n; i++)
+        if (strlen(mt->m[i].name) + 1 > width)
+            width = strlen(mt->m[i].name) + 1;
+    names = util_calloc(mt->n, width);
+    v = util_calloc(mt->n, sizeof *v);
+    if (!names || !v) {
+        free(names);
+        free(v);
+        H5Gclose(g);
+        return -1;
+    }
+    for (i = 0; i < mt->n; i++)
+        memcpy(names + i * width, mt->m[i].name, strlen(mt->m[i].name));
+    t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, width);
+    H5Tset_strpad(t, H5T_STR_NULLPAD);
+    err |= dataset(g, "name", t, t, mt->n, names, NULL);
+    H5Tclose(t);
+#define MAT_FIELD(field, label, units)                                        \
+    for (i = 0; i < mt->n; i++)                                               \
+        v[i] = mt->m[i].field;                                                \
+    err |= dataset(g, label, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, mt->n, v, units);
+    MAT_FIELD(density, "density", "kg/m^3")
+    MAT_FIELD(law.gamma, "gamma", "J/m^2")
+    MAT_FIELD(law.correction, "correction", "1")
+    MAT_FIELD(law.cutoff_factor, "cutoff_factor", "1")
+    MAT_FIELD(law.stiffness_factor, "stiffness_factor", "1")
+#undef MAT_FIELD
+    free(names);
+    free(v);
+    H5Gclose(g);
+    return err;
+}
+
+static int write_particles(hid_t file, const struct particles *p)
+{
+    hid_t g = H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int err = 0;
+    size_t n = p->n;
+    if (g < 0)
+        return -1;
+    err |= dataset(g, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, n, p->id, NULL);
+    err |= dataset(g, "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->x, "m");
+    err |= dataset(g, "y", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->y, "m");
+    err |= dataset(g, "vx", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->vx, "m/s");
+    err |= dataset(g, "vy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->vy, "m/s");
+    err |= dataset(g, "omega", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->omega, "rad/s");
+    err |= dataset(g, "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->radius, "m");
+    err |= dataset(g, "fx", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->fx, "N");
+    err |= dataset(g, "fy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->fy, "N");
+    err |= dataset(g, "pe", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->pe, "J");
+    err |= dataset(g, "material", H5T_STD_I32LE, H5T_NATIVE_INT32, n, p->material, NULL);
+    err |= dataset(g, "motion", H5T_STD_I32LE, H5T_NATIVE_INT32, n, p->motion, NULL);
+    H5Gclose(g);
+    return err;
+}
+
+static int hdf5_snapshot(void *state, const struct output_run *run, const struct output_frame *f)
+{
+    struct hdf5_state *s = state;
+    struct textbuf tmp = {0}, fin = {0};
+    hid_t file;
+    int err = 0, rc = DEM2D_ERUN;
+    long long step = f->step, seed = run->seed;
+    textbuf_printf(&tmp, "%s/.snap_%010lld.h5.tmp", s->snap_dir, f->step);
+    textbuf_printf(&fin, "%s/snap_%010lld.h5", s->snap_dir, f->step);
+    if (!tmp.s || !fin.s)
+        goto done;
+    file = H5Fcreate(tmp.s, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file < 0) {
+        DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
+        goto done;
+    }
+    err |= attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
+    err |= attr_scalar(file, "time", H5T_NATIVE_DOUBLE, &f->time);
+    err |= attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
+    err |= attr_string(file, "config", run->config_text);
+    err |= attr_string(file, "version", run->version);
+    err |= write_particles(file, f->p);
+    err |= write_materials(file, run->mt);
+    if (H5Fclose(file) < 0)
+        err = 1;
+    if (err || output_fsync_path(tmp.s) != 0) {
+        DEM2D_ERROR("%s: writing the snapshot failed (disk full?): %s", fin.s, strerror(errno));
+        unlink(tmp.s);
+        goto done;
+    }
+    if (rename(tmp.s, fin.s) != 0) {
+        DEM2D_ERROR("%s: cannot rename the finished snapshot: %s", fin.s, strerror(errno));
+        unlink(tmp.s);
+        goto done;
+    }
+    output_fsync_path(s->snap_dir);
+    rc = DEM2D_OK;
+done:
+    textbuf_free(&tmp);
+    textbuf_free(&fin);
+    return rc;
+}
+
+static int hdf5_close(void *state)
+{
+    struct hdf5_state *s = state;
+    free(s->snap_dir);
+    s->snap_dir = NULL;
+    return DEM2D_OK;
+}
+
+const struct output_backend output_hdf5_backend = {
+    "hdf5", sizeof(struct hdf5_state), hdf5_open, hdf5_snapshot, NULL, hdf5_close,
+};

@@ -1,0 +1,1086 @@
+/** @file params.c
+ * The configuration descriptor table, the INI reader built on inih, strict
+ * value parsing, defaults, cross-field validation and the resolved echo.
+ *
+ * inih (Debian r55) gives its handler no line number, so the reader below
+ * counts the lines it hands to inih; the handler runs right after inih has
+ * read the line it reports, so the count is that key's line.
+ */
+#include "dem2d/params.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+
+#define OFF(type, field) offsetof(struct type, field)
+#define BIG 1e300
+
+static const struct param_key run_keys[] = {
+    {"steps", PARAM_INT, OFF(run_params, steps), NULL, 0, 1e15, PARAM_REQUIRED, "1", NULL,
+     "number of time steps to run (0 writes only the initial state with its forces)"},
+    {"dt", PARAM_REAL, OFF(run_params, dt), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN | PARAM_AUTO, "s", NULL,
+     "time step; about 1/20 of sqrt(m/k_rep) for the smallest disk"},
+    {"seed", PARAM_INT, OFF(run_params, seed), "1", 0, 4294967295.0, 0, "1", NULL,
+     "seed of the random generator (initial velocities, random fills)"},
+};
+
+static const struct param_key domain_keys[] = {
+    {"xmin", PARAM_REAL, OFF(domain_params, xmin), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "left edge"},
+    {"xmax", PARAM_REAL, OFF(domain_params, xmax), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "right edge"},
+    {"ymin", PARAM_REAL, OFF(domain_params, ymin), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "bottom edge"},
+    {"ymax", PARAM_REAL, OFF(domain_params, ymax), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "top edge"},
+    {"periodic_x", PARAM_BOOL, OFF(domain_params, periodic_x), "false", 0, 1, 0, "", NULL,
+     "periodic in x; otherwise the left and right edges are rigid, non-attracting walls"},
+    {"periodic_y", PARAM_BOOL, OFF(domain_params, periodic_y), "false", 0, 1, 0, "", NULL,
+     "periodic in y; otherwise the bottom and top edges are rigid, non-attracting walls"},
+    {"wall_stiffness", PARAM_REAL, OFF(domain_params, wall_stiffness), NULL, 0, BIG,
+     PARAM_OPTIONAL | PARAM_MIN_OPEN, "N/m", NULL,
+     "spring stiffness of the edge walls (force = stiffness * overlap); required when an edge is a wall"},
+};
+
+static const struct param_key output_keys[] = {
+    {"dir", PARAM_STRING, OFF(output_params, dir), "output", 0, 0, 0, "", NULL,
+     "output directory (relative to the working directory); -o overrides it"},
+    {"snapshot_every", PARAM_INT, OFF(output_params, snapshot_every), "0", 0, 1e15, 0, "1", NULL,
+     "write a snapshot at step 0, every N-th step and the last step; 0: step 0 and the last step only"},
+    {"log_every", PARAM_INT, OFF(output_params, log_every), "100", 1, 1e15, 0, "1", NULL,
+     "append a row to energy.csv every N-th step (step 0 and the last step always)"},
+    {"format", PARAM_CHOICE, OFF(output_params, format), "hdf5", 0, 0, 0, "", "hdf5",
+     "snapshot format"},
+};
+
+static const struct param_key particles_keys[] = {
+    {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "particle CSV (x,y,radius,material[,vx,vy,omega,motion]), relative to the config file"},
+};
+
+#define LAW_KEYS(type, g_flags, o_flags, g_def, c_def, cf_def, sf_def, es_def, what)                  \
+    {"gamma", PARAM_REAL, OFF(type, law.gamma), g_def, 0, BIG, g_flags, "J/m^2", NULL,                  \
+     "surface energy" what},                                                                           \
+    {"correction", PARAM_REAL, OFF(type, law.correction), c_def, 0, BIG, (o_flags) | PARAM_MIN_OPEN,    \
+     "1", NULL, "factor on gamma for the long-range part: 1/1.329 close packing, 1/1.25 fluid" what},    \
+    {"cutoff_factor", PARAM_REAL, OFF(type, law.cutoff_factor), cf_def, 1, 1000,                       \
+     (o_flags) | PARAM_MIN_OPEN, "1", NULL, "Mie attraction acts for r < cutoff_factor * sigma" what},     \
+    {"stiffness_factor", PARAM_REAL, OFF(type, law.stiffness_factor), sf_def, 0, BIG,                 \
+     (o_flags) | PARAM_MIN_OPEN, "1", NULL, "overlap spring k_rep = stiffness_factor * 42 g / sigma" what}, \
+    {"energy_shift", PARAM_BOOL, OFF(type, law.energy_shift), es_def, 0, 1, o_flags, "", NULL,          \
+     "shift the pair energy to zero at the cutoff" what}
+
+static const struct param_key material_keys[] = {
+    {"density", PARAM_REAL, OFF(material_params, density), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN,
+     "kg/m^3", NULL, "density; a disk of radius r has mass density * pi * r^2 (unit thickness)"},
+    LAW_KEYS(material_params, PARAM_REQUIRED, 0, NULL, "1", "6", "4", "false", ""),
+};
+
+static const struct param_key pair_keys[] = {
+    LAW_KEYS(pair_params, PARAM_OPTIONAL, PARAM_OPTIONAL, NULL, NULL, NULL, NULL, NULL, " (default: the mixing rule)"),
+};
+
+static const struct param_key block_keys[] = {
+    {"generator", PARAM_CHOICE, OFF(block_params, generator), NULL, 0, 0, PARAM_REQUIRED, "",
+     "hex|random|file", "hex lattice, random non-overlapping fill, or a particle CSV"},
+    {"material", PARAM_STRING, OFF(block_params, material), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "material name (hex, random)"},
+    {"file", PARAM_STRING, OFF(block_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "particle CSV, relative to the config file (file)"},
+    {"xmin", PARAM_REAL, OFF(block_params, xmin), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
+     "region left edge (default: the domain's)"},
+    {"xmax", PARAM_REAL, OFF(block_params, xmax), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
+     "region right edge (default: the domain's)"},
+    {"ymin", PARAM_REAL, OFF(block_params, ymin), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
+     "region bottom edge (default: the domain's)"},
+    {"ymax", PARAM_REAL, OFF(block_params, ymax), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
+     "region top edge (default: the domain's)"},
+    {"radius", PARAM_REAL, OFF(block_params, radius), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "m", NULL,
+     "disk radius (hex)"},
+    {"spacing", PARAM_REAL, OFF(block_params, spacing), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "m",
+     NULL, "lattice constant (hex; default 2 * radius)"},
+    {"radius_min", PARAM_REAL, OFF(block_params, radius_min), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN,
+     "m", NULL, "smallest radius, radii uniform in [radius_min, radius_max] (random)"},
+    {"radius_max", PARAM_REAL, OFF(block_params, radius_max), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN,
+     "m", NULL, "largest radius (random)"},
+    {"count", PARAM_INT, OFF(block_params, count), NULL, 1, 1e12, PARAM_OPTIONAL, "1", NULL,
+     "number of disks to place (random)"},
+    {"max_attempts", PARAM_INT, OFF(block_params, max_attempts), "1000", 1, 1e9, 0, "1", NULL,
+     "tries per disk before a random fill gives up with an error (random)"},
+    {"kinetic_energy", PARAM_REAL, OFF(block_params, kinetic_energy), "0", 0, BIG, 0, "J", NULL,
+     "mean translational kinetic energy per disk, as random velocities with zero block momentum (hex, random)"},
+    {"motion", PARAM_CHOICE, OFF(block_params, motion), "free", 0, 0, 0, "", "free|fixed|prescribed",
+     "free: integrated; fixed: never moves; prescribed: keeps velocity (vx, vy) (hex, random)"},
+    {"vx", PARAM_REAL, OFF(block_params, vx), "0", -BIG, BIG, 0, "m/s", NULL,
+     "velocity added to every disk of the block (hex, random)"},
+    {"vy", PARAM_REAL, OFF(block_params, vy), "0", -BIG, BIG, 0, "m/s", NULL,
+     "velocity added to every disk of the block (hex, random)"},
+};
+
+#define N_OF(a) (sizeof(a) / sizeof((a)[0]))
+
+static const struct section_desc sections[SECTION_N] = {
+    {"run", 0, "run", sizeof(struct run_params), run_keys, N_OF(run_keys), "length and time step of the run"},
+    {"domain", 0, "domain", sizeof(struct domain_params), domain_keys, N_OF(domain_keys),
+     "the simulation box; a non-periodic edge is a rigid, non-attracting wall"},
+    {"output", 0, "output", sizeof(struct output_params), output_keys, N_OF(output_keys),
+     "where and how often results are written"},
+    {"particles", 0, "particles", sizeof(struct particles_params), particles_keys, N_OF(particles_keys),
+     "particles read from a CSV file"},
+    {"material", 1, "material.NAME", sizeof(struct material_params), material_keys, N_OF(material_keys),
+     "a material and its own pair law (MODEL.md 2-3)"},
+    {"pair", 2, "pair.NAME1.NAME2", sizeof(struct pair_params), pair_keys, N_OF(pair_keys),
+     "overrides the law between two materials; unset keys follow the mixing rule "
+     "(gamma, correction, stiffness_factor: geometric mean; cutoff_factor: larger; energy_shift: either)"},
+    {"particles", 1, "particles.NAME", sizeof(struct block_params), block_keys, N_OF(block_keys),
+     "a block of particles from a generator; several blocks add to one system"},
+};
+
+const struct section_desc *params_section_desc(enum section_kind kind)
+{
+    return &sections[kind];
+}
+
+/* ------------------------------------------------------------------ errors */
+
+void params_error(struct params *p, const char *file, int line, const char *section, const char *key,
+                  const char *fmt, ...)
+{
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (line > 0)
+        textbuf_printf(&p->errors, "%s:%d: ", file, line);
+    else
+        textbuf_printf(&p->errors, "%s: ", file);
+    if (section)
+        textbuf_printf(&p->errors, "[%s] ", section);
+    if (key)
+        textbuf_printf(&p->errors, "%s: ", key);
+    textbuf_printf(&p->errors, "%s\n", msg);
+    p->n_errors++;
+}
+
+/* ------------------------------------------------------------- sections */
+
+static const struct param_key *find_key(const struct section_desc *d, const char *key, size_t *index)
+{
+    size_t k;
+    for (k = 0; k < d->n_keys; k++)
+        if (strcmp(d->keys[k].key, key) == 0) {
+            if (index)
+                *index = k;
+            return &d->keys[k];
+        }
+    return NULL;
+}
+
+static int valid_name(const char *s)
+{
+    if (!*s)
+        return 0;
+    for (; *s; s++)
+        if (!isalnum((unsigned char)*s) && *s != '_' && *s != '-')
+            return 0;
+    return 1;
+}
+
+static struct param_section *find_section(const struct params *p, const char *name)
+{
+    size_t i;
+    for (i = 0; i < p->n_sections; i++)
+        if (strcmp(p->sections[i].name, name) == 0)
+            return &p->sections[i];
+    return NULL;
+}
+
+/* Split "pair.a.b" into its kind and NAME parts; -1 if no kind matches. */
+static int classify_section(const char *name, char sub[2][256])
+{
+    char buf[512];
+    char *part[4];
+    int n = 0, k;
+    char *s;
+    if (strlen(name) >= sizeof buf)
+        return -1;
+    strcpy(buf, name);
+    s = buf;
+    part[n++] = s;
+    while ((s = strchr(s, '.')) != NULL) {
+        *s++ = '\0';
+        if (n == 4)
+            return -1;
+        part[n++] = s;
+    }
+    for (k = 0; k < SECTION_N; k++) {
+        int j;
+        if (strcmp(sections[k].prefix, part[0]) != 0 || sections[k].n_names != n - 1)
+            continue;
+        for (j = 1; j < n; j++) {
+            if (!valid_name(part[j]) || strlen(part[j]) >= 256)
+                return -1;
+            strcpy(sub[j - 1], part[j]);
+        }
+        return k;
+    }
+    return -1;
+}
+
+static int set_value(struct params *p, struct param_section *s, const struct param_key *k, const char *value,
+                     const char *file, int line);
+
+static void section_free(struct param_section *s)
+{
+    size_t k;
+    if (s->data)
+        for (k = 0; k < sections[s->kind].n_keys; k++)
+            if (sections[s->kind].keys[k].type == PARAM_STRING)
+                free(*(char **)((char *)s->data + sections[s->kind].keys[k].offset));
+    free(s->data);
+    free(s->origin);
+    free(s->name);
+    free(s->sub[0]);
+    free(s->sub[1]);
+}
+
+/* Add a section with its defaults; NULL on memory failure. */
+static struct param_section *add_section(struct params *p, enum section_kind kind, const char *name,
+                                         char sub[2][256], const char *file, int line)
+{
+    const struct section_desc *d = &sections[kind];
+    struct param_section *arr, *s;
+    size_t k;
+    int i;
+    arr = util_realloc(p->sections, p->n_sections + 1, sizeof *arr);
+    if (!arr)
+        return NULL;
+    p->sections = arr;
+    s = &arr[p->n_sections];
+    memset(s, 0, sizeof *s);
+    s->kind = kind;
+    s->file = file;
+    s->line = line;
+    s->name = util_strdup(name);
+    s->data = util_calloc(1, d->size);
+    s->origin = util_calloc(d->n_keys, sizeof *s->origin);
+    for (i = 0; i < d->n_names; i++)
+        s->sub[i] = util_strdup(sub[i]);
+    if (!s->name || !s->data || !s->origin || (d->n_names > 0 && !s->sub[0]) || (d->n_names > 1 && !s->sub[1])) {
+        section_free(s);
+        return NULL;
+    }
+    p->n_sections++;
+    for (k = 0; k < d->n_keys; k++) {
+        s->origin[k].file = file;
+        if (d->keys[k].def && set_value(p, s, &d->keys[k], d->keys[k].def, "(default)", 0) != DEM2D_OK)
+            return NULL;
+    }
+    return s;
+}
+
+size_t params_count(const struct params *p, enum section_kind kind)
+{
+    size_t i, n = 0;
+    for (i = 0; i < p->n_sections; i++)
+        n += p->sections[i].kind == kind;
+    return n;
+}
+
+struct param_section *params_nth(const struct params *p, enum section_kind kind, size_t n)
+{
+    size_t i;
+    for (i = 0; i < p->n_sections; i++)
+        if (p->sections[i].kind == kind && n-- == 0)
+            return &p->sections[i];
+    return NULL;
+}
+
+const struct run_params *params_run(const struct params *p)
+{
+    return params_nth(p, SECTION_RUN, 0)->data;
+}
+
+const struct domain_params *params_domain(const struct params *p)
+{
+    return params_nth(p, SECTION_DOMAIN, 0)->data;
+}
+
+const struct output_params *params_output(const struct params *p)
+{
+    return params_nth(p, SECTION_OUTPUT, 0)->data;
+}
+
+const struct param_origin *params_origin(const struct param_section *s, const char *key)
+{
+    size_t k;
+    if (!find_key(&sections[s->kind], key, &k))
+        return NULL;
+    return &s->origin[k];
+}
+
+int params_is_set(const struct param_section *s, const char *key)
+{
+    const struct param_origin *o = params_origin(s, key);
+    return o && o->set;
+}
+
+/* --------------------------------------------------------------- values */
+
+static void allowed_text(const struct param_key *k, char *out, size_t size)
+{
+    char lo[64], hi[64];
+    switch (k->type) {
+    case PARAM_BOOL:
+        snprintf(out, size, "true, false");
+        return;
+    case PARAM_CHOICE: {
+        size_t i, n = 0;
+        for (i = 0; k->choices[i] && n + 3 < size; i++)
+            if (k->choices[i] == '|') {
+                out[n++] = ',';
+                out[n++] = ' ';
+            } else
+                out[n++] = k->choices[i];
+        out[n] = '\0';
+        return;
+    }
+    case PARAM_STRING:
+        snprintf(out, size, "a non-empty text");
+        return;
+    default:
+        break;
+    }
+    util_format_double(lo, sizeof lo, k->min);
+    util_format_double(hi, sizeof hi, k->max);
+    if (k->max >= BIG && k->min <= -BIG)
+        snprintf(out, size, "a finite number");
+    else if (k->max >= BIG)
+        snprintf(out, size, "%s %s %s", k->type == PARAM_INT ? "an integer" : "a number",
+                 k->flags & PARAM_MIN_OPEN ? ">" : ">=", lo);
+    else if (k->min <= -BIG)
+        snprintf(out, size, "%s <= %s", k->type == PARAM_INT ? "an integer" : "a number", hi);
+    else
+        snprintf(out, size, "%s %s %s and <= %s", k->type == PARAM_INT ? "an integer" : "a number",
+                 k->flags & PARAM_MIN_OPEN ? ">" : ">=", lo, hi);
+    if (k->unit && *k->unit && strcmp(k->unit, "1") != 0) {
+        size_t n = strlen(out);
+        snprintf(out + n, size - n, ", in %s", k->unit);
+    }
+}
+
+static int parse_choice(const char *choices, const char *v)
+{
+    int idx = 0;
+    size_t lv = strlen(v);
+    const char *c = choices;
+    while (*c) {
+        const char *e = strchr(c, '|');
+        size_t len = e ? (size_t)(e - c) : strlen(c);
+        if (len == lv && strncmp(c, v, len) == 0)
+            return idx;
+        idx++;
+        if (!e)
+            break;
+        c = e + 1;
+    }
+    return -1;
+}
+
+static int choice_name(const char *choices, int idx, char *out, size_t size)
+{
+    const char *c = choices;
+    while (idx-- > 0) {
+        c = strchr(c, '|');
+        if (!c)
+            return -1;
+        c++;
+    }
+    {
+        const char *e = strchr(c, '|');
+        size_t len = e ? (size_t)(e - c) : strlen(c);
+        if (len >= size)
+            len = size - 1;
+        memcpy(out, c, len);
+        out[len] = '\0';
+    }
+    return 0;
+}
+
+static int parse_bool(const char *v)
+{
+    static const char *const yes[] = {"true", "yes", "on", "1"}, *const no[] = {"false", "no", "off", "0"};
+    size_t i;
+    for (i = 0; i < 4; i++) {
+        if (strcmp(v, yes[i]) == 0)
+            return 1;
+        if (strcmp(v, no[i]) == 0)
+            return 0;
+    }
+    return -1;
+}
+
+/* Parse and store one value; problems are recorded, not returned, except
+ * memory failure (DEM2D_ERUN). */
+static int set_value(struct params *p, struct param_section *s, const struct param_key *k, const char *value,
+                     const char *file, int line)
+{
+    void *field = (char *)s->data + k->offset;
+    char allowed[256];
+    allowed_text(k, allowed, sizeof allowed);
+    if (*value == '\0') {
+        params_error(p, file, line, s->name, k->key, "empty value (allowed: %s)", allowed);
+        return DEM2D_OK;
+    }
+    switch (k->type) {
+    case PARAM_INT:
+    case PARAM_REAL: {
+        char *end;
+        double x;
+        if ((k->flags & PARAM_AUTO) && strcmp(value, "auto") == 0) {
+            params_error(p, file, line, s->name, k->key,
+                         "'auto' needs the automatic time-step estimate, which this version does not have "
+                         "(allowed: %s)", allowed);
+            return DEM2D_OK;
+        }
+        errno = 0;
+        x = strtod(value, &end);
+        if (end == value || *end != '\0') {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a number (allowed: %s)", value, allowed);
+            return DEM2D_OK;
+        }
+        if (!isfinite(x) || errno == ERANGE) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a finite number (allowed: %s)", value,
+                         allowed);
+            return DEM2D_OK;
+        }
+        if (k->type == PARAM_INT && x != floor(x)) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not an integer (allowed: %s)", value, allowed);
+            return DEM2D_OK;
+        }
+        if (x < k->min || x > k->max || ((k->flags & PARAM_MIN_OPEN) && x == k->min)) {
+            params_error(p, file, line, s->name, k->key, "%s is out of range (allowed: %s)", value, allowed);
+            return DEM2D_OK;
+        }
+        if (k->type == PARAM_INT)
+            *(long long *)field = (long long)x;
+        else
+            *(double *)field = x;
+        break;
+    }
+    case PARAM_BOOL: {
+        int b = parse_bool(value);
+        if (b < 0) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a boolean (allowed: %s)", value, allowed);
+            return DEM2D_OK;
+        }
+        *(int *)field = b;
+        break;
+    }
+    case PARAM_CHOICE: {
+        int c = parse_choice(k->choices, value);
+        if (c < 0) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a known choice (allowed: %s)", value,
+                         allowed);
+            return DEM2D_OK;
+        }
+        *(int *)field = c;
+        break;
+    }
+    case PARAM_STRING: {
+        char *copy = util_strdup(value);
+        if (!copy)
+            return DEM2D_ERUN;
+        free(*(char **)field);
+        *(char **)field = copy;
+        break;
+    }
+    }
+    return DEM2D_OK;
+}
+
+/* ------------------------------------------------------------ the parser */
+
+struct reader {
+    struct params *p;
+    FILE *f;
+    const char *file;
+    int line;
+    int from_set;     /* 1 while applying --set */
+    int header_line;  /* line of the last [section] header read */
+    int failed;       /* memory failure */
+    char **bad_sections;
+    size_t n_bad;
+};
+
+static int already_reported(struct reader *r, const char *section)
+{
+    size_t i;
+    char **a;
+    for (i = 0; i < r->n_bad; i++)
+        if (strcmp(r->bad_sections[i], section) == 0)
+            return 1;
+    a = util_realloc(r->bad_sections, r->n_bad + 1, sizeof *a);
+    if (!a || !(a[r->n_bad] = util_strdup(section))) {
+        if (a)
+            r->bad_sections = a;
+        r->failed = 1;
+        return 1;
+    }
+    r->bad_sections = a;
+    r->n_bad++;
+    return 0;
+}
+
+static void suggest_section(const char *name, char *out, size_t size)
+{
+    char prefix[256];
+    size_t best = (size_t)-1, k, n = strcspn(name, ".");
+    const char *best_s = NULL;
+    out[0] = '\0';
+    if (n >= sizeof prefix)
+        return;
+    memcpy(prefix, name, n);
+    prefix[n] = '\0';
+    for (k = 0; k < SECTION_N; k++) {
+        size_t d = util_edit_distance(prefix, sections[k].prefix);
+        if (d < best) {
+            best = d;
+            best_s = sections[k].pattern;
+        }
+    }
+    if (best_s && best <= 2)
+        snprintf(out, size, " (did you mean [%s]?)", best_s);
+    else {
+        size_t len = 0;
+        len += (size_t)snprintf(out, size, " (allowed:");
+        for (k = 0; k < SECTION_N && len < size; k++)
+            len += (size_t)snprintf(out + len, size - len, " [%s]", sections[k].pattern);
+        if (len < size)
+            snprintf(out + len, size - len, ")");
+    }
+}
+
+static void suggest_key(const struct section_desc *d, const char *key, char *out, size_t size)
+{
+    size_t best = (size_t)-1, k, len;
+    const char *best_k = NULL;
+    for (k = 0; k < d->n_keys; k++) {
+        size_t dist = util_edit_distance(key, d->keys[k].key);
+        if (dist < best) {
+            best = dist;
+            best_k = d->keys[k].key;
+        }
+    }
+    if (best_k && best <= 2 + strlen(key) / 4) {
+        snprintf(out, size, " (did you mean %s?)", best_k);
+        return;
+    }
+    len = (size_t)snprintf(out, size, " (allowed:");
+    for (k = 0; k < d->n_keys && len < size; k++)
+        len += (size_t)snprintf(out + len, size - len, " %s", d->keys[k].key);
+    if (len < size)
+        snprintf(out + len, size - len, ")");
+}
+
+static int handle(void *user, const char *section, const char *key, const char *value)
+{
+    struct reader *r = user;
+    struct params *p = r->p;
+    struct param_section *s;
+    const struct param_key *k;
+    size_t ki;
+    char sub[2][256], hint[512];
+    int kind;
+
+    if (r->failed)
+        return 1;
+    s = find_section(p, section);
+    if (!s) {
+        kind = classify_section(section, sub);
+        if (kind < 0) {
+            if (!already_reported(r, section)) {
+                suggest_section(section, hint, sizeof hint);
+                params_error(p, r->file, r->from_set ? r->line : r->header_line, section, NULL, "unknown section%s",
+                             hint);
+            }
+            return 1;
+        }
+        s = add_section(p, (enum section_kind)kind, section, sub, r->file, r->from_set ? 0 : r->header_line);
+        if (!s) {
+            r->failed = 1;
+            return 1;
+        }
+    } else if (s->line == 0 && !r->from_set) {
+        s->line = r->header_line;
+        s->file = r->file;
+    }
+    k = find_key(&sections[s->kind], key, &ki);
+    if (!k) {
+        suggest_key(&sections[s->kind], key, hint, sizeof hint);
+        params_error(p, r->file, r->line, section, key, "unknown key%s", hint);
+        return 1;
+    }
+    if (s->origin[ki].set && !r->from_set && s->origin[ki].file == r->file) {
+        params_error(p, r->file, r->line, section, key, "duplicate key (first given on line %d)",
+                     s->origin[ki].line);
+        return 1;
+    }
+    if (set_value(p, s, k, value, r->file, r->line) != DEM2D_OK) {
+        r->failed = 1;
+        return 1;
+    }
+    s->origin[ki].set = 1;
+    s->origin[ki].file = r->file;
+    s->origin[ki].line = r->line;
+    return 1;
+}
+
+/* Hand inih one line at a time, count it, and check the line's shape so that
+ * every syntax error is reported with its line, not only the first. */
+static char *read_line(char *str, int num, void *stream)
+{
+    struct reader *r = stream;
+    char *got = fgets(str, num, r->f);
+    size_t len;
+    const char *t;
+    if (!got)
+        return NULL;
+    r->line++;
+    len = strlen(str);
+    if (len > 0 && str[len - 1] != '\n' && !feof(r->f)) {
+        int c;
+        params_error(r->p, r->file, r->line, NULL, NULL, "line longer than %d characters", num - 2);
+        while ((c = fgetc(r->f)) != EOF && c != '\n')
+            ;
+        str[0] = '\0';
+        return str;
+    }
+    for (t = str; *t == ' ' || *t == '\t'; t++)
+        ;
+    if (r->line == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF)
+        t += 3;
+    if (*t == '\0' || *t == '\n' || *t == '\r' || *t == ';' || *t == '#')
+        return str;
+    if (t != str && !(*t == '[')) {
+        /* inih would take an indented line as the continuation of the
+         * previous value; dem2d has no multi-line values. */
+        params_error(r->p, r->file, r->line, NULL, NULL, "indented line: values cannot continue on a new line");
+        str[0] = '\0';
+        return str;
+    }
+    if (*t == '[') {
+        r->header_line = r->line;
+        if (!strchr(t, ']')) {
+            params_error(r->p, r->file, r->line, NULL, NULL, "section header without ']'");
+            str[0] = '\0';
+        }
+        return str;
+    }
+    if (!strchr(t, '=')) {
+        params_error(r->p, r->file, r->line, NULL, NULL, "expected 'key = value' or '[section]'");
+        str[0] = '\0';
+        return str;
+    }
+    if (strchr(t, ':') && strchr(t, ':') < strchr(t, '=')) {
+        /* inih also splits at ':'; dem2d allows only '=' */
+        params_error(r->p, r->file, r->line, NULL, NULL, "expected 'key = value' (':' is not a separator)");
+        str[0] = '\0';
+    }
+    return str;
+}
+
+static int apply_set(struct reader *r, const char *arg, int index)
+{
+    const char *eq = strchr(arg, '=');
+    const char *dot;
+    char section[512], key[256];
+    char label[32];
+    struct params *p = r->p;
+    size_t n;
+    (void)label;
+    r->line = index;
+    if (!eq) {
+        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
+        return 0;
+    }
+    n = (size_t)(eq - arg);
+    while (n > 0 && arg[n - 1] == ' ')
+        n--;
+    if (n >= sizeof section) {
+        params_error(p, "--set", index, NULL, NULL, "'%s' is too long", arg);
+        return 0;
+    }
+    memcpy(section, arg, n);
+    section[n] = '\0';
+    dot = strrchr(section, '.');
+    if (!dot || dot == section || dot[1] == '\0') {
+        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
+        return 0;
+    }
+    strcpy(key, dot + 1);
+    section[dot - section] = '\0';
+    eq++;
+    while (*eq == ' ')
+        eq++;
+    handle(r, section, key, eq);
+    return 0;
+}
+
+static void check_required(struct params *p)
+{
+    size_t i, k;
+    for (i = 0; i < p->n_sections; i++) {
+        struct param_section *s = &p->sections[i];
+        const struct section_desc *d = &sections[s->kind];
+        for (k = 0; k < d->n_keys; k++)
+            if ((d->keys[k].flags & PARAM_REQUIRED) && !s->origin[k].set)
+                params_error(p, p->path, s->line, s->name, d->keys[k].key, "required key is missing (%s)",
+                             d->keys[k].help);
+    }
+}
+
+static int law_get(const struct param_section *s, const char *key, double *v)
+{
+    if (!params_is_set(s, key))
+        return 0;
+    (void)v;
+    return 1;
+}
+
+/* Cross-field rules, each reported with the line of the key it concerns. */
+static void validate(struct params *p)
+{
+    struct param_section *dom = params_nth(p, SECTION_DOMAIN, 0);
+    const struct domain_params *d = dom->data;
+    size_t i, j, n_mat = params_count(p, SECTION_MATERIAL);
+    const struct param_origin *o;
+
+    if (params_is_set(dom, "xmin") && params_is_set(dom, "xmax") && !(d->xmax > d->xmin)) {
+        o = params_origin(dom, "xmax");
+        params_error(p, o->file, o->line, "domain", "xmax", "must be larger than xmin");
+    }
+    if (params_is_set(dom, "ymin") && params_is_set(dom, "ymax") && !(d->ymax > d->ymin)) {
+        o = params_origin(dom, "ymax");
+        params_error(p, o->file, o->line, "domain", "ymax", "must be larger than ymin");
+    }
+    if ((!d->periodic_x || !d->periodic_y) && !params_is_set(dom, "wall_stiffness"))
+        params_error(p, p->path, dom->line, "domain", "wall_stiffness",
+                     "required when an edge is a wall (periodic_x or periodic_y is false)");
+    if (d->periodic_x && d->periodic_y && params_is_set(dom, "wall_stiffness")) {
+        o = params_origin(dom, "wall_stiffness");
+        params_error(p, o->file, o->line, "domain", "wall_stiffness", "has no effect: every edge is periodic");
+    }
+    {
+        const struct output_params *out = params_output(p);
+        struct param_section *os = params_nth(p, SECTION_OUTPUT, 0);
+        (void)os;
+        (void)out;
+    }
+    if (n_mat == 0)
+        params_error(p, p->path, 0, NULL, NULL, "no [material.NAME] section: at least one material is needed");
+
+    for (i = 0; i < params_count(p, SECTION_PAIR); i++) {
+        struct param_section *s = params_nth(p, SECTION_PAIR, i);
+        for (j = 0; j < 2; j++) {
+            char name[300];
+            snprintf(name, sizeof name, "material.%s", s->sub[j]);
+            if (!find_section(p, name))
+                params_error(p, s->file, s->line, s->name, NULL, "unknown material '%s'", s->sub[j]);
+        }
+        for (j = 0; j < i; j++) {
+            struct param_section *t = params_nth(p, SECTION_PAIR, j);
+            if ((strcmp(t->sub[0], s->sub[0]) == 0 && strcmp(t->sub[1], s->sub[1]) == 0) ||
+                (strcmp(t->sub[0], s->sub[1]) == 0 && strcmp(t->sub[1], s->sub[0]) == 0))
+                params_error(p, s->file, s->line, s->name, NULL, "the same pair as [%s] on line %d", t->name,
+                             t->line);
+        }
+        (void)law_get;
+    }
+
+    {
+        struct param_section *ps = params_nth(p, SECTION_PARTICLES, 0);
+        if (!params_is_set(ps, "file") && params_count(p, SECTION_BLOCK) == 0)
+            params_error(p, p->path, 0, NULL, NULL,
+                         "no particles: give [particles] file or a [particles.NAME] block");
+    }
+
+    for (i = 0; i < params_count(p, SECTION_BLOCK); i++) {
+        struct param_section *s = params_nth(p, SECTION_BLOCK, i);
+        struct block_params *b = s->data;
+        /* which keys each generator takes */
+        static const char *const hex_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius", "spacing",
+                                               "kinetic_energy", "motion", "vx", "vy", NULL};
+        static const char *const random_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius_min",
+                                                  "radius_max", "count", "max_attempts", "kinetic_energy",
+                                                  "motion", "vx", "vy", NULL};
+        static const char *const file_keys[] = {"file", NULL};
+        static const char *const hex_req[] = {"material", "radius", NULL};
+        static const char *const random_req[] = {"material", "radius_min", "radius_max", "count", NULL};
+        static const char *const file_req[] = {"file", NULL};
+        static const char *const *const allowed[] = {hex_keys, random_keys, file_keys};
+        static const char *const *const required[] = {hex_req, random_req, file_req};
+        static const char *const gen_names[] = {"hex", "random", "file"};
+        const struct section_desc *sd = &sections[SECTION_BLOCK];
+        size_t k;
+        if (!params_is_set(s, "generator"))
+            continue;
+        for (k = 0; k < sd->n_keys; k++) {
+            const char *key = sd->keys[k].key;
+            const char *const *a;
+            int ok = strcmp(key, "generator") == 0;
+            for (a = allowed[b->generator]; *a && !ok; a++)
+                ok = strcmp(*a, key) == 0;
+            if (!ok && s->origin[k].set)
+                params_error(p, s->origin[k].file, s->origin[k].line, s->name, key,
+                             "not used by generator %s", gen_names[b->generator]);
+        }
+        for (k = 0; required[b->generator][k]; k++)
+            if (!params_is_set(s, required[b->generator][k]))
+                params_error(p, p->path, s->line, s->name, required[b->generator][k],
+                             "required by generator %s", gen_names[b->generator]);
+        if (params_is_set(s, "material")) {
+            char name[300];
+            snprintf(name, sizeof name, "material.%s", b->material);
+            if (!find_section(p, name)) {
+                o = params_origin(s, "material");
+                params_error(p, o->file, o->line, s->name, "material", "unknown material '%s'", b->material);
+            }
+        }
+        if (b->generator == GENERATOR_RANDOM && params_is_set(s, "radius_min") && params_is_set(s, "radius_max") &&
+            b->radius_max < b->radius_min) {
+            o = params_origin(s, "radius_max");
+            params_error(p, o->file, o->line, s->name, "radius_max", "smaller than radius_min");
+        }
+        if (b->generator != GENERATOR_FILE) {
+            /* the region defaults to the domain and must lie inside it */
+            static const char *const edge[4] = {"xmin", "xmax", "ymin", "ymax"};
+            double *v[4];
+            const double dv[4] = {d->xmin, d->xmax, d->ymin, d->ymax};
+            v[0] = &b->xmin;
+            v[1] = &b->xmax;
+            v[2] = &b->ymin;
+            v[3] = &b->ymax;
+            for (k = 0; k < 4; k++) {
+                if (!params_is_set(s, edge[k]))
+                    *v[k] = dv[k];
+                else if ((k % 2 == 0 && *v[k] < dv[k]) || (k % 2 == 1 && *v[k] > dv[k])) {
+                    o = params_origin(s, edge[k]);
+                    params_error(p, o->file, o->line, s->name, edge[k], "region reaches outside the domain");
+                }
+            }
+            if (!(b->xmax > b->xmin) || !(b->ymax > b->ymin))
+                params_error(p, p->path, s->line, s->name, NULL, "empty region (need xmin < xmax, ymin < ymax)");
+        }
+        if (b->generator == GENERATOR_HEX && params_is_set(s, "radius") && !params_is_set(s, "spacing"))
+            b->spacing = 2 * b->radius;
+    }
+}
+
+void params_free(struct params *p)
+{
+    size_t i;
+    for (i = 0; i < p->n_sections; i++)
+        section_free(&p->sections[i]);
+    free(p->sections);
+    free(p->path);
+    free(p->base_dir);
+    textbuf_free(&p->errors);
+    memset(p, 0, sizeof *p);
+}
+
+int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets)
+{
+    struct reader r;
+    char sub[2][256];
+    static const enum section_kind singletons[] = {SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT,
+                                                   SECTION_PARTICLES};
+    size_t i;
+    int rc;
+    const char *slash;
+
+    memset(p, 0, sizeof *p);
+    memset(&r, 0, sizeof r);
+    p->path = util_strdup(path);
+    slash = strrchr(path, '/');
+    p->base_dir = slash ? util_calloc((size_t)(slash - path) + 2, 1) : util_strdup("");
+    if (!p->path || !p->base_dir)
+        return DEM2D_ERUN;
+    if (slash)
+        memcpy(p->base_dir, path, (size_t)(slash - path) + 1);
+    for (i = 0; i < N_OF(singletons); i++)
+        if (!add_section(p, singletons[i], sections[singletons[i]].prefix, sub, p->path, 0))
+            return DEM2D_ERUN;
+
+    r.p = p;
+    r.file = p->path;
+    r.f = fopen(path, "r");
+    if (!r.f) {
+        params_error(p, path, 0, NULL, NULL, "cannot open: %s", strerror(errno));
+        return DEM2D_EINPUT;
+    }
+    rc = ini_parse_stream(read_line, &r, handle, &r);
+    if (ferror(r.f))
+        params_error(p, path, 0, NULL, NULL, "read error: %s", strerror(errno));
+    fclose(r.f);
+    if (rc > 0 && p->n_errors == 0)
+        params_error(p, path, rc, NULL, NULL, "syntax error");
+    r.from_set = 1;
+    r.file = "--set";
+    for (i = 0; i < n_sets && !r.failed; i++)
+        apply_set(&r, sets[i], (int)i + 1);
+    for (i = 0; i < r.n_bad; i++)
+        free(r.bad_sections[i]);
+    free(r.bad_sections);
+    if (r.failed || p->errors.failed)
+        return DEM2D_ERUN;
+    check_required(p);
+    /* cross-field rules only on values that parsed, to avoid follow-on errors */
+    if (p->n_errors == 0)
+        validate(p);
+    if (p->errors.failed)
+        return DEM2D_ERUN;
+    return p->n_errors ? DEM2D_EINPUT : DEM2D_OK;
+}
+
+int params_set_output_dir(struct params *p, const char *dir)
+{
+    struct param_section *s = params_nth(p, SECTION_OUTPUT, 0);
+    struct output_params *o = s->data;
+    char *copy = util_strdup(dir);
+    size_t k;
+    if (!copy)
+        return DEM2D_ERUN;
+    free(o->dir);
+    o->dir = copy;
+    find_key(&sections[SECTION_OUTPUT], "dir", &k);
+    s->origin[k].set = 1;
+    s->origin[k].file = "-o";
+    s->origin[k].line = 0;
+    return DEM2D_OK;
+}
+
+/* ----------------------------------------------------------------- echo */
+
+static void format_value(const struct param_section *s, const struct param_key *k, char *out, size_t size)
+{
+    const void *field = (const char *)s->data + k->offset;
+    switch (k->type) {
+    case PARAM_INT:
+        snprintf(out, size, "%lld", *(const long long *)field);
+        break;
+    case PARAM_REAL:
+        util_format_double(out, size, *(const double *)field);
+        break;
+    case PARAM_BOOL:
+        snprintf(out, size, "%s", *(const int *)field ? "true" : "false");
+        break;
+    case PARAM_CHOICE:
+        choice_name(k->choices, *(const int *)field, out, size);
+        break;
+    case PARAM_STRING: {
+        const char *v = *(char *const *)field;
+        snprintf(out, size, "%s", v ? v : "");
+        break;
+    }
+    }
+}
+
+static void key_comment(struct textbuf *out, const struct param_key *k)
+{
+    char allowed[256];
+    allowed_text(k, allowed, sizeof allowed);
+    textbuf_printf(out, "; %s [%s] (%s)\n", k->help, k->unit && *k->unit ? k->unit : "-", allowed);
+}
+
+static const int section_order[SECTION_N] = {SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT, SECTION_PARTICLES,
+                                             SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK};
+
+int params_write_ini(const struct params *p, struct textbuf *out)
+{
+    int o;
+    size_t i, k;
+    textbuf_printf(out, "; dem2d resolved configuration: every key, defaults included\n");
+    for (o = 0; o < SECTION_N; o++)
+        for (i = 0; i < p->n_sections; i++) {
+            const struct param_section *s = &p->sections[i];
+            const struct section_desc *d = &sections[s->kind];
+            if ((int)s->kind != section_order[o])
+                continue;
+            textbuf_printf(out, "\n[%s]\n", s->name);
+            for (k = 0; k < d->n_keys; k++) {
+                char v[1100];
+                const struct param_key *key = &d->keys[k];
+                int has = s->origin[k].set || key->def;
+                if (s->kind == SECTION_BLOCK && !has && key->type != PARAM_REAL)
+                    continue;
+                key_comment(out, key);
+                if (s->kind == SECTION_BLOCK && !s->origin[k].set &&
+                    ((const struct block_params *)s->data)->generator == GENERATOR_FILE && !key->def)
+                    has = 0;
+                if (s->kind == SECTION_BLOCK && !has)
+                    continue;
+                if (!has) {
+                    textbuf_printf(out, "; %s is not set\n", key->key);
+                    continue;
+                }
+                format_value(s, key, v, sizeof v);
+                textbuf_printf(out, "%s = %s\n", key->key, v);
+            }
+        }
+    return out->failed ? DEM2D_ERUN : DEM2D_OK;
+}
+
+void params_write_reference(FILE *f)
+{
+    int o;
+    size_t k;
+    struct textbuf b = {0};
+    fprintf(f, "; dem2d reference configuration: every section and key with its default.\n"
+               "; Generated by `dem2d --reference`; docs/config.md is the same as a table.\n"
+               "; Keys marked 'required' have no default; NAME parts are yours to choose.\n");
+    for (o = 0; o < SECTION_N; o++) {
+        const struct section_desc *d = &sections[section_order[o]];
+        fprintf(f, "\n; %s\n[%s]\n", d->help, d->pattern);
+        for (k = 0; k < d->n_keys; k++) {
+            const struct param_key *key = &d->keys[k];
+            b.len = 0;
+            key_comment(&b, key);
+            fputs(b.s ? b.s : "", f);
+            if (key->def)
+                fprintf(f, "; %s = %s\n", key->key, key->def);
+            else
+                fprintf(f, "; %s = (%s)\n", key->key, key->flags & PARAM_REQUIRED ? "required" : "optional");
+        }
+    }
+    textbuf_free(&b);
+}
+
+void params_write_markdown(FILE *f)
+{
+    int o;
+    size_t k;
+    fprintf(f, "# dem2d configuration keys\n\n"
+               "Generated by `dem2d --doc-config` from the descriptor table in `src/params.c`;\n"
+               "a test keeps this page, `configs/reference.ini` and the program in step.\n"
+               "Every value is checked: unknown sections and keys, duplicates, wrong types,\n"
+               "out-of-range values, NaN and infinities are errors naming the file and line.\n");
+    for (o = 0; o < SECTION_N; o++) {
+        const struct section_desc *d = &sections[section_order[o]];
+        fprintf(f, "\n## `[%s]`\n\n%s.\n\n| key | type | unit | default | allowed | meaning |\n"
+                   "|---|---|---|---|---|---|\n", d->pattern, d->help);
+        for (k = 0; k < d->n_keys; k++) {
+            const struct param_key *key = &d->keys[k];
+            static const char *const tn[] = {"integer", "number", "boolean", "text", "choice"};
+            char allowed[256];
+            allowed_text(key, allowed, sizeof allowed);
+            fprintf(f, "| `%s` | %s | %s | %s | %s | %s |\n", key->key, tn[key->type],
+                    key->unit && *key->unit ? key->unit : "-",
+                    key->def ? key->def : (key->flags & PARAM_REQUIRED ? "required" : "optional"), allowed,
+                    key->help);
+        }
+    }
+}

@@ -1,0 +1,88 @@
+/** @file particles.c
+ * Structure-of-arrays particle storage. */
+#include "dem2d/particles.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define FIELDS_D(X) X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(torque) X(pe)
+
+static int grow(struct particles *p, size_t cap)
+{
+#define GROW(f)                                                   \
+    {                                                             \
+        double *q = util_realloc(p->f, cap, sizeof *p->f);        \
+        if (!q)                                                   \
+            return DEM2D_ERUN;                                    \
+        p->f = q;                                                 \
+    }
+    FIELDS_D(GROW)
+#undef GROW
+    {
+        int64_t *q = util_realloc(p->id, cap, sizeof *q);
+        if (!q)
+            return DEM2D_ERUN;
+        p->id = q;
+    }
+    {
+        int32_t *q = util_realloc(p->material, cap, sizeof *q);
+        if (!q)
+            return DEM2D_ERUN;
+        p->material = q;
+        q = util_realloc(p->motion, cap, sizeof *q);
+        if (!q)
+            return DEM2D_ERUN;
+        p->motion = q;
+    }
+    p->cap = cap;
+    return DEM2D_OK;
+}
+
+int particles_init(struct particles *p, size_t cap)
+{
+    memset(p, 0, sizeof *p);
+    return grow(p, cap ? cap : 16);
+}
+
+void particles_free(struct particles *p)
+{
+#define FREE(f) free(p->f);
+    FIELDS_D(FREE)
+#undef FREE
+    free(p->id);
+    free(p->material);
+    free(p->motion);
+    memset(p, 0, sizeof *p);
+}
+
+int particles_add(struct particles *p, double x, double y, double radius, int32_t material, int32_t motion,
+                  double vx, double vy, double omega)
+{
+    size_t i = p->n;
+    if (p->n == p->cap && grow(p, 2 * p->cap) != DEM2D_OK)
+        return DEM2D_ERUN;
+    p->id[i] = p->next_id++;
+    p->x[i] = x;
+    p->y[i] = y;
+    p->radius[i] = radius;
+    p->material[i] = material;
+    p->motion[i] = motion;
+    p->vx[i] = vx;
+    p->vy[i] = vy;
+    p->omega[i] = omega;
+    p->mass[i] = p->inertia[i] = 0;
+    p->fx[i] = p->fy[i] = p->torque[i] = p->pe[i] = 0;
+    p->n++;
+    return DEM2D_OK;
+}
+
+void particles_update_mass(struct particles *p, const struct materials *mt, size_t from)
+{
+    size_t i;
+    for (i = from; i < p->n; i++) {
+        double r = p->radius[i];
+        p->mass[i] = mt->m[p->material[i]].density * DEM2D_PI * r * r;
+        p->inertia[i] = 0.5 * p->mass[i] * r * r;
+    }
+}

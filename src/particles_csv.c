@@ -1,0 +1,217 @@
+/** @file particles_csv.c
+ * The particle CSV reader: strict, every bad row reported with its line. */
+#include "dem2d/setup.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum column { COL_X, COL_Y, COL_RADIUS, COL_MATERIAL, COL_VX, COL_VY, COL_OMEGA, COL_MOTION, COL_N };
+static const char *const column_names[COL_N] = {"x", "y", "radius", "material", "vx", "vy", "omega", "motion"};
+#define MAX_REPORTED 20
+
+static char *trim(char *s)
+{
+    char *e;
+    while (*s == ' ' || *s == '\t')
+        s++;
+    e = s + strlen(s);
+    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\n' || e[-1] == '\r'))
+        *--e = '\0';
+    return s;
+}
+
+/* Split a line in place at commas; returns the field count (fields beyond
+ * max are counted, not stored). */
+static size_t split(char *line, char **field, size_t max)
+{
+    size_t n = 0;
+    char *s = line;
+    for (;;) {
+        char *c = strchr(s, ',');
+        if (c)
+            *c = '\0';
+        if (n < max)
+            field[n] = trim(s);
+        n++;
+        if (!c)
+            return n;
+        s = c + 1;
+    }
+}
+
+static int parse_number(const char *s, double *x)
+{
+    char *end;
+    errno = 0;
+    *x = strtod(s, &end);
+    return end != s && *end == '\0' && isfinite(*x) && errno != ERANGE;
+}
+
+int setup_place(const struct domain_params *dom, double *x, double *y, double r)
+{
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    if (dom->periodic_x) {
+        *x = dom->xmin + fmod(*x - dom->xmin, lx);
+        if (*x < dom->xmin)
+            *x += lx;
+        if (*x >= dom->xmax)
+            *x = dom->xmin;
+    } else if (*x - r < dom->xmin || *x + r > dom->xmax)
+        return 0;
+    if (dom->periodic_y) {
+        *y = dom->ymin + fmod(*y - dom->ymin, ly);
+        if (*y < dom->ymin)
+            *y += ly;
+        if (*y >= dom->ymax)
+            *y = dom->ymin;
+    } else if (*y - r < dom->ymin || *y + r > dom->ymax)
+        return 0;
+    return 1;
+}
+
+int setup_read_csv(struct particles *pt, const struct materials *mt, const struct domain_params *dom,
+                   const char *path, struct params *errs)
+{
+    FILE *f = fopen(path, "r");
+    char *line = NULL, *field[COL_N + 1];
+    size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0;
+    int col_of[COL_N], line_no = 0, rc = DEM2D_OK, have_header = 0;
+    ssize_t got;
+
+    for (k = 0; k < COL_N; k++)
+        col_of[k] = -1;
+    if (!f) {
+        params_error(errs, path, 0, NULL, NULL, "cannot open particle file: %s", strerror(errno));
+        return DEM2D_EINPUT;
+    }
+    while ((got = getline(&line, &cap, f)) != -1) {
+        char *t;
+        line_no++;
+        if ((size_t)got != strlen(line)) {
+            params_error(errs, path, line_no, NULL, NULL, "NUL byte in line");
+            n_bad++;
+            continue;
+        }
+        t = trim(line);
+        if (*t == '\0' || *t == '#')
+            continue;
+        if (!have_header) {
+            size_t i, j;
+            have_header = 1;
+            n_fields = split(t, field, COL_N + 1);
+            if (n_fields > COL_N) {
+                params_error(errs, path, line_no, NULL, NULL, "header has %zu columns, at most %d are known (%s)",
+                             n_fields, COL_N, "x,y,radius,material,vx,vy,omega,motion");
+                rc = DEM2D_EINPUT;
+                break;
+            }
+            for (i = 0; i < n_fields; i++) {
+                for (j = 0; j < COL_N && strcmp(field[i], column_names[j]) != 0; j++)
+                    ;
+                if (j == COL_N) {
+                    params_error(errs, path, line_no, NULL, NULL,
+                                 "unknown column '%s' (allowed: x, y, radius, material, vx, vy, omega, motion)",
+                                 field[i]);
+                    rc = DEM2D_EINPUT;
+                } else if (col_of[j] >= 0) {
+                    params_error(errs, path, line_no, NULL, NULL, "column '%s' appears twice", field[i]);
+                    rc = DEM2D_EINPUT;
+                } else
+                    col_of[j] = (int)i;
+            }
+            for (j = 0; j < COL_MATERIAL + 1; j++)
+                if (col_of[j] < 0) {
+                    params_error(errs, path, line_no, NULL, NULL,
+                                 "header lacks the column '%s' (needed: x, y, radius, material)", column_names[j]);
+                    rc = DEM2D_EINPUT;
+                }
+            if (rc != DEM2D_OK)
+                break;
+            continue;
+        }
+        {
+            size_t nf = split(t, field, COL_N + 1);
+            double v[COL_N] = {0};
+            int material = -1, motion = MOTION_FREE, ok = 1;
+            if (nf != n_fields) {
+                if (n_bad++ < MAX_REPORTED)
+                    params_error(errs, path, line_no, NULL, NULL, "%zu fields, the header has %zu", nf, n_fields);
+                continue;
+            }
+            for (k = 0; k < COL_N && ok; k++) {
+                const char *s;
+                if (col_of[k] < 0)
+                    continue;
+                s = field[col_of[k]];
+                if (k == COL_MATERIAL) {
+                    material = materials_find(mt, s);
+                    if (material < 0) {
+                        if (n_bad++ < MAX_REPORTED)
+                            params_error(errs, path, line_no, NULL, "material", "unknown material '%s'", s);
+                        ok = 0;
+                    }
+                } else if (k == COL_MOTION) {
+                    if (strcmp(s, "free") == 0)
+                        motion = MOTION_FREE;
+                    else if (strcmp(s, "fixed") == 0)
+                        motion = MOTION_FIXED;
+                    else if (strcmp(s, "prescribed") == 0)
+                        motion = MOTION_PRESCRIBED;
+                    else {
+                        if (n_bad++ < MAX_REPORTED)
+                            params_error(errs, path, line_no, NULL, "motion",
+                                         "'%s' is not a motion (allowed: free, fixed, prescribed)", s);
+                        ok = 0;
+                    }
+                } else if (!parse_number(s, &v[k])) {
+                    if (n_bad++ < MAX_REPORTED)
+                        params_error(errs, path, line_no, NULL, column_names[k], "'%s' is not a finite number", s);
+                    ok = 0;
+                }
+            }
+            if (!ok)
+                continue;
+            if (!(v[COL_RADIUS] > 0)) {
+                if (n_bad++ < MAX_REPORTED)
+                    params_error(errs, path, line_no, NULL, "radius", "%s is not positive", field[col_of[COL_RADIUS]]);
+                continue;
+            }
+            if (!setup_place(dom, &v[COL_X], &v[COL_Y], v[COL_RADIUS])) {
+                if (n_bad++ < MAX_REPORTED)
+                    params_error(errs, path, line_no, NULL, NULL,
+                                 "disk at (%s, %s) with radius %s reaches outside the domain through a wall",
+                                 field[col_of[COL_X]], field[col_of[COL_Y]], field[col_of[COL_RADIUS]]);
+                continue;
+            }
+            if (n_bad == 0 && particles_add(pt, v[COL_X], v[COL_Y], v[COL_RADIUS], material, motion, v[COL_VX],
+                                            v[COL_VY], v[COL_OMEGA]) != DEM2D_OK) {
+                rc = DEM2D_ERUN;
+                break;
+            }
+            n_rows++;
+        }
+    }
+    if (rc == DEM2D_OK && ferror(f)) {
+        params_error(errs, path, 0, NULL, NULL, "read error: %s", strerror(errno));
+        rc = DEM2D_EINPUT;
+    }
+    free(line);
+    fclose(f);
+    if (rc != DEM2D_OK)
+        return rc;
+    if (!have_header) {
+        params_error(errs, path, 0, NULL, NULL, "empty particle file (no header x,y,radius,material)");
+        return DEM2D_EINPUT;
+    }
+    if (n_bad > MAX_REPORTED)
+        params_error(errs, path, 0, NULL, NULL, "%zu more bad rows not shown", n_bad - MAX_REPORTED);
+    if (n_bad)
+        return DEM2D_EINPUT;
+    if (n_rows == 0) {
+        params_error(errs, path, 0, NULL, NULL, "no particle rows after the header");
+        return DEM2D_EINPUT;
+    }
+    return DEM2D_OK;
+}

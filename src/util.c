@@ -1,0 +1,133 @@
+/** @file util.c
+ * Checked allocation, diagnostics and small string helpers. */
+#include "dem2d/util.h"
+
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+void util_message(const char *kind, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "dem2d: %s: ", kind);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+void *util_calloc(size_t n, size_t size)
+{
+    void *p;
+    if (n == 0 || size == 0) {
+        n = 1;
+        size = 1;
+    }
+    p = calloc(n, size);
+    if (!p)
+        DEM2D_ERROR("out of memory allocating %zu x %zu bytes", n, size);
+    return p;
+}
+
+void *util_realloc(void *p, size_t n, size_t size)
+{
+    void *q;
+    if (size != 0 && n > SIZE_MAX / size) {
+        DEM2D_ERROR("allocation of %zu x %zu bytes overflows", n, size);
+        return NULL;
+    }
+    q = realloc(p, (n != 0 && size != 0) ? n * size : 1);
+    if (!q)
+        DEM2D_ERROR("out of memory allocating %zu x %zu bytes", n, size);
+    return q;
+}
+
+char *util_strdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = util_calloc(n, 1);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+void textbuf_printf(struct textbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    int need;
+    if (b->failed)
+        return;
+    for (;;) {
+        size_t room = b->cap - b->len;
+        va_start(ap, fmt);
+        need = vsnprintf(b->s ? b->s + b->len : NULL, room, fmt, ap);
+        va_end(ap);
+        if (need < 0) {
+            b->failed = 1;
+            return;
+        }
+        if ((size_t)need < room) {
+            b->len += (size_t)need;
+            return;
+        }
+        {
+            size_t cap = b->cap ? b->cap : 256;
+            char *s;
+            while (cap - b->len <= (size_t)need)
+                cap *= 2;
+            s = util_realloc(b->s, cap, 1);
+            if (!s) {
+                b->failed = 1;
+                return;
+            }
+            b->s = s;
+            b->cap = cap;
+        }
+    }
+}
+
+void textbuf_free(struct textbuf *b)
+{
+    free(b->s);
+    b->s = NULL;
+    b->len = b->cap = 0;
+}
+
+void util_format_double(char *out, size_t size, double x)
+{
+    int prec;
+    for (prec = 15; prec <= 17; prec++) {
+        snprintf(out, size, "%.*g", prec, x);
+        if (strtod(out, NULL) == x)
+            return;
+    }
+}
+
+size_t util_edit_distance(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b), i, j;
+    size_t *row = util_calloc(lb + 1, sizeof *row), d;
+    if (!row)
+        return (size_t)-1;
+    for (j = 0; j <= lb; j++)
+        row[j] = j;
+    for (i = 1; i <= la; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (j = 1; j <= lb; j++) {
+            size_t up = row[j];
+            size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+            size_t best = diag + cost;
+            if (up + 1 < best)
+                best = up + 1;
+            if (row[j - 1] + 1 < best)
+                best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    d = row[lb];
+    free(row);
+    return d;
+}

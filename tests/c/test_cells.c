@@ -1,0 +1,179 @@
+/** @file test_cells.c
+ * The cell list against brute force on random polydisperse disks (radius
+ * ratio up to 10), walls and periodic edges, and the tiny-box fallback:
+ * identical pair sets, and forces and energies equal to rounding.
+ * Newton's third law: the forces sum to zero to rounding. */
+#include <gsl/gsl_rng.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "dem2d/cells.h"
+#include "dem2d/forces.h"
+#include "dem2d/pair.h"
+
+struct ctx {
+    const struct materials *mt;
+};
+
+static double range2(const struct particles *p, size_t i, size_t j, void *vctx)
+{
+    const struct ctx *c = vctx;
+    double s = p->radius[i] + p->radius[j];
+    return materials_law(c->mt, p->material[i], p->material[j])->cutoff2 * s * s;
+}
+
+static int cmp_pair(const void *a, const void *b)
+{
+    const size_t *x = a, *y = b;
+    if (x[0] != y[0])
+        return x[0] < y[0] ? -1 : 1;
+    return x[1] < y[1] ? -1 : x[1] > y[1];
+}
+
+static void min_image(const struct domain_params *d, double *dx, double *dy)
+{
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
+    if (d->periodic_x)
+        *dx -= lx * nearbyint(*dx / lx);
+    if (d->periodic_y)
+        *dy -= ly * nearbyint(*dy / ly);
+}
+
+/* Two materials; radii log-uniform over [rmin, ratio * rmin]. */
+static void make_system(struct particles *p, struct materials *mt, const struct domain_params *d, size_t n,
+                        double ratio, gsl_rng *rng)
+{
+    size_t i;
+    struct law_params l[2] = {{1.0, 0.8, 3.0, 4.0, 0}, {0.5, 1.0, 2.0, 4.0, 1}};
+    struct law_params mixed = {sqrt(0.5), sqrt(0.8), 3.0, 4.0, 1};
+    memset(mt, 0, sizeof *mt);
+    mt->n = 2;
+    mt->m = calloc(2, sizeof *mt->m);
+    mt->law = calloc(4, sizeof *mt->law);
+    mt->m[0].density = 1000;
+    mt->m[1].density = 2650;
+    materials_resolve_law(&mt->law[0], &l[0]);
+    materials_resolve_law(&mt->law[3], &l[1]);
+    materials_resolve_law(&mt->law[1], &mixed);
+    materials_resolve_law(&mt->law[2], &mixed);
+    mt->max_cutoff_factor = 3.0;
+    particles_init(p, 16);
+    for (i = 0; i < n; i++) {
+        double r = 0.02 * exp(log(ratio) * gsl_rng_uniform(rng));
+        double x = d->xmin + (d->xmax - d->xmin) * gsl_rng_uniform(rng);
+        double y = d->ymin + (d->ymax - d->ymin) * gsl_rng_uniform(rng);
+        particles_add(p, x, y, r, (int32_t)(i % 2), MOTION_FREE, 0, 0, 0);
+    }
+    particles_update_mass(p, mt, 0);
+}
+
+static void run_case(const char *label, int px, int py, double lx, double ly, size_t n, double ratio,
+                     unsigned long seed)
+{
+    struct domain_params d = {0, lx, 0, ly, px, py, 1e3};
+    struct particles p;
+    struct materials mt;
+    struct cells c;
+    struct ctx ctx;
+    struct force_totals tot;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t *pairs, *ref, n_ref = 0, i, j;
+    long n_pairs;
+    double *fx, *fy, *pe, e_ref = 0, fmax = 0, dfmax = 0, sum_fx = 0, sum_fy = 0, sum_abs = 0;
+
+    gsl_rng_set(rng, seed);
+    make_system(&p, &mt, &d, n, ratio, rng);
+    ctx.mt = &mt;
+    memset(&c, 0, sizeof c);
+    CHECK(cells_build(&c, &p, &d, forces_range(&p, &mt)) == DEM2D_OK, "%s: build", label);
+    n_pairs = cells_collect_pairs(&c, &p, range2, &ctx, &pairs);
+    CHECK(n_pairs >= 0, "%s: collect", label);
+    for (i = 0; i < (size_t)n_pairs; i++)
+        if (pairs[2 * i] > pairs[2 * i + 1]) {
+            size_t t = pairs[2 * i];
+            pairs[2 * i] = pairs[2 * i + 1];
+            pairs[2 * i + 1] = t;
+        }
+    qsort(pairs, (size_t)n_pairs, 2 * sizeof *pairs, cmp_pair);
+
+    /* brute force: every pair with the minimum image */
+    ref = malloc(n * n * sizeof *ref);
+    fx = calloc(n, sizeof *fx);
+    fy = calloc(n, sizeof *fy);
+    pe = calloc(n, sizeof *pe);
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n; j++) {
+            double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+            struct pair_result res = {0, 0, 0};
+            min_image(&d, &dx, &dy);
+            if (dx * dx + dy * dy >= range2(&p, i, j, &ctx))
+                continue;
+            ref[2 * n_ref] = i;
+            ref[2 * n_ref + 1] = j;
+            n_ref++;
+            pair_mie_spring(materials_law(&mt, p.material[i], p.material[j]), p.radius[i] + p.radius[j],
+                            dx * dx + dy * dy, &res);
+            fx[i] += res.f_over_r * dx;
+            fy[i] += res.f_over_r * dy;
+            fx[j] -= res.f_over_r * dx;
+            fy[j] -= res.f_over_r * dy;
+            pe[i] += 0.5 * (res.w_mie + res.w_spring);
+            pe[j] += 0.5 * (res.w_mie + res.w_spring);
+            e_ref += res.w_mie + res.w_spring;
+        }
+    CHECK((size_t)n_pairs == n_ref, "%s: %ld pairs from cells, %zu by brute force", label, n_pairs, n_ref);
+    CHECK(n_ref > n / 2, "%s: the case has pairs (%zu)", label, n_ref);
+    if ((size_t)n_pairs == n_ref)
+        CHECK(memcmp(pairs, ref, 2 * n_ref * sizeof *ref) == 0, "%s: pair sets differ", label);
+
+    /* forces_compute through the cells, walls off (every disk inside) */
+    d.wall_stiffness = 0;
+    forces_compute(&p, &c, &mt, &d, &tot);
+    for (i = 0; i < n; i++) {
+        double f = hypot(fx[i], fy[i]);
+        fmax = f > fmax ? f : fmax;
+        dfmax = fmax > 0 ? fmax : 1;
+        sum_fx += p.fx[i];
+        sum_fy += p.fy[i];
+        sum_abs += fabs(p.fx[i]) + fabs(p.fy[i]);
+    }
+    dfmax = 0;
+    for (i = 0; i < n; i++) {
+        double e = hypot(p.fx[i] - fx[i], p.fy[i] - fy[i]);
+        dfmax = e > dfmax ? e : dfmax;
+        CHECK_CLOSE(p.pe[i], pe[i], 1e-11, 1e-12 * fabs(e_ref) / (double)n);
+    }
+    CHECK(dfmax <= 1e-12 * fmax, "%s: force differs by %g of the largest force %g", label, dfmax / fmax, fmax);
+    CHECK_CLOSE(tot.mie + tot.spring, e_ref, 1e-12, 0);
+    CHECK(tot.n_pairs == (long)n_ref, "%s: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
+    CHECK(fabs(sum_fx) <= 1e-13 * sum_abs && fabs(sum_fy) <= 1e-13 * sum_abs,
+          "%s: Newton's third law: sum F = (%g, %g) of %g", label, sum_fx, sum_fy, sum_abs);
+    printf("%s: %zu disks, %zu pairs, %d x %d cells%s, max force error %.2g\n", label, n, n_ref, c.nx, c.ny,
+           c.brute ? " (all-pairs fallback)" : "", dfmax / fmax);
+
+    free(ref);
+    free(pairs);
+    free(fx);
+    free(fy);
+    free(pe);
+    cells_free(&c);
+    particles_free(&p);
+    materials_free(&mt);
+    gsl_rng_free(rng);
+}
+
+int main(void)
+{
+    /* rmax = 0.2 with ratio 10, range 3 * 2 * 0.2 = 1.2 m */
+    run_case("walls", 0, 0, 10.0, 8.0, 1500, 10.0, 1);
+    run_case("periodic", 1, 1, 10.0, 8.0, 1500, 10.0, 2);
+    run_case("periodic x", 1, 0, 9.7, 6.1, 1200, 10.0, 3);
+    run_case("periodic y", 0, 1, 6.3, 9.1, 1200, 10.0, 4);
+    run_case("monodisperse periodic", 1, 1, 4.0, 4.0, 3000, 1.0, 5);
+    /* fewer than three cells along a periodic axis: the all-pairs fallback */
+    run_case("tiny periodic box", 1, 1, 2.5, 3.3, 150, 10.0, 6);
+    run_case("tiny box, walls", 0, 0, 1.0, 1.1, 60, 10.0, 7);
+    return check_result("test_cells");
+}
