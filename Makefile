@@ -13,7 +13,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 HEADLINE := configs/melt.ini
 HEADLINE_DIR := runs/melt
 
-.PHONY: all build run test bench deps clean
+.PHONY: all build run test bench deps docs clean
 
 all: build
 
@@ -51,6 +51,11 @@ test: build $(VENV)/.installed
 
 bench: build $(VENV)/.installed
 	$(PY) bench/bench.py
+
+# the generated reference of every configuration key (a test keeps them in sync)
+docs: build
+	./$(BUILD)/dem2d --reference > configs/reference.ini
+	./$(BUILD)/dem2d --doc-config > docs/config.md
 
 clean:
 	rm -rf $(BUILD) $(STAMPS) runs

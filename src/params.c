@@ -698,10 +698,8 @@ static int apply_set(struct reader *r, const char *arg, int index)
     const char *eq = strchr(arg, '=');
     const char *dot;
     char section[512], key[256];
-    char label[32];
     struct params *p = r->p;
     size_t n;
-    (void)label;
     r->line = index;
     if (!eq) {
         params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
@@ -743,12 +741,30 @@ static void check_required(struct params *p)
     }
 }
 
-static int law_get(const struct param_section *s, const char *key, double *v)
+/* which keys each generator takes */
+static const char *const hex_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius", "spacing",
+                                       "kinetic_energy", "motion", "vx", "vy", NULL};
+static const char *const random_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius_min",
+                                          "radius_max", "count", "max_attempts", "kinetic_energy",
+                                          "motion", "vx", "vy", NULL};
+static const char *const file_keys[] = {"file", NULL};
+static const char *const hex_req[] = {"material", "radius", NULL};
+static const char *const random_req[] = {"material", "radius_min", "radius_max", "count", NULL};
+static const char *const file_req[] = {"file", NULL};
+static const char *const *const generator_keys[] = {hex_keys, random_keys, file_keys};
+static const char *const *const generator_required[] = {hex_req, random_req, file_req};
+static const char *const generator_names[] = {"hex", "random", "file"};
+
+/* Does the block's generator take this key? ("generator" itself always.) */
+static int block_uses(int generator, const char *key)
 {
-    if (!params_is_set(s, key))
-        return 0;
-    (void)v;
-    return 1;
+    const char *const *a;
+    if (strcmp(key, "generator") == 0)
+        return 1;
+    for (a = generator_keys[generator]; *a; a++)
+        if (strcmp(*a, key) == 0)
+            return 1;
+    return 0;
 }
 
 /* Cross-field rules, each reported with the line of the key it concerns. */
@@ -774,12 +790,6 @@ static void validate(struct params *p)
         o = params_origin(dom, "wall_stiffness");
         params_error(p, o->file, o->line, "domain", "wall_stiffness", "has no effect: every edge is periodic");
     }
-    {
-        const struct output_params *out = params_output(p);
-        struct param_section *os = params_nth(p, SECTION_OUTPUT, 0);
-        (void)os;
-        (void)out;
-    }
     if (n_mat == 0)
         params_error(p, p->path, 0, NULL, NULL, "no [material.NAME] section: at least one material is needed");
 
@@ -798,7 +808,6 @@ static void validate(struct params *p)
                 params_error(p, s->file, s->line, s->name, NULL, "the same pair as [%s] on line %d", t->name,
                              t->line);
         }
-        (void)law_get;
     }
 
     {
@@ -811,37 +820,18 @@ static void validate(struct params *p)
     for (i = 0; i < params_count(p, SECTION_BLOCK); i++) {
         struct param_section *s = params_nth(p, SECTION_BLOCK, i);
         struct block_params *b = s->data;
-        /* which keys each generator takes */
-        static const char *const hex_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius", "spacing",
-                                               "kinetic_energy", "motion", "vx", "vy", NULL};
-        static const char *const random_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius_min",
-                                                  "radius_max", "count", "max_attempts", "kinetic_energy",
-                                                  "motion", "vx", "vy", NULL};
-        static const char *const file_keys[] = {"file", NULL};
-        static const char *const hex_req[] = {"material", "radius", NULL};
-        static const char *const random_req[] = {"material", "radius_min", "radius_max", "count", NULL};
-        static const char *const file_req[] = {"file", NULL};
-        static const char *const *const allowed[] = {hex_keys, random_keys, file_keys};
-        static const char *const *const required[] = {hex_req, random_req, file_req};
-        static const char *const gen_names[] = {"hex", "random", "file"};
         const struct section_desc *sd = &sections[SECTION_BLOCK];
         size_t k;
         if (!params_is_set(s, "generator"))
             continue;
-        for (k = 0; k < sd->n_keys; k++) {
-            const char *key = sd->keys[k].key;
-            const char *const *a;
-            int ok = strcmp(key, "generator") == 0;
-            for (a = allowed[b->generator]; *a && !ok; a++)
-                ok = strcmp(*a, key) == 0;
-            if (!ok && s->origin[k].set)
-                params_error(p, s->origin[k].file, s->origin[k].line, s->name, key,
-                             "not used by generator %s", gen_names[b->generator]);
-        }
-        for (k = 0; required[b->generator][k]; k++)
-            if (!params_is_set(s, required[b->generator][k]))
-                params_error(p, p->path, s->line, s->name, required[b->generator][k],
-                             "required by generator %s", gen_names[b->generator]);
+        for (k = 0; k < sd->n_keys; k++)
+            if (s->origin[k].set && !block_uses(b->generator, sd->keys[k].key))
+                params_error(p, s->origin[k].file, s->origin[k].line, s->name, sd->keys[k].key,
+                             "not used by generator %s", generator_names[b->generator]);
+        for (k = 0; generator_required[b->generator][k]; k++)
+            if (!params_is_set(s, generator_required[b->generator][k]))
+                params_error(p, p->path, s->line, s->name, generator_required[b->generator][k],
+                             "required by generator %s", generator_names[b->generator]);
         if (params_is_set(s, "material")) {
             char name[300];
             snprintf(name, sizeof name, "material.%s", b->material);
@@ -993,7 +983,7 @@ static void key_comment(struct textbuf *out, const struct param_key *k)
 {
     char allowed[256];
     allowed_text(k, allowed, sizeof allowed);
-    textbuf_printf(out, "; %s [%s] (%s)\n", k->help, k->unit && *k->unit ? k->unit : "-", allowed);
+    textbuf_printf(out, "; %s (allowed: %s)\n", k->help, allowed);
 }
 
 static const int section_order[SECTION_N] = {SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT, SECTION_PARTICLES,
@@ -1014,19 +1004,16 @@ int params_write_ini(const struct params *p, struct textbuf *out)
             for (k = 0; k < d->n_keys; k++) {
                 char v[1100];
                 const struct param_key *key = &d->keys[k];
-                int has = s->origin[k].set || key->def;
-                if (s->kind == SECTION_BLOCK && !has && key->type != PARAM_REAL)
-                    continue;
-                key_comment(out, key);
-                if (s->kind == SECTION_BLOCK && !s->origin[k].set &&
-                    ((const struct block_params *)s->data)->generator == GENERATOR_FILE && !key->def)
-                    has = 0;
-                if (s->kind == SECTION_BLOCK && !has)
-                    continue;
-                if (!has) {
+                if (s->kind == SECTION_BLOCK) {
+                    /* after validation every key the generator takes has a value */
+                    if (!block_uses(((const struct block_params *)s->data)->generator, key->key))
+                        continue;
+                } else if (!s->origin[k].set && !key->def) {
+                    key_comment(out, key);
                     textbuf_printf(out, "; %s is not set\n", key->key);
                     continue;
                 }
+                key_comment(out, key);
                 format_value(s, key, v, sizeof v);
                 textbuf_printf(out, "%s = %s\n", key->key, v);
             }
