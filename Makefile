@@ -33,6 +33,8 @@ deps: $(STAMPS)/deb $(VENV)/.installed
 $(VENV)/.installed: requirements.txt $(STAMPS)/deb
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r requirements.txt
+	@# the analysis package, importable from the venv without installing a copy
+	$(PY) -c "import os, site; open(os.path.join(site.getsitepackages()[0], 'dem2d_analysis.pth'), 'w').write(os.path.abspath('analysis') + '\\n')"
 	@touch $@
 
 $(BUILD)/build.ninja: $(STAMPS)/deb

@@ -1,0 +1,188 @@
+"""Reading and writing dem2d files.
+
+A run directory holds ``config.ini`` (the resolved configuration),
+``energy.csv`` (one row per logged step) and ``snapshots/snap_<step>.h5``.
+Units are SI throughout (m, s, kg, J, N; unit thickness in 2D).
+"""
+import configparser
+import dataclasses
+import math
+import os
+import re
+
+import numpy as np
+
+#: Columns of energy.csv, in order.
+ENERGY_COLUMNS = ("step", "time", "kinetic", "potential", "total",
+                  "n_particles", "mie", "spring", "px", "py")
+_INT_COLUMNS = ("step", "n_particles")
+#: File name of a complete snapshot: snap_<step zero-padded to 10 digits>.h5
+SNAPSHOT_RE = re.compile(r"snap_(\d{10})\.h5")
+
+
+def _as_str(value):
+    """HDF5 strings come back as str, bytes or numpy bytes; return str."""
+    if isinstance(value, (bytes, np.bytes_)):
+        return value.decode("utf-8")
+    return str(value)
+
+
+def read_energy(run_dir):
+    """Read ``run_dir/energy.csv`` into a numpy structured array.
+
+    Fields are named by the header; ``step`` and ``n_particles`` are int64,
+    the rest float64 (time in s, energies in J, momenta in kg m/s).
+    Raises ValueError when the file is missing, has no header or no data row.
+    """
+    path = os.path.join(run_dir, "energy.csv")
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: no such file")
+    with open(path) as f:
+        header = f.readline().strip()
+        has_data = any(line.strip() for line in f)
+    if not header:
+        raise ValueError(f"{path}: empty file (no header)")
+    if not has_data:
+        raise ValueError(f"{path}: no data row")
+    names = header.split(",")
+    dtype = [(n, np.int64 if n in _INT_COLUMNS else np.float64) for n in names]
+    return np.genfromtxt(path, delimiter=",", skip_header=1, dtype=dtype,
+                         ndmin=1)
+
+
+def list_snapshots(run_dir):
+    """Sorted paths of the complete snapshots ``run_dir/snapshots/snap_*.h5``.
+
+    Files whose name does not match ``snap_<10 digits>.h5`` (temporaries)
+    are left out. Returns an empty list when there is no snapshot folder.
+    """
+    folder = os.path.join(run_dir, "snapshots")
+    if not os.path.isdir(folder):
+        return []
+    names = sorted(n for n in os.listdir(folder) if SNAPSHOT_RE.fullmatch(n))
+    return [os.path.join(folder, n) for n in names]
+
+
+def snapshot_step(path):
+    """Step number encoded in a snapshot file name; ValueError if none."""
+    m = SNAPSHOT_RE.fullmatch(os.path.basename(path))
+    if not m:
+        raise ValueError(f"{path}: not a snap_<10 digits>.h5 file name")
+    return int(m.group(1))
+
+
+@dataclasses.dataclass
+class Snapshot:
+    """One snapshot: root attributes and the arrays of /particles and /materials.
+
+    ``particles`` maps dataset name to array (x, y in m; vx, vy in m/s;
+    omega in rad/s; radius in m; fx, fy in N; pe in J; id, material, motion
+    integers). ``materials`` maps dataset name to array, ``name`` as a list of str.
+    """
+    path: str
+    step: int
+    time: float
+    config: str
+    version: str
+    seed: int
+    attrs: dict
+    particles: dict
+    materials: dict
+    units: dict
+
+    @property
+    def n(self):
+        """Number of particles."""
+        return len(self.particles["id"])
+
+
+def read_snapshot(path):
+    """Read one HDF5 snapshot into a :class:`Snapshot`. ValueError if it lacks /particles."""
+    import h5py
+
+    with h5py.File(path, "r") as h:
+        attrs = {k: h.attrs[k] for k in h.attrs}
+        if "particles" not in h:
+            raise ValueError(f"{path}: group /particles is missing")
+        particles = {k: d[()] for k, d in h["particles"].items()}
+        units = {k: _as_str(d.attrs["units"])
+                 for k, d in h["particles"].items() if "units" in d.attrs}
+        materials = {}
+        if "materials" in h:
+            materials = {k: d[()] for k, d in h["materials"].items()}
+            if "name" in materials:
+                materials["name"] = [_as_str(s) for s in materials["name"]]
+    return Snapshot(path=path,
+                    step=int(attrs.get("step", -1)),
+                    time=float(attrs.get("time", math.nan)),
+                    config=_as_str(attrs.get("config", "")),
+                    version=_as_str(attrs.get("version", "")),
+                    seed=int(attrs.get("seed", -1)),
+                    attrs=attrs, particles=particles, materials=materials,
+                    units=units)
+
+
+def read_config(run_dir):
+    """Parse ``run_dir/config.ini`` (the resolved configuration) with configparser.
+
+    Interpolation is off and keys keep their case. Raises ValueError when the
+    file is missing.
+    """
+    path = os.path.join(run_dir, "config.ini")
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: no such file")
+    cp = configparser.ConfigParser(interpolation=None,
+                                   inline_comment_prefixes=(";", "#"))
+    cp.optionxform = str
+    cp.read(path)
+    return cp
+
+
+def _format_value(v):
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    return str(v)
+
+
+def write_config(path, sections):
+    """Write an INI file from ``{section: {key: value}}``.
+
+    Booleans become true/false, floats their shortest round-trip repr.
+    Returns ``path``.
+    """
+    with open(path, "w") as f:
+        for name, keys in sections.items():
+            f.write(f"[{name}]\n")
+            for k, v in keys.items():
+                f.write(f"{k} = {_format_value(v)}\n")
+            f.write("\n")
+    return path
+
+
+def write_particles_csv(path, x, y, radius, material, vx=None, vy=None,
+                        omega=None, motion=None):
+    """Write a particle file ``x,y,radius,material[,vx,vy,omega,motion]``.
+
+    x, y, radius in m, vx, vy in m/s, omega in rad/s; material by name and
+    motion as free|fixed|prescribed (str sequences). Numbers are written with
+    17 significant digits so they round-trip exactly. Returns ``path``.
+    """
+    cols = {"x": x, "y": y, "radius": radius, "material": material}
+    for name, val in (("vx", vx), ("vy", vy), ("omega", omega),
+                      ("motion", motion)):
+        if val is not None:
+            cols[name] = val
+    n = len(x)
+    if any(len(v) != n for v in cols.values()):
+        raise ValueError("particle columns differ in length")
+
+    def fmt(v):
+        return v if isinstance(v, str) else "%.17g" % v
+
+    with open(path, "w") as f:
+        f.write(",".join(cols) + "\n")
+        for i in range(n):
+            f.write(",".join(fmt(c[i]) for c in cols.values()) + "\n")
+    return path
