@@ -53,7 +53,9 @@ static int csv_close(void *state)
     struct csv_state *s = state;
     int rc = DEM2D_OK;
     if (s->f) {
-        if (fflush(s->f) != 0 || fsync(fileno(s->f)) != 0 || fclose(s->f) != 0) {
+        int bad = fflush(s->f) != 0 || fsync(fileno(s->f)) != 0;
+        bad |= fclose(s->f) != 0;
+        if (bad) {
             DEM2D_ERROR("%s: closing failed: %s", s->path, strerror(errno));
             rc = DEM2D_ERUN;
         }

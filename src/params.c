@@ -122,20 +122,20 @@ static const struct param_key block_keys[] = {
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
 
 static const struct section_desc sections[SECTION_N] = {
-    {"run", 0, "run", sizeof(struct run_params), run_keys, N_OF(run_keys), "length and time step of the run"},
+    {"run", 0, "run", sizeof(struct run_params), run_keys, N_OF(run_keys), "Length and time step of the run"},
     {"domain", 0, "domain", sizeof(struct domain_params), domain_keys, N_OF(domain_keys),
-     "the simulation box; a non-periodic edge is a rigid, non-attracting wall"},
+     "The simulation box; a non-periodic edge is a rigid, non-attracting wall"},
     {"output", 0, "output", sizeof(struct output_params), output_keys, N_OF(output_keys),
-     "where and how often results are written"},
+     "Where and how often results are written"},
     {"particles", 0, "particles", sizeof(struct particles_params), particles_keys, N_OF(particles_keys),
-     "particles read from a CSV file"},
+     "Particles read from a CSV file"},
     {"material", 1, "material.NAME", sizeof(struct material_params), material_keys, N_OF(material_keys),
-     "a material and its own pair law (MODEL.md 2-3)"},
+     "A material and its own pair law (MODEL.md 2-3)"},
     {"pair", 2, "pair.NAME1.NAME2", sizeof(struct pair_params), pair_keys, N_OF(pair_keys),
-     "overrides the law between two materials; unset keys follow the mixing rule "
+     "Overrides the law between two materials; unset keys follow the mixing rule "
      "(gamma, correction, stiffness_factor: geometric mean; cutoff_factor: larger; energy_shift: either)"},
     {"particles", 1, "particles.NAME", sizeof(struct block_params), block_keys, N_OF(block_keys),
-     "a block of particles from a generator; several blocks add to one system"},
+     "A block of particles from a generator; several blocks add to one system"},
 };
 
 const struct section_desc *params_section_desc(enum section_kind kind)
