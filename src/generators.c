@@ -221,7 +221,7 @@ int setup_generate(struct particles *pt, const struct materials *mt, const struc
         textbuf_printf(&path, "%s%s", b->file[0] == '/' ? "" : prm->base_dir, b->file);
         if (path.failed)
             return DEM2D_ERUN;
-        rc = setup_read_csv(pt, mt, dom, path.s, errs);
+        rc = setup_read_csv(pt, mt, prm, path.s, errs);
         textbuf_free(&path);
         return rc;
     }
@@ -237,6 +237,12 @@ int setup_generate(struct particles *pt, const struct materials *mt, const struc
     if (pt->n == from) {
         params_error(errs, errs->path, s->line, s->name, NULL, "the block holds no disk (region too small?)");
         return DEM2D_EINPUT;
+    }
+    if (b->group) {
+        size_t i;
+        int g = setup_group_index(prm, b->group);
+        for (i = from; i < pt->n; i++)
+            pt->group[i] = g;
     }
     particles_update_mass(pt, mt, from);
     return give_velocities(pt, from, b, rng, errs, s);

@@ -1,21 +1,53 @@
 /** @file integrate.c
- * Velocity Verlet steps and the kinetic energy and momentum sums. */
+ * Velocity Verlet steps with damping, the kinetic energy and momentum sums
+ * and the critical time step. */
 #include "dem2d/integrate.h"
 
 #include <math.h>
 
-void integrate_kick(struct particles *p, double half_dt)
+static double sign(double v)
+{
+    return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0;
+}
+
+void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
+                    double half_dt, struct dissipation *d)
 {
     size_t i;
+    double gx = dom->gravity_x, gy = dom->gravity_y;
+    double e_local = 0, e_visc = 0, e_contact = 0;
     for (i = 0; i < p->n; i++) {
-        double h;
+        const struct material *m;
+        double mass, fx, fy, lx, ly, cx, cy, vx0, vy0;
         if (p->motion[i] != MOTION_FREE)
             continue;
-        h = half_dt / p->mass[i];
-        p->vx[i] += h * p->fx[i];
-        p->vy[i] += h * p->fy[i];
-        p->omega[i] += half_dt * p->torque[i] / p->inertia[i];
+        m = &mt->m[p->material[i]];
+        mass = p->mass[i];
+        fx = p->fx[i] + p->fdx[i] + mass * gx;
+        fy = p->fy[i] + p->fdy[i] + mass * gy;
+        vx0 = p->vx[i];
+        vy0 = p->vy[i];
+        lx = -m->local_damping * fabs(fx) * sign(vx0);
+        ly = -m->local_damping * fabs(fy) * sign(vy0);
+        cx = -m->viscous_damping * mass * vx0;
+        cy = -m->viscous_damping * mass * vy0;
+        p->vx[i] += half_dt / mass * (fx + lx + cx);
+        p->vy[i] += half_dt / mass * (fy + ly + cy);
+        {
+            double ax = 0.5 * half_dt * (vx0 + p->vx[i]), ay = 0.5 * half_dt * (vy0 + p->vy[i]);
+            e_local -= lx * ax + ly * ay;
+            e_visc -= cx * ax + cy * ay;
+            e_contact -= p->fdx[i] * ax + p->fdy[i] * ay;
+        }
+        if (m->rotation) {
+            double t = p->torque[i], w0 = p->omega[i], tl = -m->local_damping * fabs(t) * sign(w0);
+            p->omega[i] += half_dt / p->inertia[i] * (t + tl);
+            e_local -= tl * 0.5 * half_dt * (w0 + p->omega[i]);
+        }
     }
+    d->local += e_local;
+    d->viscous += e_visc;
+    d->contact += e_contact;
 }
 
 static double wrap(double x, double lo, double hi)
@@ -49,16 +81,37 @@ void integrate_drift(struct particles *p, const struct domain_params *dom, doubl
     }
 }
 
-void integrate_kinetic(const struct particles *p, struct kinetic_totals *k)
+void integrate_kinetic(const struct particles *p, const struct domain_params *dom, struct kinetic_totals *k)
 {
     size_t i;
-    k->kinetic = k->px = k->py = 0;
+    k->kinetic = k->px = k->py = k->gravity = 0;
     for (i = 0; i < p->n; i++) {
-        if (p->motion[i] == MOTION_FIXED)
+        if (p->motion[i] != MOTION_FREE)
             continue;
         k->kinetic += 0.5 * p->mass[i] * (p->vx[i] * p->vx[i] + p->vy[i] * p->vy[i]) +
                       0.5 * p->inertia[i] * p->omega[i] * p->omega[i];
         k->px += p->mass[i] * p->vx[i];
         k->py += p->mass[i] * p->vy[i];
+        k->gravity -= p->mass[i] * (dom->gravity_x * p->x[i] + dom->gravity_y * p->y[i]);
     }
+}
+
+double integrate_critical_dt(const struct particles *p, const struct materials *mt, double safety)
+{
+    size_t i;
+    double best = INFINITY;
+    for (i = 0; i < p->n; i++) {
+        const struct material *m;
+        double k, kr;
+        if (p->motion[i] != MOTION_FREE)
+            continue;
+        m = &mt->m[p->material[i]];
+        k = p->stiff[i] > 0 ? p->stiff[i] : materials_disk_kn(m, p->radius[i]);
+        kr = p->stiff_rot[i] > 0 ? p->stiff_rot[i] : m->ks * p->radius[i] * p->radius[i];
+        if (k > 0 && p->mass[i] < best * best * k)
+            best = sqrt(p->mass[i] / k);
+        if (m->rotation && kr > 0 && p->inertia[i] < best * best * kr)
+            best = sqrt(p->inertia[i] / kr);
+    }
+    return isfinite(best) ? safety * best : 0.0;
 }

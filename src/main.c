@@ -132,11 +132,12 @@ int main(int argc, char **argv)
         return finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini);
     }
     /* Everything is checked, particles included, before anything is written. */
-    if ((rc = sim_init(&sim, &prm)) != DEM2D_OK)
+    if ((rc = sim_init(&sim, &prm)) != DEM2D_OK || (rc = sim_prepare(&sim, opt.quiet)) != DEM2D_OK)
         return finish(rc, &opt, &prm, &sim, &out, &ini);
     if ((rc = output_check_dir(params_output(&prm)->dir, opt.force)) != DEM2D_OK)
         return finish(rc, &opt, &prm, &sim, &out, &ini);
-    rc = output_open(&out, params_output(&prm)->dir, ini.s, params_run(&prm)->seed, &sim.mt);
+    rc = output_open(&out, params_output(&prm)->dir, ini.s, params_run(&prm)->seed, &sim.mt,
+                     (const char *const *)sim.columns, sim.n_columns);
     if (rc == DEM2D_OK)
         rc = sim_run(&sim, &out, opt.quiet);
     if (rc != DEM2D_OK)

@@ -10,6 +10,9 @@
 void materials_resolve_law(struct pair_law *law, const struct law_params *src)
 {
     double c = src->cutoff_factor;
+    law->kind = PAIR_MIE;
+    law->friction = 0;
+    law->damping = 0;
     law->src = *src;
     law->g = src->gamma * src->correction;
     law->cutoff_factor = c;
@@ -17,6 +20,23 @@ void materials_resolve_law(struct pair_law *law, const struct law_params *src)
     law->k_factor = 42.0 * src->stiffness_factor;
     /* w(r_cut) = g sigma (-7 c^-6 + 6 c^-7), MODEL.md 2 with s = 1/c */
     law->shift = src->energy_shift ? -7.0 * pow(c, -6.0) + 6.0 * pow(c, -7.0) : 0.0;
+}
+
+/* The law's kind and its contact constants; contact laws act only under
+ * overlap (cutoff 1). */
+static void set_kind(struct pair_law *law, const struct material *a, const struct material *b, int kind)
+{
+    law->kind = kind;
+    law->friction = a->friction < b->friction ? a->friction : b->friction;
+    law->damping = 0.5 * (a->normal_damping + b->normal_damping);
+    if (kind == PAIR_CONTACT || kind == PAIR_REPULSIVE) {
+        law->cutoff_factor = 1.0;
+        law->cutoff2 = 1.0;
+        law->shift = 0.0;
+    } else if (kind == PAIR_NONE) {
+        law->cutoff_factor = 0.0;
+        law->cutoff2 = 0.0;
+    }
 }
 
 int materials_find(const struct materials *mt, const char *name)
@@ -53,7 +73,15 @@ int materials_init(struct materials *mt, const struct params *p)
         if (!mt->m[i].name)
             return DEM2D_ERUN;
         mt->m[i].density = mp->density;
+        mt->m[i].attraction = mp->attraction;
         mt->m[i].law = mp->law;
+        mt->m[i].kn = params_is_set(s, "kn") ? mp->kn : 0.0;
+        mt->m[i].ks = mp->ks;
+        mt->m[i].friction = mp->friction;
+        mt->m[i].normal_damping = mp->normal_damping;
+        mt->m[i].local_damping = mp->local_damping;
+        mt->m[i].viscous_damping = mp->viscous_damping;
+        mt->m[i].rotation = mp->rotation;
     }
     for (a = 0; a < n; a++)
         for (b = 0; b < n; b++) {
@@ -63,11 +91,16 @@ int materials_init(struct materials *mt, const struct params *p)
             else
                 mix(&l, &mt->m[a].law, &mt->m[b].law);
             materials_resolve_law(&mt->law[a * n + b], &l);
+            set_kind(&mt->law[a * n + b], &mt->m[a], &mt->m[b],
+                     mt->m[a].attraction && mt->m[b].attraction ? PAIR_MIE
+                     : mt->m[a].attraction || mt->m[b].attraction ? PAIR_REPULSIVE
+                                                                    : PAIR_CONTACT);
         }
     for (i = 0; i < params_count(p, SECTION_PAIR); i++) {
         const struct param_section *s = params_nth(p, SECTION_PAIR, i);
         const struct pair_params *pp = s->data;
-        int ia = materials_find(mt, s->sub[0]), ib = materials_find(mt, s->sub[1]);
+        int ia = materials_find(mt, s->sub[0]), ib = materials_find(mt, s->sub[1]), kind;
+        double friction;
         struct law_params l;
         if (ia < 0 || ib < 0)
             return DEM2D_EINPUT; /* params_validate has reported it */
@@ -82,12 +115,21 @@ int materials_init(struct materials *mt, const struct params *p)
             l.stiffness_factor = pp->law.stiffness_factor;
         if (params_is_set(s, "energy_shift"))
             l.energy_shift = pp->law.energy_shift;
+        kind = params_is_set(s, "law") ? pp->kind : materials_law(mt, ia, ib)->kind;
+        friction = params_is_set(s, "friction") ? pp->friction : materials_law(mt, ia, ib)->friction;
         materials_resolve_law(&mt->law[(size_t)ia * n + (size_t)ib], &l);
         materials_resolve_law(&mt->law[(size_t)ib * n + (size_t)ia], &l);
+        set_kind(&mt->law[(size_t)ia * n + (size_t)ib], &mt->m[ia], &mt->m[ib], kind);
+        set_kind(&mt->law[(size_t)ib * n + (size_t)ia], &mt->m[ib], &mt->m[ia], kind);
+        mt->law[(size_t)ia * n + (size_t)ib].friction = mt->law[(size_t)ib * n + (size_t)ia].friction = friction;
+        if (kind == PAIR_MIE && !(l.gamma * l.correction > 0)) {
+            DEM2D_ERROR("[%s] law: mie needs a gamma for the pair", s->name);
+            return DEM2D_EINPUT;
+        }
     }
     mt->max_cutoff_factor = 1.0;
     for (i = 0; i < n * n; i++)
-        if (mt->law[i].cutoff_factor > mt->max_cutoff_factor)
+        if (mt->law[i].kind == PAIR_MIE && mt->law[i].cutoff_factor > mt->max_cutoff_factor)
             mt->max_cutoff_factor = mt->law[i].cutoff_factor;
     return DEM2D_OK;
 }

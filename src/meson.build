@@ -6,6 +6,8 @@ core_sources = files(
   'particles_csv.c',
   'generators.c',
   'cells.c',
+  'contacts.c',
+  'walls.c',
   'forces.c',
   'integrate.c',
   'output.c',

@@ -47,7 +47,8 @@ int output_check_dir(const char *dir, int force)
         DEM2D_ERROR("%s: exists and is not a directory", dir);
         return DEM2D_EINPUT;
     }
-    if (!exists(dir, "energy.csv") && !exists(dir, "config.ini") && !exists(dir, "snapshots"))
+    if (!exists(dir, "energy.csv") && !exists(dir, "config.ini") && !exists(dir, "snapshots") &&
+        !exists(dir, "probes.h5"))
         return DEM2D_OK;
     if (!force) {
         DEM2D_ERROR("%s: holds the results of an earlier run; use --force to replace them, "
@@ -70,6 +71,8 @@ int output_check_dir(const char *dir, int force)
             textbuf_free(&b);
             return DEM2D_ERUN;
         }
+        if (remove_in(dir, "probes.h5"))
+            rc = DEM2D_ERUN;
         while ((e = readdir(d)) != NULL && rc == DEM2D_OK)
             if (strncmp(e->d_name, "snap_", 5) == 0 || strncmp(e->d_name, ".snap_", 6) == 0)
                 rc = remove_in(b.s, e->d_name);
@@ -149,7 +152,7 @@ done:
 }
 
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
-                const struct materials *mt)
+                const struct materials *mt, const char *const *columns, size_t n_columns)
 {
     size_t i;
     memset(o, 0, sizeof *o);
@@ -161,6 +164,8 @@ int output_open(struct output *o, const char *dir, const char *config_text, long
     o->run.seed = seed;
     o->run.version = DEM2D_VERSION;
     o->run.mt = mt;
+    o->run.columns = columns;
+    o->run.n_columns = n_columns;
     if (output_write_file_atomic(dir, "config.ini", config_text) != DEM2D_OK)
         return DEM2D_ERUN;
     o->backend[o->n++] = &output_hdf5_backend;
@@ -192,6 +197,15 @@ int output_log(struct output *o, const struct output_log_row *row)
     size_t i;
     for (i = 0; i < o->n; i++)
         if (o->backend[i]->write_log && o->backend[i]->write_log(o->state[i], &o->run, row) != DEM2D_OK)
+            return DEM2D_ERUN;
+    return DEM2D_OK;
+}
+
+int output_layers(struct output *o, const struct output_layers *rows)
+{
+    size_t i;
+    for (i = 0; i < o->n; i++)
+        if (o->backend[i]->write_layers && o->backend[i]->write_layers(o->state[i], &o->run, rows) != DEM2D_OK)
             return DEM2D_ERUN;
     return DEM2D_OK;
 }

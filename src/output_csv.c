@@ -26,10 +26,15 @@ static int csv_open(void *state, const struct output_run *run)
         DEM2D_ERROR("%s: cannot create: %s", s->path, strerror(errno));
         return DEM2D_ERUN;
     }
-    if (fprintf(s->f, "step,time,kinetic,potential,total,n_particles,mie,spring,px,py\n") < 0 ||
-        fflush(s->f) != 0) {
-        DEM2D_ERROR("%s: write failed: %s", s->path, strerror(errno));
-        return DEM2D_ERUN;
+    {
+        size_t k;
+        int bad = 0;
+        for (k = 0; k < run->n_columns; k++)
+            bad |= fprintf(s->f, "%s%s", k ? "," : "", run->columns[k]) < 0;
+        if (bad || fputc('\n', s->f) == EOF || fflush(s->f) != 0) {
+            DEM2D_ERROR("%s: write failed: %s", s->path, strerror(errno));
+            return DEM2D_ERUN;
+        }
     }
     return DEM2D_OK;
 }
@@ -37,11 +42,12 @@ static int csv_open(void *state, const struct output_run *run)
 static int csv_log(void *state, const struct output_run *run, const struct output_log_row *r)
 {
     struct csv_state *s = state;
-    double pot = r->mie + r->spring;
-    (void)run;
-    if (fprintf(s->f, "%lld,%.17g,%.17g,%.17g,%.17g,%zu,%.17g,%.17g,%.17g,%.17g\n", r->step, r->time, r->kinetic,
-                pot, r->kinetic + pot, r->n_particles, r->mie, r->spring, r->px, r->py) < 0 ||
-        fflush(s->f) != 0) {
+    size_t k;
+    int bad = 0;
+    /* integers (step, n_particles) print as integers: %.17g of an integral double below 2^53 */
+    for (k = 0; k < run->n_columns; k++)
+        bad |= fprintf(s->f, "%s%.17g", k ? "," : "", r->values[k]) < 0;
+    if (bad || fputc('\n', s->f) == EOF || fflush(s->f) != 0) {
         DEM2D_ERROR("%s: write failed (disk full?): %s", s->path, strerror(errno));
         return DEM2D_ERUN;
     }
@@ -67,5 +73,5 @@ static int csv_close(void *state)
 }
 
 const struct output_backend output_csv_backend = {
-    "csv", sizeof(struct csv_state), csv_open, NULL, csv_log, csv_close,
+    "csv", sizeof(struct csv_state), csv_open, NULL, csv_log, NULL, csv_close,
 };

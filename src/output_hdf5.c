@@ -15,6 +15,7 @@
 
 struct hdf5_state {
     char *snap_dir;
+    hid_t probes;   /**< DIR/probes.h5, open once there are layered probes; 0 before */
 };
 
 static int hdf5_open(void *state, const struct output_run *run)
@@ -191,14 +192,115 @@ done:
     return rc;
 }
 
-static int hdf5_close(void *state)
+/* An extendible dataset of rows of `width` values (width 0: 1-D); -1 on failure. */
+static int extendible(hid_t g, const char *name, hid_t type, size_t width, const char *units)
+{
+    hsize_t dims[2] = {0, width}, maxdims[2] = {H5S_UNLIMITED, width}, chunk[2] = {256, width ? width : 1};
+    int rank = width ? 2 : 1;
+    hid_t sp = H5Screate_simple(rank, dims, maxdims), pl = H5Pcreate(H5P_DATASET_CREATE), d;
+    H5Pset_chunk(pl, rank, chunk);
+    d = H5Dcreate2(g, name, type, sp, H5P_DEFAULT, pl, H5P_DEFAULT);
+    H5Pclose(pl);
+    H5Sclose(sp);
+    if (d < 0)
+        return -1;
+    if (units && attr_string(d, "units", units) < 0) {
+        H5Dclose(d);
+        return -1;
+    }
+    H5Dclose(d);
+    return 0;
+}
+
+static int append(hid_t g, const char *name, hid_t mem_type, size_t width, size_t n_rows, const void *data)
+{
+    hid_t d = H5Dopen2(g, name, H5P_DEFAULT), fs, ms;
+    hsize_t cur[2], start[2] = {0, 0}, count[2] = {n_rows, width};
+    int rank = width ? 2 : 1, err = 0;
+    if (d < 0)
+        return -1;
+    fs = H5Dget_space(d);
+    H5Sget_simple_extent_dims(fs, cur, NULL);
+    H5Sclose(fs);
+    start[0] = cur[0];
+    cur[0] += n_rows;
+    err |= H5Dset_extent(d, cur) < 0;
+    fs = H5Dget_space(d);
+    err |= H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0;
+    ms = H5Screate_simple(rank, count, NULL);
+    err |= H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, data) < 0;
+    H5Sclose(ms);
+    H5Sclose(fs);
+    H5Dclose(d);
+    return err ? -1 : 0;
+}
+
+/* Layered probe forces go to DIR/probes.h5, one group per probe, rows
+ * appended and flushed at every snapshot. */
+static int hdf5_layers(void *state, const struct output_run *run, const struct output_layers *l)
 {
     struct hdf5_state *s = state;
-    free(s->snap_dir);
-    s->snap_dir = NULL;
+    hid_t g;
+    int err = 0;
+    if (s->probes <= 0) {
+        struct textbuf path = {0};
+        textbuf_printf(&path, "%s/probes.h5", run->dir);
+        if (!path.s)
+            return DEM2D_ERUN;
+        s->probes = H5Fcreate(path.s, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+        if (s->probes < 0) {
+            DEM2D_ERROR("%s: cannot create: %s", path.s, strerror(errno));
+            textbuf_free(&path);
+            return DEM2D_ERUN;
+        }
+        textbuf_free(&path);
+    }
+    if (H5Lexists(s->probes, l->group, H5P_DEFAULT) <= 0) {
+        long long n = (long long)l->n_layers;
+        g = H5Gcreate2(s->probes, l->group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        if (g < 0)
+            return DEM2D_ERUN;
+        err |= attr_scalar(g, "layers", H5T_NATIVE_LLONG, &n);
+        err |= dataset(g, "y_edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, l->n_layers + 1, l->y_edges, "m");
+        err |= extendible(g, "step", H5T_STD_I64LE, 0, NULL) < 0;
+        err |= extendible(g, "time", H5T_IEEE_F64LE, 0, "s") < 0;
+        err |= extendible(g, "fx", H5T_IEEE_F64LE, l->n_layers, "N") < 0;
+        err |= extendible(g, "fy", H5T_IEEE_F64LE, l->n_layers, "N") < 0;
+        err |= extendible(g, "fx_attractive", H5T_IEEE_F64LE, l->n_layers, "N") < 0;
+        err |= extendible(g, "fy_attractive", H5T_IEEE_F64LE, l->n_layers, "N") < 0;
+        H5Gclose(g);
+    }
+    g = H5Gopen2(s->probes, l->group, H5P_DEFAULT);
+    if (g < 0)
+        return DEM2D_ERUN;
+    if (l->n_rows > 0) {
+        err |= append(g, "step", H5T_NATIVE_LLONG, 0, l->n_rows, l->step);
+        err |= append(g, "time", H5T_NATIVE_DOUBLE, 0, l->n_rows, l->time);
+        err |= append(g, "fx", H5T_NATIVE_DOUBLE, l->n_layers, l->n_rows, l->fx);
+        err |= append(g, "fy", H5T_NATIVE_DOUBLE, l->n_layers, l->n_rows, l->fy);
+        err |= append(g, "fx_attractive", H5T_NATIVE_DOUBLE, l->n_layers, l->n_rows, l->fxa);
+        err |= append(g, "fy_attractive", H5T_NATIVE_DOUBLE, l->n_layers, l->n_rows, l->fya);
+    }
+    H5Gclose(g);
+    if (err || H5Fflush(s->probes, H5F_SCOPE_GLOBAL) < 0) {
+        DEM2D_ERROR("%s/probes.h5: writing the layered probe forces failed (disk full?)", run->dir);
+        return DEM2D_ERUN;
+    }
     return DEM2D_OK;
 }
 
+static int hdf5_close(void *state)
+{
+    struct hdf5_state *s = state;
+    int rc = DEM2D_OK;
+    if (s->probes > 0 && H5Fclose(s->probes) < 0)
+        rc = DEM2D_ERUN;
+    s->probes = 0;
+    free(s->snap_dir);
+    s->snap_dir = NULL;
+    return rc;
+}
+
 const struct output_backend output_hdf5_backend = {
-    "hdf5", sizeof(struct hdf5_state), hdf5_open, hdf5_snapshot, NULL, hdf5_close,
+    "hdf5", sizeof(struct hdf5_state), hdf5_open, hdf5_snapshot, NULL, hdf5_layers, hdf5_close,
 };

@@ -25,9 +25,13 @@ static const struct param_key run_keys[] = {
     {"steps", PARAM_INT, OFF(run_params, steps), NULL, 0, 1e15, PARAM_REQUIRED, "1", NULL,
      "number of time steps to run (0 writes only the initial state with its forces)"},
     {"dt", PARAM_REAL, OFF(run_params, dt), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN | PARAM_AUTO, "s", NULL,
-     "time step; about 1/20 of sqrt(m/k_rep) for the smallest disk"},
+     "time step, or auto: dt_safety times the critical mass-spring step, re-estimated as contacts change"},
+    {"dt_safety", PARAM_REAL, OFF(run_params, dt_safety), "0.8", 0, 1, PARAM_MIN_OPEN, "1", NULL,
+     "safety factor on the critical time step (dt = auto, and the warning for a fixed dt)"},
     {"seed", PARAM_INT, OFF(run_params, seed), "1", 0, 4294967295.0, 0, "1", NULL,
      "seed of the random generator (initial velocities, random fills)"},
+    {"reorder_every", PARAM_INT, OFF(run_params, reorder_every), "0", 0, 1e15, 0, "1", NULL,
+     "sort the particles in memory by cell every N steps (0: never); results do not depend on it"},
 };
 
 static const struct param_key domain_keys[] = {
@@ -42,6 +46,10 @@ static const struct param_key domain_keys[] = {
     {"wall_stiffness", PARAM_REAL, OFF(domain_params, wall_stiffness), NULL, 0, BIG,
      PARAM_OPTIONAL | PARAM_MIN_OPEN, "N/m", NULL,
      "spring stiffness of the edge walls (force = stiffness * overlap); required when an edge is a wall"},
+    {"gravity_x", PARAM_REAL, OFF(domain_params, gravity_x), "0", -BIG, BIG, 0, "m/s^2", NULL,
+     "gravitational acceleration, x component"},
+    {"gravity_y", PARAM_REAL, OFF(domain_params, gravity_y), "0", -BIG, BIG, 0, "m/s^2", NULL,
+     "gravitational acceleration, y component (-9.81 for the usual downwards)"},
 };
 
 static const struct param_key output_keys[] = {
@@ -72,14 +80,76 @@ static const struct param_key particles_keys[] = {
     {"energy_shift", PARAM_BOOL, OFF(type, law.energy_shift), es_def, 0, 1, o_flags, "", NULL,          \
      "shift the pair energy to zero at the cutoff" what}
 
+#define M_OFF(field) OFF(material_params, field)
 static const struct param_key material_keys[] = {
-    {"density", PARAM_REAL, OFF(material_params, density), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN,
+    {"density", PARAM_REAL, M_OFF(density), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN,
      "kg/m^3", NULL, "density; a disk of radius r has mass density * pi * r^2 (unit thickness)"},
-    LAW_KEYS(material_params, PARAM_REQUIRED, 0, NULL, "1", "6", "4", "false", ""),
+    {"attraction", PARAM_BOOL, M_OFF(attraction), "true", 0, 1, 0, "", NULL,
+     "carries the Mie attraction (hydrate); false for sediment grains, which need kn"},
+    LAW_KEYS(material_params, PARAM_OPTIONAL, 0, NULL, "1", "6", "4", "false", " (required with attraction)"),
+    {"kn", PARAM_REAL, M_OFF(kn), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "N/m", NULL,
+     "normal stiffness of a disk; a contact takes the two in series (PFC); default for attracting "
+     "materials: stiffness_factor * 42 g / (2 r)"},
+    {"ks", PARAM_REAL, M_OFF(ks), "0", 0, BIG, 0, "N/m", NULL,
+     "shear stiffness of a disk, in series like kn; 0: no shear force"},
+    {"friction", PARAM_REAL, M_OFF(friction), "0", 0, BIG, 0, "1", NULL,
+     "Coulomb friction coefficient; a pair takes the smaller of the two"},
+    {"normal_damping", PARAM_REAL, M_OFF(normal_damping), "0", 0, 1, 0, "1", NULL,
+     "viscous normal contact damping as a fraction of critical; a pair takes the mean of the two"},
+    {"local_damping", PARAM_REAL, M_OFF(local_damping), "0", 0, 1, 0, "1", NULL,
+     "PFC local damping alpha: each force component gets -alpha |F| sign(v) (0.7 for quasi-static work)"},
+    {"viscous_damping", PARAM_REAL, M_OFF(viscous_damping), "0", 0, BIG, 0, "1/s", NULL,
+     "viscous damping c: force -c m v"},
+    {"rotation", PARAM_BOOL, M_OFF(rotation), "true", 0, 1, 0, "", NULL,
+     "disks rotate; false locks their spin"},
 };
 
 static const struct param_key pair_keys[] = {
+    {"law", PARAM_CHOICE, OFF(pair_params, kind), NULL, 0, 0, PARAM_OPTIONAL, "", "mie|repulsive|contact|none",
+     "the pair's law; default: mie when both materials attract, contact when neither does, "
+     "repulsive (spring only, the hydrate is non-wetting) when one does"},
     LAW_KEYS(pair_params, PARAM_OPTIONAL, PARAM_OPTIONAL, NULL, NULL, NULL, NULL, NULL, " (default: the mixing rule)"),
+    {"friction", PARAM_REAL, OFF(pair_params, friction), NULL, 0, BIG, PARAM_OPTIONAL, "1", NULL,
+     "friction coefficient of the pair (default: the smaller of the two materials')"},
+};
+
+#define W_OFF(field) OFF(wall_params, field)
+static const struct param_key wall_keys[] = {
+    {"x1", PARAM_REAL, W_OFF(x1), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "first end of the segment"},
+    {"y1", PARAM_REAL, W_OFF(y1), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "first end of the segment"},
+    {"x2", PARAM_REAL, W_OFF(x2), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL,
+     "second end; the wall's normal points to the left of the way from end 1 to end 2"},
+    {"y2", PARAM_REAL, W_OFF(y2), NULL, -BIG, BIG, PARAM_REQUIRED, "m", NULL, "second end of the segment"},
+    {"kn", PARAM_REAL, W_OFF(kn), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN, "N/m", NULL,
+     "normal stiffness, in series with the disk's"},
+    {"ks", PARAM_REAL, W_OFF(ks), "0", 0, BIG, 0, "N/m", NULL, "shear stiffness, in series with the disk's"},
+    {"friction", PARAM_REAL, W_OFF(friction), "0", 0, BIG, 0, "1", NULL,
+     "friction coefficient; a contact takes the smaller of the wall's and the disk's"},
+    {"motion", PARAM_CHOICE, W_OFF(motion), "fixed", 0, 0, 0, "", "fixed|velocity|servo",
+     "fixed; velocity: moves with (vx, vy); servo: moves along its normal to hold target_stress"},
+    {"vx", PARAM_REAL, W_OFF(vx), "0", -BIG, BIG, 0, "m/s", NULL, "velocity (motion = velocity)"},
+    {"vy", PARAM_REAL, W_OFF(vy), "0", -BIG, BIG, 0, "m/s", NULL, "velocity (motion = velocity)"},
+    {"target_stress", PARAM_REAL, W_OFF(target_stress), NULL, 0, BIG, PARAM_OPTIONAL, "Pa", NULL,
+     "normal stress the servo holds: normal force on the wall / its length (unit thickness)"},
+    {"gain", PARAM_REAL, W_OFF(gain), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "m/(s Pa)", NULL,
+     "servo: wall speed = gain * (target_stress - measured stress), towards the side its normal points to"},
+    {"max_speed", PARAM_REAL, W_OFF(max_speed), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "m/s", NULL,
+     "servo: the largest wall speed"},
+};
+
+#define G_OFF(field) OFF(group_params, field)
+static const struct param_key group_keys[] = {
+    {"motion", PARAM_CHOICE, G_OFF(motion), NULL, 0, 0, PARAM_REQUIRED, "", "free|fixed|prescribed",
+     "free; fixed: never moves; prescribed: moves as one rigid body with (vx, vy) from start_step "
+     "to stop_step and is held still outside them; the forces on it are measured"},
+    {"vx", PARAM_REAL, G_OFF(vx), "0", -BIG, BIG, 0, "m/s", NULL, "prescribed velocity"},
+    {"vy", PARAM_REAL, G_OFF(vy), "0", -BIG, BIG, 0, "m/s", NULL, "prescribed velocity"},
+    {"start_step", PARAM_INT, G_OFF(start_step), "0", 0, 1e15, 0, "1", NULL, "first step of the prescribed motion"},
+    {"stop_step", PARAM_INT, G_OFF(stop_step), NULL, 0, 1e15, PARAM_OPTIONAL, "1", NULL,
+     "step at which the prescribed motion stops (default: never)"},
+    {"layers", PARAM_INT, G_OFF(layers), "0", 0, 100000, 0, "1", NULL,
+     "prescribed: divide the group into this many horizontal layers and write the force on each at every "
+     "step to probes.h5 (0: none)"},
 };
 
 static const struct param_key block_keys[] = {
@@ -117,6 +187,8 @@ static const struct param_key block_keys[] = {
      "velocity added to every disk of the block (hex, random)"},
     {"vy", PARAM_REAL, OFF(block_params, vy), "0", -BIG, BIG, 0, "m/s", NULL,
      "velocity added to every disk of the block (hex, random)"},
+    {"group", PARAM_STRING, OFF(block_params, group), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "the [group.NAME] the block's disks belong to (hex, random)"},
 };
 
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
@@ -136,6 +208,10 @@ static const struct section_desc sections[SECTION_N] = {
      "(gamma, correction, stiffness_factor: geometric mean; cutoff_factor: larger; energy_shift: either)"},
     {"particles", 1, "particles.NAME", sizeof(struct block_params), block_keys, N_OF(block_keys),
      "A block of particles from a generator; several blocks add to one system"},
+    {"wall", 1, "wall.NAME", sizeof(struct wall_params), wall_keys, N_OF(wall_keys),
+     "A straight rigid wall (segment) with the linear contact law and no attraction (MODEL.md 5)"},
+    {"group", 1, "group.NAME", sizeof(struct group_params), group_keys, N_OF(group_keys),
+     "A named set of particles (CSV column group, or a block's group key) and how it moves"},
 };
 
 const struct section_desc *params_section_desc(enum section_kind kind)
@@ -370,6 +446,10 @@ static void allowed_text(const struct param_key *k, char *out, size_t size)
         size_t n = strlen(out);
         snprintf(out + n, size - n, ", in %s", k->unit);
     }
+    if (k->flags & PARAM_AUTO) {
+        size_t n = strlen(out);
+        snprintf(out + n, size - n, ", or auto");
+    }
 }
 
 static int parse_choice(const char *choices, const char *v)
@@ -441,10 +521,8 @@ static int set_value(struct params *p, struct param_section *s, const struct par
         char *end;
         double x;
         if ((k->flags & PARAM_AUTO) && strcmp(value, "auto") == 0) {
-            params_error(p, file, line, s->name, k->key,
-                         "'auto' needs the automatic time-step estimate, which this version does not have "
-                         "(allowed: %s)", allowed);
-            return DEM2D_OK;
+            *(double *)field = 0.0;
+            break;
         }
         errno = 0;
         x = strtod(value, &end);
@@ -743,10 +821,10 @@ static void check_required(struct params *p)
 
 /* which keys each generator takes */
 static const char *const hex_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius", "spacing",
-                                       "kinetic_energy", "motion", "vx", "vy", NULL};
+                                       "kinetic_energy", "motion", "vx", "vy", "group", NULL};
 static const char *const random_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius_min",
                                           "radius_max", "count", "max_attempts", "kinetic_energy",
-                                          "motion", "vx", "vy", NULL};
+                                          "motion", "vx", "vy", "group", NULL};
 static const char *const file_keys[] = {"file", NULL};
 static const char *const hex_req[] = {"material", "radius", NULL};
 static const char *const random_req[] = {"material", "radius_min", "radius_max", "count", NULL};
@@ -817,6 +895,50 @@ static void validate(struct params *p)
                          "no particles: give [particles] file or a [particles.NAME] block");
     }
 
+    for (i = 0; i < n_mat; i++) {
+        struct param_section *s = params_nth(p, SECTION_MATERIAL, i);
+        const struct material_params *m = s->data;
+        if (m->attraction && !params_is_set(s, "gamma"))
+            params_error(p, p->path, s->line, s->name, "gamma", "required when attraction = true");
+        if (!m->attraction && !params_is_set(s, "kn"))
+            params_error(p, p->path, s->line, s->name, "kn",
+                         "required when attraction = false (a grain needs its contact stiffness)");
+    }
+    for (i = 0; i < params_count(p, SECTION_WALL); i++) {
+        struct param_section *s = params_nth(p, SECTION_WALL, i);
+        const struct wall_params *w = s->data;
+        static const char *const servo_keys[] = {"target_stress", "gain", "max_speed"};
+        if (w->x1 == w->x2 && w->y1 == w->y2)
+            params_error(p, p->path, s->line, s->name, NULL, "the two ends are the same point");
+        for (j = 0; j < 3; j++) {
+            if (w->motion == WALL_SERVO && !params_is_set(s, servo_keys[j]))
+                params_error(p, p->path, s->line, s->name, servo_keys[j], "required by motion = servo");
+            if (w->motion != WALL_SERVO && params_is_set(s, servo_keys[j])) {
+                o = params_origin(s, servo_keys[j]);
+                params_error(p, o->file, o->line, s->name, servo_keys[j], "only used by motion = servo");
+            }
+        }
+        for (j = 0; j < 2; j++)
+            if (w->motion != WALL_VELOCITY && params_is_set(s, j ? "vy" : "vx")) {
+                o = params_origin(s, j ? "vy" : "vx");
+                params_error(p, o->file, o->line, s->name, j ? "vy" : "vx", "only used by motion = velocity");
+            }
+    }
+    for (i = 0; i < params_count(p, SECTION_GROUP); i++) {
+        struct param_section *s = params_nth(p, SECTION_GROUP, i);
+        const struct group_params *g = s->data;
+        static const char *const prescribed_keys[] = {"vx", "vy", "start_step", "stop_step", "layers"};
+        for (j = 0; j < 5; j++)
+            if (g->motion != GROUP_PRESCRIBED && params_is_set(s, prescribed_keys[j])) {
+                o = params_origin(s, prescribed_keys[j]);
+                params_error(p, o->file, o->line, s->name, prescribed_keys[j], "only used by motion = prescribed");
+            }
+        if (params_is_set(s, "stop_step") && g->stop_step <= g->start_step) {
+            o = params_origin(s, "stop_step");
+            params_error(p, o->file, o->line, s->name, "stop_step", "must be larger than start_step");
+        }
+    }
+
     for (i = 0; i < params_count(p, SECTION_BLOCK); i++) {
         struct param_section *s = params_nth(p, SECTION_BLOCK, i);
         struct block_params *b = s->data;
@@ -838,6 +960,15 @@ static void validate(struct params *p)
             if (!find_section(p, name)) {
                 o = params_origin(s, "material");
                 params_error(p, o->file, o->line, s->name, "material", "unknown material '%s'", b->material);
+            }
+        }
+        if (params_is_set(s, "group")) {
+            char name[300];
+            snprintf(name, sizeof name, "group.%s", b->group);
+            if (!find_section(p, name)) {
+                o = params_origin(s, "group");
+                params_error(p, o->file, o->line, s->name, "group", "unknown group '%s' (no [group.%s] section)",
+                             b->group, b->group);
             }
         }
         if (b->generator == GENERATOR_RANDOM && params_is_set(s, "radius_min") && params_is_set(s, "radius_max") &&
@@ -963,7 +1094,10 @@ static void format_value(const struct param_section *s, const struct param_key *
         snprintf(out, size, "%lld", *(const long long *)field);
         break;
     case PARAM_REAL:
-        util_format_double(out, size, *(const double *)field);
+        if ((k->flags & PARAM_AUTO) && *(const double *)field == 0.0)
+            snprintf(out, size, "auto");
+        else
+            util_format_double(out, size, *(const double *)field);
         break;
     case PARAM_BOOL:
         snprintf(out, size, "%s", *(const int *)field ? "true" : "false");
@@ -986,8 +1120,9 @@ static void key_comment(struct textbuf *out, const struct param_key *k)
     textbuf_printf(out, "; %s (allowed: %s)\n", k->help, allowed);
 }
 
-static const int section_order[SECTION_N] = {SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT, SECTION_PARTICLES,
-                                             SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK};
+static const int section_order[SECTION_N] = {SECTION_RUN,      SECTION_DOMAIN, SECTION_OUTPUT,
+                                             SECTION_PARTICLES, SECTION_MATERIAL, SECTION_PAIR,
+                                             SECTION_WALL,     SECTION_GROUP,  SECTION_BLOCK};
 
 int params_write_ini(const struct params *p, struct textbuf *out)
 {
@@ -1004,11 +1139,11 @@ int params_write_ini(const struct params *p, struct textbuf *out)
             for (k = 0; k < d->n_keys; k++) {
                 char v[1100];
                 const struct param_key *key = &d->keys[k];
-                if (s->kind == SECTION_BLOCK) {
-                    /* after validation every key the generator takes has a value */
-                    if (!block_uses(((const struct block_params *)s->data)->generator, key->key))
-                        continue;
-                } else if (!s->origin[k].set && !key->def) {
+                if (s->kind == SECTION_BLOCK &&
+                    !block_uses(((const struct block_params *)s->data)->generator, key->key))
+                    continue;
+                /* after validation every number a generator takes has a value (the region, spacing) */
+                if (!s->origin[k].set && !key->def && !(s->kind == SECTION_BLOCK && key->type == PARAM_REAL)) {
                     key_comment(out, key);
                     textbuf_printf(out, "; %s is not set\n", key->key);
                     continue;

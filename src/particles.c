@@ -6,7 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define FIELDS_D(X) X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(torque) X(pe)
+#define FIELDS_D(X)                                                                                          \
+    X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(torque) X(pe) X(fxa) X(fya) X(fdx) \
+        X(fdy) X(stiff) X(stiff_rot)
+#define FIELDS_I32(X) X(material) X(motion) X(group) X(layer)
 
 static int grow(struct particles *p, size_t cap)
 {
@@ -25,16 +28,15 @@ static int grow(struct particles *p, size_t cap)
             return DEM2D_ERUN;
         p->id = q;
     }
-    {
-        int32_t *q = util_realloc(p->material, cap, sizeof *q);
-        if (!q)
-            return DEM2D_ERUN;
-        p->material = q;
-        q = util_realloc(p->motion, cap, sizeof *q);
-        if (!q)
-            return DEM2D_ERUN;
-        p->motion = q;
+#define GROW32(f)                                                 \
+    {                                                             \
+        int32_t *q = util_realloc(p->f, cap, sizeof *p->f);       \
+        if (!q)                                                   \
+            return DEM2D_ERUN;                                    \
+        p->f = q;                                                 \
     }
+    FIELDS_I32(GROW32)
+#undef GROW32
     p->cap = cap;
     return DEM2D_OK;
 }
@@ -49,10 +51,9 @@ void particles_free(struct particles *p)
 {
 #define FREE(f) free(p->f);
     FIELDS_D(FREE)
+    FIELDS_I32(FREE)
 #undef FREE
     free(p->id);
-    free(p->material);
-    free(p->motion);
     memset(p, 0, sizeof *p);
 }
 
@@ -71,8 +72,10 @@ int particles_add(struct particles *p, double x, double y, double radius, int32_
     p->vx[i] = vx;
     p->vy[i] = vy;
     p->omega[i] = omega;
+    p->group[i] = p->layer[i] = -1;
     p->mass[i] = p->inertia[i] = 0;
     p->fx[i] = p->fy[i] = p->torque[i] = p->pe[i] = 0;
+    p->fxa[i] = p->fya[i] = p->fdx[i] = p->fdy[i] = p->stiff[i] = p->stiff_rot[i] = 0;
     p->n++;
     return DEM2D_OK;
 }
@@ -85,4 +88,34 @@ void particles_update_mass(struct particles *p, const struct materials *mt, size
         p->mass[i] = mt->m[p->material[i]].density * DEM2D_PI * r * r;
         p->inertia[i] = 0.5 * p->mass[i] * r * r;
     }
+}
+
+int particles_permute(struct particles *p, const size_t *perm)
+{
+    size_t k, n = p->n;
+    double *tmp = util_calloc(n, sizeof *tmp);
+    int64_t *tmp64 = util_calloc(n, sizeof *tmp64);
+    int32_t *tmp32 = util_calloc(n, sizeof *tmp32);
+    if (!tmp || !tmp64 || !tmp32) {
+        free(tmp);
+        free(tmp64);
+        free(tmp32);
+        return DEM2D_ERUN;
+    }
+#define PERMUTE(f, buf)                   \
+    for (k = 0; k < n; k++)               \
+        buf[k] = p->f[perm[k]];           \
+    memcpy(p->f, buf, n * sizeof *buf);
+#define PERMUTE_D(f) PERMUTE(f, tmp)
+#define PERMUTE_I32(f) PERMUTE(f, tmp32)
+    FIELDS_D(PERMUTE_D)
+    FIELDS_I32(PERMUTE_I32)
+    PERMUTE(id, tmp64)
+#undef PERMUTE_D
+#undef PERMUTE_I32
+#undef PERMUTE
+    free(tmp);
+    free(tmp64);
+    free(tmp32);
+    return DEM2D_OK;
 }

@@ -7,8 +7,19 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum column { COL_X, COL_Y, COL_RADIUS, COL_MATERIAL, COL_VX, COL_VY, COL_OMEGA, COL_MOTION, COL_N };
-static const char *const column_names[COL_N] = {"x", "y", "radius", "material", "vx", "vy", "omega", "motion"};
+enum column { COL_X, COL_Y, COL_RADIUS, COL_MATERIAL, COL_VX, COL_VY, COL_OMEGA, COL_MOTION, COL_GROUP, COL_N };
+static const char *const column_names[COL_N] = {"x", "y", "radius", "material", "vx", "vy", "omega", "motion",
+                                                "group"};
+#define COLUMN_LIST "x, y, radius, material, vx, vy, omega, motion, group"
+
+int setup_group_index(const struct params *prm, const char *name)
+{
+    size_t k;
+    for (k = 0; k < params_count(prm, SECTION_GROUP); k++)
+        if (strcmp(params_nth(prm, SECTION_GROUP, k)->sub[0], name) == 0)
+            return (int)k;
+    return -1;
+}
 #define MAX_REPORTED 20
 
 static char *trim(char *s)
@@ -71,9 +82,10 @@ int setup_place(const struct domain_params *dom, double *x, double *y, double r)
     return 1;
 }
 
-int setup_read_csv(struct particles *pt, const struct materials *mt, const struct domain_params *dom,
-                   const char *path, struct params *errs)
+int setup_read_csv(struct particles *pt, const struct materials *mt, const struct params *prm, const char *path,
+                   struct params *errs)
 {
+    const struct domain_params *dom = params_domain(prm);
     FILE *f = fopen(path, "r");
     char *line = NULL, *field[COL_N + 1];
     size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0;
@@ -103,7 +115,7 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
             n_fields = split(t, field, COL_N + 1);
             if (n_fields > COL_N) {
                 params_error(errs, path, line_no, NULL, NULL, "header has %zu columns, at most %d are known (%s)",
-                             n_fields, COL_N, "x,y,radius,material,vx,vy,omega,motion");
+                             n_fields, COL_N, COLUMN_LIST);
                 rc = DEM2D_EINPUT;
                 break;
             }
@@ -112,7 +124,7 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                     ;
                 if (j == COL_N) {
                     params_error(errs, path, line_no, NULL, NULL,
-                                 "unknown column '%s' (allowed: x, y, radius, material, vx, vy, omega, motion)",
+                                 "unknown column '%s' (allowed: " COLUMN_LIST ")",
                                  field[i]);
                     rc = DEM2D_EINPUT;
                 } else if (col_of[j] >= 0) {
@@ -134,7 +146,7 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
         {
             size_t nf = split(t, field, COL_N + 1);
             double v[COL_N] = {0};
-            int material = -1, motion = MOTION_FREE, ok = 1;
+            int material = -1, motion = MOTION_FREE, group = -1, ok = 1;
             if (nf != n_fields) {
                 if (n_bad++ < MAX_REPORTED)
                     params_error(errs, path, line_no, NULL, NULL, "%zu fields, the header has %zu", nf, n_fields);
@@ -165,6 +177,14 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                                          "'%s' is not a motion (allowed: free, fixed, prescribed)", s);
                         ok = 0;
                     }
+                } else if (k == COL_GROUP) {
+                    group = *s ? setup_group_index(prm, s) : -1;
+                    if (*s && group < 0) {
+                        if (n_bad++ < MAX_REPORTED)
+                            params_error(errs, path, line_no, NULL, "group",
+                                         "unknown group '%s' (no [group.%s] section)", s, s);
+                        ok = 0;
+                    }
                 } else if (!parse_number(s, &v[k])) {
                     if (n_bad++ < MAX_REPORTED)
                         params_error(errs, path, line_no, NULL, column_names[k], "'%s' is not a finite number", s);
@@ -190,6 +210,8 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                 rc = DEM2D_ERUN;
                 break;
             }
+            if (n_bad == 0)
+                pt->group[pt->n - 1] = group;
             n_rows++;
         }
     }

@@ -1,5 +1,5 @@
 /** @file sim.c
- * Building the system and the step loop. */
+ * Building the system, the step loop and the measurements of MODEL.md 10. */
 #include "dem2d/sim.h"
 
 #include <math.h>
@@ -23,6 +23,329 @@ static int check_periodic_range(struct sim *s, double range)
     return DEM2D_OK;
 }
 
+/* ------------------------------------------------------------- groups */
+
+static int groups_init(struct sim *s)
+{
+    size_t k, i, n = params_count(s->prm, SECTION_GROUP);
+    struct particles *p = &s->p;
+    s->groups = util_calloc(n, sizeof *s->groups);
+    if (!s->groups)
+        return DEM2D_ERUN;
+    s->n_groups = n;
+    for (k = 0; k < n; k++) {
+        const struct param_section *ps = params_nth(s->prm, SECTION_GROUP, k);
+        const struct group_params *gp = ps->data;
+        struct group *g = &s->groups[k];
+        size_t members = 0;
+        double ymin = INFINITY, ymax = -INFINITY;
+        g->name = util_strdup(ps->sub[0]);
+        if (!g->name)
+            return DEM2D_ERUN;
+        g->motion = gp->motion;
+        g->vx = gp->vx;
+        g->vy = gp->vy;
+        g->start_step = gp->start_step;
+        g->stop_step = params_is_set(ps, "stop_step") ? gp->stop_step : -1;
+        for (i = 0; i < p->n; i++) {
+            if (p->group[i] != (int32_t)k)
+                continue;
+            members++;
+            if (g->motion == GROUP_FIXED)
+                p->motion[i] = MOTION_FIXED;
+            else if (g->motion == GROUP_PRESCRIBED)
+                p->motion[i] = MOTION_PRESCRIBED;
+            ymin = p->y[i] < ymin ? p->y[i] : ymin;
+            ymax = p->y[i] > ymax ? p->y[i] : ymax;
+        }
+        if (members == 0) {
+            params_error(s->prm, s->prm->path, ps->line, ps->name, NULL,
+                         "no particle belongs to the group (use a block's group key or the CSV column group)");
+            return DEM2D_EINPUT;
+        }
+        g->n_layers = (size_t)gp->layers;
+        if (g->n_layers > 0) {
+            size_t l;
+            g->y_edges = util_calloc(g->n_layers + 1, sizeof *g->y_edges);
+            g->lfx = util_calloc(4 * g->n_layers, sizeof *g->lfx);
+            if (!g->y_edges || !g->lfx)
+                return DEM2D_ERUN;
+            g->lfy = g->lfx + g->n_layers;
+            g->lfxa = g->lfy + g->n_layers;
+            g->lfya = g->lfxa + g->n_layers;
+            for (l = 0; l <= g->n_layers; l++)
+                g->y_edges[l] = ymin + (ymax - ymin) * (double)l / (double)g->n_layers;
+            for (i = 0; i < p->n; i++) {
+                long layer;
+                if (p->group[i] != (int32_t)k)
+                    continue;
+                layer = ymax > ymin ? (long)floor((p->y[i] - ymin) / (ymax - ymin) * (double)g->n_layers) : 0;
+                p->layer[i] = (int32_t)(layer >= (long)g->n_layers ? (long)g->n_layers - 1 : layer);
+            }
+        }
+    }
+    return DEM2D_OK;
+}
+
+static void groups_free(struct sim *s)
+{
+    size_t k;
+    for (k = 0; k < s->n_groups; k++) {
+        struct group *g = &s->groups[k];
+        free(g->name);
+        free(g->y_edges);
+        free(g->lfx);
+        free(g->row_step);
+        free(g->row_time);
+        free(g->row_fx);
+        free(g->row_fy);
+        free(g->row_fxa);
+        free(g->row_fya);
+    }
+    free(s->groups);
+    s->groups = NULL;
+    s->n_groups = 0;
+}
+
+/* The force of the rest of the system on each prescribed group: internal
+ * pair forces cancel in the sum; gravity is not counted. */
+static void groups_measure(struct sim *s)
+{
+    size_t k, i;
+    const struct particles *p = &s->p;
+    for (k = 0; k < s->n_groups; k++) {
+        struct group *g = &s->groups[k];
+        g->fx = g->fy = g->fxa = g->fya = 0;
+        if (g->n_layers)
+            memset(g->lfx, 0, 4 * g->n_layers * sizeof *g->lfx);
+    }
+    for (i = 0; i < p->n; i++) {
+        struct group *g;
+        double fx, fy;
+        if (p->group[i] < 0)
+            continue;
+        g = &s->groups[p->group[i]];
+        if (g->motion != GROUP_PRESCRIBED)
+            continue;
+        fx = p->fx[i] + p->fdx[i];
+        fy = p->fy[i] + p->fdy[i];
+        g->fx += fx;
+        g->fy += fy;
+        g->fxa += p->fxa[i];
+        g->fya += p->fya[i];
+        if (p->layer[i] >= 0) {
+            g->lfx[p->layer[i]] += fx;
+            g->lfy[p->layer[i]] += fy;
+            g->lfxa[p->layer[i]] += p->fxa[i];
+            g->lfya[p->layer[i]] += p->fya[i];
+        }
+    }
+}
+
+/* Prescribed groups move with their velocity between start and stop step,
+ * and are held still outside. */
+static void groups_set_velocity(struct sim *s)
+{
+    size_t k, i;
+    struct particles *p = &s->p;
+    for (k = 0; k < s->n_groups; k++) {
+        struct group *g = &s->groups[k];
+        int active = s->step >= g->start_step && (g->stop_step < 0 || s->step < g->stop_step);
+        g->vx_step = active ? g->vx : 0.0;
+        g->vy_step = active ? g->vy : 0.0;
+    }
+    for (i = 0; i < p->n; i++) {
+        const struct group *g;
+        if (p->group[i] < 0)
+            continue;
+        g = &s->groups[p->group[i]];
+        if (g->motion != GROUP_PRESCRIBED)
+            continue;
+        p->vx[i] = g->vx_step;
+        p->vy[i] = g->vy_step;
+        p->omega[i] = 0;
+    }
+}
+
+static int grow(double **a, size_t n)
+{
+    double *q = util_realloc(*a, n, sizeof *q);
+    if (!q)
+        return DEM2D_ERUN;
+    *a = q;
+    return DEM2D_OK;
+}
+
+static int grow_rows(struct group *g)
+{
+    size_t cap = g->cap_rows ? 2 * g->cap_rows : 256, L = g->n_layers;
+    long long *st = util_realloc(g->row_step, cap, sizeof *st);
+    if (!st)
+        return DEM2D_ERUN;
+    g->row_step = st;
+    if (grow(&g->row_time, cap) || grow(&g->row_fx, cap * L) || grow(&g->row_fy, cap * L) ||
+        grow(&g->row_fxa, cap * L) || grow(&g->row_fya, cap * L))
+        return DEM2D_ERUN;
+    g->cap_rows = cap;
+    return DEM2D_OK;
+}
+
+static int groups_record_layers(struct sim *s)
+{
+    size_t k;
+    for (k = 0; k < s->n_groups; k++) {
+        struct group *g = &s->groups[k];
+        size_t L = g->n_layers, r;
+        if (!L)
+            continue;
+        if (g->n_rows == g->cap_rows && grow_rows(g) != DEM2D_OK)
+            return DEM2D_ERUN;
+        r = g->n_rows++;
+        g->row_step[r] = s->step;
+        g->row_time[r] = s->time;
+        memcpy(g->row_fx + r * L, g->lfx, L * sizeof *g->lfx);
+        memcpy(g->row_fy + r * L, g->lfy, L * sizeof *g->lfy);
+        memcpy(g->row_fxa + r * L, g->lfxa, L * sizeof *g->lfxa);
+        memcpy(g->row_fya + r * L, g->lfya, L * sizeof *g->lfya);
+    }
+    return DEM2D_OK;
+}
+
+static int groups_flush_layers(struct sim *s, struct output *o)
+{
+    size_t k;
+    for (k = 0; k < s->n_groups; k++) {
+        struct group *g = &s->groups[k];
+        struct output_layers l;
+        if (!g->n_layers)
+            continue;
+        l.group = g->name;
+        l.n_layers = g->n_layers;
+        l.n_rows = g->n_rows;
+        l.y_edges = g->y_edges;
+        l.step = g->row_step;
+        l.time = g->row_time;
+        l.fx = g->row_fx;
+        l.fy = g->row_fy;
+        l.fxa = g->row_fxa;
+        l.fya = g->row_fya;
+        if (output_layers(o, &l) != DEM2D_OK)
+            return DEM2D_ERUN;
+        g->n_rows = 0;
+    }
+    return DEM2D_OK;
+}
+
+/* ------------------------------------------------------------ the log */
+
+static const char *const base_columns[] = {
+    "step", "time", "kinetic", "potential", "total", "n_particles", "mie", "spring", "px", "py",
+    "shear", "gravity", "dissipated_local", "dissipated_viscous", "dissipated_contact", "dissipated_slip",
+    "work_walls", "work_probes", "balance", "dt",
+};
+#define N_BASE (sizeof base_columns / sizeof base_columns[0])
+static const char *const wall_columns[] = {"fx", "fy", "dx", "dy", "stress"};
+static const char *const probe_columns[] = {"probe_fx", "probe_fy", "probe_fx_attractive", "probe_fy_attractive",
+                                            "probe_work_attractive", "probe_work_total"};
+
+static int add_column(struct sim *s, const char *a, const char *b, const char *c)
+{
+    struct textbuf t = {0};
+    textbuf_printf(&t, "%s%s%s", a, b, c);
+    if (!t.s)
+        return DEM2D_ERUN;
+    s->columns[s->n_columns++] = t.s;
+    return DEM2D_OK;
+}
+
+static int columns_init(struct sim *s)
+{
+    size_t k, n_probes = 0, total;
+    for (k = 0; k < s->n_groups; k++)
+        n_probes += s->groups[k].motion == GROUP_PRESCRIBED;
+    total = N_BASE + 5 * s->walls.n + 6 * n_probes;
+    s->columns = util_calloc(total, sizeof *s->columns);
+    s->values = util_calloc(total, sizeof *s->values);
+    if (!s->columns || !s->values)
+        return DEM2D_ERUN;
+    for (k = 0; k < N_BASE; k++)
+        if (add_column(s, base_columns[k], "", "") != DEM2D_OK)
+            return DEM2D_ERUN;
+    for (k = 0; k < s->walls.n; k++) {
+        size_t c;
+        for (c = 0; c < 5; c++) {
+            struct textbuf t = {0};
+            textbuf_printf(&t, "wall_%s_", s->walls.w[k].name);
+            if (!t.s || add_column(s, t.s, wall_columns[c], "") != DEM2D_OK) {
+                textbuf_free(&t);
+                return DEM2D_ERUN;
+            }
+            textbuf_free(&t);
+        }
+    }
+    for (k = 0; k < s->n_groups; k++) {
+        size_t c;
+        if (s->groups[k].motion != GROUP_PRESCRIBED)
+            continue;
+        for (c = 0; c < 6; c++)
+            if (add_column(s, probe_columns[c], n_probes > 1 ? "_" : "", n_probes > 1 ? s->groups[k].name : "") !=
+                DEM2D_OK)
+                return DEM2D_ERUN;
+    }
+    return DEM2D_OK;
+}
+
+void sim_log_values(struct sim *s)
+{
+    double *v = s->values, pot, diss;
+    size_t n = 0, k;
+    integrate_kinetic(&s->p, params_domain(s->prm), &s->kt);
+    pot = s->ft.mie + s->ft.spring + s->ft.shear + s->kt.gravity;
+    diss = s->diss.local + s->diss.viscous + s->diss.contact + s->diss.slip;
+    v[n++] = (double)s->step;
+    v[n++] = s->time;
+    v[n++] = s->kt.kinetic;
+    v[n++] = pot;
+    v[n++] = s->kt.kinetic + pot;
+    v[n++] = (double)s->p.n;
+    v[n++] = s->ft.mie;
+    v[n++] = s->ft.spring;
+    v[n++] = s->kt.px;
+    v[n++] = s->kt.py;
+    v[n++] = s->ft.shear;
+    v[n++] = s->kt.gravity;
+    v[n++] = s->diss.local;
+    v[n++] = s->diss.viscous;
+    v[n++] = s->diss.contact;
+    v[n++] = s->diss.slip;
+    v[n++] = s->work_walls;
+    v[n++] = s->work_probes;
+    /* constant up to the integrator's error: MODEL.md 6 and 10 */
+    v[n++] = s->kt.kinetic + pot + diss - s->work_walls - s->work_probes;
+    v[n++] = s->dt;
+    for (k = 0; k < s->walls.n; k++) {
+        const struct wall *w = &s->walls.w[k];
+        v[n++] = w->fx;
+        v[n++] = w->fy;
+        v[n++] = w->dx;
+        v[n++] = w->dy;
+        v[n++] = walls_stress(w);
+    }
+    for (k = 0; k < s->n_groups; k++) {
+        const struct group *g = &s->groups[k];
+        if (g->motion != GROUP_PRESCRIBED)
+            continue;
+        v[n++] = g->fx;
+        v[n++] = g->fy;
+        v[n++] = g->fxa;
+        v[n++] = g->fya;
+        v[n++] = g->work_attractive;
+        v[n++] = g->work_total;
+    }
+}
+
+/* ---------------------------------------------------------------- init */
+
 int sim_init(struct sim *s, struct params *prm)
 {
     size_t i;
@@ -34,7 +357,8 @@ int sim_init(struct sim *s, struct params *prm)
     s->prm = prm;
     if ((rc = materials_init(&s->mt, prm)) != DEM2D_OK)
         return rc;
-    if ((rc = particles_init(&s->p, 1024)) != DEM2D_OK)
+    if ((rc = particles_init(&s->p, 1024)) != DEM2D_OK || (rc = contacts_init(&s->contacts)) != DEM2D_OK ||
+        (rc = walls_init(&s->walls, prm)) != DEM2D_OK)
         return rc;
     s->rng = gsl_rng_alloc(gsl_rng_mt19937);
     if (!s->rng)
@@ -45,7 +369,7 @@ int sim_init(struct sim *s, struct params *prm)
         textbuf_printf(&path, "%s%s", pp->file[0] == '/' ? "" : prm->base_dir, pp->file);
         if (path.failed)
             return DEM2D_ERUN;
-        rc = setup_read_csv(&s->p, &s->mt, params_domain(prm), path.s, prm);
+        rc = setup_read_csv(&s->p, &s->mt, prm, path.s, prm);
         textbuf_free(&path);
         if (rc != DEM2D_OK)
             return rc;
@@ -54,30 +378,138 @@ int sim_init(struct sim *s, struct params *prm)
     for (i = 0; i < params_count(prm, SECTION_BLOCK); i++)
         if ((rc = setup_generate(&s->p, &s->mt, prm, params_nth(prm, SECTION_BLOCK, i), s->rng, prm)) != DEM2D_OK)
             return rc;
+    if ((rc = groups_init(s)) != DEM2D_OK || (rc = columns_init(s)) != DEM2D_OK)
+        return rc;
+    s->dt = params_run(prm)->dt;
+    s->dt_auto = s->dt == 0.0;
     return check_periodic_range(s, forces_range(&s->p, &s->mt));
 }
 
-int sim_compute_forces(struct sim *s)
+int sim_compute_forces(struct sim *s, double dt_shear)
 {
     const struct domain_params *d = params_domain(s->prm);
-    if (cells_build(&s->cells, &s->p, d, forces_range(&s->p, &s->mt)) != DEM2D_OK)
+    double w_spring = 0, w_shear = 0, slip = 0;
+    if (contacts_begin(&s->contacts) != DEM2D_OK ||
+        cells_build(&s->cells, &s->p, d, forces_range(&s->p, &s->mt)) != DEM2D_OK)
         return DEM2D_ERUN;
-    forces_compute(&s->p, &s->cells, &s->mt, d, &s->ft);
+    forces_clear(&s->p);
+    if (forces_compute(&s->p, &s->cells, &s->mt, d, &s->contacts, dt_shear, &s->ft) != DEM2D_OK ||
+        walls_forces(&s->walls, &s->p, &s->mt, &s->contacts, dt_shear, &w_spring, &w_shear, &slip) != DEM2D_OK)
+        return DEM2D_ERUN;
+    contacts_end(&s->contacts);
+    s->ft.spring += w_spring;
+    s->ft.shear += w_shear;
+    s->ft.slip += slip;
+    s->diss.slip += s->ft.slip;
+    groups_measure(s);
     return DEM2D_OK;
+}
+
+int sim_prepare(struct sim *s, int quiet)
+{
+    const struct run_params *run = params_run(s->prm);
+    if (sim_compute_forces(s, 0.0) != DEM2D_OK)
+        return DEM2D_ERUN;
+    s->dt_critical = integrate_critical_dt(&s->p, &s->mt, run->dt_safety);
+    if (s->dt_auto) {
+        if (s->dt_critical <= 0) {
+            params_error(s->prm, s->prm->path, params_nth(s->prm, SECTION_RUN, 0)->line, "run", "dt",
+                         "auto: no free particle has a stiffness that bounds the time step; give dt in seconds");
+            return DEM2D_EINPUT;
+        }
+        s->dt = s->dt_critical;
+        if (!quiet)
+            fprintf(stderr, "dem2d: dt = auto: %.6g s (%g x the critical mass-spring step)\n", s->dt,
+                    run->dt_safety);
+    } else if (s->dt_critical > 0 && s->dt > s->dt_critical)
+        DEM2D_WARN("dt = %g s is %.3g times the critical estimate %.6g s (dt_safety %g x sqrt(m/k)); "
+                   "the run may be unstable",
+                   s->dt, s->dt / s->dt_critical, s->dt_critical, run->dt_safety);
+    return groups_record_layers(s);
+}
+
+/* Work done by moving walls and prescribed groups on the rest of the system
+ * over the step just taken: the trapezoid of the forces on them at its two
+ * ends, dotted with their displacement (MODEL.md 10, eq. 18). */
+static void add_work(struct sim *s, const double *wall_f0, const double *group_f0, double dt)
+{
+    size_t k;
+    for (k = 0; k < s->walls.n; k++) {
+        struct wall *w = &s->walls.w[k];
+        double dw = -0.5 * dt * ((wall_f0[2 * k] + w->fx) * w->vx + (wall_f0[2 * k + 1] + w->fy) * w->vy);
+        w->work += dw;
+        s->work_walls += dw;
+    }
+    for (k = 0; k < s->n_groups; k++) {
+        struct group *g = &s->groups[k];
+        const double *f0 = group_f0 + 4 * k;
+        double dx = g->vx_step * dt, dy = g->vy_step * dt;
+        if (g->motion != GROUP_PRESCRIBED)
+            continue;
+        g->work_total -= 0.5 * ((f0[0] + g->fx) * dx + (f0[1] + g->fy) * dy);
+        g->work_attractive -= 0.5 * ((f0[2] + g->fxa) * dx + (f0[3] + g->fya) * dy);
+        s->work_probes -= 0.5 * ((f0[0] + g->fx) * dx + (f0[1] + g->fy) * dy);
+    }
+}
+
+int sim_step(struct sim *s)
+{
+    const struct domain_params *d = params_domain(s->prm);
+    const struct run_params *run = params_run(s->prm);
+    double dt = s->dt, stack_f[64], *wall_f0 = stack_f, *group_f0;
+    size_t k, need = 2 * s->walls.n + 4 * s->n_groups;
+    int rc = DEM2D_OK;
+
+    if (need > 64 && !(wall_f0 = util_calloc(need, sizeof *wall_f0)))
+        return DEM2D_ERUN;
+    group_f0 = wall_f0 + 2 * s->walls.n;
+    for (k = 0; k < s->walls.n; k++) {
+        wall_f0[2 * k] = s->walls.w[k].fx;
+        wall_f0[2 * k + 1] = s->walls.w[k].fy;
+    }
+    for (k = 0; k < s->n_groups; k++) {
+        group_f0[4 * k] = s->groups[k].fx;
+        group_f0[4 * k + 1] = s->groups[k].fy;
+        group_f0[4 * k + 2] = s->groups[k].fxa;
+        group_f0[4 * k + 3] = s->groups[k].fya;
+    }
+    groups_set_velocity(s);
+    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss);
+    integrate_drift(&s->p, d, dt);
+    walls_drift(&s->walls, dt);
+    if (sim_compute_forces(s, dt) != DEM2D_OK) {
+        rc = DEM2D_ERUN;
+        goto done;
+    }
+    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss);
+    add_work(s, wall_f0, group_f0, dt);
+    walls_set_velocity(&s->walls);
+    s->step++;
+    s->time += dt;
+    s->dt_critical = integrate_critical_dt(&s->p, &s->mt, run->dt_safety);
+    if (s->dt_auto && s->dt_critical > 0) {
+        /* shrink at once; grow by at most 5 % a step (as YADE) */
+        if (s->dt_critical < s->dt)
+            s->dt = s->dt_critical;
+        else if (s->dt_critical > 1.05 * s->dt)
+            s->dt *= 1.05;
+    }
+    if (run->reorder_every > 0 && s->step % run->reorder_every == 0 &&
+        particles_permute(&s->p, s->cells.order) != DEM2D_OK)
+        rc = DEM2D_ERUN;
+    if (rc == DEM2D_OK)
+        rc = groups_record_layers(s);
+done:
+    if (wall_f0 != stack_f)
+        free(wall_f0);
+    return rc;
 }
 
 static int log_row(struct sim *s, struct output *o)
 {
     struct output_log_row r;
-    integrate_kinetic(&s->p, &s->kt);
-    r.step = s->step;
-    r.time = s->time;
-    r.kinetic = s->kt.kinetic;
-    r.mie = s->ft.mie;
-    r.spring = s->ft.spring;
-    r.px = s->kt.px;
-    r.py = s->kt.py;
-    r.n_particles = s->p.n;
+    sim_log_values(s);
+    r.values = s->values;
     return output_log(o, &r);
 }
 
@@ -87,6 +519,8 @@ static int snapshot(struct sim *s, struct output *o)
     f.step = s->step;
     f.time = s->time;
     f.p = &s->p;
+    if (groups_flush_layers(s, o) != DEM2D_OK)
+        return DEM2D_ERUN;
     return output_snapshot(o, &f);
 }
 
@@ -101,32 +535,26 @@ int sim_run(struct sim *s, struct output *o, int quiet)
 {
     const struct run_params *run = params_run(s->prm);
     const struct output_params *out = params_output(s->prm);
-    const struct domain_params *d = params_domain(s->prm);
     long long last = run->steps, report = last >= 10 ? last / 10 : 1;
-    double dt = run->dt, t0;
+    double t0;
 
-    if (sim_compute_forces(s) != DEM2D_OK || log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK)
+    if (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK)
         return DEM2D_ERUN;
     if (!quiet)
-        fprintf(stderr, "dem2d: %zu particles, %lld steps of %g s, output in %s\n", s->p.n, last, dt, out->dir);
+        fprintf(stderr, "dem2d: %zu particles, %lld steps of %g s, output in %s\n", s->p.n, last, s->dt, out->dir);
     t0 = seconds();
     while (s->step < last) {
-        integrate_kick(&s->p, 0.5 * dt);
-        integrate_drift(&s->p, d, dt);
-        if (sim_compute_forces(s) != DEM2D_OK)
+        if (sim_step(s) != DEM2D_OK)
             return DEM2D_ERUN;
-        integrate_kick(&s->p, 0.5 * dt);
-        s->step++;
-        s->time = (double)s->step * dt;
         if ((s->step % out->log_every == 0 || s->step == last) && log_row(s, o) != DEM2D_OK)
             return DEM2D_ERUN;
         if (((out->snapshot_every > 0 && s->step % out->snapshot_every == 0) || s->step == last) &&
             snapshot(s, o) != DEM2D_OK)
             return DEM2D_ERUN;
         if (!quiet && s->step % report == 0) {
-            integrate_kinetic(&s->p, &s->kt);
+            sim_log_values(s);
             fprintf(stderr, "dem2d: step %lld/%lld  kinetic %.6g J  potential %.6g J  total %.10g J\n", s->step,
-                    last, s->kt.kinetic, s->ft.mie + s->ft.spring, s->kt.kinetic + s->ft.mie + s->ft.spring);
+                    last, s->values[2], s->values[3], s->values[4]);
         }
     }
     if (!quiet) {
@@ -139,9 +567,18 @@ int sim_run(struct sim *s, struct output *o, int quiet)
 
 void sim_free(struct sim *s)
 {
+    size_t k;
     materials_free(&s->mt);
     particles_free(&s->p);
     cells_free(&s->cells);
+    contacts_free(&s->contacts);
+    walls_free(&s->walls);
+    groups_free(s);
+    if (s->columns)
+        for (k = 0; k < s->n_columns; k++)
+            free(s->columns[k]);
+    free(s->columns);
+    free(s->values);
     if (s->rng)
         gsl_rng_free(s->rng);
     memset(s, 0, sizeof *s);

@@ -166,7 +166,8 @@ def energy_rows(rng, steps, n):
         ke, mie_e, spring = rng.uniform(0, 1), -rng.uniform(1, 2), rng.uniform(0, .1)
         pot = mie_e + spring
         rows.append([s, 0.5 * s, ke, pot, ke + pot, n, mie_e, spring,
-                     rng.normal(), rng.normal()])
+                     rng.normal(), rng.normal(),
+                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, ke + pot, 0.5])
     return np.array(rows)
 
 

@@ -74,7 +74,7 @@ def test_set_is_validated_like_the_file(run_dem2d, tmp_path):
     assert "dt = 0.05" in res.stdout.splitlines()
     assert "correction = 0.8" in res.stdout.splitlines()
     assert "seed = 1" in res.stdout.splitlines()  # defaults are printed too
-    assert "; time step; about 1/20 of sqrt(m/k_rep) for the smallest disk (allowed: a number > 0, in s)" \
+    assert "; time step, or auto: dt_safety times the critical mass-spring step, re-estimated as contacts change (allowed: a number > 0, in s, or auto)" \
         in res.stdout.splitlines()
 
 

@@ -178,7 +178,7 @@ def check_state(got, row, periodic_x, periodic_y, shift):
     assert pe_err < TOL, (f"pe error {pe_err:.3e} at particle {i}: got "
                           f"{got['pe'][i]}, want {ref['pe'][i]}")
 
-    moving = got["motion"] != "fixed"
+    moving = got["motion"] == "free"   # kinetic energy and momentum of the free disks
     mass = np.array([MATERIALS[m]["density"] for m in got["material"]]) \
         * np.pi * got["radius"]**2
     kinetic = np.sum((0.5 * mass * (got["vx"]**2 + got["vy"]**2)

@@ -12,9 +12,13 @@ import re
 
 import numpy as np
 
-#: Columns of energy.csv, in order.
+#: The leading columns of energy.csv, in order; columns of walls
+#: (``wall_<NAME>_...``) and probes (``probe_...``) follow them.
 ENERGY_COLUMNS = ("step", "time", "kinetic", "potential", "total",
-                  "n_particles", "mie", "spring", "px", "py")
+                  "n_particles", "mie", "spring", "px", "py",
+                  "shear", "gravity", "dissipated_local", "dissipated_viscous",
+                  "dissipated_contact", "dissipated_slip", "work_walls",
+                  "work_probes", "balance", "dt")
 _INT_COLUMNS = ("step", "n_particles")
 #: File name of a complete snapshot: snap_<step zero-padded to 10 digits>.h5
 SNAPSHOT_RE = re.compile(r"snap_(\d{10})\.h5")

@@ -32,16 +32,19 @@ def _check_energy(run_dir, bad):
         return
     with open(path) as f:
         header = f.readline().strip().split(",")
-    if tuple(header) != io.ENERGY_COLUMNS:
+    n = len(io.ENERGY_COLUMNS)
+    extra = header[n:]
+    if tuple(header[:n]) != io.ENERGY_COLUMNS or not all(
+            c.startswith(("wall_", "probe_")) for c in extra):
         bad.append(f"energy.csv header is {','.join(header)}, "
-                   f"wanted {','.join(io.ENERGY_COLUMNS)}")
+                   f"wanted {','.join(io.ENERGY_COLUMNS)} and wall_/probe_ columns")
         return
     try:
         rows = io.read_energy(run_dir)
     except ValueError as e:
         bad.append(f"energy.csv: {e}")
         return
-    for col in io.ENERGY_COLUMNS:
+    for col in header:
         if not np.all(np.isfinite(rows[col])):
             bad.append(f"energy.csv: column {col} has a non-finite value")
     if np.any(np.diff(rows["step"]) <= 0):

@@ -1,22 +1,43 @@
 /** @file integrate.h
  * Velocity Verlet (MODEL.md 6): kick v += F/m dt/2, drift x += v dt, new
- * forces, kick again. Free particles follow their forces; fixed ones never
+ * forces, kick again; the same for the spin with torque and I. Free
+ * particles follow their forces, gravity and damping; fixed ones never
  * move; prescribed ones keep their given velocity and only drift.
+ *
+ * Damping acts in the kicks: PFC's local damping -alpha |F| sign(v) per
+ * component (and -alpha |M| sign(omega) on the spin), viscous -c m v, and
+ * the contact damping forces fdx, fdy from the force loop. A kick changes
+ * the kinetic energy by exactly h F . (v + v')/2; the damping part of that
+ * is what each kick adds to the dissipated energies.
  */
 #ifndef DEM2D_INTEGRATE_H
 #define DEM2D_INTEGRATE_H
 
+#include "dem2d/materials.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
 
-void integrate_kick(struct particles *p, double half_dt);
+/** Energy dissipated so far [J]. */
+struct dissipation {
+    double local, viscous, contact, slip;
+};
+
+void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
+                    double half_dt, struct dissipation *d);
 /** Drift and wrap positions on periodic axes into [min, max). */
 void integrate_drift(struct particles *p, const struct domain_params *dom, double dt);
 
 struct kinetic_totals {
-    double kinetic;  /**< translation + rotation of non-fixed particles [J] */
-    double px, py;   /**< momentum of non-fixed particles [kg m/s] */
+    double kinetic;  /**< translation + rotation of free particles [J] */
+    double px, py;   /**< momentum of free particles [kg m/s] */
+    double gravity;  /**< potential energy in gravity, -m g . x, of free particles [J] */
 };
-void integrate_kinetic(const struct particles *p, struct kinetic_totals *k);
+void integrate_kinetic(const struct particles *p, const struct domain_params *dom, struct kinetic_totals *k);
+
+/** The critical time step estimate (MODEL.md 7): safety * min over free
+ * particles of sqrt(m / K) and sqrt(I / K_rot), K the sum of its contact
+ * stiffnesses from the last force evaluation or, without contacts, its
+ * own; 0 if no particle bounds it. */
+double integrate_critical_dt(const struct particles *p, const struct materials *mt, double safety);
 
 #endif

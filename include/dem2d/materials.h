@@ -16,11 +16,24 @@
 struct material {
     char *name;
     double density;          /**< kg/m^3 */
-    struct law_params law;   /**< its own law with itself */
+    int attraction;          /**< carries the Mie attraction */
+    struct law_params law;   /**< its own Mie law with itself */
+    double kn;               /**< disk normal stiffness [N/m], 0: derived from the Mie spring */
+    double ks;               /**< disk shear stiffness [N/m] */
+    double friction;
+    double normal_damping;   /**< fraction of critical */
+    double local_damping;    /**< alpha */
+    double viscous_damping;  /**< c [1/s] */
+    int rotation;
 };
 
-/** A resolved pair law, with the constants the kernel needs precomputed. */
+/** A resolved pair law, with the constants the kernel needs precomputed.
+ * PAIR_MIE uses the Mie constants; PAIR_CONTACT and PAIR_REPULSIVE the
+ * linear contact of the two disks' stiffnesses in series (MODEL.md 4). */
 struct pair_law {
+    int kind;              /**< enum pair_kind */
+    double friction;       /**< Coulomb coefficient (contact laws) */
+    double damping;        /**< normal damping, fraction of critical (contact laws) */
     double g;              /**< gamma * correction [J/m^2] */
     double cutoff_factor;  /**< r_cut = cutoff_factor * sigma */
     double cutoff2;        /**< cutoff_factor^2 */
@@ -46,7 +59,21 @@ static inline const struct pair_law *materials_law(const struct materials *mt, i
     return &mt->law[(size_t)a * mt->n + (size_t)b];
 }
 
-/** Precompute the kernel constants of a law from its keys. */
+/** Precompute the kernel constants of a Mie law from its keys. */
 void materials_resolve_law(struct pair_law *law, const struct law_params *src);
+
+/** Normal stiffness of one disk of material m and radius r: its kn, or for
+ * an attracting material without kn the Mie spring of a like pair of its
+ * size, stiffness_factor * 42 g / (2 r) (MODEL.md 3, 4). */
+static inline double materials_disk_kn(const struct material *m, double r)
+{
+    return m->kn > 0 ? m->kn : m->law.stiffness_factor * 42.0 * m->law.gamma * m->law.correction / (2.0 * r);
+}
+
+/** Two stiffnesses in series, 0 when either is 0. */
+static inline double materials_series(double a, double b)
+{
+    return a > 0 && b > 0 ? a * b / (a + b) : 0.0;
+}
 
 #endif

@@ -18,6 +18,8 @@ struct output_run {
     long long seed;
     const char *version;
     const struct materials *mt;
+    const char *const *columns;  /**< names of the energy log columns */
+    size_t n_columns;
 };
 
 struct output_frame {
@@ -26,10 +28,19 @@ struct output_frame {
     const struct particles *p;
 };
 
+/** One row of the energy log: a value per column of output_run. */
 struct output_log_row {
-    long long step;
-    double time, kinetic, mie, spring, px, py;
-    size_t n_particles;
+    const double *values;
+};
+
+/** Rows of a layered probe: at each step, the force on each layer. */
+struct output_layers {
+    const char *group;        /**< the group's NAME */
+    size_t n_layers, n_rows;
+    const double *y_edges;    /**< n_layers + 1 layer bounds at the start [m] */
+    const long long *step;    /**< n_rows */
+    const double *time;       /**< n_rows */
+    const double *fx, *fy, *fxa, *fya;  /**< n_rows x n_layers, row-major [N] */
 };
 
 struct output_backend {
@@ -38,6 +49,7 @@ struct output_backend {
     int (*open)(void *state, const struct output_run *run);
     int (*write_snapshot)(void *state, const struct output_run *run, const struct output_frame *f);
     int (*write_log)(void *state, const struct output_run *run, const struct output_log_row *row);
+    int (*write_layers)(void *state, const struct output_run *run, const struct output_layers *rows);
     int (*close)(void *state);
 };
 
@@ -58,9 +70,10 @@ struct output {
 int output_check_dir(const char *dir, int force);
 /** Create the directory, write config.ini atomically and open the backends. */
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
-                const struct materials *mt);
+                const struct materials *mt, const char *const *columns, size_t n_columns);
 int output_snapshot(struct output *o, const struct output_frame *f);
 int output_log(struct output *o, const struct output_log_row *row);
+int output_layers(struct output *o, const struct output_layers *rows);
 /** Close every backend; safe on a zeroed or half-opened struct. */
 int output_close(struct output *o);
 

@@ -24,6 +24,7 @@ struct pair_result {
     double f_over_r;  /**< repulsive-positive force / r: F_i = f_over_r * (x_i - x_j) */
     double w_mie;     /**< Mie part of the energy (incl. -g sigma under overlap and the shift) */
     double w_spring;  /**< overlap spring energy */
+    int attractive;   /**< 1 on the Mie branch (r >= sigma), 0 on the spring branch */
 };
 
 /** Evaluate the law at squared distance r2 for contact distance sigma.
@@ -39,14 +40,55 @@ static inline int pair_mie_spring(const struct pair_law *law, double sigma, doub
         res->f_over_r = r > 0 ? k * d / r : 0.0;
         res->w_mie = -g * sigma * (1.0 + law->shift);
         res->w_spring = 0.5 * k * d * d;
+        res->attractive = 0;
     } else {
         double s = sigma / r, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s;
         /* repulsive-positive F = -dw/dr = 42 g s^7 (s - 1) */
         res->f_over_r = 42.0 * g * s7 * (s - 1.0) / r;
         res->w_mie = g * sigma * (-7.0 * s6 + 6.0 * s7 - law->shift);
         res->w_spring = 0.0;
+        res->attractive = 1;
     }
     return 1;
+}
+
+/** One linear contact (MODEL.md 4, Cundall & Strack as in PFC), for a pair
+ * of disks or a disk and a wall. Normal n points from body j to body i,
+ * tangent t = (-n_y, n_x). Inputs are the overlap, the relative velocity
+ * of i with respect to j at the contact split into vn = v_rel . n and
+ * vt = v_rel . t - (omega_i r_i + omega_j r_j), the stiffnesses (already
+ * in series), the friction coefficient, the normal damping coefficient
+ * c = 2 beta sqrt(m_eff kn), the time step and last step's shear force.
+ *
+ * Normal: elastic kn * overlap (repulsive) plus damping -c vn.
+ * Shear: fs = fs_old - ks vt dt (incremental), capped at mu * kn * overlap;
+ * what the cap removes from the shear spring, (trial^2 - fs^2) / (2 ks), is
+ * the energy dissipated by slip. Force on i: (fn + fd) n + fs t, on j the
+ * opposite; torque -r fs on each. */
+struct contact_result {
+    double fn, fd, fs;     /**< elastic normal, damping normal, shear force [N] */
+    double w_spring;       /**< kn overlap^2 / 2 [J] */
+    double w_shear;        /**< fs^2 / (2 ks) [J] */
+    double slip;           /**< energy dissipated by slip in this step [J] */
+};
+
+static inline void pair_contact(double overlap, double vn, double vt, double kn, double ks, double mu, double c,
+                                double dt, double fs_old, struct contact_result *res)
+{
+    double fn = kn * overlap;
+    res->fn = fn;
+    res->fd = -c * vn;
+    res->w_spring = 0.5 * kn * overlap * overlap;
+    res->fs = res->w_shear = res->slip = 0.0;
+    if (ks > 0) {
+        double trial = fs_old - ks * vt * dt, cap = mu * fn, fs = trial;
+        if (fabs(trial) > cap) {
+            fs = trial > 0 ? cap : -cap;
+            res->slip = (trial * trial - fs * fs) / (2.0 * ks);
+        }
+        res->fs = fs;
+        res->w_shear = fs * fs / (2.0 * ks);
+    }
 }
 
 #endif

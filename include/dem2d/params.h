@@ -16,7 +16,7 @@ enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE 
 #define PARAM_REQUIRED 1u   /**< must be given; no default */
 #define PARAM_OPTIONAL 2u   /**< no default; unset means "not given" */
 #define PARAM_MIN_OPEN 4u   /**< the minimum itself is not allowed */
-#define PARAM_AUTO 8u       /**< the word "auto" is reserved (not yet available) */
+#define PARAM_AUTO 8u       /**< the word "auto" is allowed and stored as 0 */
 
 struct param_key {
     const char *key;
@@ -32,7 +32,7 @@ struct param_key {
 
 enum section_kind {
     SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT, SECTION_PARTICLES,
-    SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK, SECTION_N
+    SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK, SECTION_WALL, SECTION_GROUP, SECTION_N
 };
 
 struct section_desc {
@@ -47,14 +47,17 @@ struct section_desc {
 
 struct run_params {
     long long steps;
-    double dt;
+    double dt;           /**< 0 means auto (MODEL.md 7) */
+    double dt_safety;
     long long seed;
+    long long reorder_every;
 };
 
 struct domain_params {
     double xmin, xmax, ymin, ymax;
     int periodic_x, periodic_y;
     double wall_stiffness;
+    double gravity_x, gravity_y;
 };
 
 enum output_format { OUTPUT_HDF5 };
@@ -77,11 +80,40 @@ struct law_params {
 
 struct material_params {
     double density;
+    int attraction;            /**< carries the Mie attraction */
     struct law_params law;
+    double kn, ks, friction;   /**< linear contact (MODEL.md 4) */
+    double normal_damping;     /**< fraction of critical normal damping */
+    double local_damping;      /**< alpha of PFC's local damping (MODEL.md 6) */
+    double viscous_damping;    /**< c of F = -c m v [1/s] */
+    int rotation;              /**< disks rotate */
 };
+
+enum pair_kind { PAIR_MIE, PAIR_REPULSIVE, PAIR_CONTACT, PAIR_NONE };
 
 struct pair_params {
     struct law_params law;
+    int kind;                  /**< enum pair_kind */
+    double friction;
+};
+
+enum wall_motion { WALL_FIXED, WALL_VELOCITY, WALL_SERVO };
+
+struct wall_params {
+    double x1, y1, x2, y2;
+    double kn, ks, friction;
+    int motion;
+    double vx, vy;
+    double target_stress, gain, max_speed;
+};
+
+enum group_motion { GROUP_FREE, GROUP_FIXED, GROUP_PRESCRIBED };
+
+struct group_params {
+    int motion;
+    double vx, vy;
+    long long start_step, stop_step;
+    long long layers;
 };
 
 enum generator_kind { GENERATOR_HEX, GENERATOR_RANDOM, GENERATOR_FILE };
@@ -97,6 +129,7 @@ struct block_params {
     double kinetic_energy;
     int motion;
     double vx, vy;
+    char *group;
 };
 
 /** Where a key's value came from. */

@@ -10,10 +10,13 @@
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
 
-/** Read a particle CSV with header x,y,radius,material[,vx,vy,omega,motion].
+/** Read a particle CSV with header x,y,radius,material[,vx,vy,omega,motion,group].
  * Every bad row is reported; DEM2D_EINPUT if any. */
-int setup_read_csv(struct particles *pt, const struct materials *mt, const struct domain_params *dom,
-                   const char *path, struct params *errs);
+int setup_read_csv(struct particles *pt, const struct materials *mt, const struct params *prm, const char *path,
+                   struct params *errs);
+
+/** Index of the [group.NAME] section of that name, -1 if none. */
+int setup_group_index(const struct params *prm, const char *name);
 
 /** Add the particles of one [particles.NAME] block. */
 int setup_generate(struct particles *pt, const struct materials *mt, const struct params *prm,

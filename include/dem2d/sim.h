@@ -1,39 +1,80 @@
 /** @file sim.h
  * The orchestrator: owns the system and the step loop, and calls the
  * modules in the order of a velocity-Verlet step:
- *   kick(dt/2) -> drift(dt) -> cells -> forces -> kick(dt/2) -> log/snapshot
+ *   probe velocities -> kick(dt/2) -> drift(dt), walls drift -> cells ->
+ *   pair, wall forces -> kick(dt/2) -> work of walls and probes -> servo ->
+ *   time step -> log/snapshot
  */
 #ifndef DEM2D_SIM_H
 #define DEM2D_SIM_H
 
 #include <gsl/gsl_rng.h>
 #include "dem2d/cells.h"
+#include "dem2d/contacts.h"
 #include "dem2d/forces.h"
 #include "dem2d/integrate.h"
 #include "dem2d/materials.h"
 #include "dem2d/output.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
+#include "dem2d/walls.h"
+
+/** A [group.NAME] and, for a prescribed group, its measurements (MODEL.md 10). */
+struct group {
+    char *name;
+    int motion;               /**< enum group_motion */
+    double vx, vy;            /**< prescribed velocity [m/s] */
+    long long start_step, stop_step;  /**< stop_step < 0: never stops */
+    double fx, fy, fxa, fya;  /**< force of the rest of the system on it now: total, attractive [N] */
+    double work_total, work_attractive;  /**< work done against those forces so far [J] */
+    double vx_step, vy_step;  /**< the velocity of the present step */
+    size_t n_layers;
+    double *y_edges;          /**< n_layers + 1 */
+    double *lfx, *lfy, *lfxa, *lfya;  /**< per-layer forces now */
+    /* rows of layer forces not yet written */
+    size_t n_rows, cap_rows;
+    long long *row_step;
+    double *row_time, *row_fx, *row_fy, *row_fxa, *row_fya;  /**< n_rows (x n_layers) */
+};
 
 struct sim {
     struct params *prm;
     struct materials mt;
     struct particles p;
     struct cells cells;
+    struct contacts contacts;
+    struct walls walls;
+    size_t n_groups;
+    struct group *groups;
     gsl_rng *rng;
     long long step;
     double time;
+    double dt;                /**< the present time step [s] */
+    int dt_auto;
+    double dt_critical;       /**< the latest critical-step estimate (safety included) [s] */
     struct force_totals ft;
     struct kinetic_totals kt;
+    struct dissipation diss;
+    double work_walls, work_probes;
+    size_t n_columns;
+    char **columns;
+    double *values;
 };
 
 /** Build the system from a loaded configuration. Problems with particle
  * input are added to prm->errors (DEM2D_EINPUT). */
 int sim_init(struct sim *s, struct params *prm);
-/** Bin the particles and compute forces and energies at the present state. */
-int sim_compute_forces(struct sim *s);
+/** Bin the particles and compute forces and energies at the present state;
+ * shear increments use dt_shear (0 for the initial state). */
+int sim_compute_forces(struct sim *s, double dt_shear);
+/** Compute the initial forces and choose or check the time step. */
+int sim_prepare(struct sim *s, int quiet);
+/** One velocity-Verlet step. */
+int sim_step(struct sim *s);
 /** Run the configured steps, writing through o. */
 int sim_run(struct sim *s, struct output *o, int quiet);
+/** The energy log row of the present state, in s->values. */
+void sim_log_values(struct sim *s);
 void sim_free(struct sim *s);
 
 #endif

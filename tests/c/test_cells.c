@@ -72,7 +72,7 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
 static void run_case(const char *label, int px, int py, double lx, double ly, size_t n, double ratio,
                      unsigned long seed)
 {
-    struct domain_params d = {0, lx, 0, ly, px, py, 1e3};
+    struct domain_params d = {0, lx, 0, ly, px, py, 1e3, 0, 0};
     struct particles p;
     struct materials mt;
     struct cells c;
@@ -106,7 +106,7 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
     for (i = 0; i < n; i++)
         for (j = i + 1; j < n; j++) {
             double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
-            struct pair_result res = {0, 0, 0};
+            struct pair_result res = {0, 0, 0, 0};
             min_image(&d, &dx, &dy);
             if (dx * dx + dy * dy >= range2(&p, i, j, &ctx))
                 continue;
@@ -130,7 +130,13 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
 
     /* forces_compute through the cells, walls off (every disk inside) */
     d.wall_stiffness = 0;
-    forces_compute(&p, &c, &mt, &d, &tot);
+    {
+        struct contacts ct;
+        contacts_init(&ct);
+        forces_clear(&p);
+        CHECK(forces_compute(&p, &c, &mt, &d, &ct, 0.0, &tot) == DEM2D_OK, "%s: forces", label);
+        contacts_free(&ct);
+    }
     for (i = 0; i < n; i++) {
         double f = hypot(fx[i], fy[i]);
         fmax = f > fmax ? f : fmax;

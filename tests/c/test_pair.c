@@ -25,7 +25,7 @@ static struct pair_law make_law(double gamma, double correction, double cutoff, 
 /* Energy and repulsive-positive scalar force at distance r (0 beyond the cutoff). */
 static double energy(const struct pair_law *law, double sigma, double r)
 {
-    struct pair_result res = {0, 0, 0};
+    struct pair_result res = {0, 0, 0, 0};
     if (!pair_mie_spring(law, sigma, r * r, &res))
         return 0;
     return res.w_mie + res.w_spring;
@@ -33,7 +33,7 @@ static double energy(const struct pair_law *law, double sigma, double r)
 
 static double force(const struct pair_law *law, double sigma, double r)
 {
-    struct pair_result res = {0, 0, 0};
+    struct pair_result res = {0, 0, 0, 0};
     if (!pair_mie_spring(law, sigma, r * r, &res))
         return 0;
     return res.f_over_r * r;
