@@ -44,7 +44,7 @@ static int table_init(struct contact_table *t, size_t cap)
     return DEM2D_OK;
 }
 
-static void insert(struct contact_table *t, int64_t a, int64_t b, double fs)
+static void insert(struct contact_table *t, int64_t a, int64_t b, double fs, double ks)
 {
     size_t mask = t->cap - 1, i = (size_t)hash(a, b) & mask;
     while (t->e[i].a != t->e[i].b && !(t->e[i].a == a && t->e[i].b == b))
@@ -54,6 +54,8 @@ static void insert(struct contact_table *t, int64_t a, int64_t b, double fs)
     t->e[i].a = a;
     t->e[i].b = b;
     t->e[i].fs = fs;
+    t->e[i].ks = ks;
+    t->e[i].seen = 0;
 }
 
 static int grow(struct contact_table *t)
@@ -64,7 +66,7 @@ static int grow(struct contact_table *t)
         return DEM2D_ERUN;
     for (i = 0; i < t->cap; i++)
         if (t->e[i].a != t->e[i].b)
-            insert(&bigger, t->e[i].a, t->e[i].b, t->e[i].fs);
+            insert(&bigger, t->e[i].a, t->e[i].b, t->e[i].fs, t->e[i].ks);
     free(t->e);
     *t = bigger;
     return DEM2D_OK;
@@ -91,31 +93,39 @@ int contacts_begin(struct contacts *c)
     return DEM2D_OK;
 }
 
-double contacts_get(const struct contacts *c, int64_t a, int64_t b)
+double contacts_get(struct contacts *c, int64_t a, int64_t b)
 {
-    const struct contact_table *t = &c->old;
+    struct contact_table *t = &c->old;
     size_t mask = t->cap - 1, i;
     order(&a, &b);
     for (i = (size_t)hash(a, b) & mask; t->e[i].a != t->e[i].b; i = (i + 1) & mask)
-        if (t->e[i].a == a && t->e[i].b == b)
+        if (t->e[i].a == a && t->e[i].b == b) {
+            t->e[i].seen = 1;
             return t->e[i].fs;
+        }
     return 0.0;
 }
 
-int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs)
+int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks)
 {
     order(&a, &b);
     if (2 * (c->cur.n + 1) > c->cur.cap && grow(&c->cur) != DEM2D_OK)
         return DEM2D_ERUN;
-    insert(&c->cur, a, b, fs);
+    insert(&c->cur, a, b, fs, ks);
     return DEM2D_OK;
 }
 
-void contacts_end(struct contacts *c)
+double contacts_end(struct contacts *c)
 {
     struct contact_table t = c->old;
+    double lost = 0;
+    size_t i;
+    for (i = 0; i < t.cap; i++)
+        if (t.e[i].a != t.e[i].b && !t.e[i].seen)
+            lost += t.e[i].fs * t.e[i].fs / (2.0 * t.e[i].ks);
     c->old = c->cur;
     c->cur = t;
+    return lost;
 }
 
 size_t contacts_count(const struct contacts *c)

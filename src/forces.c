@@ -75,10 +75,12 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
                         struct force_totals *tot)
 {
     const struct material *mi = &mt->m[p->material[i]], *mj = &mt->m[p->material[j]];
-    double ri = p->radius[i], rj = p->radius[j];
+    double ri = p->radius[i], rj = p->radius[j], overlap = ri + rj - r;
+    /* lever arms to the contact point, the middle of the overlap (PFC) */
+    double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
     double nx = dx / r, ny = dy / r, tx = -ny, ty = nx;
     double dvx = p->vx[i] - p->vx[j], dvy = p->vy[i] - p->vy[j];
-    double vn = dvx * nx + dvy * ny, vt = dvx * tx + dvy * ty - (p->omega[i] * ri + p->omega[j] * rj);
+    double vn = dvx * nx + dvy * ny, vt = dvx * tx + dvy * ty - (p->omega[i] * ai + p->omega[j] * aj);
     double kn = materials_series(materials_disk_kn(mi, ri), materials_disk_kn(mj, rj));
     double ks = law->kind == PAIR_CONTACT || law->friction > 0 ? materials_series(mi->ks, mj->ks) : 0.0;
     double c = 0, fsx, fsy;
@@ -88,9 +90,9 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
         double meff = mti > 0 && mtj > 0 ? mti * mtj / (mti + mtj) : mti + mtj;
         c = 2.0 * law->damping * sqrt(meff * kn);
     }
-    pair_contact(ri + rj - r, vn, vt, kn, ks, law->friction, c, dt, ks > 0 ? contacts_get(ct, p->id[i], p->id[j]) : 0,
+    pair_contact(overlap, vn, vt, kn, ks, law->friction, c, dt, ks > 0 ? contacts_get(ct, p->id[i], p->id[j]) : 0,
                  &res);
-    if (ks > 0 && res.fs != 0 && contacts_put(ct, p->id[i], p->id[j], res.fs) != DEM2D_OK)
+    if (ks > 0 && res.fs != 0 && contacts_put(ct, p->id[i], p->id[j], res.fs, ks) != DEM2D_OK)
         return DEM2D_ERUN;
     fsx = res.fn * nx + res.fs * tx;
     fsy = res.fn * ny + res.fs * ty;
@@ -102,8 +104,8 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     p->fdy[i] += res.fd * ny;
     p->fdx[j] -= res.fd * nx;
     p->fdy[j] -= res.fd * ny;
-    p->torque[i] -= ri * res.fs;
-    p->torque[j] -= rj * res.fs;
+    p->torque[i] -= ai * res.fs;
+    p->torque[j] -= aj * res.fs;
     p->pe[i] += 0.5 * (res.w_spring + res.w_shear);
     p->pe[j] += 0.5 * (res.w_spring + res.w_shear);
     p->stiff[i] += kn;
@@ -123,7 +125,7 @@ int forces_compute(struct particles *p, const struct cells *c, const struct mate
     double *restrict fx = p->fx, *restrict fy = p->fy, *restrict pe = p->pe;
     double *restrict fxa = p->fxa, *restrict fya = p->fya, *restrict stiff = p->stiff;
     const double *restrict x = p->x, *restrict y = p->y, *restrict rad = p->radius;
-    const int32_t *restrict mat = p->material;
+    const int32_t *restrict mat = p->material, *restrict grp = p->group;
     double e_mie = 0, e_spring = 0;
     long n_pairs = 0;
 
@@ -140,11 +142,16 @@ int forces_compute(struct particles *p, const struct cells *c, const struct mate
                 double xi = x[i] - sx, yi = y[i] - sy, ri = rad[i];
                 double fxi = 0, fyi = 0, fxai = 0, fyai = 0, pei = 0, ki = 0;
                 const struct pair_law *row = &mt->law[(size_t)mat[i] * mt->n];
+                /* the disks of a prescribed group (a rigid probe) do not act on each other:
+                 * it moves as one body, and what is measured is the rest of the system */
+                int32_t gi = p->motion[i] == MOTION_PRESCRIBED ? grp[i] : -1;
                 for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
                     size_t j = c->order[b];
                     double dx = xi - x[j], dy = yi - y[j], r2, sigma = ri + rad[j];
                     const struct pair_law *law = &row[mat[j]];
                     struct pair_result res;
+                    if (gi >= 0 && grp[j] == gi)
+                        continue;
                     if (c->brute) {
                         if (c->periodic_x)
                             dx -= c->lx * nearbyint(dx / c->lx);

@@ -396,7 +396,8 @@ int sim_compute_forces(struct sim *s, double dt_shear)
     if (forces_compute(&s->p, &s->cells, &s->mt, d, &s->contacts, dt_shear, &s->ft) != DEM2D_OK ||
         walls_forces(&s->walls, &s->p, &s->mt, &s->contacts, dt_shear, &w_spring, &w_shear, &slip) != DEM2D_OK)
         return DEM2D_ERUN;
-    contacts_end(&s->contacts);
+    /* a contact that opened with shear force left loses its spring energy */
+    slip += contacts_end(&s->contacts);
     s->ft.spring += w_spring;
     s->ft.shear += w_shear;
     s->ft.slip += slip;

@@ -85,20 +85,21 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
             tx = -ny;
             ty = nx;
             vn = (p->vx[i] - w->vx) * nx + (p->vy[i] - w->vy) * ny;
-            vt = (p->vx[i] - w->vx) * tx + (p->vy[i] - w->vy) * ty - p->omega[i] * r;
+            /* the contact point is on the wall: lever arm dist (PFC) */
+            vt = (p->vx[i] - w->vx) * tx + (p->vy[i] - w->vy) * ty - p->omega[i] * dist;
             kn = materials_series(w->kn, materials_disk_kn(m, r));
             ks = materials_series(w->ks, m->ks);
             mu = w->friction < m->friction ? w->friction : m->friction;
             c = 2.0 * m->normal_damping * sqrt(p->mass[i] * kn);
             pair_contact(r - dist, vn, vt, kn, ks, mu, c, dt, ks > 0 ? contacts_get(ct, -1 - (int64_t)k, p->id[i]) : 0,
                          &res);
-            if (ks > 0 && res.fs != 0 && contacts_put(ct, -1 - (int64_t)k, p->id[i], res.fs) != DEM2D_OK)
+            if (ks > 0 && res.fs != 0 && contacts_put(ct, -1 - (int64_t)k, p->id[i], res.fs, ks) != DEM2D_OK)
                 return DEM2D_ERUN;
             p->fx[i] += res.fn * nx + res.fs * tx;
             p->fy[i] += res.fn * ny + res.fs * ty;
             p->fdx[i] += res.fd * nx;
             p->fdy[i] += res.fd * ny;
-            p->torque[i] -= r * res.fs;
+            p->torque[i] -= dist * res.fs;
             p->pe[i] += res.w_spring + res.w_shear;
             p->stiff[i] += kn;
             p->stiff_rot[i] += ks * r * r;

@@ -19,6 +19,8 @@
 struct contact_entry {
     int64_t a, b;   /**< a < b; a == b marks an empty slot (never a real pair) */
     double fs;      /**< shear force [N] */
+    double ks;      /**< shear stiffness of the contact [N/m] */
+    int seen;       /**< looked up in the following step */
 };
 
 struct contact_table {
@@ -35,11 +37,14 @@ void contacts_free(struct contacts *c);
 /** Start a step: this step's table is emptied, last step's kept for lookups. */
 int contacts_begin(struct contacts *c);
 /** Last step's shear force of the pair, 0 if it was not in contact. */
-double contacts_get(const struct contacts *c, int64_t a, int64_t b);
-/** Record this step's shear force of the pair; DEM2D_ERUN on memory failure. */
-int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs);
-/** End a step: this step's table becomes the one to look up next step. */
-void contacts_end(struct contacts *c);
+double contacts_get(struct contacts *c, int64_t a, int64_t b);
+/** Record this step's shear force of the pair and the contact's shear
+ * stiffness; DEM2D_ERUN on memory failure. */
+int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks);
+/** End a step: this step's table becomes the one to look up next step.
+ * Returns the shear spring energy fs^2 / (2 ks) of the contacts that opened
+ * (were not looked up in this step): it is lost with them. */
+double contacts_end(struct contacts *c);
 /** Number of contacts recorded in the last completed step. */
 size_t contacts_count(const struct contacts *c);
 

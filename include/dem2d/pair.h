@@ -56,15 +56,19 @@ static inline int pair_mie_spring(const struct pair_law *law, double sigma, doub
  * of disks or a disk and a wall. Normal n points from body j to body i,
  * tangent t = (-n_y, n_x). Inputs are the overlap, the relative velocity
  * of i with respect to j at the contact split into vn = v_rel . n and
- * vt = v_rel . t - (omega_i r_i + omega_j r_j), the stiffnesses (already
+ * vt = v_rel . t - (omega_i a_i + omega_j a_j), a the lever arms from the
+ * centres to the contact point (r - overlap/2 for two disks, the distance
+ * to the wall for a wall: PFC's contact point), the stiffnesses (already
  * in series), the friction coefficient, the normal damping coefficient
  * c = 2 beta sqrt(m_eff kn), the time step and last step's shear force.
  *
  * Normal: elastic kn * overlap (repulsive) plus damping -c vn.
- * Shear: fs = fs_old - ks vt dt (incremental), capped at mu * kn * overlap;
- * what the cap removes from the shear spring, (trial^2 - fs^2) / (2 ks), is
- * the energy dissipated by slip. Force on i: (fn + fd) n + fs t, on j the
- * opposite; torque -r fs on each. */
+ * Shear: fs = fs_old - ks vt dt (incremental), capped at mu * kn * overlap.
+ * Under the cap the energy dissipated by slip in the step is the work done
+ * on the contact, -(fs_old + fs)/2 vt dt (the forces the bodies feel in the
+ * kicks), less the change of the shear spring energy fs^2 / (2 ks); it is
+ * zero when the cap does not act. Force on i: (fn + fd) n + fs t, on j the
+ * opposite; torque -a fs on each. */
 struct contact_result {
     double fn, fd, fs;     /**< elastic normal, damping normal, shear force [N] */
     double w_spring;       /**< kn overlap^2 / 2 [J] */
@@ -84,7 +88,9 @@ static inline void pair_contact(double overlap, double vn, double vt, double kn,
         double trial = fs_old - ks * vt * dt, cap = mu * fn, fs = trial;
         if (fabs(trial) > cap) {
             fs = trial > 0 ? cap : -cap;
-            res->slip = (trial * trial - fs * fs) / (2.0 * ks);
+            /* the work the bodies did on the contact, with the forces they
+             * felt (fs_old, then fs), less the change of its spring energy */
+            res->slip = -0.5 * (fs_old + fs) * vt * dt - (fs * fs - fs_old * fs_old) / (2.0 * ks);
         }
         res->fs = fs;
         res->w_shear = fs * fs / (2.0 * ks);

@@ -110,6 +110,34 @@ int main(void)
             /* separation energy of a disk losing two neighbours: 2 g sigma (8) */
             CHECK_CLOSE(-2 * energy(&law, sigma, sigma), 2 * g * sigma, 1e-14, 0);
         }
+    /* linear contact (MODEL.md 4): normal kn overlap, damping -c vn, incremental
+     * shear capped by friction, slip energy only under the cap */
+    {
+        struct contact_result res;
+        double kn = 2e6, ks = 1e6, mu = 0.4, dt = 1e-4, d = 1e-3;
+        pair_contact(d, -0.2, 0.0, kn, ks, mu, 50.0, dt, 0.0, &res);
+        CHECK_CLOSE(res.fn, kn * d, 1e-15, 0);
+        CHECK_CLOSE(res.fd, 50.0 * 0.2, 1e-15, 0);
+        CHECK_CLOSE(res.w_spring, 0.5 * kn * d * d, 1e-15, 0);
+        CHECK(res.fs == 0 && res.slip == 0, "no tangential motion, no shear");
+        /* under the cap: elastic increment, nothing dissipated */
+        pair_contact(d, 0.0, 0.3, kn, ks, mu, 0.0, dt, 100.0, &res);
+        CHECK_CLOSE(res.fs, 100.0 - ks * 0.3 * dt, 1e-15, 0);
+        CHECK(res.slip == 0, "slip %g under the cap", res.slip);
+        CHECK_CLOSE(res.w_shear, res.fs * res.fs / (2 * ks), 1e-15, 0);
+        /* steady sliding at the cap: the work mu Fn |vt| dt is dissipated */
+        pair_contact(d, 0.0, 0.3, kn, ks, mu, 0.0, dt, -mu * kn * d, &res);
+        CHECK_CLOSE(res.fs, -mu * kn * d, 1e-15, 0);
+        CHECK_CLOSE(res.slip, mu * kn * d * 0.3 * dt, 1e-12, 0);
+        /* sliding the other way */
+        pair_contact(d, 0.0, -0.3, kn, ks, mu, 0.0, dt, mu * kn * d, &res);
+        CHECK_CLOSE(res.fs, mu * kn * d, 1e-15, 0);
+        CHECK_CLOSE(res.slip, mu * kn * d * 0.3 * dt, 1e-12, 0);
+        /* the cap drops (the overlap shrinks): the spring gives up the energy above it */
+        pair_contact(0.1 * d, 0.0, 0.0, kn, ks, mu, 0.0, dt, mu * kn * d, &res);
+        CHECK_CLOSE(res.fs, mu * kn * 0.1 * d, 1e-15, 0);
+        CHECK_CLOSE(res.slip, (mu * kn * d * mu * kn * d - res.fs * res.fs) / (2 * ks), 1e-12, 0);
+    }
     /* the paper's check: gamma = 1 J/m^2, sigma = 0.5 m gives E_sep = 1 J */
     {
         struct pair_law law = make_law(1.0, 1.0, 6.0, 4.0, 0);
