@@ -11,11 +11,15 @@
   is g sigma, the depth of the Mie well, within 0.1 %;
 - layered probe forces in probes.h5 add up to the probe force of energy.csv.
 """
+from pathlib import Path
+
 import h5py
 import numpy as np
 import pytest
 
 from dem2d_analysis.io import list_snapshots, read_energy, read_snapshot
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 
 GRAIN = ("[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e7\nks = 5e6\nfriction = 0.5\n"
          "{extra}\n")
@@ -30,42 +34,13 @@ def run(run_dem2d, tmp_path, ini, *args, name="out", files=None):
     return read_energy(tmp_path / name)
 
 
-SERVO = """[run]
-steps = 16000
-dt = auto
-seed = 2
-[domain]
-xmin = 0
-xmax = 1
-ymin = 0
-ymax = 1.5
-wall_stiffness = 1e7
-""" + GRAIN.format(extra="local_damping = 0.7") + """
-[wall.top]
-x1 = 1
-y1 = 1.2
-x2 = 0
-y2 = 1.2
-kn = 1e7
-motion = servo
-target_stress = {stress}
-gain = 2e-5
-max_speed = 0.5
-[particles.g]
-generator = random
-material = grain
-radius_min = 0.03
-radius_max = 0.05
-count = 80
-ymax = 1.15
-[output]
-log_every = 100
-"""
-
-
 @pytest.mark.parametrize("stress", [1e4, 3e4])
 def test_servo_wall_holds_the_target_stress(stress, run_dem2d, tmp_path):
-    e = run(run_dem2d, tmp_path, SERVO.format(stress=stress))
+    """configs/servo_box.ini: 80 grains under a servo lid."""
+    res = run_dem2d([CONFIGS / "servo_box.ini", "-o", "out", "--quiet", "--set", f"wall.top.target_stress={stress}"],
+                    cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    e = read_energy(tmp_path / "out")
     late = e["step"] > 12000
     got = e["wall_top_stress"][late]
     assert np.all(np.abs(got - stress) < 0.01 * stress), (got.min(), got.max())
@@ -188,22 +163,22 @@ def test_history_survives_reordering(run_dem2d, tmp_path):
 
 
 def test_probe_work_is_the_well_depth(run_dem2d, tmp_path):
-    """Disks of diameter 0.5 m with gamma 1 J/m^2: g sigma = 0.5 J. The probe
-    leaves the fixed disk from contact at 0.6 m/s until past the cutoff; the
-    energy shift makes w(r_cut) zero, so the work is g sigma exactly in the
-    limit of many steps."""
-    ini = ("[run]\nsteps = 5000\ndt = 0.001\n[domain]\nxmin = -2\nxmax = 6\nymin = -2\nymax = 2\n"
-           "wall_stiffness = 1\n[material.h]\ndensity = 1000\ngamma = 1\nenergy_shift = true\n"
-           "[group.probe]\nmotion = prescribed\nvx = 0.6\n[particles]\nfile = two.csv\n")
-    rows = "x,y,radius,material,motion,group\n0,0,0.25,h,fixed,\n0.5,0,0.25,h,free,probe\n"
-    e = run(run_dem2d, tmp_path, ini, files={"two.csv": rows})
+    """configs/probe_pull.ini: disks of diameter 0.5 m with gamma 1 J/m^2, so
+    g sigma = 0.5 J. The probe leaves the fixed disk from contact at 0.6 m/s
+    until past the cutoff; the energy shift makes w(r_cut) zero, so the work
+    tends to g sigma exactly with many steps."""
+    def pull(*args):
+        res = run_dem2d([CONFIGS / "probe_pull.ini", "-o", "out", "--quiet", "--force", *args], cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+        return read_energy(tmp_path / "out")
+    e = pull()
     assert e["probe_work_attractive"][-1] == pytest.approx(0.5, rel=1e-3)
     assert e["probe_work_total"][-1] == pytest.approx(e["probe_work_attractive"][-1], rel=1e-12)
     assert e["probe_fx"][-1] == 0 and e["probe_fx_attractive"][0] == 0   # beyond the cutoff; at the minimum
+    fine = e["probe_work_attractive"][-1]
     # a coarse pull errs more (the trapezoid of 50 steps)
-    coarse = run(run_dem2d, tmp_path, ini, "--set", "run.steps=50", "--set", "run.dt=0.1", name="coarse",
-                 files={"two.csv": rows})
-    assert abs(coarse["probe_work_attractive"][-1] - 0.5) > abs(e["probe_work_attractive"][-1] - 0.5)
+    coarse = pull("--set", "run.steps=50", "--set", "run.dt=0.1")["probe_work_attractive"][-1]
+    assert abs(coarse - 0.5) > abs(fine - 0.5)
 
 
 def test_layered_probe_forces(run_dem2d, tmp_path):
