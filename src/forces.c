@@ -11,16 +11,6 @@
 
 #include "dem2d/pair.h"
 
-double forces_range(const struct particles *p, const struct materials *mt)
-{
-    size_t i;
-    double rmax = 0;
-    for (i = 0; i < p->n; i++)
-        if (p->radius[i] > rmax)
-            rmax = p->radius[i];
-    return mt->max_cutoff_factor * 2.0 * rmax;
-}
-
 void forces_clear(struct particles *p)
 {
     size_t n = p->n;
@@ -118,91 +108,93 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     return DEM2D_OK;
 }
 
-int forces_compute(struct particles *p, const struct cells *c, const struct materials *mt,
-                   const struct domain_params *dom, struct contacts *ct, double dt, struct force_totals *tot)
+/* The Mie pairs of the list: the hot loop. */
+static void mie_pairs(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
+                      struct force_totals *tot)
 {
-    size_t ci;
+    const struct pair_list *l = &nb->mie;
     double *restrict fx = p->fx, *restrict fy = p->fy, *restrict pe = p->pe;
     double *restrict fxa = p->fxa, *restrict fya = p->fya, *restrict stiff = p->stiff;
     const double *restrict x = p->x, *restrict y = p->y, *restrict rad = p->radius;
-    const int32_t *restrict mat = p->material, *restrict grp = p->group;
+    const int32_t *restrict mat = p->material;
+    const uint32_t *restrict jl = l->j;
+    const uint8_t *restrict sh = l->shift;
     double e_mie = 0, e_spring = 0;
     long n_pairs = 0;
+    size_t i, n = p->n;
 
-    tot->spring = tot->shear = tot->slip = 0;
-    for (ci = 0; ci < c->n_cells; ci++) {
-        int k;
-        for (k = 0; k < CELLS_STENCIL; k++) {
-            size_t cj, a, b;
-            double sx, sy;
-            if (!cells_neighbour(c, ci, k, &cj, &sx, &sy))
+    for (i = 0; i < n; i++) {
+        double xi = x[i], yi = y[i], ri = rad[i];
+        double fxi = 0, fyi = 0, fxai = 0, fyai = 0, pei = 0, ki = 0;
+        const struct pair_law *row = &mt->law[(size_t)mat[i] * mt->n];
+        size_t q;
+        for (q = l->start[i]; q < l->start[i + 1]; q++) {
+            size_t j = jl[q];
+            double dx = xi - x[j] - nb->shift_x[sh[q]], dy = yi - y[j] - nb->shift_y[sh[q]];
+            double r2 = dx * dx + dy * dy, sigma = ri + rad[j];
+            const struct pair_law *law = &row[mat[j]];
+            struct pair_result res;
+            if (!pair_mie_spring(law, sigma, r2, &res))
                 continue;
-            for (a = c->start[ci]; a < c->start[ci + 1]; a++) {
-                size_t i = c->order[a];
-                double xi = x[i] - sx, yi = y[i] - sy, ri = rad[i];
-                double fxi = 0, fyi = 0, fxai = 0, fyai = 0, pei = 0, ki = 0;
-                const struct pair_law *row = &mt->law[(size_t)mat[i] * mt->n];
-                /* the disks of a prescribed group (a rigid probe) do not act on each other:
-                 * it moves as one body, and what is measured is the rest of the system */
-                int32_t gi = p->motion[i] == MOTION_PRESCRIBED ? grp[i] : -1;
-                for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
-                    size_t j = c->order[b];
-                    double dx = xi - x[j], dy = yi - y[j], r2, sigma = ri + rad[j];
-                    const struct pair_law *law = &row[mat[j]];
-                    struct pair_result res;
-                    if (gi >= 0 && grp[j] == gi)
-                        continue;
-                    if (c->brute) {
-                        if (c->periodic_x)
-                            dx -= c->lx * nearbyint(dx / c->lx);
-                        if (c->periodic_y)
-                            dy -= c->ly * nearbyint(dy / c->ly);
-                    }
-                    r2 = dx * dx + dy * dy;
-                    if (law->kind != PAIR_MIE) {
-                        if (r2 >= law->cutoff2 * sigma * sigma || r2 == 0)
-                            continue;
-                        n_pairs++;
-                        if (contact_pair(p, mt, law, ct, dt, i, j, dx, dy, sqrt(r2), tot) != DEM2D_OK)
-                            return DEM2D_ERUN;
-                        continue;
-                    }
-                    if (!pair_mie_spring(law, sigma, r2, &res))
-                        continue;
-                    n_pairs++;
-                    fxi += res.f_over_r * dx;
-                    fyi += res.f_over_r * dy;
-                    fx[j] -= res.f_over_r * dx;
-                    fy[j] -= res.f_over_r * dy;
-                    if (res.attractive) {
-                        fxai += res.f_over_r * dx;
-                        fyai += res.f_over_r * dy;
-                        fxa[j] -= res.f_over_r * dx;
-                        fya[j] -= res.f_over_r * dy;
-                    }
-                    /* time-step stiffness: k_rep where the law is stiff, r < 8/7 sigma (MODEL.md 7) */
-                    if (r2 * 49.0 < 64.0 * sigma * sigma) {
-                        double kr = law->k_factor * law->g / sigma;
-                        ki += kr;
-                        stiff[j] += kr;
-                    }
-                    pei += 0.5 * (res.w_mie + res.w_spring);
-                    pe[j] += 0.5 * (res.w_mie + res.w_spring);
-                    e_mie += res.w_mie;
-                    e_spring += res.w_spring;
-                }
-                fx[i] += fxi;
-                fy[i] += fyi;
-                fxa[i] += fxai;
-                fya[i] += fyai;
-                pe[i] += pei;
-                stiff[i] += ki;
+            n_pairs++;
+            fxi += res.f_over_r * dx;
+            fyi += res.f_over_r * dy;
+            fx[j] -= res.f_over_r * dx;
+            fy[j] -= res.f_over_r * dy;
+            if (res.attractive) {
+                fxai += res.f_over_r * dx;
+                fyai += res.f_over_r * dy;
+                fxa[j] -= res.f_over_r * dx;
+                fya[j] -= res.f_over_r * dy;
+            }
+            /* time-step stiffness: k_rep where the law is stiff, r < 8/7 sigma (MODEL.md 7) */
+            if ((what & FORCES_STIFFNESS) && r2 * 49.0 < 64.0 * sigma * sigma) {
+                double kr = law->k_factor * law->g / sigma;
+                ki += kr;
+                stiff[j] += kr;
+            }
+            if (what & FORCES_ENERGY) {
+                pei += 0.5 * (res.w_mie + res.w_spring);
+                pe[j] += 0.5 * (res.w_mie + res.w_spring);
+                e_mie += res.w_mie;
+                e_spring += res.w_spring;
             }
         }
+        fx[i] += fxi;
+        fy[i] += fyi;
+        fxa[i] += fxai;
+        fya[i] += fyai;
+        pe[i] += pei;
+        stiff[i] += ki;
     }
     tot->mie = e_mie;
     tot->spring += e_spring;
-    tot->n_pairs = n_pairs;
+    tot->n_pairs += n_pairs;
+}
+
+int forces_compute(struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                   const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
+                   struct force_totals *tot)
+{
+    const struct pair_list *l = &nb->contact;
+    size_t i;
+    tot->mie = tot->spring = tot->shear = tot->slip = 0;
+    tot->n_pairs = 0;
+    mie_pairs(p, nb, mt, what, tot);
+    for (i = 0; i < p->n; i++) {
+        size_t q;
+        for (q = l->start[i]; q < l->start[i + 1]; q++) {
+            size_t j = l->j[q];
+            double dx = p->x[i] - p->x[j] - nb->shift_x[l->shift[q]], dy = p->y[i] - p->y[j] - nb->shift_y[l->shift[q]];
+            double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
+            if (r2 >= sigma * sigma || r2 == 0)
+                continue;
+            tot->n_pairs++;
+            if (contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), ct, dt, i, j, dx, dy, sqrt(r2),
+                             tot) != DEM2D_OK)
+                return DEM2D_ERUN;
+        }
+    }
     if (!dom->periodic_x || !dom->periodic_y)
         edge_walls(p, dom, tot);
     return DEM2D_OK;

@@ -50,23 +50,7 @@ void integrate_kick(struct particles *p, const struct materials *mt, const struc
     d->contact += e_contact;
 }
 
-static double wrap(double x, double lo, double hi)
-{
-    double l = hi - lo;
-    if (x >= hi) {
-        x -= l;
-        if (x >= hi)
-            x = lo + fmod(x - lo, l);
-    } else if (x < lo) {
-        x += l;
-        if (x < lo)
-            x = lo + fmod(x - lo, l) + l;
-    }
-    /* fmod can round up to exactly hi */
-    return x >= hi ? lo : x;
-}
-
-void integrate_drift(struct particles *p, const struct domain_params *dom, double dt)
+void integrate_drift(struct particles *p, double dt)
 {
     size_t i;
     for (i = 0; i < p->n; i++) {
@@ -74,10 +58,6 @@ void integrate_drift(struct particles *p, const struct domain_params *dom, doubl
             continue;
         p->x[i] += dt * p->vx[i];
         p->y[i] += dt * p->vy[i];
-        if (dom->periodic_x)
-            p->x[i] = wrap(p->x[i], dom->xmin, dom->xmax);
-        if (dom->periodic_y)
-            p->y[i] = wrap(p->y[i], dom->ymin, dom->ymax);
     }
 }
 

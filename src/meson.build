@@ -7,6 +7,7 @@ core_sources = files(
   'generators.c',
   'cells.c',
   'contacts.c',
+  'neighbours.c',
   'walls.c',
   'forces.c',
   'integrate.c',

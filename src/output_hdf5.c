@@ -126,25 +126,53 @@ static int write_materials(hid_t file, const struct materials *mt)
     return err;
 }
 
-static int write_particles(hid_t file, const struct particles *p)
+/* The particles in the frame's order (by id), one field at a time through a buffer. */
+static int write_particles(hid_t file, const struct output_frame *f)
 {
     hid_t g = H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const struct particles *p = f->p;
     int err = 0;
-    size_t n = p->n;
-    if (g < 0)
+    size_t n = p->n, k;
+    double *buf = util_calloc(n, sizeof(double) > sizeof(int64_t) ? sizeof(double) : sizeof(int64_t));
+    static const struct {
+        const char *name, *units;
+        size_t offset;
+    } fields[] = {
+        {"x", "m", offsetof(struct particles, x)},          {"y", "m", offsetof(struct particles, y)},
+        {"vx", "m/s", offsetof(struct particles, vx)},      {"vy", "m/s", offsetof(struct particles, vy)},
+        {"omega", "rad/s", offsetof(struct particles, omega)}, {"radius", "m", offsetof(struct particles, radius)},
+        {"fx", "N", offsetof(struct particles, fx)},        {"fy", "N", offsetof(struct particles, fy)},
+        {"pe", "J", offsetof(struct particles, pe)},
+    };
+    if (g < 0 || !buf) {
+        free(buf);
+        if (g >= 0)
+            H5Gclose(g);
         return -1;
-    err |= dataset(g, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, n, p->id, NULL);
-    err |= dataset(g, "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->x, "m");
-    err |= dataset(g, "y", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->y, "m");
-    err |= dataset(g, "vx", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->vx, "m/s");
-    err |= dataset(g, "vy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->vy, "m/s");
-    err |= dataset(g, "omega", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->omega, "rad/s");
-    err |= dataset(g, "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->radius, "m");
-    err |= dataset(g, "fx", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->fx, "N");
-    err |= dataset(g, "fy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->fy, "N");
-    err |= dataset(g, "pe", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, p->pe, "J");
-    err |= dataset(g, "material", H5T_STD_I32LE, H5T_NATIVE_INT32, n, p->material, NULL);
-    err |= dataset(g, "motion", H5T_STD_I32LE, H5T_NATIVE_INT32, n, p->motion, NULL);
+    }
+    {
+        int64_t *ids = (int64_t *)(void *)buf;
+        for (k = 0; k < n; k++)
+            ids[k] = p->id[f->order ? f->order[k] : k];
+        err |= dataset(g, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, n, ids, NULL);
+    }
+    for (k = 0; k < sizeof fields / sizeof fields[0]; k++) {
+        const double *src = *(double *const *)(const void *)((const char *)p + fields[k].offset);
+        size_t i;
+        for (i = 0; i < n; i++)
+            buf[i] = src[f->order ? f->order[i] : i];
+        err |= dataset(g, fields[k].name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, buf, fields[k].units);
+    }
+    {
+        int32_t *b32 = (int32_t *)(void *)buf;
+        for (k = 0; k < n; k++)
+            b32[k] = p->material[f->order ? f->order[k] : k];
+        err |= dataset(g, "material", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
+        for (k = 0; k < n; k++)
+            b32[k] = p->motion[f->order ? f->order[k] : k];
+        err |= dataset(g, "motion", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
+    }
+    free(buf);
     H5Gclose(g);
     return err;
 }
@@ -170,7 +198,7 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     err |= attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
     err |= attr_string(file, "config", run->config_text);
     err |= attr_string(file, "version", run->version);
-    err |= write_particles(file, f->p);
+    err |= write_particles(file, f);
     err |= write_materials(file, run->mt);
     if (H5Fclose(file) < 0)
         err = 1;

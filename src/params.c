@@ -30,8 +30,13 @@ static const struct param_key run_keys[] = {
      "safety factor on the critical time step (dt = auto, and the warning for a fixed dt)"},
     {"seed", PARAM_INT, OFF(run_params, seed), "1", 0, 4294967295.0, 0, "1", NULL,
      "seed of the random generator (initial velocities, random fills)"},
-    {"reorder_every", PARAM_INT, OFF(run_params, reorder_every), "0", 0, 1e15, 0, "1", NULL,
-     "sort the particles in memory by cell every N steps (0: never); results do not depend on it"},
+    {"skin", PARAM_REAL, OFF(run_params, skin), "auto", 0, BIG, PARAM_MIN_OPEN | PARAM_AUTO, "m", NULL,
+     "neighbour-list skin; auto: 0.3 times the smallest disk diameter"},
+    {"rebuild_every", PARAM_INT, OFF(run_params, rebuild_every), "0", 0, 1e15, 0, "1", NULL,
+     "also rebuild the neighbour lists (and sort the particles) every N steps (0: only when the skin "
+     "requires); results do not depend on it beyond rounding"},
+    {"threads", PARAM_INT, OFF(run_params, threads), "1", 0, 4096, 0, "1", NULL,
+     "OpenMP threads for the force loop (0: all cores); the same count gives bit-identical results"},
 };
 
 static const struct param_key domain_keys[] = {

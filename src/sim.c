@@ -16,7 +16,7 @@ static int check_periodic_range(struct sim *s, double range)
     if ((d->periodic_x && 2 * range > lx) || (d->periodic_y && 2 * range > ly)) {
         params_error(s->prm, s->prm->path, 0, "domain", NULL,
                      "a periodic side (%g x %g m) is shorter than twice the largest interaction range %g m "
-                     "(cutoff_factor * 2 * largest radius): enlarge the box or lower cutoff_factor",
+                     "(cutoff_factor * 2 * largest radius + skin): enlarge the box or lower cutoff_factor",
                      lx, ly, range);
         return DEM2D_EINPUT;
     }
@@ -241,7 +241,7 @@ static int groups_flush_layers(struct sim *s, struct output *o)
 static const char *const base_columns[] = {
     "step", "time", "kinetic", "potential", "total", "n_particles", "mie", "spring", "px", "py",
     "shear", "gravity", "dissipated_local", "dissipated_viscous", "dissipated_contact", "dissipated_slip",
-    "work_walls", "work_probes", "balance", "dt",
+    "work_walls", "work_probes", "balance", "dt", "neighbour_builds",
 };
 #define N_BASE (sizeof base_columns / sizeof base_columns[0])
 static const char *const wall_columns[] = {"fx", "fy", "dx", "dy", "stress"};
@@ -323,6 +323,7 @@ void sim_log_values(struct sim *s)
     /* constant up to the integrator's error: MODEL.md 6 and 10 */
     v[n++] = s->kt.kinetic + pot + diss - s->work_walls - s->work_probes;
     v[n++] = s->dt;
+    v[n++] = (double)s->nb.n_builds;
     for (k = 0; k < s->walls.n; k++) {
         const struct wall *w = &s->walls.w[k];
         v[n++] = w->fx;
@@ -382,18 +383,30 @@ int sim_init(struct sim *s, struct params *prm)
         return rc;
     s->dt = params_run(prm)->dt;
     s->dt_auto = s->dt == 0.0;
-    return check_periodic_range(s, forces_range(&s->p, &s->mt));
+    {
+        double skin = params_run(prm)->skin, rmin = INFINITY;
+        if (skin == 0) {
+            for (i = 0; i < s->p.n; i++)
+                rmin = s->p.radius[i] < rmin ? s->p.radius[i] : rmin;
+            skin = 0.3 * 2.0 * rmin;
+        }
+        if ((rc = neighbours_init(&s->nb, skin)) != DEM2D_OK)
+            return rc;
+    }
+    return check_periodic_range(s, neighbours_range(&s->p, &s->mt) + s->nb.skin);
 }
 
-int sim_compute_forces(struct sim *s, double dt_shear)
+int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild)
 {
     const struct domain_params *d = params_domain(s->prm);
     double w_spring = 0, w_shear = 0, slip = 0;
-    if (contacts_begin(&s->contacts) != DEM2D_OK ||
-        cells_build(&s->cells, &s->p, d, forces_range(&s->p, &s->mt)) != DEM2D_OK)
+    if ((force_rebuild || neighbours_stale(&s->nb, &s->p)) &&
+        neighbours_build(&s->nb, &s->p, &s->cells, &s->mt, d) != DEM2D_OK)
+        return DEM2D_ERUN;
+    if (contacts_begin(&s->contacts) != DEM2D_OK)
         return DEM2D_ERUN;
     forces_clear(&s->p);
-    if (forces_compute(&s->p, &s->cells, &s->mt, d, &s->contacts, dt_shear, &s->ft) != DEM2D_OK ||
+    if (forces_compute(&s->p, &s->nb, &s->mt, d, &s->contacts, dt_shear, s->what, &s->ft) != DEM2D_OK ||
         walls_forces(&s->walls, &s->p, &s->mt, &s->contacts, dt_shear, &w_spring, &w_shear, &slip) != DEM2D_OK)
         return DEM2D_ERUN;
     /* a contact that opened with shear force left loses its spring energy */
@@ -409,7 +422,8 @@ int sim_compute_forces(struct sim *s, double dt_shear)
 int sim_prepare(struct sim *s, int quiet)
 {
     const struct run_params *run = params_run(s->prm);
-    if (sim_compute_forces(s, 0.0) != DEM2D_OK)
+    s->what = FORCES_ENERGY | FORCES_STIFFNESS;
+    if (sim_compute_forces(s, 0.0, 1) != DEM2D_OK)
         return DEM2D_ERUN;
     s->dt_critical = integrate_critical_dt(&s->p, &s->mt, run->dt_safety);
     if (s->dt_auto) {
@@ -476,9 +490,9 @@ int sim_step(struct sim *s)
     }
     groups_set_velocity(s);
     integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss);
-    integrate_drift(&s->p, d, dt);
+    integrate_drift(&s->p, dt);
     walls_drift(&s->walls, dt);
-    if (sim_compute_forces(s, dt) != DEM2D_OK) {
+    if (sim_compute_forces(s, dt, run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0) != DEM2D_OK) {
         rc = DEM2D_ERUN;
         goto done;
     }
@@ -487,7 +501,8 @@ int sim_step(struct sim *s)
     walls_set_velocity(&s->walls);
     s->step++;
     s->time += dt;
-    s->dt_critical = integrate_critical_dt(&s->p, &s->mt, run->dt_safety);
+    if (s->what & FORCES_STIFFNESS)
+        s->dt_critical = integrate_critical_dt(&s->p, &s->mt, run->dt_safety);
     if (s->dt_auto && s->dt_critical > 0) {
         /* shrink at once; grow by at most 5 % a step (as YADE) */
         if (s->dt_critical < s->dt)
@@ -495,11 +510,7 @@ int sim_step(struct sim *s)
         else if (s->dt_critical > 1.05 * s->dt)
             s->dt *= 1.05;
     }
-    if (run->reorder_every > 0 && s->step % run->reorder_every == 0 &&
-        particles_permute(&s->p, s->cells.order) != DEM2D_OK)
-        rc = DEM2D_ERUN;
-    if (rc == DEM2D_OK)
-        rc = groups_record_layers(s);
+    rc = groups_record_layers(s);
 done:
     if (wall_f0 != stack_f)
         free(wall_f0);
@@ -514,15 +525,55 @@ static int log_row(struct sim *s, struct output *o)
     return output_log(o, &r);
 }
 
+struct id_index {
+    int64_t id;
+    size_t index;
+};
+
+static int cmp_id(const void *a, const void *b)
+{
+    const struct id_index *x = a, *y = b;
+    return (x->id > y->id) - (x->id < y->id);
+}
+
 static int snapshot(struct sim *s, struct output *o)
 {
     struct output_frame f;
+    /* positions go out wrapped into the box: a rebuild wraps them (the
+     * forces stay those of this step, the order of the particles changes) */
+    if (!neighbours_wrapped(&s->p, params_domain(s->prm)) &&
+        neighbours_build(&s->nb, &s->p, &s->cells, &s->mt, params_domain(s->prm)) != DEM2D_OK)
+        return DEM2D_ERUN;
     f.step = s->step;
     f.time = s->time;
     f.p = &s->p;
+    f.order = NULL;
     if (groups_flush_layers(s, o) != DEM2D_OK)
         return DEM2D_ERUN;
-    return output_snapshot(o, &f);
+    {
+        /* snapshots list the particles by id, whatever the order in memory */
+        size_t i, n = s->p.n;
+        struct id_index *by_id = util_calloc(n, sizeof *by_id);
+        size_t *order = util_calloc(n, sizeof *order);
+        int rc;
+        if (!by_id || !order) {
+            free(by_id);
+            free(order);
+            return DEM2D_ERUN;
+        }
+        for (i = 0; i < n; i++) {
+            by_id[i].id = s->p.id[i];
+            by_id[i].index = i;
+        }
+        qsort(by_id, n, sizeof *by_id, cmp_id);
+        for (i = 0; i < n; i++)
+            order[i] = by_id[i].index;
+        free(by_id);
+        f.order = order;
+        rc = output_snapshot(o, &f);
+        free(order);
+        return rc;
+    }
 }
 
 static double seconds(void)
@@ -545,6 +596,10 @@ int sim_run(struct sim *s, struct output *o, int quiet)
         fprintf(stderr, "dem2d: %zu particles, %lld steps of %g s, output in %s\n", s->p.n, last, s->dt, out->dir);
     t0 = seconds();
     while (s->step < last) {
+        long long next = s->step + 1;
+        int logged = next % out->log_every == 0 || next == last ||
+                     (out->snapshot_every > 0 && next % out->snapshot_every == 0) || (!quiet && next % report == 0);
+        s->what = (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u);
         if (sim_step(s) != DEM2D_OK)
             return DEM2D_ERUN;
         if ((s->step % out->log_every == 0 || s->step == last) && log_row(s, o) != DEM2D_OK)
@@ -573,6 +628,7 @@ void sim_free(struct sim *s)
     particles_free(&s->p);
     cells_free(&s->cells);
     contacts_free(&s->contacts);
+    neighbours_free(&s->nb);
     walls_free(&s->walls);
     groups_free(s);
     if (s->columns)

@@ -167,7 +167,7 @@ def energy_rows(rng, steps, n):
         pot = mie_e + spring
         rows.append([s, 0.5 * s, ke, pot, ke + pot, n, mie_e, spring,
                      rng.normal(), rng.normal(),
-                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, ke + pot, 0.5])
+                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, ke + pot, 0.5, 1])
     return np.array(rows)
 
 

@@ -148,17 +148,17 @@ def test_energy_balance_converges_with_dt(run_dem2d, tmp_path):
 
 def test_history_survives_reordering(run_dem2d, tmp_path):
     """Frictional grains under gravity, in contact with each other and a floor;
-    a run that sorts the particles in memory every 7 steps follows the same
-    trajectory as one that never does."""
+    a run that rebuilds its neighbour lists and sorts the particles in memory
+    every 7 steps, mid-contact, follows the same trajectory as one that
+    rebuilds only when the skin requires."""
     ini = BALANCE.format(steps=600, dt=2e-4, stop=300)
-    run(run_dem2d, tmp_path, ini, name="plain")
-    run(run_dem2d, tmp_path, ini, "--set", "run.reorder_every=7", name="sorted")
+    ea = run(run_dem2d, tmp_path, ini, name="plain")
+    eb = run(run_dem2d, tmp_path, ini, "--set", "run.rebuild_every=7", name="sorted")
+    assert eb["neighbour_builds"][-1] > 600 // 7 > ea["neighbour_builds"][-1]
     a, b = (read_snapshot(list_snapshots(tmp_path / n)[-1]).particles for n in ("plain", "sorted"))
-    ia, ib = np.argsort(a["id"]), np.argsort(b["id"])
-    assert not np.array_equal(a["id"], b["id"]), "the reordering did not happen"
+    np.testing.assert_array_equal(a["id"], b["id"])   # snapshots list particles by id
     for key, scale in (("x", 1.0), ("y", 1.0), ("vx", 1.0), ("vy", 1.0), ("omega", 100.0)):
-        np.testing.assert_allclose(a[key][ia], b[key][ib], rtol=0, atol=1e-12 * scale, err_msg=key)
-    ea = read_energy(tmp_path / "plain")
+        np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-12 * scale, err_msg=key)
     assert ea["shear"][-1] > 0 and ea["dissipated_slip"][-1] > 0   # there were frictional contacts
 
 

@@ -18,8 +18,8 @@ ENERGY_COLUMNS = ("step", "time", "kinetic", "potential", "total",
                   "n_particles", "mie", "spring", "px", "py",
                   "shear", "gravity", "dissipated_local", "dissipated_viscous",
                   "dissipated_contact", "dissipated_slip", "work_walls",
-                  "work_probes", "balance", "dt")
-_INT_COLUMNS = ("step", "n_particles")
+                  "work_probes", "balance", "dt", "neighbour_builds")
+_INT_COLUMNS = ("step", "n_particles", "neighbour_builds")
 #: File name of a complete snapshot: snap_<step zero-padded to 10 digits>.h5
 SNAPSHOT_RE = re.compile(r"snap_(\d{10})\.h5")
 

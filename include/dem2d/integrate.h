@@ -24,8 +24,9 @@ struct dissipation {
 
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
                     double half_dt, struct dissipation *d);
-/** Drift and wrap positions on periodic axes into [min, max). */
-void integrate_drift(struct particles *p, const struct domain_params *dom, double dt);
+/** Drift. Positions are not wrapped here: the neighbour lists do it when
+ * they are rebuilt. */
+void integrate_drift(struct particles *p, double dt);
 
 struct kinetic_totals {
     double kinetic;  /**< translation + rotation of free particles [J] */

@@ -26,6 +26,7 @@ struct output_frame {
     long long step;
     double time;
     const struct particles *p;
+    const size_t *order;      /**< write particle order[k] k-th (by id), NULL: as stored */
 };
 
 /** One row of the energy log: a value per column of output_run. */

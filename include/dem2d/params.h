@@ -50,7 +50,9 @@ struct run_params {
     double dt;           /**< 0 means auto (MODEL.md 7) */
     double dt_safety;
     long long seed;
-    long long reorder_every;
+    double skin;         /**< 0 means auto */
+    long long rebuild_every;
+    long long threads;
 };
 
 struct domain_params {

@@ -14,6 +14,7 @@
 #include "dem2d/forces.h"
 #include "dem2d/integrate.h"
 #include "dem2d/materials.h"
+#include "dem2d/neighbours.h"
 #include "dem2d/output.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
@@ -42,6 +43,7 @@ struct sim {
     struct materials mt;
     struct particles p;
     struct cells cells;
+    struct neighbours nb;
     struct contacts contacts;
     struct walls walls;
     size_t n_groups;
@@ -52,6 +54,7 @@ struct sim {
     double dt;                /**< the present time step [s] */
     int dt_auto;
     double dt_critical;       /**< the latest critical-step estimate (safety included) [s] */
+    unsigned what;            /**< FORCES_* flags of the next force evaluation */
     struct force_totals ft;
     struct kinetic_totals kt;
     struct dissipation diss;
@@ -64,9 +67,10 @@ struct sim {
 /** Build the system from a loaded configuration. Problems with particle
  * input are added to prm->errors (DEM2D_EINPUT). */
 int sim_init(struct sim *s, struct params *prm);
-/** Bin the particles and compute forces and energies at the present state;
- * shear increments use dt_shear (0 for the initial state). */
-int sim_compute_forces(struct sim *s, double dt_shear);
+/** Compute forces (and, as s->what asks, energies and stiffnesses) at the
+ * present state, rebuilding the neighbour lists when they are stale or
+ * force_rebuild is set; shear increments use dt_shear (0 initially). */
+int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild);
 /** Compute the initial forces and choose or check the time step. */
 int sim_prepare(struct sim *s, int quiet);
 /** One velocity-Verlet step. */

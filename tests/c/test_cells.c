@@ -11,7 +11,10 @@
 #include "check.h"
 #include "dem2d/cells.h"
 #include "dem2d/forces.h"
+#include "dem2d/neighbours.h"
 #include "dem2d/pair.h"
+
+#define M_PI_APPROX 3.14159265358979323846
 
 struct ctx {
     const struct materials *mt;
@@ -69,25 +72,99 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
     particles_update_mass(p, mt, 0);
 }
 
+/* All pairs with the minimum image: forces, energy shares, the total energy
+ * and (if pairs) the pair list. Returns the pair count. */
+static size_t brute(const struct particles *p, const struct materials *mt, const struct domain_params *d,
+                    double *fx, double *fy, double *pe, double *e, size_t *pairs)
+{
+    struct ctx ctx;
+    size_t i, j, n = p->n, count = 0;
+    ctx.mt = mt;
+    memset(fx, 0, n * sizeof *fx);
+    memset(fy, 0, n * sizeof *fy);
+    memset(pe, 0, n * sizeof *pe);
+    *e = 0;
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n; j++) {
+            double dx = p->x[i] - p->x[j], dy = p->y[i] - p->y[j];
+            struct pair_result res = {0, 0, 0, 0};
+            min_image(d, &dx, &dy);
+            if (dx * dx + dy * dy >= range2(p, i, j, &ctx))
+                continue;
+            if (pairs) {
+                pairs[2 * count] = i;
+                pairs[2 * count + 1] = j;
+            }
+            count++;
+            pair_mie_spring(materials_law(mt, p->material[i], p->material[j]), p->radius[i] + p->radius[j],
+                            dx * dx + dy * dy, &res);
+            fx[i] += res.f_over_r * dx;
+            fy[i] += res.f_over_r * dy;
+            fx[j] -= res.f_over_r * dx;
+            fy[j] -= res.f_over_r * dy;
+            pe[i] += 0.5 * (res.w_mie + res.w_spring);
+            pe[j] += 0.5 * (res.w_mie + res.w_spring);
+            *e += res.w_mie + res.w_spring;
+        }
+    return count;
+}
+
+/* dem2d's forces through the Verlet list against the brute force, now. */
+static void compare_forces(const char *label, struct particles *p, const struct neighbours *nb,
+                           const struct materials *mt, const struct domain_params *d)
+{
+    size_t i, n = p->n, n_ref;
+    double *fx = calloc(n, sizeof *fx), *fy = calloc(n, sizeof *fy), *pe = calloc(n, sizeof *pe);
+    double e_ref, fmax = 0, dfmax = 0, sum_fx = 0, sum_fy = 0, sum_abs = 0;
+    struct force_totals tot;
+    struct contacts ct;
+    n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, NULL);
+    contacts_init(&ct);
+    forces_clear(p);
+    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, &tot) == DEM2D_OK, "%s: forces", label);
+    contacts_free(&ct);
+    for (i = 0; i < n; i++) {
+        double f = hypot(fx[i], fy[i]), err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
+        fmax = f > fmax ? f : fmax;
+        dfmax = err > dfmax ? err : dfmax;
+        sum_fx += p->fx[i];
+        sum_fy += p->fy[i];
+        sum_abs += fabs(p->fx[i]) + fabs(p->fy[i]);
+        CHECK_CLOSE(p->pe[i], pe[i], 1e-11, 1e-12 * fabs(e_ref) / (double)n);
+    }
+    CHECK(dfmax <= 1e-12 * fmax, "%s: force differs by %g of the largest force %g", label, dfmax / fmax, fmax);
+    CHECK_CLOSE(tot.mie + tot.spring, e_ref, 1e-12, 0);
+    CHECK(tot.n_pairs == (long)n_ref, "%s: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
+    CHECK(fabs(sum_fx) <= 1e-13 * sum_abs && fabs(sum_fy) <= 1e-13 * sum_abs,
+          "%s: Newton's third law: sum F = (%g, %g) of %g", label, sum_fx, sum_fy, sum_abs);
+    printf("%s: %zu disks, %zu pairs in range, %zu in the list, max force error %.2g\n", label, n, n_ref,
+           nb->mie.n_pairs, dfmax / fmax);
+    free(fx);
+    free(fy);
+    free(pe);
+}
+
 static void run_case(const char *label, int px, int py, double lx, double ly, size_t n, double ratio,
                      unsigned long seed)
 {
-    struct domain_params d = {0, lx, 0, ly, px, py, 1e3, 0, 0};
+    struct domain_params d = {0, lx, 0, ly, px, py, 0, 0, 0};
     struct particles p;
     struct materials mt;
     struct cells c;
+    struct neighbours nb;
     struct ctx ctx;
-    struct force_totals tot;
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    size_t *pairs, *ref, n_ref = 0, i, j;
+    size_t *pairs, *ref, n_ref, i;
     long n_pairs;
-    double *fx, *fy, *pe, e_ref = 0, fmax = 0, dfmax = 0, sum_fx = 0, sum_fy = 0, sum_abs = 0;
+    double *fx, *fy, *pe, e_ref, skin;
+    char what[128];
 
     gsl_rng_set(rng, seed);
     make_system(&p, &mt, &d, n, ratio, rng);
     ctx.mt = &mt;
     memset(&c, 0, sizeof c);
-    CHECK(cells_build(&c, &p, &d, forces_range(&p, &mt)) == DEM2D_OK, "%s: build", label);
+    /* 1. the cell stencil visits exactly the pairs in range */
+    CHECK(cells_build(&c, &p, &d, neighbours_range(&p, &mt)) == DEM2D_OK, "%s: build", label);
     n_pairs = cells_collect_pairs(&c, &p, range2, &ctx, &pairs);
     CHECK(n_pairs >= 0, "%s: collect", label);
     for (i = 0; i < (size_t)n_pairs; i++)
@@ -97,73 +174,45 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
             pairs[2 * i + 1] = t;
         }
     qsort(pairs, (size_t)n_pairs, 2 * sizeof *pairs, cmp_pair);
-
-    /* brute force: every pair with the minimum image */
     ref = malloc(n * n * sizeof *ref);
     fx = calloc(n, sizeof *fx);
     fy = calloc(n, sizeof *fy);
     pe = calloc(n, sizeof *pe);
-    for (i = 0; i < n; i++)
-        for (j = i + 1; j < n; j++) {
-            double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
-            struct pair_result res = {0, 0, 0, 0};
-            min_image(&d, &dx, &dy);
-            if (dx * dx + dy * dy >= range2(&p, i, j, &ctx))
-                continue;
-            ref[2 * n_ref] = i;
-            ref[2 * n_ref + 1] = j;
-            n_ref++;
-            pair_mie_spring(materials_law(&mt, p.material[i], p.material[j]), p.radius[i] + p.radius[j],
-                            dx * dx + dy * dy, &res);
-            fx[i] += res.f_over_r * dx;
-            fy[i] += res.f_over_r * dy;
-            fx[j] -= res.f_over_r * dx;
-            fy[j] -= res.f_over_r * dy;
-            pe[i] += 0.5 * (res.w_mie + res.w_spring);
-            pe[j] += 0.5 * (res.w_mie + res.w_spring);
-            e_ref += res.w_mie + res.w_spring;
-        }
+    n_ref = brute(&p, &mt, &d, fx, fy, pe, &e_ref, ref);
     CHECK((size_t)n_pairs == n_ref, "%s: %ld pairs from cells, %zu by brute force", label, n_pairs, n_ref);
     CHECK(n_ref > n / 2, "%s: the case has pairs (%zu)", label, n_ref);
     if ((size_t)n_pairs == n_ref)
         CHECK(memcmp(pairs, ref, 2 * n_ref * sizeof *ref) == 0, "%s: pair sets differ", label);
+    if (c.brute)
+        printf("%s: all-pairs fallback\n", label);
 
-    /* forces_compute through the cells, walls off (every disk inside) */
-    d.wall_stiffness = 0;
-    {
-        struct contacts ct;
-        contacts_init(&ct);
-        forces_clear(&p);
-        CHECK(forces_compute(&p, &c, &mt, &d, &ct, 0.0, &tot) == DEM2D_OK, "%s: forces", label);
-        contacts_free(&ct);
-    }
+    /* 2. the Verlet list (which sorts the particles) gives the brute-force forces */
+    skin = 0.2 * 0.02;
+    neighbours_init(&nb, skin);
+    CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
+    compare_forces(label, &p, &nb, &mt, &d);
+
+    /* 3. moved by up to 0.45 skin each (across the periodic edges too): the
+     * list still holds, and still gives the brute-force forces */
     for (i = 0; i < n; i++) {
-        double f = hypot(fx[i], fy[i]);
-        fmax = f > fmax ? f : fmax;
-        dfmax = fmax > 0 ? fmax : 1;
-        sum_fx += p.fx[i];
-        sum_fy += p.fy[i];
-        sum_abs += fabs(p.fx[i]) + fabs(p.fy[i]);
+        double a = 2 * M_PI_APPROX * gsl_rng_uniform(rng), len = 0.45 * skin * gsl_rng_uniform(rng);
+        p.x[i] += len * cos(a);
+        p.y[i] += len * sin(a);
     }
-    dfmax = 0;
-    for (i = 0; i < n; i++) {
-        double e = hypot(p.fx[i] - fx[i], p.fy[i] - fy[i]);
-        dfmax = e > dfmax ? e : dfmax;
-        CHECK_CLOSE(p.pe[i], pe[i], 1e-11, 1e-12 * fabs(e_ref) / (double)n);
-    }
-    CHECK(dfmax <= 1e-12 * fmax, "%s: force differs by %g of the largest force %g", label, dfmax / fmax, fmax);
-    CHECK_CLOSE(tot.mie + tot.spring, e_ref, 1e-12, 0);
-    CHECK(tot.n_pairs == (long)n_ref, "%s: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
-    CHECK(fabs(sum_fx) <= 1e-13 * sum_abs && fabs(sum_fy) <= 1e-13 * sum_abs,
-          "%s: Newton's third law: sum F = (%g, %g) of %g", label, sum_fx, sum_fy, sum_abs);
-    printf("%s: %zu disks, %zu pairs, %d x %d cells%s, max force error %.2g\n", label, n, n_ref, c.nx, c.ny,
-           c.brute ? " (all-pairs fallback)" : "", dfmax / fmax);
+    CHECK(!neighbours_stale(&nb, &p), "%s: the list should still hold", label);
+    snprintf(what, sizeof what, "%s, moved", label);
+    compare_forces(what, &p, &nb, &mt, &d);
+    /* and one disk moved by more than half the skin makes it stale */
+    p.x[n / 2] = nb.x0[n / 2] + 0.51 * skin;
+    p.y[n / 2] = nb.y0[n / 2];
+    CHECK(neighbours_stale(&nb, &p), "%s: the list should be stale", label);
 
     free(ref);
     free(pairs);
     free(fx);
     free(fy);
     free(pe);
+    neighbours_free(&nb);
     cells_free(&c);
     particles_free(&p);
     materials_free(&mt);

@@ -1,0 +1,62 @@
+/** @file neighbours.h
+ * Verlet lists built from the cell list: every pair closer than its
+ * interaction range plus a skin, kept until some particle has moved (or
+ * grown) enough that a pair from outside could have come within range:
+ * 2 * largest displacement + 2 * largest_cutoff_factor * largest radius
+ * growth > skin. Half lists (each pair once), in two parts: the pairs
+ * under the Mie law, and the pairs under a contact law (few, with history).
+ * A pair across a periodic edge carries the code of the image shift to
+ * apply to its second particle.
+ *
+ * At every build the particles are sorted by cell in memory (for cache
+ * locality); particle indices change then, ids never do.
+ */
+#ifndef DEM2D_NEIGHBOURS_H
+#define DEM2D_NEIGHBOURS_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "dem2d/cells.h"
+#include "dem2d/materials.h"
+#include "dem2d/params.h"
+#include "dem2d/particles.h"
+
+/** One half list in compressed rows: the neighbours of particle i are
+ * j[start[i] .. start[i+1]), with image shift codes shift[...]. */
+struct pair_list {
+    size_t *start;     /**< n + 1 */
+    uint32_t *j;
+    uint8_t *shift;
+    size_t n_pairs, cap_pairs, cap_rows;
+};
+
+struct neighbours {
+    double skin;                 /**< [m] */
+    struct pair_list mie, contact;
+    double shift_x[9], shift_y[9];  /**< image shift of code (ix + 1) + 3 (iy + 1) */
+    double *x0, *y0, *r0;        /**< state at the build */
+    size_t n, cap;
+    double max_cutoff_factor;
+    long n_builds;
+};
+
+int neighbours_init(struct neighbours *nb, double skin);
+void neighbours_free(struct neighbours *nb);
+
+/** The interaction range of the system [m]: the largest over the material
+ * pairs present of cutoff_factor * (largest radius of one + of the other). */
+double neighbours_range(const struct particles *p, const struct materials *mt);
+
+/** Does the list need a rebuild (or was none built)? */
+int neighbours_stale(const struct neighbours *nb, const struct particles *p);
+
+/** Are all positions inside the box along its periodic axes? (Between
+ * builds they move on across the edges; a build wraps them.) */
+int neighbours_wrapped(const struct particles *p, const struct domain_params *dom);
+
+/** Wrap positions into the box, sort the particles by cell and build both lists. Pairs inside one
+ * prescribed group are left out (a rigid probe does not act on itself). */
+int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
+                     const struct domain_params *dom);
+
+#endif
