@@ -8,6 +8,7 @@ cc = meson.get_compiler('c')
 gsl = dependency('gsl')
 hdf5 = dependency('hdf5', language : 'c')
 inih = dependency('inih')
+openmp = dependency('openmp')
 m = cc.find_library('m', required : false)
 
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
@@ -20,7 +21,7 @@ conf.set_quoted('DEM2D_VERSION', meson.project_version())
 configure_file(output : 'dem2d_version.h', configuration : conf)
 
 inc = include_directories('include', '.')
-deps = [gsl, hdf5, inih, m]
+deps = [gsl, hdf5, inih, openmp, m]
 
 subdir('src')
 # at the top of the build directory: build/dem2d

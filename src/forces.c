@@ -7,13 +7,45 @@
 #include "dem2d/forces.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include "dem2d/pair.h"
+
+int forces_ws_init(struct forces_ws *ws, int threads)
+{
+    memset(ws, 0, sizeof *ws);
+    ws->n_threads = threads > 0 ? threads : omp_get_max_threads();
+    if (ws->n_threads < 1)
+        ws->n_threads = 1;
+    return DEM2D_OK;
+}
+
+void forces_ws_free(struct forces_ws *ws)
+{
+    free(ws->buf);
+    memset(ws, 0, sizeof *ws);
+}
+
+static int ws_reserve(struct forces_ws *ws, size_t n)
+{
+    double *b;
+    if (ws->n_threads <= 1 || n <= ws->cap)
+        return DEM2D_OK;
+    b = util_realloc(ws->buf, (size_t)(ws->n_threads - 1) * 6 * n, sizeof *b);
+    if (!b)
+        return DEM2D_ERUN;
+    ws->buf = b;
+    ws->cap = n;
+    return DEM2D_OK;
+}
 
 void forces_clear(struct particles *p)
 {
     size_t n = p->n;
+    /* (memset is bandwidth-bound; threads would not help much) */
     memset(p->fx, 0, n * sizeof *p->fx);
     memset(p->fy, 0, n * sizeof *p->fy);
     memset(p->fxa, 0, n * sizeof *p->fxa);
@@ -108,79 +140,208 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     return DEM2D_OK;
 }
 
-/* The Mie pairs of the list: the hot loop. */
-static void mie_pairs(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
-                      struct force_totals *tot)
+/* The Mie pairs of rows [i0, i1) of the list: the hot loop. It is inlined
+ * with constant flags (what) and, for a single material, a constant law
+ * (one_law), so the compiler drops the work a step does not need. Forces on
+ * j go to fx, fy (and fxa, fya, pe, stiff), which may be a thread's buffers. */
+static inline void mie_rows(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                            const unsigned what, const int one_law, size_t i0, size_t i1, double *restrict fx,
+                            double *restrict fy, double *restrict fxa, double *restrict fya, double *restrict pe,
+                            double *restrict stiff, struct force_totals *tot)
 {
     const struct pair_list *l = &nb->mie;
-    double *restrict fx = p->fx, *restrict fy = p->fy, *restrict pe = p->pe;
-    double *restrict fxa = p->fxa, *restrict fya = p->fya, *restrict stiff = p->stiff;
     const double *restrict x = p->x, *restrict y = p->y, *restrict rad = p->radius;
     const int32_t *restrict mat = p->material;
     const uint32_t *restrict jl = l->j;
     const uint8_t *restrict sh = l->shift;
+    const size_t *restrict start = l->start;
+    const double *shx = nb->shift_x, *shy = nb->shift_y;
+    const struct pair_law *law0 = &mt->law[0];
     double e_mie = 0, e_spring = 0;
     long n_pairs = 0;
-    size_t i, n = p->n;
+    size_t i;
 
-    for (i = 0; i < n; i++) {
+    for (i = i0; i < i1; i++) {
         double xi = x[i], yi = y[i], ri = rad[i];
         double fxi = 0, fyi = 0, fxai = 0, fyai = 0, pei = 0, ki = 0;
         const struct pair_law *row = &mt->law[(size_t)mat[i] * mt->n];
-        size_t q;
-        for (q = l->start[i]; q < l->start[i + 1]; q++) {
+        size_t q, qe = start[i + 1];
+        for (q = start[i]; q < qe; q++) {
             size_t j = jl[q];
-            double dx = xi - x[j] - nb->shift_x[sh[q]], dy = yi - y[j] - nb->shift_y[sh[q]];
-            double r2 = dx * dx + dy * dy, sigma = ri + rad[j];
-            const struct pair_law *law = &row[mat[j]];
-            struct pair_result res;
-            if (!pair_mie_spring(law, sigma, r2, &res))
+            double dx = xi - x[j] - shx[sh[q]], dy = yi - y[j] - shy[sh[q]];
+            double r2 = dx * dx + dy * dy, sigma = ri + rad[j], f;
+            const struct pair_law *law = one_law ? law0 : &row[mat[j]];
+            double g = law->g, rinv, s;
+            if (r2 >= law->cutoff2 * sigma * sigma)
                 continue;
             n_pairs++;
-            fxi += res.f_over_r * dx;
-            fyi += res.f_over_r * dy;
-            fx[j] -= res.f_over_r * dx;
-            fy[j] -= res.f_over_r * dy;
-            if (res.attractive) {
-                fxai += res.f_over_r * dx;
-                fyai += res.f_over_r * dy;
-                fxa[j] -= res.f_over_r * dx;
-                fya[j] -= res.f_over_r * dy;
+            rinv = 1.0 / sqrt(r2);
+            s = sigma * rinv;
+            if (s > 1.0) {
+                /* overlap: the spring k_rep (sigma - r), MODEL.md 3 */
+                double k = law->k_factor * g / sigma, d = sigma - r2 * rinv;
+                f = k * d * rinv;
+                if (what & FORCES_ENERGY) {
+                    double w_mie = -g * sigma * (1.0 + law->shift), w_spring = 0.5 * k * d * d;
+                    pei += 0.5 * (w_mie + w_spring);
+                    pe[j] += 0.5 * (w_mie + w_spring);
+                    e_mie += w_mie;
+                    e_spring += w_spring;
+                }
+            } else {
+                /* Mie 6/7: F = 42 g s^7 (s - 1), repulsive positive (MODEL.md 2) */
+                double s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s;
+                f = 42.0 * g * s7 * (s - 1.0) * rinv;
+                if (what & FORCES_ATTRACTIVE) {
+                    fxai += f * dx;
+                    fyai += f * dy;
+                    fxa[j] -= f * dx;
+                    fya[j] -= f * dy;
+                }
+                if (what & FORCES_ENERGY) {
+                    double w_mie = g * sigma * (-7.0 * s6 + 6.0 * s7 - law->shift);
+                    pei += 0.5 * w_mie;
+                    pe[j] += 0.5 * w_mie;
+                    e_mie += w_mie;
+                }
             }
+            fxi += f * dx;
+            fyi += f * dy;
+            fx[j] -= f * dx;
+            fy[j] -= f * dy;
             /* time-step stiffness: k_rep where the law is stiff, r < 8/7 sigma (MODEL.md 7) */
-            if ((what & FORCES_STIFFNESS) && r2 * 49.0 < 64.0 * sigma * sigma) {
-                double kr = law->k_factor * law->g / sigma;
+            if ((what & FORCES_STIFFNESS) && s * 8.0 > 7.0) {
+                double kr = law->k_factor * g / sigma;
                 ki += kr;
                 stiff[j] += kr;
-            }
-            if (what & FORCES_ENERGY) {
-                pei += 0.5 * (res.w_mie + res.w_spring);
-                pe[j] += 0.5 * (res.w_mie + res.w_spring);
-                e_mie += res.w_mie;
-                e_spring += res.w_spring;
             }
         }
         fx[i] += fxi;
         fy[i] += fyi;
-        fxa[i] += fxai;
-        fya[i] += fyai;
-        pe[i] += pei;
-        stiff[i] += ki;
+        if (what & FORCES_ATTRACTIVE) {
+            fxa[i] += fxai;
+            fya[i] += fyai;
+        }
+        if (what & FORCES_ENERGY)
+            pe[i] += pei;
+        if (what & FORCES_STIFFNESS)
+            stiff[i] += ki;
     }
-    tot->mie = e_mie;
+    tot->mie += e_mie;
     tot->spring += e_spring;
     tot->n_pairs += n_pairs;
 }
 
+#define MIE_CASE(w, one)                                                                                      \
+    case (w) | ((one) ? 8u : 0u):                                                                             \
+        mie_rows(p, nb, mt, (w), (one), i0, i1, fx, fy, fxa, fya, pe, stiff, tot);                            \
+        break;
+#define MIE_CASES(one)                                                                                        \
+    MIE_CASE(0u, one) MIE_CASE(1u, one) MIE_CASE(2u, one) MIE_CASE(3u, one) MIE_CASE(4u, one) MIE_CASE(5u, one) \
+        MIE_CASE(6u, one) MIE_CASE(7u, one)
+
+static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                         unsigned what, size_t i0, size_t i1, double *fx, double *fy, double *fxa, double *fya,
+                         double *pe, double *stiff, struct force_totals *tot)
+{
+    switch ((what & 7u) | (mt->n == 1 ? 8u : 0u)) {
+        MIE_CASES(0)
+        MIE_CASES(1)
+    default:
+        break;
+    }
+}
+
+/* The Mie pairs on ws->n_threads threads, rows split so that each has about
+ * the same number of pairs. */
+static int mie_pairs(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
+                     struct forces_ws *ws, struct force_totals *tot)
+{
+    int T = ws ? ws->n_threads : 1, t;
+    size_t n = p->n, bounds[65];
+    struct force_totals part[64];
+    if (T > 64)
+        T = 64;
+    if (T == 1 || n < 1000) {
+        mie_dispatch(p, nb, mt, what, 0, n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff, tot);
+        return DEM2D_OK;
+    }
+    if (ws_reserve(ws, n) != DEM2D_OK)
+        return DEM2D_ERUN;
+    bounds[0] = 0;
+    for (t = 1; t < T; t++) {
+        size_t target = nb->mie.n_pairs / (size_t)T * (size_t)t, lo = bounds[t - 1], hi = n;
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (nb->mie.start[mid] < target)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        bounds[t] = lo;
+    }
+    bounds[T] = n;
+#pragma omp parallel num_threads(T)
+    {
+        int me = omp_get_thread_num();
+        double *b = me ? ws->buf + (size_t)(me - 1) * 6 * ws->cap : NULL;
+        double *fx = me ? b : p->fx, *fy = me ? b + ws->cap : p->fy, *fxa = me ? b + 2 * ws->cap : p->fxa;
+        double *fya = me ? b + 3 * ws->cap : p->fya, *pe = me ? b + 4 * ws->cap : p->pe;
+        double *stiff = me ? b + 5 * ws->cap : p->stiff;
+        if (me) {
+            memset(fx, 0, n * sizeof *fx);
+            memset(fy, 0, n * sizeof *fy);
+            if (what & FORCES_ATTRACTIVE) {
+                memset(fxa, 0, n * sizeof *fxa);
+                memset(fya, 0, n * sizeof *fya);
+            }
+            if (what & FORCES_ENERGY)
+                memset(pe, 0, n * sizeof *pe);
+            if (what & FORCES_STIFFNESS)
+                memset(stiff, 0, n * sizeof *stiff);
+        }
+        memset(&part[me], 0, sizeof part[me]);
+        mie_dispatch(p, nb, mt, what, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff, &part[me]);
+#pragma omp barrier
+        /* sum the buffers into the particles' arrays, in thread order */
+        {
+            size_t i, c = ws->cap;
+            int u;
+#pragma omp for schedule(static)
+            for (i = 0; i < n; i++)
+                for (u = 1; u < T; u++) {
+                    const double *bu = ws->buf + (size_t)(u - 1) * 6 * c;
+                    p->fx[i] += bu[i];
+                    p->fy[i] += bu[c + i];
+                    if (what & FORCES_ATTRACTIVE) {
+                        p->fxa[i] += bu[2 * c + i];
+                        p->fya[i] += bu[3 * c + i];
+                    }
+                    if (what & FORCES_ENERGY)
+                        p->pe[i] += bu[4 * c + i];
+                    if (what & FORCES_STIFFNESS)
+                        p->stiff[i] += bu[5 * c + i];
+                }
+        }
+    }
+    for (t = 0; t < T; t++) {
+        tot->mie += part[t].mie;
+        tot->spring += part[t].spring;
+        tot->n_pairs += part[t].n_pairs;
+    }
+    return DEM2D_OK;
+}
+
 int forces_compute(struct particles *p, const struct neighbours *nb, const struct materials *mt,
                    const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
-                   struct force_totals *tot)
+                   struct forces_ws *ws, struct force_totals *tot)
 {
     const struct pair_list *l = &nb->contact;
     size_t i;
     tot->mie = tot->spring = tot->shear = tot->slip = 0;
     tot->n_pairs = 0;
-    mie_pairs(p, nb, mt, what, tot);
+    if (mie_pairs(p, nb, mt, what, ws, tot) != DEM2D_OK)
+        return DEM2D_ERUN;
     for (i = 0; i < p->n; i++) {
         size_t q;
         for (q = l->start[i]; q < l->start[i + 1]; q++) {

@@ -10,13 +10,14 @@ static double sign(double v)
     return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0;
 }
 
-void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
-                    double half_dt, struct dissipation *d)
+/* Kick particles [i0, i1); the dissipated energies go to e[0..2]. */
+static void kick_range(struct particles *p, const struct materials *mt, const struct domain_params *dom,
+                       double half_dt, size_t i0, size_t i1, double *e)
 {
     size_t i;
     double gx = dom->gravity_x, gy = dom->gravity_y;
     double e_local = 0, e_visc = 0, e_contact = 0;
-    for (i = 0; i < p->n; i++) {
+    for (i = i0; i < i1; i++) {
         const struct material *m;
         double mass, fx, fy, lx, ly, cx, cy, vx0, vy0;
         if (p->motion[i] != MOTION_FREE)
@@ -45,14 +46,34 @@ void integrate_kick(struct particles *p, const struct materials *mt, const struc
             e_local -= tl * 0.5 * half_dt * (w0 + p->omega[i]);
         }
     }
-    d->local += e_local;
-    d->viscous += e_visc;
-    d->contact += e_contact;
+    e[0] = e_local;
+    e[1] = e_visc;
+    e[2] = e_contact;
 }
 
-void integrate_drift(struct particles *p, double dt)
+void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
+                    double half_dt, struct dissipation *d, int threads)
+{
+    int T = threads < 1 ? 1 : threads > 64 ? 64 : threads, t;
+    double e[64][3];
+    if (p->n < 10000)
+        T = 1;
+    /* the same split for the same T: partial sums added in thread order */
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+    for (t = 0; t < T; t++)
+        kick_range(p, mt, dom, half_dt, p->n / (size_t)T * (size_t)t,
+                   t == T - 1 ? p->n : p->n / (size_t)T * (size_t)(t + 1), e[t]);
+    for (t = 0; t < T; t++) {
+        d->local += e[t][0];
+        d->viscous += e[t][1];
+        d->contact += e[t][2];
+    }
+}
+
+void integrate_drift(struct particles *p, double dt, int threads)
 {
     size_t i;
+#pragma omp parallel for num_threads(threads < 1 ? 1 : threads) schedule(static) if (p->n > 10000)
     for (i = 0; i < p->n; i++) {
         if (p->motion[i] == MOTION_FIXED)
             continue;

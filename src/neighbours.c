@@ -6,10 +6,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-int neighbours_init(struct neighbours *nb, double skin)
+int neighbours_init(struct neighbours *nb, double skin, int threads)
 {
     memset(nb, 0, sizeof *nb);
     nb->skin = skin;
+    nb->n_threads = threads;
     return DEM2D_OK;
 }
 
@@ -23,6 +24,11 @@ static void list_free(struct pair_list *l)
 
 void neighbours_free(struct neighbours *nb)
 {
+    int t;
+    if (nb->parts)
+        for (t = 0; t < 2 * nb->n_parts; t++)
+            list_free(&nb->parts[t]);
+    free(nb->parts);
     list_free(&nb->mie);
     list_free(&nb->contact);
     free(nb->x0);
@@ -56,6 +62,7 @@ int neighbours_stale(const struct neighbours *nb, const struct particles *p)
     double d2max = 0, grow = 0;
     if (nb->n_builds == 0 || nb->n != p->n)
         return 1;
+#pragma omp parallel for num_threads(nb->n_threads) schedule(static) reduction(max : d2max, grow) if (p->n > 10000)
     for (i = 0; i < p->n; i++) {
         double dx = p->x[i] - nb->x0[i], dy = p->y[i] - nb->y0[i], d2 = dx * dx + dy * dy, g = p->radius[i] - nb->r0[i];
         d2max = d2 > d2max ? d2 : d2max;
@@ -92,13 +99,84 @@ static int reserve(struct pair_list *l, size_t n_rows, size_t n_pairs)
     return DEM2D_OK;
 }
 
-static int push(struct pair_list *l, size_t j, int code)
+static inline int push(struct pair_list *l, size_t j, int code)
 {
     if (l->n_pairs == l->cap_pairs && reserve(l, 0, l->n_pairs + 1) != DEM2D_OK)
         return DEM2D_ERUN;
     l->j[l->n_pairs] = (uint32_t)j;
     l->shift[l->n_pairs] = (uint8_t)code;
     l->n_pairs++;
+    return DEM2D_OK;
+}
+
+/* The rows of the particles of cells [c0, c1) (consecutive particles i0 ..),
+ * into lists whose row k is particle i0 + k. */
+static int build_rows(const struct neighbours *nb, const struct particles *p, const struct cells *c,
+                      const struct materials *mt, const struct domain_params *dom, size_t c0, size_t c1,
+                      struct pair_list *mie, struct pair_list *con)
+{
+    size_t ci, a, i0 = c->start[c0];
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin, skin = nb->skin;
+    const double *x = p->x, *y = p->y, *rad = p->radius;
+    mie->n_pairs = con->n_pairs = 0;
+    if (reserve(mie, c->start[c1] - i0, mie->cap_pairs) != DEM2D_OK ||
+        reserve(con, c->start[c1] - i0, con->cap_pairs) != DEM2D_OK)
+        return DEM2D_ERUN;
+    for (ci = c0; ci < c1; ci++)
+        for (a = c->start[ci]; a < c->start[ci + 1]; a++) {
+            size_t i = c->order[a];
+            int k, rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
+            const struct pair_law *row = &mt->law[(size_t)p->material[i] * mt->n];
+            double ri = rad[i];
+            mie->start[i - i0] = mie->n_pairs;
+            con->start[i - i0] = con->n_pairs;
+            for (k = 0; k < CELLS_STENCIL; k++) {
+                size_t cj, b;
+                double sx, sy, xi, yi;
+                int code;
+                if (!cells_neighbour(c, ci, k, &cj, &sx, &sy))
+                    continue;
+                /* the image of j is at x_j + shift: x_i - (x_j + shift) = (x_i - s) - x_j */
+                xi = x[i] - sx;
+                yi = y[i] - sy;
+                code = ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : 0) + 1);
+                for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
+                    size_t j = c->order[b];
+                    double dx = xi - x[j], dy = yi - y[j], reach;
+                    const struct pair_law *law = &row[p->material[j]];
+                    int cd = code;
+                    if (c->brute) {
+                        double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
+                        dx -= mx * lx;
+                        dy -= my * ly;
+                        cd = ((int)mx + 1) + 3 * ((int)my + 1);
+                    }
+                    reach = law->cutoff_factor * (ri + rad[j]) + skin;
+                    if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
+                        continue;
+                    if (rigid && p->group[j] == p->group[i])
+                        continue;
+                    if (push(law->kind == PAIR_MIE ? mie : con, j, cd) != DEM2D_OK)
+                        return DEM2D_ERUN;
+                }
+            }
+        }
+    mie->start[c->start[c1] - i0] = mie->n_pairs;
+    con->start[c->start[c1] - i0] = con->n_pairs;
+    return DEM2D_OK;
+}
+
+/* Append part (rows of particles i0 ..) to the list. */
+static int merge(struct pair_list *l, const struct pair_list *part, size_t i0, size_t rows)
+{
+    size_t k, off = l->n_pairs;
+    if (reserve(l, i0 + rows, off + part->n_pairs) != DEM2D_OK)
+        return DEM2D_ERUN;
+    memcpy(l->j + off, part->j, part->n_pairs * sizeof *part->j);
+    memcpy(l->shift + off, part->shift, part->n_pairs * sizeof *part->shift);
+    for (k = 0; k <= rows; k++)
+        l->start[i0 + k] = off + part->start[k];
+    l->n_pairs = off + part->n_pairs;
     return DEM2D_OK;
 }
 
@@ -124,9 +202,9 @@ int neighbours_wrapped(const struct particles *p, const struct domain_params *do
     return 1;
 }
 
-static int sort_by_cell(struct particles *p, struct cells *c, const struct domain_params *dom, double range)
+static int sort_by_cell(struct particles *p, struct cells *c, const struct domain_params *dom, double range, int T)
 {
-    if (particles_permute(p, c->order) != DEM2D_OK)
+    if (particles_permute(p, c->order, T) != DEM2D_OK)
         return DEM2D_ERUN;
     /* the same cells, now with consecutive particles */
     return cells_build(c, p, dom, range);
@@ -135,9 +213,9 @@ static int sort_by_cell(struct particles *p, struct cells *c, const struct domai
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom)
 {
-    size_t i, n = p->n, ci, a;
+    size_t i, n = p->n, bounds[65];
     double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
-    int ix, iy;
+    int ix, iy, t, T = nb->n_threads > 64 ? 64 : nb->n_threads < 1 ? 1 : nb->n_threads, failed = 0;
 
     if (range < 0)
         return DEM2D_ERUN;
@@ -154,7 +232,8 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         if (dom->periodic_y)
             p->y[i] = wrap(p->y[i], dom->ymin, dom->ymax);
     }
-    if (cells_build(c, p, dom, range + nb->skin) != DEM2D_OK || sort_by_cell(p, c, dom, range + nb->skin) != DEM2D_OK)
+    if (cells_build(c, p, dom, range + nb->skin) != DEM2D_OK ||
+        sort_by_cell(p, c, dom, range + nb->skin, T) != DEM2D_OK)
         return DEM2D_ERUN;
     for (iy = -1; iy <= 1; iy++)
         for (ix = -1; ix <= 1; ix++) {
@@ -162,50 +241,41 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             nb->shift_y[(ix + 1) + 3 * (iy + 1)] = iy * ly;
         }
     nb->max_cutoff_factor = mt->max_cutoff_factor;
-    nb->mie.n_pairs = nb->contact.n_pairs = 0;
-    if (reserve(&nb->mie, n, 32 * n) != DEM2D_OK || reserve(&nb->contact, n, 4 * n) != DEM2D_OK)
-        return DEM2D_ERUN;
-    /* rows in particle order, which is now cell order */
-    for (ci = 0; ci < c->n_cells; ci++)
-        for (a = c->start[ci]; a < c->start[ci + 1]; a++) {
-            int k;
-            i = c->order[a];
-            nb->mie.start[i] = nb->mie.n_pairs;
-            nb->contact.start[i] = nb->contact.n_pairs;
-            for (k = 0; k < CELLS_STENCIL; k++) {
-                size_t cj, b;
-                double sx, sy;
-                if (!cells_neighbour(c, ci, k, &cj, &sx, &sy))
-                    continue;
-                for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
-                    size_t j = c->order[b];
-                    /* the image of j is at x_j + shift: x_i - (x_j + shift) = (x_i - s) - x_j */
-                    double dx = p->x[i] - sx - p->x[j], dy = p->y[i] - sy - p->y[j], sigma, reach;
-                    int code_x = sx > 0 ? 1 : sx < 0 ? -1 : 0, code_y = sy > 0 ? 1 : 0;
-                    const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
-                    if (c->brute) {
-                        double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
-                        dx -= mx * lx;
-                        dy -= my * ly;
-                        code_x = (int)mx;
-                        code_y = (int)my;
-                    }
-                    if (law->kind == PAIR_NONE)
-                        continue;
-                    if (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i])
-                        continue;
-                    sigma = p->radius[i] + p->radius[j];
-                    reach = law->cutoff_factor * sigma + nb->skin;
-                    if (dx * dx + dy * dy >= reach * reach)
-                        continue;
-                    if (push(law->kind == PAIR_MIE ? &nb->mie : &nb->contact, j, (code_x + 1) + 3 * (code_y + 1)) !=
-                        DEM2D_OK)
-                        return DEM2D_ERUN;
-                }
-            }
+    if (T > 1 && n < 1000)
+        T = 1;
+    /* cell ranges with about n / T particles each */
+    bounds[0] = 0;
+    for (t = 1; t < T; t++) {
+        size_t cc = bounds[t - 1];
+        while (cc < c->n_cells && c->start[cc] < n / (size_t)T * (size_t)t)
+            cc++;
+        bounds[t] = cc;
+    }
+    bounds[T] = c->n_cells;
+    if (T == 1) {
+        if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
+            return DEM2D_ERUN;
+    } else {
+        if (!nb->parts) {
+            nb->parts = util_calloc(2 * (size_t)T, sizeof *nb->parts);
+            if (!nb->parts)
+                return DEM2D_ERUN;
+            nb->n_parts = T;
         }
-    nb->mie.start[n] = nb->mie.n_pairs;
-    nb->contact.start[n] = nb->contact.n_pairs;
+#pragma omp parallel for num_threads(T) schedule(static, 1) reduction(| : failed)
+        for (t = 0; t < T; t++)
+            failed |= build_rows(nb, p, c, mt, dom, bounds[t], bounds[t + 1], &nb->parts[2 * t],
+                                 &nb->parts[2 * t + 1]) != DEM2D_OK;
+        if (failed)
+            return DEM2D_ERUN;
+        nb->mie.n_pairs = nb->contact.n_pairs = 0;
+        for (t = 0; t < T; t++) {
+            size_t i0 = c->start[bounds[t]], rows = c->start[bounds[t + 1]] - i0;
+            if (merge(&nb->mie, &nb->parts[2 * t], i0, rows) != DEM2D_OK ||
+                merge(&nb->contact, &nb->parts[2 * t + 1], i0, rows) != DEM2D_OK)
+                return DEM2D_ERUN;
+        }
+    }
     if (n > nb->cap) {
         double *x0 = util_realloc(nb->x0, n, sizeof *x0), *y0, *r0;
         if (!x0)

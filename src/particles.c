@@ -90,9 +90,10 @@ void particles_update_mass(struct particles *p, const struct materials *mt, size
     }
 }
 
-int particles_permute(struct particles *p, const size_t *perm)
+int particles_permute(struct particles *p, const size_t *perm, int threads)
 {
     size_t k, n = p->n;
+    int T = threads > 0 ? threads : 1;
     double *tmp = util_calloc(n, sizeof *tmp);
     int64_t *tmp64 = util_calloc(n, sizeof *tmp64);
     int32_t *tmp32 = util_calloc(n, sizeof *tmp32);
@@ -102,9 +103,10 @@ int particles_permute(struct particles *p, const size_t *perm)
         free(tmp32);
         return DEM2D_ERUN;
     }
-#define PERMUTE(f, buf)                   \
-    for (k = 0; k < n; k++)               \
-        buf[k] = p->f[perm[k]];           \
+#define PERMUTE(f, buf)                                                         \
+    _Pragma("omp parallel for num_threads(T) schedule(static) if (n > 10000)") \
+    for (k = 0; k < n; k++)                                                     \
+        buf[k] = p->f[perm[k]];                                                 \
     memcpy(p->f, buf, n * sizeof *buf);
 #define PERMUTE_D(f) PERMUTE(f, tmp)
 #define PERMUTE_I32(f) PERMUTE(f, tmp32)

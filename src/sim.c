@@ -264,6 +264,7 @@ static int columns_init(struct sim *s)
     for (k = 0; k < s->n_groups; k++)
         n_probes += s->groups[k].motion == GROUP_PRESCRIBED;
     total = N_BASE + 5 * s->walls.n + 6 * n_probes;
+    s->n_probes = n_probes;
     s->columns = util_calloc(total, sizeof *s->columns);
     s->values = util_calloc(total, sizeof *s->values);
     if (!s->columns || !s->values)
@@ -390,7 +391,8 @@ int sim_init(struct sim *s, struct params *prm)
                 rmin = s->p.radius[i] < rmin ? s->p.radius[i] : rmin;
             skin = 0.3 * 2.0 * rmin;
         }
-        if ((rc = neighbours_init(&s->nb, skin)) != DEM2D_OK)
+        if ((rc = forces_ws_init(&s->ws, (int)params_run(prm)->threads)) != DEM2D_OK ||
+            (rc = neighbours_init(&s->nb, skin, s->ws.n_threads)) != DEM2D_OK)
             return rc;
     }
     return check_periodic_range(s, neighbours_range(&s->p, &s->mt) + s->nb.skin);
@@ -406,7 +408,7 @@ int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild)
     if (contacts_begin(&s->contacts) != DEM2D_OK)
         return DEM2D_ERUN;
     forces_clear(&s->p);
-    if (forces_compute(&s->p, &s->nb, &s->mt, d, &s->contacts, dt_shear, s->what, &s->ft) != DEM2D_OK ||
+    if (forces_compute(&s->p, &s->nb, &s->mt, d, &s->contacts, dt_shear, s->what, &s->ws, &s->ft) != DEM2D_OK ||
         walls_forces(&s->walls, &s->p, &s->mt, &s->contacts, dt_shear, &w_spring, &w_shear, &slip) != DEM2D_OK)
         return DEM2D_ERUN;
     /* a contact that opened with shear force left loses its spring energy */
@@ -422,7 +424,7 @@ int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild)
 int sim_prepare(struct sim *s, int quiet)
 {
     const struct run_params *run = params_run(s->prm);
-    s->what = FORCES_ENERGY | FORCES_STIFFNESS;
+    s->what = FORCES_ENERGY | FORCES_STIFFNESS | FORCES_ATTRACTIVE;
     if (sim_compute_forces(s, 0.0, 1) != DEM2D_OK)
         return DEM2D_ERUN;
     s->dt_critical = integrate_critical_dt(&s->p, &s->mt, run->dt_safety);
@@ -489,14 +491,14 @@ int sim_step(struct sim *s)
         group_f0[4 * k + 3] = s->groups[k].fya;
     }
     groups_set_velocity(s);
-    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss);
-    integrate_drift(&s->p, dt);
+    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss, s->ws.n_threads);
+    integrate_drift(&s->p, dt, s->ws.n_threads);
     walls_drift(&s->walls, dt);
     if (sim_compute_forces(s, dt, run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0) != DEM2D_OK) {
         rc = DEM2D_ERUN;
         goto done;
     }
-    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss);
+    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss, s->ws.n_threads);
     add_work(s, wall_f0, group_f0, dt);
     walls_set_velocity(&s->walls);
     s->step++;
@@ -599,7 +601,8 @@ int sim_run(struct sim *s, struct output *o, int quiet)
         long long next = s->step + 1;
         int logged = next % out->log_every == 0 || next == last ||
                      (out->snapshot_every > 0 && next % out->snapshot_every == 0) || (!quiet && next % report == 0);
-        s->what = (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u);
+        s->what = (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u) |
+                  (s->n_probes ? FORCES_ATTRACTIVE : 0u);
         if (sim_step(s) != DEM2D_OK)
             return DEM2D_ERUN;
         if ((s->step % out->log_every == 0 || s->step == last) && log_row(s, o) != DEM2D_OK)
@@ -629,6 +632,7 @@ void sim_free(struct sim *s)
     cells_free(&s->cells);
     contacts_free(&s->contacts);
     neighbours_free(&s->nb);
+    forces_ws_free(&s->ws);
     walls_free(&s->walls);
     groups_free(s);
     if (s->columns)

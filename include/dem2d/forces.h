@@ -27,6 +27,21 @@ struct force_totals {
 /** What to compute besides forces. */
 #define FORCES_ENERGY 1u     /**< energies: pe and the Mie and spring totals */
 #define FORCES_STIFFNESS 2u  /**< stiffness sums for the time step */
+#define FORCES_ATTRACTIVE 4u /**< the attractive parts fxa, fya (for probes) */
+
+/** Per-thread force buffers for the parallel pair loop. With T threads,
+ * thread 0 adds into the particles' arrays and thread t > 0 into its own
+ * buffers, summed in thread order afterwards: the same T gives the same
+ * bits run after run. */
+struct forces_ws {
+    int n_threads;
+    size_t cap;        /**< particles per buffer */
+    double *buf;       /**< (n_threads - 1) x 6 x cap */
+};
+
+/** threads: 0 for all cores. */
+int forces_ws_init(struct forces_ws *ws, int threads);
+void forces_ws_free(struct forces_ws *ws);
 
 /** Zero the per-particle force arrays. */
 void forces_clear(struct particles *p);
@@ -35,6 +50,6 @@ void forces_clear(struct particles *p);
  * history read from and written to ct; dt scales the shear increments. */
 int forces_compute(struct particles *p, const struct neighbours *nb, const struct materials *mt,
                    const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
-                   struct force_totals *tot);
+                   struct forces_ws *ws, struct force_totals *tot);
 
 #endif

@@ -23,10 +23,10 @@ struct dissipation {
 };
 
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
-                    double half_dt, struct dissipation *d);
+                    double half_dt, struct dissipation *d, int threads);
 /** Drift. Positions are not wrapped here: the neighbour lists do it when
  * they are rebuilt. */
-void integrate_drift(struct particles *p, double dt);
+void integrate_drift(struct particles *p, double dt, int threads);
 
 struct kinetic_totals {
     double kinetic;  /**< translation + rotation of free particles [J] */

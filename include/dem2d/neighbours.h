@@ -38,9 +38,12 @@ struct neighbours {
     size_t n, cap;
     double max_cutoff_factor;
     long n_builds;
+    int n_threads;               /**< threads that build the lists */
+    struct pair_list *parts;     /**< per thread: Mie, contact */
+    int n_parts;
 };
 
-int neighbours_init(struct neighbours *nb, double skin);
+int neighbours_init(struct neighbours *nb, double skin, int threads);
 void neighbours_free(struct neighbours *nb);
 
 /** The interaction range of the system [m]: the largest over the material

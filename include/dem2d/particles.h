@@ -35,6 +35,6 @@ int particles_add(struct particles *p, double x, double y, double radius, int32_
 /** Recompute mass and inertia of particles [from, n) from radius and density. */
 void particles_update_mass(struct particles *p, const struct materials *mt, size_t from);
 /** Reorder every field: new position k holds old particle perm[k]. */
-int particles_permute(struct particles *p, const size_t *perm);
+int particles_permute(struct particles *p, const size_t *perm, int threads);
 
 #endif

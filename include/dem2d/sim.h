@@ -44,9 +44,10 @@ struct sim {
     struct particles p;
     struct cells cells;
     struct neighbours nb;
+    struct forces_ws ws;
     struct contacts contacts;
     struct walls walls;
-    size_t n_groups;
+    size_t n_groups, n_probes;   /**< groups, and how many of them are prescribed */
     struct group *groups;
     gsl_rng *rng;
     long long step;

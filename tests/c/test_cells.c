@@ -121,7 +121,7 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, NULL);
     contacts_init(&ct);
     forces_clear(p);
-    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, &tot) == DEM2D_OK, "%s: forces", label);
+    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, NULL, &tot) == DEM2D_OK, "%s: forces", label);
     contacts_free(&ct);
     for (i = 0; i < n; i++) {
         double f = hypot(fx[i], fy[i]), err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
@@ -188,7 +188,7 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
 
     /* 2. the Verlet list (which sorts the particles) gives the brute-force forces */
     skin = 0.2 * 0.02;
-    neighbours_init(&nb, skin);
+    neighbours_init(&nb, skin, 1);
     CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
     compare_forces(label, &p, &nb, &mt, &d);
 
