@@ -12,6 +12,8 @@ openmp = dependency('openmp')
 m = cc.find_library('m', required : false)
 
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+# sqrt() may then be one instruction, also in vectorised loops (dem2d never reads errno from libm)
+add_project_arguments('-fno-math-errno', language : 'c')
 if get_option('native')
   add_project_arguments('-march=native', language : 'c')
 endif

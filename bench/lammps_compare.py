@@ -21,8 +21,8 @@ fixes one step count for both codes such that each run's loop takes at least
 --pairs pairs. Rates are atom-steps/s of the step loop (dem2d's last stderr
 line; LAMMPS's "Loop time of T on P procs for S steps with N atoms"); peak
 resident memory is ru_maxrss from wait4() in GNU time, which starts each
-process (for LAMMPS the sum over its MPI ranks). The markdown table goes to stdout (and --output), progress
-to stderr.
+process (for LAMMPS the sum over its MPI ranks). The markdown table goes to
+stdout (and --output), progress to stderr.
 
 --mix times a second, dem2d-only workload: sediment grains with hydrate disks
 30 times smaller in their pores, compared per particle-step with the
@@ -73,11 +73,11 @@ TABLE_RLO = 0.2 * SIGMA          # m; overlaps that deep cost > 50 g sigma
 SEED = 1
 VALIDATE_STEPS = 100
 VALIDATE_EVERY = 10
+MIN_STEPS = 100                  # shortest timed run (about 10 neighbour-list builds)
 assert SPACING == _BENCH_SPACING
 
 LOOP_TIME = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps "
                        r"with (\d+) atoms")
-LAMMPS_VERSION = re.compile(r"^LAMMPS \((.+)\)\s*$", re.M)
 
 
 def log(msg):
@@ -138,9 +138,10 @@ def check_pair_law(cutoff):
     assert np.max(np.abs(rf - mie_f(r, cutoff))) < 1e-13 * scale * 10, "pair force differs from mie.py"
 
 
-def table_points(cutoff, n=TABLE_POINTS, rlo=TABLE_RLO):
+def table_points(cutoff, n=None, rlo=TABLE_RLO):
     """The r of LAMMPS's linear table: n points evenly spaced in r^2 from rlo
     to rhi = cutoff * sigma, computed as LAMMPS computes them."""
+    n = n or TABLE_POINTS
     rhi = cutoff * SIGMA
     innersq = rlo * rlo
     delta = (rhi * rhi - innersq) / (n - 1)
@@ -149,6 +150,7 @@ def table_points(cutoff, n=TABLE_POINTS, rlo=TABLE_RLO):
 
 def write_table(path, cutoff, n=TABLE_POINTS, rlo=TABLE_RLO):
     """Write the pair_style table file (section MIE); return (rlo, rhi)."""
+    n = n or TABLE_POINTS
     r, rlo, rhi = table_points(cutoff, n, rlo)
     r = [float(v) for v in r]
     w = [float(v) for v in mie_w(r, cutoff)]
@@ -166,7 +168,7 @@ def write_table(path, cutoff, n=TABLE_POINTS, rlo=TABLE_RLO):
     return rlo, rhi
 
 
-def table_error(cutoff, n=TABLE_POINTS, rlo=TABLE_RLO):
+def table_error(cutoff, n=None, rlo=TABLE_RLO):
     """Largest error of LAMMPS's linear-in-r^2 interpolation of the energy,
     in units of g sigma, over r in [0.8 sigma, r_cut) (for the report)."""
     r_tab, _, rhi = table_points(cutoff, n, rlo)
@@ -194,7 +196,6 @@ units           si
 dimension       2
 boundary        p p p
 atom_style      atomic
-atom_modify     map array
 read_data       data.lmp
 mass            1 {mass!r}
 pair_style      table linear {points}
@@ -319,9 +320,10 @@ def run_dem2d(binary, case, steps, threads, log_every=None):
         raise SystemExit(f"dem2d failed (exit {rc}) in {case}:\n{err[-3000:]}")
     res = dict(seconds=float(m.group(3)), rate=float(m.group(4)), rss=read_rss(rss_file),
                n=int(m.group(2)), steps=int(m.group(1)))
+    from dem2d_analysis import io
+    e = io.read_energy(str(Path(case) / "out"))
+    res["builds"] = int(e["neighbour_builds"][-1])
     if log_every:
-        from dem2d_analysis import io
-        e = io.read_energy(str(Path(case) / "out"))
         res["energy"] = {int(s): (float(k), float(p))
                          for s, k, p in zip(e["step"], e["kinetic"], e["potential"])}
     return res
@@ -357,8 +359,9 @@ def run_lammps(lmp, mpirun, case, steps, procs, thermo):
             break
         if on and len(words) == 3:
             energy[int(words[0])] = (float(words[1]), float(words[2]))
+    b = re.search(r"Neighbor list builds = (\d+)", text)
     return dict(seconds=seconds, rate=natoms * nsteps / seconds, rss=sum(rss),
-                n=natoms, steps=nsteps, energy=energy)
+                n=natoms, steps=nsteps, energy=energy, builds=int(b.group(1)) if b else -1)
 
 
 def lammps_version(lmp):
@@ -410,16 +413,20 @@ def validate(binary, lmp, mpirun, case, threads, tol):
 
 
 # ------------------------------------------------------------------ timing
-def time_pairs(binary, lmp, mpirun, case, n, threads, pairs, min_seconds, rate_d, rate_l):
+def time_pairs(binary, lmp, mpirun, case, n, threads, pairs, min_seconds, val_d, val_l):
     """Calibrate one step count for both codes, then run A B A B ...;
     return (steps, [dem2d results], [LAMMPS results])."""
-    # calibration: a run of about min(1 s, min_seconds / 3) of the slower code
-    # (the 100-step validation rates are too short to trust at small N)
-    slow = min(rate_d, rate_l)
-    calib = max(20, math.ceil(min(1.0, min_seconds / 3) * slow / n))
-    cd = run_dem2d(binary, case, calib, threads)
-    cl = run_lammps(lmp, mpirun, case, calib, threads, calib)
-    steps = max(calib, math.ceil(1.25 * min_seconds * max(cd["rate"], cl["rate"]) / n))
+    # calibration: the 100-step validation runs when they lasted long enough
+    # (large N), else one run of each of about min(1 s, min_seconds / 3)
+    if min(val_d["seconds"], val_l["seconds"]) >= min(1.0, min_seconds / 3):
+        calib, cd, cl = VALIDATE_STEPS, val_d, val_l
+    else:
+        calib = max(20, math.ceil(min(1.0, min_seconds / 3) * min(val_d["rate"], val_l["rate"]) / n))
+        cd = run_dem2d(binary, case, calib, threads)
+        cl = run_lammps(lmp, mpirun, case, calib, threads, calib)
+    # one step count for both (the same stretch of the trajectory), at least
+    # MIN_STEPS so that a run holds several neighbour-list builds
+    steps = max(MIN_STEPS, math.ceil(1.25 * min_seconds * max(cd["rate"], cl["rate"]) / n))
     log(f"    calibration: {calib} steps: dem2d {cd['rate']:.4g}, LAMMPS {cl['rate']:.4g} "
         f"atom-steps/s -> {steps} steps per run")
     res_d, res_l, tries = [], [], 0
@@ -435,8 +442,9 @@ def time_pairs(binary, lmp, mpirun, case, n, threads, pairs, min_seconds, rate_d
         res_d.append(d)
         res_l.append(lm)
         log(f"    pair {len(res_d)}/{pairs}: dem2d {d['rate']:.4g} atom-steps/s ({d['seconds']:.2f} s, "
-            f"{d['rss'] / 2**20:.1f} MiB), LAMMPS {lm['rate']:.4g} ({lm['seconds']:.2f} s, "
-            f"{lm['rss'] / 2**20:.1f} MiB), ratio {d['rate'] / lm['rate']:.3f}")
+            f"{d['rss'] / 2**20:.1f} MiB, {d['builds']} list builds), LAMMPS {lm['rate']:.4g} "
+            f"({lm['seconds']:.2f} s, {lm['rss'] / 2**20:.1f} MiB, {lm['builds']} builds), "
+            f"ratio {d['rate'] / lm['rate']:.3f}")
     return steps, res_d, res_l
 
 
@@ -463,7 +471,7 @@ def benchmark(args, binary, workdir):
                     f"over {VALIDATE_STEPS} steps ({step0:.2e} at step 0)")
                 checks.append((n, cutoff, threads, worst, step0))
                 steps, rd, rl = time_pairs(binary, args.lmp, args.mpirun, case, n, threads,
-                                           args.pairs, args.min_seconds, vd["rate"], vl["rate"])
+                                           args.pairs, args.min_seconds, vd, vl)
                 rows.append(dict(n=n, cutoff=cutoff, threads=threads, steps=steps,
                                  dem2d=[r["rate"] for r in rd], lammps=[r["rate"] for r in rl],
                                  ratio=[a["rate"] / b["rate"] for a, b in zip(rd, rl)],
@@ -489,12 +497,21 @@ def fmt_table(rows):
     return lines
 
 
-def report(args, binary, rows, checks, mix_rows, command):
+def loadavg():
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "unknown"
+
+
+def report(args, binary, rows, checks, mix_rows, command, load0):
     model, cores = machine()
     when = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     out = [f"## dem2d against LAMMPS{' (smoke run: --quick)' if args.quick else ''}", "",
            f"- date: {when}",
-           f"- machine: {model}, {cores} logical cores",
+           f"- machine: {model}, {cores} logical cores; load average (1, 5, 15 min) "
+           f"{load0} at the start, {loadavg()} at the end",
            f"- dem2d: {dem2d_version(binary)}, git {git_state()}, binary sha256 {sha256(binary)[:12]}",
            f"- LAMMPS: {lammps_version(args.lmp)} ({args.lmp}, `{' '.join(args.mpirun)} -np T`), "
            f"`pair_style table linear {TABLE_POINTS}` (RSQ, {TABLE_RLO:g} to cutoff x sigma)",
@@ -558,7 +575,7 @@ def write_mix(folder, n_target):
     m_g = GRAIN_DENSITY * math.pi * GRAIN_RADIUS[0]**2
     dt = min(math.sqrt(m_h / k_h), math.sqrt(m_g / (GRAIN_KN / 2))) / 20
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "mix.ini").write_text(f"""\
+    (folder / "dem2d.ini").write_text(f"""\
 [run]
 steps = 1
 dt = {dt!r}
@@ -625,6 +642,7 @@ def mix_neighbours(case):
     ly = float(cfg["domain"]["ymax"]) - float(cfg["domain"]["ymin"])
     x = np.mod(np.stack([p["x"] - float(cfg["domain"]["xmin"]), p["y"] - float(cfg["domain"]["ymin"])], 1),
                [lx, ly])
+    x = np.where(x >= [lx, ly], 0.0, x)          # mod can round up to the box side
     names = snap.materials["name"]
     attract = np.array([cfg[f"material.{nm}"].get("attraction", "true").strip() == "true" for nm in names])
     cut = np.array([float(cfg[f"material.{nm}"].get("cutoff_factor", "6")) if a else 1.0
@@ -632,18 +650,30 @@ def mix_neighbours(case):
     skin_s = cfg["run"].get("skin", "auto").strip()
     radius, mat = p["radius"], p["material"].astype(int)
     skin = 0.3 * 2 * radius.min() if skin_s == "auto" else float(skin_s)
-    tree = cKDTree(x, boxsize=[lx, ly])
-    reach = (cut.max() * 2 * radius.max() + skin)
-    pairs = tree.query_pairs(reach, output_type="ndarray")
-    i, j = pairs[:, 0], pairs[:, 1]
-    d = x[i] - x[j]
-    d -= np.round(d / [lx, ly]) * [lx, ly]
-    r = np.hypot(d[:, 0], d[:, 1])
-    sig = radius[i] + radius[j]
-    both = attract[mat[i]] & attract[mat[j]]
-    c = np.where(both, np.maximum(cut[mat[i]], cut[mat[j]]), 1.0)
-    inside = r < c * sig + skin
-    return 2.0 * inside.sum() / len(radius)
+    # one tree per material, and per material pair only the reach it needs
+    # (a hydrate cutoff times a grain diameter would be far too many pairs)
+    box = np.array([lx, ly])
+    groups = [np.flatnonzero(mat == m) for m in range(len(names))]
+    trees = [cKDTree(x[g], boxsize=box) if len(g) else None for g in groups]
+    count = 0
+    for a in range(len(names)):
+        for b in range(a, len(names)):
+            if trees[a] is None or trees[b] is None:
+                continue
+            both = attract[a] and attract[b]
+            c = max(cut[a], cut[b]) if both else 1.0
+            reach = c * (radius[groups[a]].max() + radius[groups[b]].max()) + skin
+            if a == b:
+                pr = trees[a].query_pairs(reach, output_type="ndarray")
+                i, j = groups[a][pr[:, 0]], groups[a][pr[:, 1]]
+            else:
+                pr = trees[a].sparse_distance_matrix(trees[b], reach, output_type="ndarray")
+                i, j = groups[a][pr["i"]], groups[b][pr["j"]]
+            d = x[i] - x[j]
+            d -= np.round(d / box) * box
+            r = np.hypot(d[:, 0], d[:, 1])
+            count += int(np.count_nonzero(r < c * (radius[i] + radius[j]) + skin))
+    return 2.0 * count / len(radius)
 
 
 def mix(args, binary, workdir):
@@ -655,14 +685,11 @@ def mix(args, binary, workdir):
         log(f"mix N ~ {n_exp} ({n_g} grains, {n_h} hydrate disks of 1/{HYDRATE_RATIO:g} the radius), "
             f"box {lx:.4g} m, dt {dt:.4g} s")
         for threads in args.threads:
-            (case / "mix.ini").rename(case / "dem2d.ini")
-            try:
-                first = run_dem2d(binary, case, 20, threads)
-                nb = mix_neighbours(case)
-                steps = max(20, math.ceil(1.25 * args.min_seconds * first["rate"] / first["n"]))
-                rates = [run_dem2d(binary, case, steps, threads)["rate"] for _ in range(args.pairs)]
-            finally:
-                (case / "dem2d.ini").rename(case / "mix.ini")
+            first = run_dem2d(binary, case, 20, threads)
+            nb = mix_neighbours(case)
+            steps = max(MIN_STEPS, math.ceil(1.25 * args.min_seconds * first["rate"] / first["n"]))
+            runs = [run_dem2d(binary, case, steps, threads) for _ in range(args.pairs)]
+            rates = [r["rate"] for r in runs]
             # the monodisperse fluid with the same neighbour count
             c_eq = max(1.05, (math.sqrt((nb + 1) / (math.pi / (SPACING**2 * math.sqrt(3) / 2))) - SKIN) / SIGMA)
             fcase = workdir / f"mixfluid{n_target}"
@@ -673,10 +700,13 @@ def mix(args, binary, workdir):
                 continue
             ffirst = run_dem2d(binary, fcase, 20, threads)
             nb_f = mix_neighbours(fcase)
-            fsteps = max(20, math.ceil(1.25 * args.min_seconds * ffirst["rate"] / n_f))
-            frates = [run_dem2d(binary, fcase, fsteps, threads)["rate"] for _ in range(args.pairs)]
+            fsteps = max(MIN_STEPS, math.ceil(1.25 * args.min_seconds * ffirst["rate"] / n_f))
+            fruns = [run_dem2d(binary, fcase, fsteps, threads) for _ in range(args.pairs)]
+            frates = [r["rate"] for r in fruns]
             rows.append(dict(n=first["n"], threads=threads, nb=nb, rates=rates, steps=steps,
-                             n_f=n_f, c_eq=c_eq, nb_f=nb_f, frates=frates))
+                             n_f=n_f, c_eq=c_eq, nb_f=nb_f, frates=frates,
+                             per_build=steps / max(1, runs[0]["builds"] - 1),
+                             fper_build=fsteps / max(1, fruns[0]["builds"] - 1)))
             log(f"  threads {threads}: mix {statistics.median(rates):.4g} particle-steps/s, "
                 f"{nb:.1f} neighbours; fluid cutoff {c_eq:.3g} ({nb_f:.1f} neighbours) "
                 f"{statistics.median(frates):.4g}")
@@ -695,13 +725,15 @@ def mix_table(rows):
              "compared with the monodisperse fluid whose cutoff gives the same mean neighbour count "
              "(neighbour-list entries per particle: pairs within range + skin). ns per particle-step "
              "from the median rate.", "",
-             "| N | threads | neighbours | particle-steps/s min | median | ns/particle-step | "
-             "fluid cutoff | fluid neighbours | fluid median | fluid ns/particle-step | mix / fluid cost |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| N | threads | neighbours | steps per list build | particle-steps/s min | median | "
+             "ns/particle-step | fluid cutoff | fluid neighbours | fluid steps per build | fluid median | "
+             "fluid ns/particle-step | mix / fluid cost |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         med, fmed = statistics.median(r["rates"]), statistics.median(r["frates"])
-        lines.append(f"| {r['n']} | {r['threads']} | {r['nb']:.1f} | {min(r['rates']):.4g} | {med:.4g} | "
-                     f"{1e9 / med:.1f} | {r['c_eq']:.3g} | {r['nb_f']:.1f} | {fmed:.4g} | "
+        lines.append(f"| {r['n']} | {r['threads']} | {r['nb']:.1f} | {r['per_build']:.1f} | "
+                     f"{min(r['rates']):.4g} | {med:.4g} | "
+                     f"{1e9 / med:.1f} | {r['c_eq']:.3g} | {r['nb_f']:.1f} | {r['fper_build']:.1f} | {fmed:.4g} | "
                      f"{1e9 / fmed:.1f} | {fmed / med:.2f} |")
     return lines
 
@@ -714,13 +746,20 @@ def main(argv=None):
     ap.add_argument("--lmp", default=shutil.which("lmp") or "/usr/bin/lmp")
     ap.add_argument("--mpirun", default="mpirun --allow-run-as-root --oversubscribe",
                     help="MPI launcher, without -np (default: %(default)s)")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000, 1000000])
-    ap.add_argument("--cutoffs", type=float, nargs="+", default=[6.0, 3.0])
-    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--pairs", type=int, default=3)
-    ap.add_argument("--min-seconds", type=float, default=3.0)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000, 1000000],
+                    help="target particle counts (a hex lattice gets close) (default: %(default)s)")
+    ap.add_argument("--cutoffs", type=float, nargs="+", default=[6.0, 3.0],
+                    help="cutoff_factor values (sigma) (default: %(default)s)")
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2],
+                    help="dem2d run.threads = LAMMPS MPI ranks (default: %(default)s)")
+    ap.add_argument("--pairs", type=int, default=3,
+                    help="alternating dem2d/LAMMPS run pairs (default: %(default)s)")
+    ap.add_argument("--min-seconds", type=float, default=3.0,
+                    help="shortest loop time of a timed run (default: %(default)s)")
     ap.add_argument("--tolerance", type=float, default=1e-6,
                     help="largest energy difference / |potential| in validation (default 1e-6)")
+    ap.add_argument("--table-points", type=int, default=TABLE_POINTS,
+                    help="length of LAMMPS's pair table (default %(default)s)")
     ap.add_argument("--output", type=Path, help="also write the markdown here")
     ap.add_argument("--quick", action="store_true",
                     help="smoke run: sizes 1000 10000, 1 pair, 1 s (overrides those options)")
@@ -731,6 +770,7 @@ def main(argv=None):
     ap.add_argument("--workdir", type=Path, help="keep the cases here (default: a temporary folder)")
     ap.add_argument("--keep", action="store_true", help="keep the case folders (with --workdir)")
     args = ap.parse_args(argv)
+    globals()["TABLE_POINTS"] = args.table_points
     if args.quick:
         args.sizes, args.pairs, args.min_seconds = [1000, 10000], 1, 1.0
     if args.mix_sizes is None:
@@ -761,9 +801,12 @@ def main(argv=None):
         shutil.copy2(args.binary, binary)
         log(f"dem2d {dem2d_version(binary)} (sha256 {sha256(binary)[:12]}), LAMMPS "
             f"{lammps_version(args.lmp)}; work in {workdir}")
+        load0 = loadavg()
+        if float(load0.split()[0]) > 0.5:
+            log(f"WARNING: load average {load0}: the machine is busy, the timings will be disturbed")
         rows, checks = ([], []) if args.mix_only else benchmark(args, binary, workdir)
         mix_rows = mix(args, binary, workdir) if (args.mix or args.mix_only) else []
-        text = report(args, binary, rows, checks, mix_rows, command)
+        text = report(args, binary, rows, checks, mix_rows, command, load0)
     finally:
         if tmp:
             tmp.cleanup()

@@ -29,6 +29,13 @@ void neighbours_free(struct neighbours *nb)
         for (t = 0; t < 2 * nb->n_parts; t++)
             list_free(&nb->parts[t]);
     free(nb->parts);
+    list_free(&nb->parts_single[0]);
+    list_free(&nb->parts_single[1]);
+    if (nb->classes)
+        for (t = 0; t < nb->n_classes; t++)
+            cells_free(&nb->classes[t].grid);
+    free(nb->classes);
+    free(nb->reach);
     list_free(&nb->mie);
     list_free(&nb->contact);
     free(nb->x0);
@@ -210,12 +217,223 @@ static int sort_by_cell(struct particles *p, struct cells *c, const struct domai
     return cells_build(c, p, dom, range);
 }
 
+/* ---------------------------------------------------------- size classes */
+
+#define MAX_CLASSES 16
+
+/* A view of particles [b, e) as a particle set of its own, for the grids. */
+static struct particles view(const struct particles *p, size_t b, size_t e)
+{
+    struct particles v;
+    memset(&v, 0, sizeof v);
+    v.n = e - b;
+    v.x = p->x + b;
+    v.y = p->y + b;
+    v.radius = p->radius + b;
+    return v;
+}
+
+/* Sort the particles by size class, then within each class by the cell of
+ * its grid; set up the classes' grids and reaches. */
+static int classes_sort(struct neighbours *nb, struct particles *p, const struct materials *mt,
+                        const struct domain_params *dom, double rmin, int K, int T)
+{
+    size_t n = p->n, i, count[MAX_CLASSES + 1] = {0}, *perm = util_calloc(n, sizeof *perm);
+    int c, d;
+    if (!perm)
+        return DEM2D_ERUN;
+    if (!nb->classes || nb->n_classes != K) {
+        if (nb->classes)
+            for (c = 0; c < nb->n_classes; c++)
+                cells_free(&nb->classes[c].grid);
+        free(nb->classes);
+        free(nb->reach);
+        nb->classes = util_calloc((size_t)K, sizeof *nb->classes);
+        nb->reach = util_calloc((size_t)K * (size_t)K, sizeof *nb->reach);
+        nb->n_classes = K;
+        if (!nb->classes || !nb->reach) {
+            free(perm);
+            return DEM2D_ERUN;
+        }
+    }
+#define CLASS_OF(r) (int)fmin((double)(K - 1), floor(log2((r) / rmin)))
+    for (i = 0; i < n; i++)
+        count[CLASS_OF(p->radius[i]) + 1]++;
+    for (c = 0; c < K; c++)
+        count[c + 1] += count[c];
+    for (c = 0; c < K; c++) {
+        nb->classes[c].begin = count[c];
+        nb->classes[c].end = count[c + 1];
+        nb->classes[c].rmax = 0;
+        nb->classes[c].materials = 0;
+    }
+    for (i = 0; i < n; i++)
+        perm[count[CLASS_OF(p->radius[i])]++] = i;
+#undef CLASS_OF
+    if (particles_permute(p, perm, T) != DEM2D_OK) {
+        free(perm);
+        return DEM2D_ERUN;
+    }
+    for (c = 0; c < K; c++) {
+        struct size_class *k = &nb->classes[c];
+        for (i = k->begin; i < k->end; i++) {
+            k->rmax = p->radius[i] > k->rmax ? p->radius[i] : k->rmax;
+            k->materials |= p->material[i] < 63 ? (uint64_t)1 << p->material[i] : ~(uint64_t)0;
+        }
+    }
+    /* reach between classes: the largest cutoff of the material pairs they hold */
+    for (c = 0; c < K; c++)
+        for (d = 0; d < K; d++) {
+            double cf = 0;
+            size_t a, b;
+            for (a = 0; a < mt->n; a++)
+                for (b = 0; b < mt->n; b++) {
+                    const struct pair_law *law = materials_law(mt, (int)a, (int)b);
+                    int in_c = a >= 63 ? nb->classes[c].materials == ~(uint64_t)0 : (nb->classes[c].materials >> a) & 1;
+                    int in_d = b >= 63 ? nb->classes[d].materials == ~(uint64_t)0 : (nb->classes[d].materials >> b) & 1;
+                    if (in_c && in_d && law->kind != PAIR_NONE && law->cutoff_factor > cf)
+                        cf = law->cutoff_factor;
+                }
+            nb->reach[c * K + d] = cf * (nb->classes[c].rmax + nb->classes[d].rmax);
+        }
+    /* each class by the cells of its own grid */
+    for (c = 0; c < K; c++) {
+        struct size_class *k = &nb->classes[c];
+        struct particles v = view(p, k->begin, k->end);
+        double side = nb->reach[c * K + c] + nb->skin;
+        if (k->end == k->begin)
+            continue;
+        if (cells_build(&k->grid, &v, dom, side) != DEM2D_OK) {
+            free(perm);
+            return DEM2D_ERUN;
+        }
+        for (i = 0; i < v.n; i++)
+            perm[k->begin + i] = k->begin + k->grid.order[i];
+    }
+    if (particles_permute(p, perm, T) != DEM2D_OK) {
+        free(perm);
+        return DEM2D_ERUN;
+    }
+    free(perm);
+    for (c = 0; c < K; c++) {
+        struct size_class *k = &nb->classes[c];
+        struct particles v = view(p, k->begin, k->end);
+        if (k->end > k->begin &&
+            cells_build(&k->grid, &v, dom, nb->reach[c * K + c] + nb->skin) != DEM2D_OK)
+            return DEM2D_ERUN;
+    }
+    return DEM2D_OK;
+}
+
+/* Add j to row i if within reach: the pair's law decides the list. */
+static inline int consider(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
+                           size_t i, size_t j, double dx, double dy, int code, struct pair_list *mie,
+                           struct pair_list *con)
+{
+    const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
+    double reach = law->cutoff_factor * (p->radius[i] + p->radius[j]) + nb->skin;
+    if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
+        return DEM2D_OK;
+    if (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i])
+        return DEM2D_OK;
+    return push(law->kind == PAIR_MIE ? mie : con, j, code);
+}
+
+/* Rows [i0, i1) with size classes: pairs inside a class through its grid's
+ * half stencil, pairs with a larger class d by scanning the cells of d's grid
+ * within reach (each cross pair sits in the row of the smaller disk). */
+static int build_rows_multi(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
+                            const struct domain_params *dom, size_t i0, size_t i1, struct pair_list *mie,
+                            struct pair_list *con)
+{
+    size_t i;
+    int K = nb->n_classes, c = 0;
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    mie->n_pairs = con->n_pairs = 0;
+    if (reserve(mie, i1 - i0, mie->cap_pairs) != DEM2D_OK || reserve(con, i1 - i0, con->cap_pairs) != DEM2D_OK)
+        return DEM2D_ERUN;
+    for (i = i0; i < i1; i++) {
+        const struct size_class *k;
+        size_t ci;
+        int st, d;
+        while (i >= nb->classes[c].end)
+            c++;
+        k = &nb->classes[c];
+        mie->start[i - i0] = mie->n_pairs;
+        con->start[i - i0] = con->n_pairs;
+        ci = k->grid.cell_of[i - k->begin];
+        for (st = 0; st < CELLS_STENCIL; st++) {
+            size_t cj, b;
+            double sx, sy;
+            int code;
+            if (!cells_neighbour(&k->grid, ci, st, &cj, &sx, &sy))
+                continue;
+            code = ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : 0) + 1);
+            for (b = k->grid.start[cj]; b < k->grid.start[cj + 1]; b++) {
+                size_t j = k->begin + b;
+                double dx = p->x[i] - sx - p->x[j], dy = p->y[i] - sy - p->y[j];
+                int cd = code;
+                if (st == 0 && j <= i)
+                    continue;
+                if (k->grid.brute) {
+                    double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
+                    dx -= mx * lx;
+                    dy -= my * ly;
+                    cd = ((int)mx + 1) + 3 * ((int)my + 1);
+                }
+                if (consider(nb, p, mt, i, j, dx, dy, cd, mie, con) != DEM2D_OK)
+                    return DEM2D_ERUN;
+            }
+        }
+        for (d = c + 1; d < K; d++) {
+            const struct size_class *o = &nb->classes[d];
+            const struct cells *g = &o->grid;
+            double R = nb->reach[c * K + d] + nb->skin;
+            long x0, x1, y0, y1, cx, cy;
+            if (o->end == o->begin || R <= nb->skin)
+                continue;
+            x0 = (long)floor((p->x[i] - R - dom->xmin) / g->hx);
+            x1 = (long)floor((p->x[i] + R - dom->xmin) / g->hx);
+            y0 = (long)floor((p->y[i] - R - dom->ymin) / g->hy);
+            y1 = (long)floor((p->y[i] + R - dom->ymin) / g->hy);
+            if (!dom->periodic_x || x1 - x0 + 1 >= g->nx) {
+                x0 = dom->periodic_x || x0 < 0 ? 0 : x0;
+                x1 = dom->periodic_x || x1 >= g->nx ? g->nx - 1 : x1;
+            }
+            if (!dom->periodic_y || y1 - y0 + 1 >= g->ny) {
+                y0 = dom->periodic_y || y0 < 0 ? 0 : y0;
+                y1 = dom->periodic_y || y1 >= g->ny ? g->ny - 1 : y1;
+            }
+            for (cy = y0; cy <= y1; cy++)
+                for (cx = x0; cx <= x1; cx++) {
+                    size_t cell = (size_t)((cy % g->ny + g->ny) % g->ny) * (size_t)g->nx +
+                                  (size_t)((cx % g->nx + g->nx) % g->nx), b;
+                    for (b = g->start[cell]; b < g->start[cell + 1]; b++) {
+                        size_t j = o->begin + b;
+                        double dx = p->x[i] - p->x[j], dy = p->y[i] - p->y[j];
+                        double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
+                        dx -= mx * lx;
+                        dy -= my * ly;
+                        if (consider(nb, p, mt, i, j, dx, dy, ((int)mx + 1) + 3 * ((int)my + 1), mie, con) != DEM2D_OK)
+                            return DEM2D_ERUN;
+                    }
+                }
+        }
+    }
+    mie->start[i1 - i0] = mie->n_pairs;
+    con->start[i1 - i0] = con->n_pairs;
+    return DEM2D_OK;
+}
+
+static int ensure_parts(struct neighbours *nb, int T);
+static int finish(struct neighbours *nb, const struct particles *p);
+
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom)
 {
     size_t i, n = p->n, bounds[65];
     double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
-    int ix, iy, t, T = nb->n_threads > 64 ? 64 : nb->n_threads < 1 ? 1 : nb->n_threads, failed = 0;
+    int ix, iy, t, T = nb->n_threads > 64 ? 64 : nb->n_threads < 1 ? 1 : nb->n_threads, failed = 0, multi;
 
     if (range < 0)
         return DEM2D_ERUN;
@@ -232,9 +450,21 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         if (dom->periodic_y)
             p->y[i] = wrap(p->y[i], dom->ymin, dom->ymax);
     }
-    if (cells_build(c, p, dom, range + nb->skin) != DEM2D_OK ||
-        sort_by_cell(p, c, dom, range + nb->skin, T) != DEM2D_OK)
-        return DEM2D_ERUN;
+    {
+        double rmin = INFINITY, rmax = 0;
+        for (i = 0; i < n; i++) {
+            rmin = p->radius[i] < rmin ? p->radius[i] : rmin;
+            rmax = p->radius[i] > rmax ? p->radius[i] : rmax;
+        }
+        multi = n > 0 && rmax > 4.0 * rmin;
+        if (multi) {
+            int K = (int)fmin((double)MAX_CLASSES, floor(log2(rmax / rmin)) + 1.0);
+            if (classes_sort(nb, p, mt, dom, rmin, K, T) != DEM2D_OK)
+                return DEM2D_ERUN;
+        } else if (cells_build(c, p, dom, range + nb->skin) != DEM2D_OK ||
+                   sort_by_cell(p, c, dom, range + nb->skin, T) != DEM2D_OK)
+            return DEM2D_ERUN;
+    }
     for (iy = -1; iy <= 1; iy++)
         for (ix = -1; ix <= 1; ix++) {
             nb->shift_x[(ix + 1) + 3 * (iy + 1)] = ix * lx;
@@ -243,6 +473,34 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
     nb->max_cutoff_factor = mt->max_cutoff_factor;
     if (T > 1 && n < 1000)
         T = 1;
+    if (multi) {
+        if (T == 1 || n < 1000) {
+            if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->parts_single[0], &nb->parts_single[1]) != DEM2D_OK)
+                return DEM2D_ERUN;
+            nb->mie.n_pairs = nb->contact.n_pairs = 0;
+            if (merge(&nb->mie, &nb->parts_single[0], 0, n) != DEM2D_OK ||
+                merge(&nb->contact, &nb->parts_single[1], 0, n) != DEM2D_OK)
+                return DEM2D_ERUN;
+            return finish(nb, p);
+        }
+        if (ensure_parts(nb, T) != DEM2D_OK)
+            return DEM2D_ERUN;
+#pragma omp parallel for num_threads(T) schedule(static, 1) reduction(| : failed)
+        for (t = 0; t < T; t++)
+            failed |= build_rows_multi(nb, p, mt, dom, n / (size_t)T * (size_t)t,
+                                       t == T - 1 ? n : n / (size_t)T * (size_t)(t + 1), &nb->parts[2 * t],
+                                       &nb->parts[2 * t + 1]) != DEM2D_OK;
+        if (failed)
+            return DEM2D_ERUN;
+        nb->mie.n_pairs = nb->contact.n_pairs = 0;
+        for (t = 0; t < T; t++) {
+            size_t i0 = n / (size_t)T * (size_t)t, i1 = t == T - 1 ? n : n / (size_t)T * (size_t)(t + 1);
+            if (merge(&nb->mie, &nb->parts[2 * t], i0, i1 - i0) != DEM2D_OK ||
+                merge(&nb->contact, &nb->parts[2 * t + 1], i0, i1 - i0) != DEM2D_OK)
+                return DEM2D_ERUN;
+        }
+        return finish(nb, p);
+    }
     /* cell ranges with about n / T particles each */
     bounds[0] = 0;
     for (t = 1; t < T; t++) {
@@ -256,12 +514,8 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
             return DEM2D_ERUN;
     } else {
-        if (!nb->parts) {
-            nb->parts = util_calloc(2 * (size_t)T, sizeof *nb->parts);
-            if (!nb->parts)
-                return DEM2D_ERUN;
-            nb->n_parts = T;
-        }
+        if (ensure_parts(nb, T) != DEM2D_OK)
+            return DEM2D_ERUN;
 #pragma omp parallel for num_threads(T) schedule(static, 1) reduction(| : failed)
         for (t = 0; t < T; t++)
             failed |= build_rows(nb, p, c, mt, dom, bounds[t], bounds[t + 1], &nb->parts[2 * t],
@@ -276,6 +530,30 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
                 return DEM2D_ERUN;
         }
     }
+    return finish(nb, p);
+}
+
+static int ensure_parts(struct neighbours *nb, int T)
+{
+    if (nb->parts && nb->n_parts >= T)
+        return DEM2D_OK;
+    if (nb->parts) {
+        int t;
+        for (t = 0; t < 2 * nb->n_parts; t++)
+            list_free(&nb->parts[t]);
+        free(nb->parts);
+    }
+    nb->parts = util_calloc(2 * (size_t)T, sizeof *nb->parts);
+    if (!nb->parts)
+        return DEM2D_ERUN;
+    nb->n_parts = T;
+    return DEM2D_OK;
+}
+
+/* Remember the state of the build. */
+static int finish(struct neighbours *nb, const struct particles *p)
+{
+    size_t n = p->n;
     if (n > nb->cap) {
         double *x0 = util_realloc(nb->x0, n, sizeof *x0), *y0, *r0;
         if (!x0)

@@ -30,6 +30,17 @@ struct pair_list {
     size_t n_pairs, cap_pairs, cap_rows;
 };
 
+/** The disks of one size class (radii within a factor of two) and their
+ * own cell grid, sized by that class's own reach (LAMMPS's
+ * neigh_modify collection/multi): small disks are not binned in cells made
+ * for the large ones. */
+struct size_class {
+    size_t begin, end;       /**< its particles, consecutive after a build */
+    double rmax;
+    uint64_t materials;      /**< bit m: material m occurs (all bits past 63) */
+    struct cells grid;
+};
+
 struct neighbours {
     double skin;                 /**< [m] */
     struct pair_list mie, contact;
@@ -40,7 +51,11 @@ struct neighbours {
     long n_builds;
     int n_threads;               /**< threads that build the lists */
     struct pair_list *parts;     /**< per thread: Mie, contact */
+    struct pair_list parts_single[2];
     int n_parts;
+    struct size_class *classes;  /**< with radii spread over more than a factor of 4 */
+    int n_classes;
+    double *reach;               /**< n_classes^2: interaction range between two classes [m] */
 };
 
 int neighbours_init(struct neighbours *nb, double skin, int threads);

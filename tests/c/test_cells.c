@@ -191,6 +191,21 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
     neighbours_init(&nb, skin, 1);
     CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
     compare_forces(label, &p, &nb, &mt, &d);
+    if (nb.n_classes > 0)
+        printf("%s: %d size classes\n", label, nb.n_classes);
+    /* the same list built on two threads */
+    {
+        struct neighbours nb2;
+        size_t n_mie = nb.mie.n_pairs, n_con = nb.contact.n_pairs;
+        neighbours_init(&nb2, skin, 2);
+        CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on two threads", label);
+        CHECK(nb2.mie.n_pairs == n_mie && nb2.contact.n_pairs == n_con, "%s: %zu pairs on two threads, %zu on one",
+              label, nb2.mie.n_pairs, n_mie);
+        snprintf(what, sizeof what, "%s, list on two threads", label);
+        compare_forces(what, &p, &nb2, &mt, &d);
+        neighbours_free(&nb2);
+        CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
+    }
 
     /* 3. moved by up to 0.45 skin each (across the periodic edges too): the
      * list still holds, and still gives the brute-force forces */
@@ -230,5 +245,8 @@ int main(void)
     /* fewer than three cells along a periodic axis: the all-pairs fallback */
     run_case("tiny periodic box", 1, 1, 2.5, 3.3, 150, 10.0, 6);
     run_case("tiny box, walls", 0, 0, 1.0, 1.1, 60, 10.0, 7);
+    /* radius ratio 30: several size classes, each with its own grid */
+    run_case("ratio 30, periodic", 1, 1, 16.0, 14.0, 2500, 30.0, 8);
+    run_case("ratio 30, walls", 0, 0, 12.0, 9.0, 2000, 30.0, 9);
     return check_result("test_cells");
 }
