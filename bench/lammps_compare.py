@@ -610,6 +610,8 @@ material = grain
 radius_min = {GRAIN_RADIUS[0]!r}
 radius_max = {GRAIN_RADIUS[1]!r}
 count = {n_g}
+; an area fraction of 0.5 is near the jamming of a random fill: many tries
+max_attempts = 1000000
 kinetic_energy = {0.1 * KINETIC!r}
 
 [particles.hydrate]
@@ -805,6 +807,9 @@ def main(argv=None):
         if float(load0.split()[0]) > 0.5:
             log(f"WARNING: load average {load0}: the machine is busy, the timings will be disturbed")
         rows, checks = ([], []) if args.mix_only else benchmark(args, binary, workdir)
+        if args.output and rows:
+            # the comparison is kept even if the mix fails
+            args.output.write_text(report(args, binary, rows, checks, [], command, load0))
         mix_rows = mix(args, binary, workdir) if (args.mix or args.mix_only) else []
         text = report(args, binary, rows, checks, mix_rows, command, load0)
     finally:

@@ -42,20 +42,25 @@ static int ws_reserve(struct forces_ws *ws, size_t n)
     return DEM2D_OK;
 }
 
-void forces_clear(struct particles *p)
+void forces_clear(struct particles *p, unsigned what)
 {
     size_t n = p->n;
-    /* (memset is bandwidth-bound; threads would not help much) */
     memset(p->fx, 0, n * sizeof *p->fx);
     memset(p->fy, 0, n * sizeof *p->fy);
-    memset(p->fxa, 0, n * sizeof *p->fxa);
-    memset(p->fya, 0, n * sizeof *p->fya);
     memset(p->fdx, 0, n * sizeof *p->fdx);
     memset(p->fdy, 0, n * sizeof *p->fdy);
-    memset(p->pe, 0, n * sizeof *p->pe);
     memset(p->torque, 0, n * sizeof *p->torque);
-    memset(p->stiff, 0, n * sizeof *p->stiff);
-    memset(p->stiff_rot, 0, n * sizeof *p->stiff_rot);
+    /* the rest only when asked for: what is not asked for has no meaning */
+    if (what & FORCES_ATTRACTIVE) {
+        memset(p->fxa, 0, n * sizeof *p->fxa);
+        memset(p->fya, 0, n * sizeof *p->fya);
+    }
+    if (what & FORCES_ENERGY)
+        memset(p->pe, 0, n * sizeof *p->pe);
+    if (what & FORCES_STIFFNESS) {
+        memset(p->stiff, 0, n * sizeof *p->stiff);
+        memset(p->stiff_rot, 0, n * sizeof *p->stiff_rot);
+    }
 }
 
 static void edge_walls(struct particles *p, const struct domain_params *dom, struct force_totals *tot)
@@ -262,7 +267,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     struct force_totals part[64];
     if (T > 64)
         T = 64;
-    if (T == 1 || n < 1000) {
+    if (T == 1 || n < 200) {
         mie_dispatch(p, nb, mt, what, 0, n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff, tot);
         return DEM2D_OK;
     }

@@ -471,10 +471,10 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             nb->shift_y[(ix + 1) + 3 * (iy + 1)] = iy * ly;
         }
     nb->max_cutoff_factor = mt->max_cutoff_factor;
-    if (T > 1 && n < 1000)
+    if (T > 1 && n < 200)
         T = 1;
     if (multi) {
-        if (T == 1 || n < 1000) {
+        if (T == 1 || n < 200) {
             if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->parts_single[0], &nb->parts_single[1]) != DEM2D_OK)
                 return DEM2D_ERUN;
             nb->mie.n_pairs = nb->contact.n_pairs = 0;

@@ -407,7 +407,7 @@ int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild)
         return DEM2D_ERUN;
     if (contacts_begin(&s->contacts) != DEM2D_OK)
         return DEM2D_ERUN;
-    forces_clear(&s->p);
+    forces_clear(&s->p, s->what);
     if (forces_compute(&s->p, &s->nb, &s->mt, d, &s->contacts, dt_shear, s->what, &s->ws, &s->ft) != DEM2D_OK ||
         walls_forces(&s->walls, &s->p, &s->mt, &s->contacts, dt_shear, &w_spring, &w_shear, &slip) != DEM2D_OK)
         return DEM2D_ERUN;

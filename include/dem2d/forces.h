@@ -43,8 +43,10 @@ struct forces_ws {
 int forces_ws_init(struct forces_ws *ws, int threads);
 void forces_ws_free(struct forces_ws *ws);
 
-/** Zero the per-particle force arrays. */
-void forces_clear(struct particles *p);
+/** Zero the per-particle force arrays: fx, fy, fdx, fdy and torque always,
+ * fxa, fya, pe and the stiffness sums when `what` asks for them (otherwise
+ * they hold nothing meaningful after forces_compute). */
+void forces_clear(struct particles *p, unsigned what);
 
 /** Pair and edge-wall forces, added to the (cleared) arrays; contact
  * history read from and written to ct; dt scales the shear increments. */

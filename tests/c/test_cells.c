@@ -120,7 +120,7 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     struct contacts ct;
     n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, NULL);
     contacts_init(&ct);
-    forces_clear(p);
+    forces_clear(p, FORCES_ENERGY);
     CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, NULL, &tot) == DEM2D_OK, "%s: forces", label);
     contacts_free(&ct);
     for (i = 0; i < n; i++) {
