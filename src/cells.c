@@ -19,10 +19,23 @@ static int ensure(size_t **a, size_t *cap, size_t n)
     return DEM2D_OK;
 }
 
-int cells_build(struct cells *c, const struct particles *p, const struct domain_params *dom, double range)
+int cells_build(struct cells *c, const struct particles *p, const struct domain_params *dom, double range, int sub)
 {
     size_t i, n = p->n, max_cells = 4 * n + 64;
     double nxd, nyd;
+    int dx, dy;
+    sub = sub == 2 ? 2 : 1;
+    c->sub = sub;
+    /* the half stencil: the cell, then every (dx, dy) with dy > 0, or dy = 0 and dx > 0 */
+    c->n_stencil = 0;
+    for (dy = 0; dy <= sub; dy++)
+        for (dx = -sub; dx <= sub; dx++)
+            if (dy > 0 || dx >= 0) {
+                c->stencil[2 * c->n_stencil] = dx;
+                c->stencil[2 * c->n_stencil + 1] = dy;
+                c->n_stencil++;
+            }
+    range /= sub;
     c->lx = dom->xmax - dom->xmin;
     c->ly = dom->ymax - dom->ymin;
     c->periodic_x = dom->periodic_x;
@@ -38,7 +51,7 @@ int cells_build(struct cells *c, const struct particles *p, const struct domain_
     }
     c->nx = (int)nxd;
     c->ny = (int)nyd;
-    c->brute = (c->periodic_x && c->nx < 3) || (c->periodic_y && c->ny < 3);
+    c->brute = (c->periodic_x && c->nx < 2 * sub + 1) || (c->periodic_y && c->ny < 2 * sub + 1);
     if (c->brute)
         c->nx = c->ny = 1;
     c->hx = c->lx / c->nx;
@@ -85,22 +98,21 @@ void cells_free(struct cells *c)
 
 int cells_neighbour(const struct cells *c, size_t ci, int k, size_t *cj, double *sx, double *sy)
 {
-    static const int off[CELLS_STENCIL][2] = {{0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-    long cx = (long)(ci % (size_t)c->nx) + off[k][0], cy = (long)(ci / (size_t)c->nx) + off[k][1];
+    long cx = (long)(ci % (size_t)c->nx) + c->stencil[2 * k], cy = (long)(ci / (size_t)c->nx) + c->stencil[2 * k + 1];
     *sx = *sy = 0;
     if (k > 0 && c->brute)
         return 0;
     if (cx < 0 || cx >= c->nx) {
-        if (!c->periodic_x || c->nx < 3)
+        if (!c->periodic_x || c->brute)
             return 0;
         *sx = cx < 0 ? -c->lx : c->lx;
         cx = (cx + c->nx) % c->nx;
     }
     if (cy >= c->ny) {
-        if (!c->periodic_y || c->ny < 3)
+        if (!c->periodic_y || c->brute)
             return 0;
         *sy = c->ly;
-        cy = 0;
+        cy -= c->ny;
     }
     *cj = (size_t)cy * (size_t)c->nx + (size_t)cx;
     return 1;
@@ -114,7 +126,7 @@ long cells_collect_pairs(const struct cells *c, const struct particles *p,
     *pairs = NULL;
     for (ci = 0; ci < c->n_cells; ci++) {
         int k;
-        for (k = 0; k < CELLS_STENCIL; k++) {
+        for (k = 0; k < c->n_stencil; k++) {
             size_t cj, a, b;
             double sx, sy;
             if (!cells_neighbour(c, ci, k, &cj, &sx, &sy))

@@ -245,10 +245,92 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
     MIE_CASE(0u, one) MIE_CASE(1u, one) MIE_CASE(2u, one) MIE_CASE(3u, one) MIE_CASE(4u, one) MIE_CASE(5u, one) \
         MIE_CASE(6u, one) MIE_CASE(7u, one)
 
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+#include <immintrin.h>
+#define DEM2D_HAVE_AVX512 1
+
+/* 1/sqrt(x) to double precision: the 14-bit estimate and two Newton steps
+ * (relative error below 1e-16: within an ulp or so of 1.0 / sqrt(x)). */
+static inline __m512d rsqrt_pd(__m512d x)
+{
+    const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+    __m512d y = _mm512_rsqrt14_pd(x), hx = _mm512_mul_pd(half, x);
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), three_halves));
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), three_halves));
+    return y;
+}
+
+/* The force-only step on one law, eight pairs at a time (the j of a row are
+ * distinct, so the scatter into fx[j], fy[j] has no conflicts). Built only
+ * with -Dnative=true on a machine with AVX-512. */
+static void mie_rows_avx512(const struct particles *p, const struct neighbours *nb, const struct pair_law *law,
+                            size_t i0, size_t i1, double *restrict fx, double *restrict fy, struct force_totals *tot)
+{
+    const struct pair_list *l = &nb->mie;
+    const double *x = p->x, *y = p->y, *rad = p->radius;
+    const __m512d g = _mm512_set1_pd(law->g), cut2 = _mm512_set1_pd(law->cutoff2);
+    const __m512d c42g = _mm512_set1_pd(42.0 * law->g), kg = _mm512_set1_pd(law->k_factor * law->g);
+    const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+    long n_pairs = 0;
+    size_t i;
+    (void)g;
+    for (i = i0; i < i1; i++) {
+        __m512d xi = _mm512_set1_pd(x[i]), yi = _mm512_set1_pd(y[i]), ri = _mm512_set1_pd(rad[i]);
+        __m512d fxi = zero, fyi = zero;
+        size_t q = l->start[i], qe = l->start[i + 1];
+        for (; q < qe; q += 8) {
+            __mmask8 m = qe - q >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (qe - q)) - 1u);
+            __m256i jv = _mm256_maskz_loadu_epi32(m, l->j + q);
+            __m256i cv = _mm256_cvtepu8_epi32(_mm_maskz_loadu_epi8(m, l->shift + q));
+            __m512d xj = _mm512_mask_i32gather_pd(zero, m, jv, x, 8);
+            __m512d yj = _mm512_mask_i32gather_pd(zero, m, jv, y, 8);
+            __m512d rj = _mm512_mask_i32gather_pd(one, m, jv, rad, 8);
+            __m512d sx = _mm512_mask_i32gather_pd(zero, m, cv, nb->shift_x, 8);
+            __m512d sy = _mm512_mask_i32gather_pd(zero, m, cv, nb->shift_y, 8);
+            __m512d dx = _mm512_sub_pd(_mm512_sub_pd(xi, xj), sx), dy = _mm512_sub_pd(_mm512_sub_pd(yi, yj), sy);
+            __m512d r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+            __m512d sigma = _mm512_add_pd(ri, rj);
+            __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(cut2, _mm512_mul_pd(sigma, sigma)), _CMP_LT_OQ);
+            __m512d rinv, s, u, s2, s7, f, fxj, fyj;
+            __mmask8 over;
+            if (!in)
+                continue;
+            n_pairs += __builtin_popcount(in);
+            rinv = rsqrt_pd(_mm512_mask_blend_pd(in, one, r2));
+            s = _mm512_mul_pd(sigma, rinv);
+            u = _mm512_sub_pd(s, one);
+            s2 = _mm512_mul_pd(s, s);
+            s7 = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(s2, s2), s2), s);
+            /* Mie: F/r = 42 g s^7 (s - 1) / r; spring: F/r = k_rep (s - 1) */
+            f = _mm512_mul_pd(_mm512_mul_pd(c42g, s7), _mm512_mul_pd(u, rinv));
+            over = _mm512_mask_cmp_pd_mask(in, s, one, _CMP_GT_OQ);
+            if (over)
+                f = _mm512_mask_mul_pd(f, over, _mm512_div_pd(kg, sigma), u);
+            f = _mm512_maskz_mov_pd(in, f);
+            fxi = _mm512_fmadd_pd(f, dx, fxi);
+            fyi = _mm512_fmadd_pd(f, dy, fyi);
+            fxj = _mm512_mask_i32gather_pd(zero, in, jv, fx, 8);
+            fyj = _mm512_mask_i32gather_pd(zero, in, jv, fy, 8);
+            _mm512_mask_i32scatter_pd(fx, in, jv, _mm512_fnmadd_pd(f, dx, fxj), 8);
+            _mm512_mask_i32scatter_pd(fy, in, jv, _mm512_fnmadd_pd(f, dy, fyj), 8);
+        }
+        fx[i] += _mm512_reduce_add_pd(fxi);
+        fy[i] += _mm512_reduce_add_pd(fyi);
+    }
+    tot->n_pairs += n_pairs;
+}
+#endif
+
 static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
                          unsigned what, size_t i0, size_t i1, double *fx, double *fy, double *fxa, double *fya,
                          double *pe, double *stiff, struct force_totals *tot)
 {
+#ifdef DEM2D_HAVE_AVX512
+    if ((what & 7u) == 0 && mt->n == 1) {
+        mie_rows_avx512(p, nb, &mt->law[0], i0, i1, fx, fy, tot);
+        return;
+    }
+#endif
     switch ((what & 7u) | (mt->n == 1 ? 8u : 0u)) {
         MIE_CASES(0)
         MIE_CASES(1)

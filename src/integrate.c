@@ -51,13 +51,34 @@ static void kick_range(struct particles *p, const struct materials *mt, const st
     e[2] = e_contact;
 }
 
+/* The kick of a step without contacts, damping or gravity: v += F/m h. */
+static void kick_plain(struct particles *p, double half_dt, size_t i0, size_t i1)
+{
+    size_t i;
+    for (i = i0; i < i1; i++) {
+        double h;
+        if (p->motion[i] != MOTION_FREE)
+            continue;
+        h = half_dt / p->mass[i];
+        p->vx[i] += h * p->fx[i];
+        p->vy[i] += h * p->fy[i];
+    }
+}
+
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
-                    double half_dt, struct dissipation *d, int threads)
+                    double half_dt, struct dissipation *d, int threads, int plain)
 {
     int T = threads < 1 ? 1 : threads > 64 ? 64 : threads, t;
     double e[64][3];
     if (p->n < 10000)
         T = 1;
+    if (plain) {
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+        for (t = 0; t < T; t++)
+            kick_plain(p, half_dt, p->n / (size_t)T * (size_t)t,
+                       t == T - 1 ? p->n : p->n / (size_t)T * (size_t)(t + 1));
+        return;
+    }
     /* the same split for the same T: partial sums added in thread order */
 #pragma omp parallel for num_threads(T) schedule(static, 1)
     for (t = 0; t < T; t++)

@@ -137,7 +137,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
             double ri = rad[i];
             mie->start[i - i0] = mie->n_pairs;
             con->start[i - i0] = con->n_pairs;
-            for (k = 0; k < CELLS_STENCIL; k++) {
+            for (k = 0; k < c->n_stencil; k++) {
                 size_t cj, b;
                 double sx, sy, xi, yi;
                 int code;
@@ -214,7 +214,7 @@ static int sort_by_cell(struct particles *p, struct cells *c, const struct domai
     if (particles_permute(p, c->order, T) != DEM2D_OK)
         return DEM2D_ERUN;
     /* the same cells, now with consecutive particles */
-    return cells_build(c, p, dom, range);
+    return cells_build(c, p, dom, range, 2);
 }
 
 /* ---------------------------------------------------------- size classes */
@@ -303,7 +303,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         double side = nb->reach[c * K + c] + nb->skin;
         if (k->end == k->begin)
             continue;
-        if (cells_build(&k->grid, &v, dom, side) != DEM2D_OK) {
+        if (cells_build(&k->grid, &v, dom, side, 2) != DEM2D_OK) {
             free(perm);
             return DEM2D_ERUN;
         }
@@ -319,7 +319,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         struct size_class *k = &nb->classes[c];
         struct particles v = view(p, k->begin, k->end);
         if (k->end > k->begin &&
-            cells_build(&k->grid, &v, dom, nb->reach[c * K + c] + nb->skin) != DEM2D_OK)
+            cells_build(&k->grid, &v, dom, nb->reach[c * K + c] + nb->skin, 2) != DEM2D_OK)
             return DEM2D_ERUN;
     }
     return DEM2D_OK;
@@ -362,7 +362,7 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
         mie->start[i - i0] = mie->n_pairs;
         con->start[i - i0] = con->n_pairs;
         ci = k->grid.cell_of[i - k->begin];
-        for (st = 0; st < CELLS_STENCIL; st++) {
+        for (st = 0; st < k->grid.n_stencil; st++) {
             size_t cj, b;
             double sx, sy;
             int code;
@@ -461,7 +461,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             int K = (int)fmin((double)MAX_CLASSES, floor(log2(rmax / rmin)) + 1.0);
             if (classes_sort(nb, p, mt, dom, rmin, K, T) != DEM2D_OK)
                 return DEM2D_ERUN;
-        } else if (cells_build(c, p, dom, range + nb->skin) != DEM2D_OK ||
+        } else if (cells_build(c, p, dom, range + nb->skin, 2) != DEM2D_OK ||
                    sort_by_cell(p, c, dom, range + nb->skin, T) != DEM2D_OK)
             return DEM2D_ERUN;
     }

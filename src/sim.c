@@ -469,6 +469,20 @@ static void add_work(struct sim *s, const double *wall_f0, const double *group_f
     }
 }
 
+/* Only pair forces act now: no contact pairs or walls (so no contact
+ * damping or torque), no damping, no gravity. */
+static int plain_kick(const struct sim *s)
+{
+    const struct domain_params *d = params_domain(s->prm);
+    size_t m;
+    if (s->nb.contact.n_pairs > 0 || s->walls.n > 0 || d->gravity_x != 0 || d->gravity_y != 0)
+        return 0;
+    for (m = 0; m < s->mt.n; m++)
+        if (s->mt.m[m].local_damping > 0 || s->mt.m[m].viscous_damping > 0)
+            return 0;
+    return 1;
+}
+
 int sim_step(struct sim *s)
 {
     const struct domain_params *d = params_domain(s->prm);
@@ -491,14 +505,14 @@ int sim_step(struct sim *s)
         group_f0[4 * k + 3] = s->groups[k].fya;
     }
     groups_set_velocity(s);
-    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss, s->ws.n_threads);
+    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss, s->ws.n_threads, plain_kick(s));
     integrate_drift(&s->p, dt, s->ws.n_threads);
     walls_drift(&s->walls, dt);
     if (sim_compute_forces(s, dt, run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0) != DEM2D_OK) {
         rc = DEM2D_ERUN;
         goto done;
     }
-    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss, s->ws.n_threads);
+    integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->diss, s->ws.n_threads, plain_kick(s));
     add_work(s, wall_f0, group_f0, dt);
     walls_set_velocity(&s->walls);
     s->step++;

@@ -1,10 +1,10 @@
 /** @file cells.h
  * The cell list: particles binned by a counting sort into square-ish cells
  * no smaller than the largest interaction range, visited through a
- * half-shell stencil (self, E, NW, N, NE) with one periodic shift per cell
+ * half-shell stencil (self, E, NW, N, NE for cells of the full range) with one periodic shift per cell
  * pair, so that every pair within range is seen exactly once. O(N) per
- * build. When a periodic axis has fewer than three cells the list falls
- * back to all pairs with the minimum image (tiny boxes).
+ * build. When a periodic axis has fewer than 2 sub + 1 cells the list
+ * falls back to all pairs with the minimum image (tiny boxes).
  */
 #ifndef DEM2D_CELLS_H
 #define DEM2D_CELLS_H
@@ -19,6 +19,9 @@ struct cells {
     double lx, ly;            /**< box lengths [m] */
     int periodic_x, periodic_y;
     int brute;                /**< 1: all pairs with the minimum image */
+    int sub;                  /**< cells per interaction range: 1 or 2 */
+    int n_stencil;            /**< cells of the half stencil, the cell itself first */
+    int stencil[2 * (2 * 2 + 1) * (2 * 2 + 1)];  /**< its offsets (dx, dy) */
     size_t n_cells;
     size_t *start;            /**< n_cells + 1: particles of cell c are order[start[c] .. start[c+1]) */
     size_t *order;            /**< particle indices sorted by cell */
@@ -26,15 +29,17 @@ struct cells {
     size_t cap_cells, cap_particles;
 };
 
-#define CELLS_STENCIL 5
+#define CELLS_STENCIL_MAX 13
 
-/** Bin the particles for an interaction range `range` [m]. */
-int cells_build(struct cells *c, const struct particles *p, const struct domain_params *dom, double range);
+/** Bin the particles for an interaction range `range` [m], in cells of
+ * side at least range / sub (sub 1 or 2): with sub = 2 the stencil has 13
+ * cells of a quarter of the area, and a third fewer candidate pairs. */
+int cells_build(struct cells *c, const struct particles *p, const struct domain_params *dom, double range, int sub);
 void cells_free(struct cells *c);
 
-/** The k-th (0..4) half-stencil neighbour of cell ci: its index and the
- * shift to add to its particles' positions. Returns 0 if there is none
- * (beyond a wall). k = 0 is the cell itself. */
+/** The k-th (0 .. n_stencil - 1) half-stencil neighbour of cell ci: its
+ * index and the shift to add to its particles' positions. Returns 0 if
+ * there is none (beyond a wall). k = 0 is the cell itself. */
 int cells_neighbour(const struct cells *c, size_t ci, int k, size_t *cj, double *sx, double *sy);
 
 /** Every pair (i < j by visit order) closer than the given per-pair range,

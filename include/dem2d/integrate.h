@@ -22,8 +22,10 @@ struct dissipation {
     double local, viscous, contact, slip;
 };
 
+/** plain: nothing but pair forces act (no contact forces, torques, damping
+ * or gravity), so the kick is v += F/m h alone. */
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
-                    double half_dt, struct dissipation *d, int threads);
+                    double half_dt, struct dissipation *d, int threads, int plain);
 /** Drift. Positions are not wrapped here: the neighbour lists do it when
  * they are rebuilt. */
 void integrate_drift(struct particles *p, double dt, int threads);

@@ -46,7 +46,7 @@ static void min_image(const struct domain_params *d, double *dx, double *dy)
 
 /* Two materials; radii log-uniform over [rmin, ratio * rmin]. */
 static void make_system(struct particles *p, struct materials *mt, const struct domain_params *d, size_t n,
-                        double ratio, gsl_rng *rng)
+                        double ratio, int n_mat, gsl_rng *rng)
 {
     size_t i;
     struct law_params l[2] = {{1.0, 0.8, 3.0, 4.0, 0}, {0.5, 1.0, 2.0, 4.0, 1}};
@@ -62,12 +62,13 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
     materials_resolve_law(&mt->law[1], &mixed);
     materials_resolve_law(&mt->law[2], &mixed);
     mt->max_cutoff_factor = 3.0;
+    mt->n = (size_t)n_mat;  /* one material: its law is law[0] */
     particles_init(p, 16);
     for (i = 0; i < n; i++) {
         double r = 0.02 * exp(log(ratio) * gsl_rng_uniform(rng));
         double x = d->xmin + (d->xmax - d->xmin) * gsl_rng_uniform(rng);
         double y = d->ymin + (d->ymax - d->ymin) * gsl_rng_uniform(rng);
-        particles_add(p, x, y, r, (int32_t)(i % 2), MOTION_FREE, 0, 0, 0);
+        particles_add(p, x, y, r, (int32_t)(i % (size_t)n_mat), MOTION_FREE, 0, 0, 0);
     }
     particles_update_mass(p, mt, 0);
 }
@@ -120,6 +121,17 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     struct contacts ct;
     n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, NULL);
     contacts_init(&ct);
+    /* the forces-only kernel (the one most steps take) */
+    forces_clear(p, 0);
+    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, NULL, &tot) == DEM2D_OK, "%s: forces only", label);
+    for (i = 0; i < n; i++) {
+        double f = hypot(fx[i], fy[i]), err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
+        fmax = f > fmax ? f : fmax;
+        dfmax = err > dfmax ? err : dfmax;
+    }
+    CHECK(dfmax <= 1e-12 * fmax, "%s: forces-only kernel differs by %g of the largest force", label, dfmax / fmax);
+    CHECK(tot.n_pairs == (long)n_ref, "%s: forces only: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
+    fmax = dfmax = 0;
     forces_clear(p, FORCES_ENERGY);
     CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, NULL, &tot) == DEM2D_OK, "%s: forces", label);
     contacts_free(&ct);
@@ -144,8 +156,8 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     free(pe);
 }
 
-static void run_case(const char *label, int px, int py, double lx, double ly, size_t n, double ratio,
-                     unsigned long seed)
+static void run_case_n(const char *label, int px, int py, double lx, double ly, size_t n, double ratio,
+                       int n_mat, unsigned long seed)
 {
     struct domain_params d = {0, lx, 0, ly, px, py, 0, 0, 0};
     struct particles p;
@@ -158,13 +170,21 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
     long n_pairs;
     double *fx, *fy, *pe, e_ref, skin;
     char what[128];
+    int sub;
 
     gsl_rng_set(rng, seed);
-    make_system(&p, &mt, &d, n, ratio, rng);
+    make_system(&p, &mt, &d, n, ratio, n_mat, rng);
     ctx.mt = &mt;
     memset(&c, 0, sizeof c);
     /* 1. the cell stencil visits exactly the pairs in range */
-    CHECK(cells_build(&c, &p, &d, neighbours_range(&p, &mt)) == DEM2D_OK, "%s: build", label);
+    ref = malloc(n * n * sizeof *ref);
+    fx = calloc(n, sizeof *fx);
+    fy = calloc(n, sizeof *fy);
+    pe = calloc(n, sizeof *pe);
+    n_ref = brute(&p, &mt, &d, fx, fy, pe, &e_ref, ref);
+    CHECK(n_ref > n / 2, "%s: the case has pairs (%zu)", label, n_ref);
+    for (sub = 1; sub <= 2; sub++) {
+    CHECK(cells_build(&c, &p, &d, neighbours_range(&p, &mt), sub) == DEM2D_OK, "%s: build", label);
     n_pairs = cells_collect_pairs(&c, &p, range2, &ctx, &pairs);
     CHECK(n_pairs >= 0, "%s: collect", label);
     for (i = 0; i < (size_t)n_pairs; i++)
@@ -174,17 +194,14 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
             pairs[2 * i + 1] = t;
         }
     qsort(pairs, (size_t)n_pairs, 2 * sizeof *pairs, cmp_pair);
-    ref = malloc(n * n * sizeof *ref);
-    fx = calloc(n, sizeof *fx);
-    fy = calloc(n, sizeof *fy);
-    pe = calloc(n, sizeof *pe);
-    n_ref = brute(&p, &mt, &d, fx, fy, pe, &e_ref, ref);
-    CHECK((size_t)n_pairs == n_ref, "%s: %ld pairs from cells, %zu by brute force", label, n_pairs, n_ref);
-    CHECK(n_ref > n / 2, "%s: the case has pairs (%zu)", label, n_ref);
+    CHECK((size_t)n_pairs == n_ref, "%s, %d cells per range: %ld pairs from cells, %zu by brute force", label, sub,
+          n_pairs, n_ref);
     if ((size_t)n_pairs == n_ref)
         CHECK(memcmp(pairs, ref, 2 * n_ref * sizeof *ref) == 0, "%s: pair sets differ", label);
     if (c.brute)
-        printf("%s: all-pairs fallback\n", label);
+        printf("%s, %d cells per range: all-pairs fallback\n", label, sub);
+    free(pairs);
+    }
 
     /* 2. the Verlet list (which sorts the particles) gives the brute-force forces */
     skin = 0.2 * 0.02;
@@ -223,7 +240,6 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
     CHECK(neighbours_stale(&nb, &p), "%s: the list should be stale", label);
 
     free(ref);
-    free(pairs);
     free(fx);
     free(fy);
     free(pe);
@@ -232,6 +248,12 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
     particles_free(&p);
     materials_free(&mt);
     gsl_rng_free(rng);
+}
+
+static void run_case(const char *label, int px, int py, double lx, double ly, size_t n, double ratio,
+                     unsigned long seed)
+{
+    run_case_n(label, px, py, lx, ly, n, ratio, 2, seed);
 }
 
 int main(void)
@@ -248,5 +270,8 @@ int main(void)
     /* radius ratio 30: several size classes, each with its own grid */
     run_case("ratio 30, periodic", 1, 1, 16.0, 14.0, 2500, 30.0, 8);
     run_case("ratio 30, walls", 0, 0, 12.0, 9.0, 2000, 30.0, 9);
+    /* one material (the kernel then has one law; with AVX-512 a vector kernel) */
+    run_case_n("one material, periodic", 1, 1, 5.0, 5.0, 3000, 1.0, 1, 10);
+    run_case_n("one material, ratio 10, walls", 0, 0, 10.0, 8.0, 1500, 10.0, 1, 11);
     return check_result("test_cells");
 }
