@@ -217,6 +217,39 @@ static int sort_by_cell(struct particles *p, struct cells *c, const struct domai
     return cells_build(c, p, dom, range, 2);
 }
 
+/* Concatenate the threads' parts (part t holds rows rows0[t] .. rows0[t+1])
+ * into the two lists, the copies made by the threads themselves. */
+static int merge_parts(struct neighbours *nb, int T, const size_t *rows0)
+{
+    size_t off_m[65], off_c[65];
+    int t;
+    off_m[0] = off_c[0] = 0;
+    for (t = 0; t < T; t++) {
+        off_m[t + 1] = off_m[t] + nb->parts[2 * t].n_pairs;
+        off_c[t + 1] = off_c[t] + nb->parts[2 * t + 1].n_pairs;
+    }
+    if (reserve(&nb->mie, rows0[T], off_m[T]) != DEM2D_OK || reserve(&nb->contact, rows0[T], off_c[T]) != DEM2D_OK)
+        return DEM2D_ERUN;
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+    for (t = 0; t < T; t++) {
+        int k;
+        for (k = 0; k < 2; k++) {
+            struct pair_list *l = k ? &nb->contact : &nb->mie;
+            const struct pair_list *part = &nb->parts[2 * t + k];
+            size_t off = k ? off_c[t] : off_m[t], r, rows = rows0[t + 1] - rows0[t];
+            memcpy(l->j + off, part->j, part->n_pairs * sizeof *part->j);
+            memcpy(l->shift + off, part->shift, part->n_pairs * sizeof *part->shift);
+            for (r = 0; r < rows; r++)
+                l->start[rows0[t] + r] = off + part->start[r];
+        }
+    }
+    nb->mie.n_pairs = off_m[T];
+    nb->contact.n_pairs = off_c[T];
+    nb->mie.start[rows0[T]] = off_m[T];
+    nb->contact.start[rows0[T]] = off_c[T];
+    return DEM2D_OK;
+}
+
 /* ---------------------------------------------------------- size classes */
 
 #define MAX_CLASSES 16
@@ -444,6 +477,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
     /* positions are wrapped into the box here only: between builds a particle
      * moves on continuously across a periodic edge and its pairs' image codes
      * stay right */
+#pragma omp parallel for num_threads(T) schedule(static) if (n > 10000)
     for (i = 0; i < n; i++) {
         if (dom->periodic_x)
             p->x[i] = wrap(p->x[i], dom->xmin, dom->xmax);
@@ -492,11 +526,11 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
                                        &nb->parts[2 * t + 1]) != DEM2D_OK;
         if (failed)
             return DEM2D_ERUN;
-        nb->mie.n_pairs = nb->contact.n_pairs = 0;
-        for (t = 0; t < T; t++) {
-            size_t i0 = n / (size_t)T * (size_t)t, i1 = t == T - 1 ? n : n / (size_t)T * (size_t)(t + 1);
-            if (merge(&nb->mie, &nb->parts[2 * t], i0, i1 - i0) != DEM2D_OK ||
-                merge(&nb->contact, &nb->parts[2 * t + 1], i0, i1 - i0) != DEM2D_OK)
+        {
+            size_t rows0[65];
+            for (t = 0; t <= T; t++)
+                rows0[t] = t == T ? n : n / (size_t)T * (size_t)t;
+            if (merge_parts(nb, T, rows0) != DEM2D_OK)
                 return DEM2D_ERUN;
         }
         return finish(nb, p);
@@ -522,11 +556,11 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
                                  &nb->parts[2 * t + 1]) != DEM2D_OK;
         if (failed)
             return DEM2D_ERUN;
-        nb->mie.n_pairs = nb->contact.n_pairs = 0;
-        for (t = 0; t < T; t++) {
-            size_t i0 = c->start[bounds[t]], rows = c->start[bounds[t + 1]] - i0;
-            if (merge(&nb->mie, &nb->parts[2 * t], i0, rows) != DEM2D_OK ||
-                merge(&nb->contact, &nb->parts[2 * t + 1], i0, rows) != DEM2D_OK)
+        {
+            size_t rows0[65];
+            for (t = 0; t <= T; t++)
+                rows0[t] = c->start[bounds[t]];
+            if (merge_parts(nb, T, rows0) != DEM2D_OK)
                 return DEM2D_ERUN;
         }
     }
