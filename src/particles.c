@@ -94,20 +94,18 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
 {
     size_t k, n = p->n;
     int T = threads > 0 ? threads : 1;
-    double *tmp = util_calloc(n, sizeof *tmp);
-    int64_t *tmp64 = util_calloc(n, sizeof *tmp64);
-    int32_t *tmp32 = util_calloc(n, sizeof *tmp32);
-    if (!tmp || !tmp64 || !tmp32) {
-        free(tmp);
-        free(tmp64);
-        free(tmp32);
+    /* one buffer of 8-byte slots serves every field (doubles, int64, int32) */
+    void *buf = util_calloc(n, 8);
+    double *tmp = buf;
+    int64_t *tmp64 = buf;
+    int32_t *tmp32 = buf;
+    if (!buf)
         return DEM2D_ERUN;
-    }
-#define PERMUTE(f, buf)                                                         \
+#define PERMUTE(f, b)                                                           \
     _Pragma("omp parallel for num_threads(T) schedule(static) if (n > 10000)") \
     for (k = 0; k < n; k++)                                                     \
-        buf[k] = p->f[perm[k]];                                                 \
-    memcpy(p->f, buf, n * sizeof *buf);
+        b[k] = p->f[perm[k]];                                                   \
+    memcpy(p->f, b, n * sizeof *b);
 #define PERMUTE_D(f) PERMUTE(f, tmp)
 #define PERMUTE_I32(f) PERMUTE(f, tmp32)
     FIELDS_D(PERMUTE_D)
@@ -116,8 +114,6 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
 #undef PERMUTE_D
 #undef PERMUTE_I32
 #undef PERMUTE
-    free(tmp);
-    free(tmp64);
-    free(tmp32);
+    free(buf);
     return DEM2D_OK;
 }

@@ -567,24 +567,36 @@ static int snapshot(struct sim *s, struct output *o)
     if (groups_flush_layers(s, o) != DEM2D_OK)
         return DEM2D_ERUN;
     {
-        /* snapshots list the particles by id, whatever the order in memory */
+        /* snapshots list the particles by id, whatever the order in memory;
+         * while no particle has been deleted the ids are 0 .. n-1 */
         size_t i, n = s->p.n;
-        struct id_index *by_id = util_calloc(n, sizeof *by_id);
         size_t *order = util_calloc(n, sizeof *order);
+        int64_t id_min = n ? s->p.id[0] : 0, id_max = id_min;
         int rc;
-        if (!by_id || !order) {
-            free(by_id);
-            free(order);
+        if (!order)
             return DEM2D_ERUN;
-        }
         for (i = 0; i < n; i++) {
-            by_id[i].id = s->p.id[i];
-            by_id[i].index = i;
+            id_min = s->p.id[i] < id_min ? s->p.id[i] : id_min;
+            id_max = s->p.id[i] > id_max ? s->p.id[i] : id_max;
         }
-        qsort(by_id, n, sizeof *by_id, cmp_id);
-        for (i = 0; i < n; i++)
-            order[i] = by_id[i].index;
-        free(by_id);
+        if ((size_t)(id_max - id_min) + 1 == n) {
+            for (i = 0; i < n; i++)
+                order[s->p.id[i] - id_min] = i;
+        } else {
+            struct id_index *by_id = util_calloc(n, sizeof *by_id);
+            if (!by_id) {
+                free(order);
+                return DEM2D_ERUN;
+            }
+            for (i = 0; i < n; i++) {
+                by_id[i].id = s->p.id[i];
+                by_id[i].index = i;
+            }
+            qsort(by_id, n, sizeof *by_id, cmp_id);
+            for (i = 0; i < n; i++)
+                order[i] = by_id[i].index;
+            free(by_id);
+        }
         f.order = order;
         rc = output_snapshot(o, &f);
         free(order);
