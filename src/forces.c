@@ -268,12 +268,11 @@ static void mie_rows_avx512(const struct particles *p, const struct neighbours *
 {
     const struct pair_list *l = &nb->mie;
     const double *x = p->x, *y = p->y, *rad = p->radius;
-    const __m512d g = _mm512_set1_pd(law->g), cut2 = _mm512_set1_pd(law->cutoff2);
+    const __m512d cut2 = _mm512_set1_pd(law->cutoff2);
     const __m512d c42g = _mm512_set1_pd(42.0 * law->g), kg = _mm512_set1_pd(law->k_factor * law->g);
     const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
     long n_pairs = 0;
     size_t i;
-    (void)g;
     for (i = i0; i < i1; i++) {
         __m512d xi = _mm512_set1_pd(x[i]), yi = _mm512_set1_pd(y[i]), ri = _mm512_set1_pd(rad[i]);
         __m512d fxi = zero, fyi = zero;

@@ -29,8 +29,6 @@ void neighbours_free(struct neighbours *nb)
         for (t = 0; t < 2 * nb->n_parts; t++)
             list_free(&nb->parts[t]);
     free(nb->parts);
-    list_free(&nb->parts_single[0]);
-    list_free(&nb->parts_single[1]);
     if (nb->classes)
         for (t = 0; t < nb->n_classes; t++)
             cells_free(&nb->classes[t].grid);
@@ -170,20 +168,6 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
         }
     mie->start[c->start[c1] - i0] = mie->n_pairs;
     con->start[c->start[c1] - i0] = con->n_pairs;
-    return DEM2D_OK;
-}
-
-/* Append part (rows of particles i0 ..) to the list. */
-static int merge(struct pair_list *l, const struct pair_list *part, size_t i0, size_t rows)
-{
-    size_t k, off = l->n_pairs;
-    if (reserve(l, i0 + rows, off + part->n_pairs) != DEM2D_OK)
-        return DEM2D_ERUN;
-    memcpy(l->j + off, part->j, part->n_pairs * sizeof *part->j);
-    memcpy(l->shift + off, part->shift, part->n_pairs * sizeof *part->shift);
-    for (k = 0; k <= rows; k++)
-        l->start[i0 + k] = off + part->start[k];
-    l->n_pairs = off + part->n_pairs;
     return DEM2D_OK;
 }
 
@@ -509,11 +493,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         T = 1;
     if (multi) {
         if (T == 1 || n < 200) {
-            if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->parts_single[0], &nb->parts_single[1]) != DEM2D_OK)
-                return DEM2D_ERUN;
-            nb->mie.n_pairs = nb->contact.n_pairs = 0;
-            if (merge(&nb->mie, &nb->parts_single[0], 0, n) != DEM2D_OK ||
-                merge(&nb->contact, &nb->parts_single[1], 0, n) != DEM2D_OK)
+            if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->mie, &nb->contact) != DEM2D_OK)
                 return DEM2D_ERUN;
             return finish(nb, p);
         }

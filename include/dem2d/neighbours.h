@@ -51,7 +51,6 @@ struct neighbours {
     long n_builds;
     int n_threads;               /**< threads that build the lists */
     struct pair_list *parts;     /**< per thread: Mie, contact */
-    struct pair_list parts_single[2];
     int n_parts;
     struct size_class *classes;  /**< with radii spread over more than a factor of 4 */
     int n_classes;
