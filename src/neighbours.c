@@ -6,6 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#endif
+
 int neighbours_init(struct neighbours *nb, double skin, int threads)
 {
     memset(nb, 0, sizeof *nb);
@@ -114,6 +118,49 @@ static inline int push(struct pair_list *l, size_t j, int code)
     return DEM2D_OK;
 }
 
+/* One law, no rigid groups, particles sorted (a cell's particles are the
+ * consecutive indices b .. e): append to l every j of [b, e) within reach of
+ * (xi, yi). Eight candidates at a time with AVX-512 where it is built in. */
+static int filter_one_law(struct pair_list *l, const double *x, const double *y, const double *rad, double xi,
+                          double yi, double ri, double cf, double skin, size_t b, size_t e, int code)
+{
+    if (e <= b)
+        return DEM2D_OK;
+    if (l->n_pairs + (e - b) > l->cap_pairs && reserve(l, 0, l->n_pairs + (e - b)) != DEM2D_OK)
+        return DEM2D_ERUN;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    {
+        const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vri = _mm512_set1_pd(ri);
+        const __m512d vcf = _mm512_set1_pd(cf), vskin = _mm512_set1_pd(skin);
+        const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        for (; b < e; b += 8) {
+            __mmask8 m = e - b >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (e - b)) - 1u), in;
+            __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(m, x + b));
+            __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(m, y + b));
+            __m512d reach = _mm512_fmadd_pd(vcf, _mm512_add_pd(vri, _mm512_maskz_loadu_pd(m, rad + b)), vskin);
+            __m512d r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+            int got;
+            in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ);
+            got = __builtin_popcount(in);
+            _mm256_mask_compressstoreu_epi32(l->j + l->n_pairs, in,
+                                             _mm256_add_epi32(_mm256_set1_epi32((int)b), iota));
+            memset(l->shift + l->n_pairs, code, (size_t)got);
+            l->n_pairs += (size_t)got;
+        }
+    }
+#else
+    for (; b < e; b++) {
+        double dx = xi - x[b], dy = yi - y[b], reach = cf * (ri + rad[b]) + skin;
+        if (dx * dx + dy * dy < reach * reach) {
+            l->j[l->n_pairs] = (uint32_t)b;
+            l->shift[l->n_pairs] = (uint8_t)code;
+            l->n_pairs++;
+        }
+    }
+#endif
+    return DEM2D_OK;
+}
+
 /* The rows of the particles of cells [c0, c1) (consecutive particles i0 ..),
  * into lists whose row k is particle i0 + k. */
 static int build_rows(const struct neighbours *nb, const struct particles *p, const struct cells *c,
@@ -123,6 +170,9 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
     size_t ci, a, i0 = c->start[c0];
     double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin, skin = nb->skin;
     const double *x = p->x, *y = p->y, *rad = p->radius;
+    /* one material and no rigid probe: the same law for every pair */
+    const struct pair_law *one = mt->n == 1 && !c->brute && !nb->any_rigid ? &mt->law[0] : NULL;
+    struct pair_list *one_list = one && one->kind == PAIR_MIE ? mie : con;
     mie->n_pairs = con->n_pairs = 0;
     if (reserve(mie, c->start[c1] - i0, mie->cap_pairs) != DEM2D_OK ||
         reserve(con, c->start[c1] - i0, con->cap_pairs) != DEM2D_OK)
@@ -145,6 +195,13 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                 xi = x[i] - sx;
                 yi = y[i] - sy;
                 code = ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : 0) + 1);
+                if (one) {
+                    if (one->kind != PAIR_NONE &&
+                        filter_one_law(one_list, x, y, rad, xi, yi, ri, one->cutoff_factor, skin,
+                                       k == 0 ? a + 1 : c->start[cj], c->start[cj + 1], code) != DEM2D_OK)
+                        return DEM2D_ERUN;
+                    continue;
+                }
                 for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
                     size_t j = c->order[b];
                     double dx = xi - x[j], dy = yi - y[j], reach;
@@ -489,6 +546,9 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             nb->shift_y[(ix + 1) + 3 * (iy + 1)] = iy * ly;
         }
     nb->max_cutoff_factor = mt->max_cutoff_factor;
+    nb->any_rigid = 0;
+    for (i = 0; i < n && !nb->any_rigid; i++)
+        nb->any_rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
     if (T > 1 && n < 200)
         T = 1;
     if (multi) {

@@ -50,6 +50,7 @@ struct neighbours {
     double max_cutoff_factor;
     long n_builds;
     int n_threads;               /**< threads that build the lists */
+    int any_rigid;               /**< some particle belongs to a prescribed group */
     struct pair_list *parts;     /**< per thread: Mie, contact */
     int n_parts;
     struct size_class *classes;  /**< with radii spread over more than a factor of 4 */
