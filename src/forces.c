@@ -158,7 +158,6 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
     const double *restrict x = p->x, *restrict y = p->y, *restrict rad = p->radius;
     const int32_t *restrict mat = p->material;
     const uint32_t *restrict jl = l->j;
-    const uint8_t *restrict sh = l->shift;
     const size_t *restrict start = l->start;
     const double *shx = nb->shift_x, *shy = nb->shift_y;
     const struct pair_law *law0 = &mt->law[0];
@@ -172,8 +171,8 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
         const struct pair_law *row = &mt->law[(size_t)mat[i] * mt->n];
         size_t q, qe = start[i + 1];
         for (q = start[i]; q < qe; q++) {
-            size_t j = jl[q];
-            double dx = xi - x[j] - shx[sh[q]], dy = yi - y[j] - shy[sh[q]];
+            size_t j = jl[q] & NEIGHBOURS_INDEX_MASK, code = jl[q] >> NEIGHBOURS_INDEX_BITS;
+            double dx = xi - x[j] - shx[code], dy = yi - y[j] - shy[code];
             double r2 = dx * dx + dy * dy, sigma = ri + rad[j], f;
             const struct pair_law *law = one_law ? law0 : &row[mat[j]];
             double g = law->g, rinv, s;
@@ -279,8 +278,9 @@ static void mie_rows_avx512(const struct particles *p, const struct neighbours *
         size_t q = l->start[i], qe = l->start[i + 1];
         for (; q < qe; q += 8) {
             __mmask8 m = qe - q >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (qe - q)) - 1u);
-            __m256i jv = _mm256_maskz_loadu_epi32(m, l->j + q);
-            __m256i cv = _mm256_cvtepu8_epi32(_mm_maskz_loadu_epi8(m, l->shift + q));
+            __m256i ev = _mm256_maskz_loadu_epi32(m, l->j + q);
+            __m256i jv = _mm256_and_si256(ev, _mm256_set1_epi32((int)NEIGHBOURS_INDEX_MASK));
+            __m256i cv = _mm256_srli_epi32(ev, NEIGHBOURS_INDEX_BITS);
             __m512d xj = _mm512_mask_i32gather_pd(zero, m, jv, x, 8);
             __m512d yj = _mm512_mask_i32gather_pd(zero, m, jv, y, 8);
             __m512d rj = _mm512_mask_i32gather_pd(one, m, jv, rad, 8);
@@ -431,8 +431,8 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
     for (i = 0; i < p->n; i++) {
         size_t q;
         for (q = l->start[i]; q < l->start[i + 1]; q++) {
-            size_t j = l->j[q];
-            double dx = p->x[i] - p->x[j] - nb->shift_x[l->shift[q]], dy = p->y[i] - p->y[j] - nb->shift_y[l->shift[q]];
+            size_t j = l->j[q] & NEIGHBOURS_INDEX_MASK, code = l->j[q] >> NEIGHBOURS_INDEX_BITS;
+            double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
             double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
             if (r2 >= sigma * sigma || r2 == 0)
                 continue;

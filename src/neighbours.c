@@ -22,7 +22,6 @@ static void list_free(struct pair_list *l)
 {
     free(l->start);
     free(l->j);
-    free(l->shift);
     memset(l, 0, sizeof *l);
 }
 
@@ -92,17 +91,12 @@ static int reserve(struct pair_list *l, size_t n_rows, size_t n_pairs)
     if (n_pairs > l->cap_pairs) {
         size_t cap = l->cap_pairs ? l->cap_pairs : 1024;
         uint32_t *j;
-        uint8_t *s;
         while (cap < n_pairs)
             cap *= 2;
         j = util_realloc(l->j, cap, sizeof *j);
         if (!j)
             return DEM2D_ERUN;
         l->j = j;
-        s = util_realloc(l->shift, cap, sizeof *s);
-        if (!s)
-            return DEM2D_ERUN;
-        l->shift = s;
         l->cap_pairs = cap;
     }
     return DEM2D_OK;
@@ -112,9 +106,7 @@ static inline int push(struct pair_list *l, size_t j, int code)
 {
     if (l->n_pairs == l->cap_pairs && reserve(l, 0, l->n_pairs + 1) != DEM2D_OK)
         return DEM2D_ERUN;
-    l->j[l->n_pairs] = (uint32_t)j;
-    l->shift[l->n_pairs] = (uint8_t)code;
-    l->n_pairs++;
+    l->j[l->n_pairs++] = neighbours_entry(j, code);
     return DEM2D_OK;
 }
 
@@ -143,19 +135,15 @@ static int filter_one_law(struct pair_list *l, const double *x, const double *y,
             in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ);
             got = __builtin_popcount(in);
             _mm256_mask_compressstoreu_epi32(l->j + l->n_pairs, in,
-                                             _mm256_add_epi32(_mm256_set1_epi32((int)b), iota));
-            memset(l->shift + l->n_pairs, code, (size_t)got);
+                                             _mm256_add_epi32(_mm256_set1_epi32((int)neighbours_entry(b, code)), iota));
             l->n_pairs += (size_t)got;
         }
     }
 #else
     for (; b < e; b++) {
         double dx = xi - x[b], dy = yi - y[b], reach = cf * (ri + rad[b]) + skin;
-        if (dx * dx + dy * dy < reach * reach) {
-            l->j[l->n_pairs] = (uint32_t)b;
-            l->shift[l->n_pairs] = (uint8_t)code;
-            l->n_pairs++;
-        }
+        if (dx * dx + dy * dy < reach * reach)
+            l->j[l->n_pairs++] = neighbours_entry(b, code);
     }
 #endif
     return DEM2D_OK;
@@ -279,7 +267,6 @@ static int merge_parts(struct neighbours *nb, int T, const size_t *rows0)
             const struct pair_list *part = &nb->parts[2 * t + k];
             size_t off = k ? off_c[t] : off_m[t], r, rows = rows0[t + 1] - rows0[t];
             memcpy(l->j + off, part->j, part->n_pairs * sizeof *part->j);
-            memcpy(l->shift + off, part->shift, part->n_pairs * sizeof *part->shift);
             for (r = 0; r < rows; r++)
                 l->start[rows0[t] + r] = off + part->start[r];
         }
@@ -511,8 +498,8 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
 
     if (range < 0)
         return DEM2D_ERUN;
-    if (n > UINT32_MAX) {
-        DEM2D_ERROR("%zu particles: the neighbour lists index at most %lu", n, (unsigned long)UINT32_MAX);
+    if (n > NEIGHBOURS_MAX_PARTICLES) {
+        DEM2D_ERROR("%zu particles: the neighbour lists index at most %zu", n, NEIGHBOURS_MAX_PARTICLES);
         return DEM2D_ERUN;
     }
     /* positions are wrapped into the box here only: between builds a particle

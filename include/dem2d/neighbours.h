@@ -22,13 +22,23 @@
 #include "dem2d/particles.h"
 
 /** One half list in compressed rows: the neighbours of particle i are
- * j[start[i] .. start[i+1]), with image shift codes shift[...]. */
+ * the entries [start[i], start[i+1]), each the index of j in the low 28
+ * bits and its image shift code (0..8) in the high 4: 4 bytes a pair. */
 struct pair_list {
     size_t *start;     /**< n + 1 */
     uint32_t *j;
-    uint8_t *shift;
     size_t n_pairs, cap_pairs, cap_rows;
 };
+
+#define NEIGHBOURS_INDEX_BITS 28
+#define NEIGHBOURS_INDEX_MASK ((1u << NEIGHBOURS_INDEX_BITS) - 1u)
+/** The largest particle count the lists can index (2^28 - 1 = 268 435 455). */
+#define NEIGHBOURS_MAX_PARTICLES ((size_t)NEIGHBOURS_INDEX_MASK)
+
+static inline uint32_t neighbours_entry(size_t j, int code)
+{
+    return (uint32_t)j | ((uint32_t)code << NEIGHBOURS_INDEX_BITS);
+}
 
 /** The disks of one size class (radii within a factor of two) and their
  * own cell grid, sized by that class's own reach (LAMMPS's
