@@ -47,11 +47,13 @@ void forces_clear(struct particles *p, unsigned what)
     size_t n = p->n;
     memset(p->fx, 0, n * sizeof *p->fx);
     memset(p->fy, 0, n * sizeof *p->fy);
-    memset(p->fdx, 0, n * sizeof *p->fdx);
-    memset(p->fdy, 0, n * sizeof *p->fdy);
-    memset(p->torque, 0, n * sizeof *p->torque);
+    if (p->optional & PARTICLES_CONTACT) {
+        memset(p->fdx, 0, n * sizeof *p->fdx);
+        memset(p->fdy, 0, n * sizeof *p->fdy);
+        memset(p->torque, 0, n * sizeof *p->torque);
+    }
     /* the rest only when asked for: what is not asked for has no meaning */
-    if (what & FORCES_ATTRACTIVE) {
+    if ((what & FORCES_ATTRACTIVE) && (p->optional & PARTICLES_ATTRACTIVE)) {
         memset(p->fxa, 0, n * sizeof *p->fxa);
         memset(p->fya, 0, n * sizeof *p->fya);
     }
@@ -59,7 +61,8 @@ void forces_clear(struct particles *p, unsigned what)
         memset(p->pe, 0, n * sizeof *p->pe);
     if (what & FORCES_STIFFNESS) {
         memset(p->stiff, 0, n * sizeof *p->stiff);
-        memset(p->stiff_rot, 0, n * sizeof *p->stiff_rot);
+        if (p->optional & PARTICLES_CONTACT)
+            memset(p->stiff_rot, 0, n * sizeof *p->stiff_rot);
     }
 }
 
@@ -426,6 +429,9 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
     size_t i;
     tot->mie = tot->spring = tot->shear = tot->slip = 0;
     tot->n_pairs = 0;
+    /* without the optional fields there is nothing to fill */
+    if (!(p->optional & PARTICLES_ATTRACTIVE))
+        what &= ~FORCES_ATTRACTIVE;
     if (mie_pairs(p, nb, mt, what, ws, tot) != DEM2D_OK)
         return DEM2D_ERUN;
     for (i = 0; i < p->n; i++) {

@@ -19,13 +19,15 @@ static void kick_range(struct particles *p, const struct materials *mt, const st
     double e_local = 0, e_visc = 0, e_contact = 0;
     for (i = i0; i < i1; i++) {
         const struct material *m;
-        double mass, fx, fy, lx, ly, cx, cy, vx0, vy0;
+        double mass, fx, fy, fdx, fdy, lx, ly, cx, cy, vx0, vy0;
         if (p->motion[i] != MOTION_FREE)
             continue;
         m = &mt->m[p->material[i]];
         mass = p->mass[i];
-        fx = p->fx[i] + p->fdx[i] + mass * gx;
-        fy = p->fy[i] + p->fdy[i] + mass * gy;
+        fdx = p->fdx ? p->fdx[i] : 0.0;
+        fdy = p->fdy ? p->fdy[i] : 0.0;
+        fx = p->fx[i] + fdx + mass * gx;
+        fy = p->fy[i] + fdy + mass * gy;
         vx0 = p->vx[i];
         vy0 = p->vy[i];
         lx = -m->local_damping * fabs(fx) * sign(vx0);
@@ -38,9 +40,9 @@ static void kick_range(struct particles *p, const struct materials *mt, const st
             double ax = 0.5 * half_dt * (vx0 + p->vx[i]), ay = 0.5 * half_dt * (vy0 + p->vy[i]);
             e_local -= lx * ax + ly * ay;
             e_visc -= cx * ax + cy * ay;
-            e_contact -= p->fdx[i] * ax + p->fdy[i] * ay;
+            e_contact -= fdx * ax + fdy * ay;
         }
-        if (m->rotation) {
+        if (m->rotation && p->torque) {
             double t = p->torque[i], w0 = p->omega[i], tl = -m->local_damping * fabs(t) * sign(w0);
             p->omega[i] += half_dt / p->inertia[i] * (t + tl);
             e_local -= tl * 0.5 * half_dt * (w0 + p->omega[i]);
@@ -129,7 +131,7 @@ double integrate_critical_dt(const struct particles *p, const struct materials *
             continue;
         m = &mt->m[p->material[i]];
         k = p->stiff[i] > 0 ? p->stiff[i] : materials_disk_kn(m, p->radius[i]);
-        kr = p->stiff_rot[i] > 0 ? p->stiff_rot[i] : m->ks * p->radius[i] * p->radius[i];
+        kr = p->stiff_rot && p->stiff_rot[i] > 0 ? p->stiff_rot[i] : m->ks * p->radius[i] * p->radius[i];
         if (k > 0 && p->mass[i] < best * best * k)
             best = sqrt(p->mass[i] / k);
         if (m->rotation && kr > 0 && p->inertia[i] < best * best * kr)

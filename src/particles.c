@@ -6,9 +6,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define FIELDS_D(X)                                                                                          \
-    X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(torque) X(pe) X(fxa) X(fya) X(fdx) \
-        X(fdy) X(stiff) X(stiff_rot)
+/* every particle has the core fields; the optional ones exist only when
+ * enabled (a fluid without probes or contacts needs neither) */
+#define FIELDS_D(X) X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(pe) X(stiff)
+#define FIELDS_ATTRACTIVE(X) X(fxa) X(fya)
+#define FIELDS_CONTACT(X) X(fdx) X(fdy) X(torque) X(stiff_rot)
 #define FIELDS_I32(X) X(material) X(motion) X(group) X(layer)
 
 static int grow(struct particles *p, size_t cap)
@@ -21,6 +23,12 @@ static int grow(struct particles *p, size_t cap)
         p->f = q;                                                 \
     }
     FIELDS_D(GROW)
+    if (p->optional & PARTICLES_ATTRACTIVE) {
+        FIELDS_ATTRACTIVE(GROW)
+    }
+    if (p->optional & PARTICLES_CONTACT) {
+        FIELDS_CONTACT(GROW)
+    }
 #undef GROW
     {
         int64_t *q = util_realloc(p->id, cap, sizeof *q);
@@ -51,6 +59,8 @@ void particles_free(struct particles *p)
 {
 #define FREE(f) free(p->f);
     FIELDS_D(FREE)
+    FIELDS_ATTRACTIVE(FREE)
+    FIELDS_CONTACT(FREE)
     FIELDS_I32(FREE)
 #undef FREE
     free(p->id);
@@ -74,8 +84,11 @@ int particles_add(struct particles *p, double x, double y, double radius, int32_
     p->omega[i] = omega;
     p->group[i] = p->layer[i] = -1;
     p->mass[i] = p->inertia[i] = 0;
-    p->fx[i] = p->fy[i] = p->torque[i] = p->pe[i] = 0;
-    p->fxa[i] = p->fya[i] = p->fdx[i] = p->fdy[i] = p->stiff[i] = p->stiff_rot[i] = 0;
+    p->fx[i] = p->fy[i] = p->pe[i] = p->stiff[i] = 0;
+    if (p->optional & PARTICLES_ATTRACTIVE)
+        p->fxa[i] = p->fya[i] = 0;
+    if (p->optional & PARTICLES_CONTACT)
+        p->fdx[i] = p->fdy[i] = p->torque[i] = p->stiff_rot[i] = 0;
     p->n++;
     return DEM2D_OK;
 }
@@ -109,11 +122,37 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
 #define PERMUTE_D(f) PERMUTE(f, tmp)
 #define PERMUTE_I32(f) PERMUTE(f, tmp32)
     FIELDS_D(PERMUTE_D)
+    if (p->optional & PARTICLES_ATTRACTIVE) {
+        FIELDS_ATTRACTIVE(PERMUTE_D)
+    }
+    if (p->optional & PARTICLES_CONTACT) {
+        FIELDS_CONTACT(PERMUTE_D)
+    }
     FIELDS_I32(PERMUTE_I32)
     PERMUTE(id, tmp64)
 #undef PERMUTE_D
 #undef PERMUTE_I32
 #undef PERMUTE
     free(buf);
+    return DEM2D_OK;
+}
+
+int particles_enable(struct particles *p, unsigned fields)
+{
+    unsigned add = fields & ~p->optional;
+#define ALLOC(f)                                                  \
+    {                                                             \
+        p->f = util_calloc(p->cap, sizeof *p->f);                 \
+        if (!p->f)                                                \
+            return DEM2D_ERUN;                                    \
+    }
+    if (add & PARTICLES_ATTRACTIVE) {
+        FIELDS_ATTRACTIVE(ALLOC)
+    }
+    if (add & PARTICLES_CONTACT) {
+        FIELDS_CONTACT(ALLOC)
+    }
+#undef ALLOC
+    p->optional |= add;
     return DEM2D_OK;
 }

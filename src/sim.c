@@ -127,8 +127,8 @@ static void groups_measure(struct sim *s)
         g = &s->groups[p->group[i]];
         if (g->motion != GROUP_PRESCRIBED)
             continue;
-        fx = p->fx[i] + p->fdx[i];
-        fy = p->fy[i] + p->fdy[i];
+        fx = p->fx[i] + (p->fdx ? p->fdx[i] : 0.0);
+        fy = p->fy[i] + (p->fdy ? p->fdy[i] : 0.0);
         g->fx += fx;
         g->fy += fy;
         g->fxa += p->fxa[i];
@@ -382,6 +382,18 @@ int sim_init(struct sim *s, struct params *prm)
             return rc;
     if ((rc = groups_init(s)) != DEM2D_OK || (rc = columns_init(s)) != DEM2D_OK)
         return rc;
+    {
+        /* the optional particle fields this run needs */
+        unsigned need = s->n_probes ? PARTICLES_ATTRACTIVE : 0u;
+        size_t a;
+        if (s->walls.n > 0)
+            need |= PARTICLES_CONTACT;
+        for (a = 0; a < s->mt.n * s->mt.n; a++)
+            if (s->mt.law[a].kind == PAIR_CONTACT || s->mt.law[a].kind == PAIR_REPULSIVE)
+                need |= PARTICLES_CONTACT;
+        if ((rc = particles_enable(&s->p, need)) != DEM2D_OK)
+            return rc;
+    }
     s->dt = params_run(prm)->dt;
     s->dt_auto = s->dt == 0.0;
     {

@@ -17,10 +17,13 @@ struct particles {
     int64_t *id;
     double *x, *y, *vx, *vy, *omega, *radius;
     double *mass, *inertia;
-    double *fx, *fy, *torque, *pe;   /**< conservative and shear forces, torque, energy share */
-    double *fxa, *fya;               /**< the attractive (Mie branch) part of fx, fy */
-    double *fdx, *fdy;               /**< contact damping forces (non-conservative) */
-    double *stiff, *stiff_rot;       /**< sums of contact stiffnesses for the time step [N/m], [N m] */
+    double *fx, *fy, *pe;            /**< conservative and shear forces, energy share */
+    double *stiff;                   /**< sum of contact stiffnesses for the time step [N/m] */
+    /* optional fields, NULL unless enabled: */
+    double *fxa, *fya;               /**< the attractive (Mie branch) part of fx, fy (PARTICLES_ATTRACTIVE) */
+    double *fdx, *fdy, *torque;      /**< contact damping forces, torque (PARTICLES_CONTACT) */
+    double *stiff_rot;               /**< sum of ks r^2 of the contacts [N m] (PARTICLES_CONTACT) */
+    unsigned optional;               /**< the optional fields enabled */
     int32_t *material;
     int32_t *motion;   /**< enum motion_kind */
     int32_t *group;    /**< index of its [group.NAME], -1 for none */
@@ -34,6 +37,12 @@ int particles_add(struct particles *p, double x, double y, double radius, int32_
                   double vx, double vy, double omega);
 /** Recompute mass and inertia of particles [from, n) from radius and density. */
 void particles_update_mass(struct particles *p, const struct materials *mt, size_t from);
+#define PARTICLES_ATTRACTIVE 1u  /**< fxa, fya: a run with probes */
+#define PARTICLES_CONTACT 2u     /**< fdx, fdy, torque, stiff_rot: contacts or walls */
+
+/** Allocate optional fields (zeroed). */
+int particles_enable(struct particles *p, unsigned fields);
+
 /** Reorder every field: new position k holds old particle perm[k]. */
 int particles_permute(struct particles *p, const size_t *perm, int threads);
 
