@@ -238,12 +238,24 @@ int neighbours_wrapped(const struct particles *p, const struct domain_params *do
     return 1;
 }
 
-static int sort_by_cell(struct particles *p, struct cells *c, const struct domain_params *dom, double range, int T)
+static int sort_by_cell(struct particles *p, struct cells *c, int T)
 {
-    if (particles_permute(p, c->order, T) != DEM2D_OK)
+    size_t k, n = p->n;
+    size_t *cell = util_calloc(n, sizeof *cell);
+    if (!cell || particles_permute(p, c->order, T) != DEM2D_OK) {
+        free(cell);
         return DEM2D_ERUN;
-    /* the same cells, now with consecutive particles */
-    return cells_build(c, p, dom, range, 2);
+    }
+    /* the same cells, now with consecutive particles: the starts stay, the
+     * order becomes the identity */
+    for (k = 0; k < n; k++)
+        cell[k] = c->cell_of[c->order[k]];
+    for (k = 0; k < n; k++) {
+        c->cell_of[k] = cell[k];
+        c->order[k] = k;
+    }
+    free(cell);
+    return DEM2D_OK;
 }
 
 /* Concatenate the threads' parts (part t holds rows rows0[t] .. rows0[t+1])
@@ -523,8 +535,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             int K = (int)fmin((double)MAX_CLASSES, floor(log2(rmax / rmin)) + 1.0);
             if (classes_sort(nb, p, mt, dom, rmin, K, T) != DEM2D_OK)
                 return DEM2D_ERUN;
-        } else if (cells_build(c, p, dom, range + nb->skin, 2) != DEM2D_OK ||
-                   sort_by_cell(p, c, dom, range + nb->skin, T) != DEM2D_OK)
+        } else if (cells_build(c, p, dom, range + nb->skin, 2) != DEM2D_OK || sort_by_cell(p, c, T) != DEM2D_OK)
             return DEM2D_ERUN;
     }
     for (iy = -1; iy <= 1; iy++)

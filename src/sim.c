@@ -113,6 +113,8 @@ static void groups_measure(struct sim *s)
 {
     size_t k, i;
     const struct particles *p = &s->p;
+    if (s->n_probes == 0)
+        return;
     for (k = 0; k < s->n_groups; k++) {
         struct group *g = &s->groups[k];
         g->fx = g->fy = g->fxa = g->fya = 0;
