@@ -434,7 +434,7 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
         what &= ~FORCES_ATTRACTIVE;
     if (mie_pairs(p, nb, mt, what, ws, tot) != DEM2D_OK)
         return DEM2D_ERUN;
-    for (i = 0; i < p->n; i++) {
+    for (i = 0; i < p->n && l->n_pairs > 0; i++) {
         size_t q;
         for (q = l->start[i]; q < l->start[i + 1]; q++) {
             size_t j = l->j[q] & NEIGHBOURS_INDEX_MASK, code = l->j[q] >> NEIGHBOURS_INDEX_BITS;
