@@ -216,18 +216,6 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
     return DEM2D_OK;
 }
 
-static double wrap(double x, double lo, double hi)
-{
-    double l = hi - lo;
-    if (x >= lo && x < hi)
-        return x;
-    x = lo + fmod(x - lo, l);
-    if (x < lo)
-        x += l;
-    /* fmod can round up to exactly hi */
-    return x >= hi ? lo : x;
-}
-
 int neighbours_wrapped(const struct particles *p, const struct domain_params *dom)
 {
     size_t i;
@@ -520,9 +508,9 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
 #pragma omp parallel for num_threads(T) schedule(static) if (n > 10000)
     for (i = 0; i < n; i++) {
         if (dom->periodic_x)
-            p->x[i] = wrap(p->x[i], dom->xmin, dom->xmax);
+            p->x[i] = util_wrap(p->x[i], dom->xmin, dom->xmax);
         if (dom->periodic_y)
-            p->y[i] = wrap(p->y[i], dom->ymin, dom->ymax);
+            p->y[i] = util_wrap(p->y[i], dom->ymin, dom->ymax);
     }
     {
         double rmin = INFINITY, rmax = 0;

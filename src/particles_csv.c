@@ -62,22 +62,13 @@ static int parse_number(const char *s, double *x)
 
 int setup_place(const struct domain_params *dom, double *x, double *y, double r)
 {
-    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
-    if (dom->periodic_x) {
-        *x = dom->xmin + fmod(*x - dom->xmin, lx);
-        if (*x < dom->xmin)
-            *x += lx;
-        if (*x >= dom->xmax)
-            *x = dom->xmin;
-    } else if (*x - r < dom->xmin || *x + r > dom->xmax)
+    if (dom->periodic_x)
+        *x = util_wrap(*x, dom->xmin, dom->xmax);
+    else if (*x - r < dom->xmin || *x + r > dom->xmax)
         return 0;
-    if (dom->periodic_y) {
-        *y = dom->ymin + fmod(*y - dom->ymin, ly);
-        if (*y < dom->ymin)
-            *y += ly;
-        if (*y >= dom->ymax)
-            *y = dom->ymin;
-    } else if (*y - r < dom->ymin || *y + r > dom->ymax)
+    if (dom->periodic_y)
+        *y = util_wrap(*y, dom->ymin, dom->ymax);
+    else if (*y - r < dom->ymin || *y + r > dom->ymax)
         return 0;
     return 1;
 }

@@ -2,6 +2,7 @@
  * Checked allocation, diagnostics and small string helpers. */
 #include "dem2d/util.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -130,4 +131,16 @@ size_t util_edit_distance(const char *a, const char *b)
     d = row[lb];
     free(row);
     return d;
+}
+
+double util_wrap(double x, double lo, double hi)
+{
+    double l = hi - lo;
+    if (x >= lo && x < hi)
+        return x;
+    x = lo + fmod(x - lo, l);
+    if (x < lo)
+        x += l;
+    /* fmod can round up to exactly hi */
+    return x >= hi ? lo : x;
 }

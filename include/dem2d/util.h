@@ -42,6 +42,9 @@ void textbuf_free(struct textbuf *b);
 /** Shortest "%.{15,16,17}g" form of x that reads back to the same double. */
 void util_format_double(char *out, size_t size, double x);
 
+/** x wrapped into the periodic interval [lo, hi); unchanged if already in it. */
+double util_wrap(double x, double lo, double hi);
+
 /** Levenshtein distance, for did-you-mean suggestions. */
 size_t util_edit_distance(const char *a, const char *b);
 
