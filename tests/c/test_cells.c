@@ -14,7 +14,6 @@
 #include "dem2d/neighbours.h"
 #include "dem2d/pair.h"
 
-#define M_PI_APPROX 3.14159265358979323846
 
 struct ctx {
     const struct materials *mt;
@@ -227,7 +226,7 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
     /* 3. moved by up to 0.45 skin each (across the periodic edges too): the
      * list still holds, and still gives the brute-force forces */
     for (i = 0; i < n; i++) {
-        double a = 2 * M_PI_APPROX * gsl_rng_uniform(rng), len = 0.45 * skin * gsl_rng_uniform(rng);
+        double a = 2 * DEM2D_PI * gsl_rng_uniform(rng), len = 0.45 * skin * gsl_rng_uniform(rng);
         p.x[i] += len * cos(a);
         p.y[i] += len * sin(a);
     }
