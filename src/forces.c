@@ -263,16 +263,26 @@ static inline __m512d rsqrt_pd(__m512d x)
 }
 
 /* The force-only step on one law, eight pairs at a time (the j of a row are
- * distinct, so the scatter into fx[j], fy[j] has no conflicts). Built only
- * with -Dnative=true on a machine with AVX-512. */
-static void mie_rows_avx512(const struct particles *p, const struct neighbours *nb, const struct pair_law *law,
-                            size_t i0, size_t i1, double *restrict fx, double *restrict fy, struct force_totals *tot)
+ * distinct, so the scatter into fx[j], fy[j] has no conflicts). The image
+ * shift comes from a 16-entry table held in two registers, not from memory;
+ * when every disk has the same radius (uniform > 0, the radius) sigma and the
+ * cutoff are constants and the radii are not read. Built only with
+ * -Dnative=true on a machine with AVX-512. */
+static inline __attribute__((always_inline)) void
+mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, const struct pair_law *law, double uniform,
+                     size_t i0, size_t i1, double *restrict fx, double *restrict fy, struct force_totals *tot)
 {
     const struct pair_list *l = &nb->mie;
     const double *x = p->x, *y = p->y, *rad = p->radius;
     const __m512d cut2 = _mm512_set1_pd(law->cutoff2);
     const __m512d c42g = _mm512_set1_pd(42.0 * law->g), kg = _mm512_set1_pd(law->k_factor * law->g);
     const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+    const __m512d sx_lo = _mm512_loadu_pd(nb->shift_x), sy_lo = _mm512_loadu_pd(nb->shift_y);
+    const __m512d sx_hi = _mm512_set_pd(0, 0, 0, 0, 0, 0, 0, nb->shift_x[8]);
+    const __m512d sy_hi = _mm512_set_pd(0, 0, 0, 0, 0, 0, 0, nb->shift_y[8]);
+    const __m512d sig_u = _mm512_set1_pd(2.0 * uniform);
+    const __m512d cut_u = _mm512_set1_pd(law->cutoff2 * ((2.0 * uniform) * (2.0 * uniform)));
+    const __m512d kg_u = _mm512_set1_pd(law->k_factor * law->g / (2.0 * uniform));
     long n_pairs = 0;
     size_t i;
     for (i = i0; i < i1; i++) {
@@ -283,18 +293,24 @@ static void mie_rows_avx512(const struct particles *p, const struct neighbours *
             __mmask8 m = qe - q >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (qe - q)) - 1u);
             __m256i ev = _mm256_maskz_loadu_epi32(m, l->j + q);
             __m256i jv = _mm256_and_si256(ev, _mm256_set1_epi32((int)NEIGHBOURS_INDEX_MASK));
-            __m256i cv = _mm256_srli_epi32(ev, NEIGHBOURS_INDEX_BITS);
+            __m512i cv = _mm512_cvtepu32_epi64(_mm256_srli_epi32(ev, NEIGHBOURS_INDEX_BITS));
             __m512d xj = _mm512_mask_i32gather_pd(zero, m, jv, x, 8);
             __m512d yj = _mm512_mask_i32gather_pd(zero, m, jv, y, 8);
-            __m512d rj = _mm512_mask_i32gather_pd(one, m, jv, rad, 8);
-            __m512d sx = _mm512_mask_i32gather_pd(zero, m, cv, nb->shift_x, 8);
-            __m512d sy = _mm512_mask_i32gather_pd(zero, m, cv, nb->shift_y, 8);
+            __m512d sx = _mm512_permutex2var_pd(sx_lo, cv, sx_hi);
+            __m512d sy = _mm512_permutex2var_pd(sy_lo, cv, sy_hi);
             __m512d dx = _mm512_sub_pd(_mm512_sub_pd(xi, xj), sx), dy = _mm512_sub_pd(_mm512_sub_pd(yi, yj), sy);
             __m512d r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-            __m512d sigma = _mm512_add_pd(ri, rj);
-            __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(cut2, _mm512_mul_pd(sigma, sigma)), _CMP_LT_OQ);
+            __m512d sigma, cut;
             __m512d rinv, s, u, s2, s7, f, fxj, fyj;
-            __mmask8 over;
+            __mmask8 in, over;
+            if (uniform > 0) {
+                sigma = sig_u;
+                cut = cut_u;
+            } else {
+                sigma = _mm512_add_pd(ri, _mm512_mask_i32gather_pd(one, m, jv, rad, 8));
+                cut = _mm512_mul_pd(cut2, _mm512_mul_pd(sigma, sigma));
+            }
+            in = _mm512_mask_cmp_pd_mask(m, r2, cut, _CMP_LT_OQ);
             if (!in)
                 continue;
             n_pairs += __builtin_popcount(in);
@@ -306,7 +322,9 @@ static void mie_rows_avx512(const struct particles *p, const struct neighbours *
             /* Mie: F/r = 42 g s^7 (s - 1) / r; spring: F/r = k_rep (s - 1) */
             f = _mm512_mul_pd(_mm512_mul_pd(c42g, s7), _mm512_mul_pd(u, rinv));
             over = _mm512_mask_cmp_pd_mask(in, s, one, _CMP_GT_OQ);
-            if (over)
+            if (uniform > 0) /* no branch: overlaps come at random */
+                f = _mm512_mask_mul_pd(f, over, kg_u, u);
+            else if (over)
                 f = _mm512_mask_mul_pd(f, over, _mm512_div_pd(kg, sigma), u);
             f = _mm512_maskz_mov_pd(in, f);
             fxi = _mm512_fmadd_pd(f, dx, fxi);
@@ -321,15 +339,25 @@ static void mie_rows_avx512(const struct particles *p, const struct neighbours *
     }
     tot->n_pairs += n_pairs;
 }
+
+static void mie_rows_avx512(const struct particles *p, const struct neighbours *nb, const struct pair_law *law,
+                            double uniform, size_t i0, size_t i1, double *restrict fx, double *restrict fy,
+                            struct force_totals *tot)
+{
+    if (uniform > 0)
+        mie_rows_avx512_impl(p, nb, law, uniform, i0, i1, fx, fy, tot);
+    else
+        mie_rows_avx512_impl(p, nb, law, 0.0, i0, i1, fx, fy, tot);
+}
 #endif
 
 static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
-                         unsigned what, size_t i0, size_t i1, double *fx, double *fy, double *fxa, double *fya,
-                         double *pe, double *stiff, struct force_totals *tot)
+                         unsigned what, double uniform, size_t i0, size_t i1, double *fx, double *fy, double *fxa,
+                         double *fya, double *pe, double *stiff, struct force_totals *tot)
 {
 #ifdef DEM2D_HAVE_AVX512
     if ((what & 7u) == 0 && mt->n == 1) {
-        mie_rows_avx512(p, nb, &mt->law[0], i0, i1, fx, fy, tot);
+        mie_rows_avx512(p, nb, &mt->law[0], uniform, i0, i1, fx, fy, tot);
         return;
     }
 #endif
@@ -341,6 +369,19 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
     }
 }
 
+/* The common radius of the disks, or 0 when they differ (or there are none):
+ * a monodisperse system lets the kernel skip reading the radii. */
+static double uniform_radius(const struct particles *p)
+{
+    size_t i;
+    int same = 1;
+    if (p->n == 0)
+        return 0.0;
+    for (i = 1; i < p->n; i++)
+        same &= p->radius[i] == p->radius[0];
+    return same ? p->radius[0] : 0.0;
+}
+
 /* The Mie pairs on ws->n_threads threads, rows split so that each has about
  * the same number of pairs. */
 static int mie_pairs(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
@@ -349,10 +390,11 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     int T = ws ? ws->n_threads : 1, t;
     size_t n = p->n, bounds[65];
     struct force_totals part[64];
+    double uniform = uniform_radius(p);
     if (T > 64)
         T = 64;
     if (T == 1 || n < 200) {
-        mie_dispatch(p, nb, mt, what, 0, n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff, tot);
+        mie_dispatch(p, nb, mt, what, uniform, 0, n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff, tot);
         return DEM2D_OK;
     }
     if (ws_reserve(ws, n) != DEM2D_OK)
@@ -390,7 +432,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
                 memset(stiff, 0, n * sizeof *stiff);
         }
         memset(&part[me], 0, sizeof part[me]);
-        mie_dispatch(p, nb, mt, what, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff, &part[me]);
+        mie_dispatch(p, nb, mt, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff, &part[me]);
 #pragma omp barrier
         /* sum the buffers into the particles' arrays, in thread order */
         {
