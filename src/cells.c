@@ -71,9 +71,10 @@ int cells_build(struct cells *c, const struct particles *p, const struct domain_
     }
     memset(c->start, 0, (c->n_cells + 1) * sizeof *c->start);
     for (i = 0; i < n; i++) {
-        long cx = (long)floor((p->x[i] - dom->xmin) / c->hx), cy = (long)floor((p->y[i] - dom->ymin) / c->hy);
-        cx = cx < 0 ? 0 : cx >= c->nx ? c->nx - 1 : cx;
-        cy = cy < 0 ? 0 : cy >= c->ny ? c->ny - 1 : cy;
+        /* clamped as doubles: a disk far outside (or not finite) must not overflow the cast */
+        double fx = floor((p->x[i] - dom->xmin) / c->hx), fy = floor((p->y[i] - dom->ymin) / c->hy);
+        long cx = fx >= 0 ? (fx < (double)c->nx ? (long)fx : c->nx - 1) : 0;
+        long cy = fy >= 0 ? (fy < (double)c->ny ? (long)fy : c->ny - 1) : 0;
         c->cell_of[i] = (size_t)cy * (size_t)c->nx + (size_t)cx;
         c->start[c->cell_of[i] + 1]++;
     }

@@ -98,6 +98,16 @@ static void edge_walls(struct particles *p, const struct domain_params *dom, str
     }
 }
 
+/* Note the first pair that overlaps beyond the blow-up limit. */
+static void note_overlap(struct force_totals *tot, size_t i, size_t j, double overlap, double rmin)
+{
+    if (tot->bad_i < 0) {
+        tot->bad_i = (long)i;
+        tot->bad_j = (long)j;
+        tot->bad_overlap = overlap / rmin;
+    }
+}
+
 /* A frictional (or spring-only) contact between disks i and j, the latter
  * shifted by the periodic image (dx, dy = x_i - x_j). */
 static int contact_pair(struct particles *p, const struct materials *mt, const struct pair_law *law,
@@ -120,6 +130,8 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
         double meff = mti > 0 && mtj > 0 ? mti * mtj / (mti + mtj) : mti + mtj;
         c = 2.0 * law->damping * sqrt(meff * kn);
     }
+    if (mt->max_overlap > 0 && overlap > mt->max_overlap * fmin(ri, rj))
+        note_overlap(tot, i, j, overlap, fmin(ri, rj));
     pair_contact(overlap, vn, vt, kn, ks, law->friction, c, dt, ks > 0 ? contacts_get(ct, p->id[i], p->id[j]) : 0,
                  &res);
     if (ks > 0 && res.fs != 0 && contacts_put(ct, p->id[i], p->id[j], res.fs, ks) != DEM2D_OK)
@@ -164,6 +176,7 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
     const size_t *restrict start = l->start;
     const double *shx = nb->shift_x, *shy = nb->shift_y;
     const struct pair_law *law0 = &mt->law[0];
+    const double lim = mt->max_overlap;
     double e_mie = 0, e_spring = 0;
     long n_pairs = 0;
     size_t i;
@@ -186,8 +199,10 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
             s = sigma * rinv;
             if (s > 1.0) {
                 /* overlap: the spring k_rep (sigma - r), MODEL.md 3 */
-                double k = law->k_factor * g / sigma, d = sigma - r2 * rinv;
+                double k = law->k_factor * g / sigma, d = sigma - r2 * rinv, rmin = ri < rad[j] ? ri : rad[j];
                 f = k * d * rinv;
+                if (d > lim * rmin && lim > 0)
+                    note_overlap(tot, i, j, d, rmin);
                 if (what & FORCES_ENERGY) {
                     double w_mie = -g * sigma * (1.0 + law->shift), w_spring = 0.5 * k * d * d;
                     pei += 0.5 * (w_mie + w_spring);
@@ -268,9 +283,21 @@ static inline __m512d rsqrt_pd(__m512d x)
  * when every disk has the same radius (uniform > 0, the radius) sigma and the
  * cutoff are constants and the radii are not read. Built only with
  * -Dnative=true on a machine with AVX-512. */
+/* The first lane of `bad`, recomputed in scalar, for the blow-up report. */
+static void bad_lane(struct force_totals *tot, const struct neighbours *nb, size_t q, size_t i, __mmask8 bad,
+                     const double *x, const double *y, const double *rad)
+{
+    uint32_t e = nb->mie.j[q + (size_t)__builtin_ctz(bad)];
+    size_t j = e & NEIGHBOURS_INDEX_MASK, code = e >> NEIGHBOURS_INDEX_BITS;
+    double dx = x[i] - x[j] - nb->shift_x[code], dy = y[i] - y[j] - nb->shift_y[code];
+    double rmin = rad[i] < rad[j] ? rad[i] : rad[j];
+    note_overlap(tot, i, j, rad[i] + rad[j] - sqrt(dx * dx + dy * dy), rmin);
+}
+
 static inline __attribute__((always_inline)) void
 mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, const struct pair_law *law, double uniform,
-                     size_t i0, size_t i1, double *restrict fx, double *restrict fy, struct force_totals *tot)
+                     double max_overlap, size_t i0, size_t i1, double *restrict fx, double *restrict fy,
+                     struct force_totals *tot)
 {
     const struct pair_list *l = &nb->mie;
     const double *x = p->x, *y = p->y, *rad = p->radius;
@@ -283,6 +310,10 @@ mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, con
     const __m512d sig_u = _mm512_set1_pd(2.0 * uniform);
     const __m512d cut_u = _mm512_set1_pd(law->cutoff2 * ((2.0 * uniform) * (2.0 * uniform)));
     const __m512d kg_u = _mm512_set1_pd(law->k_factor * law->g / (2.0 * uniform));
+    /* blow-up limit: overlap > lim rmin; for equal disks s = sigma / r > 1 / (1 - lim / 2) */
+    const double lim = max_overlap;
+    const __m512d s_lim = _mm512_set1_pd(lim > 0 && lim < 2 ? 1.0 / (1.0 - 0.5 * lim) : INFINITY);
+    const __m512d lim_v = _mm512_set1_pd(lim > 0 ? lim : INFINITY);
     long n_pairs = 0;
     size_t i;
     for (i = i0; i < i1; i++) {
@@ -322,10 +353,19 @@ mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, con
             /* Mie: F/r = 42 g s^7 (s - 1) / r; spring: F/r = k_rep (s - 1) */
             f = _mm512_mul_pd(_mm512_mul_pd(c42g, s7), _mm512_mul_pd(u, rinv));
             over = _mm512_mask_cmp_pd_mask(in, s, one, _CMP_GT_OQ);
-            if (uniform > 0) /* no branch: overlaps come at random */
+            if (uniform > 0) { /* no branch: overlaps come at random */
+                __mmask8 bad = _mm512_mask_cmp_pd_mask(over, s, s_lim, _CMP_GT_OQ);
                 f = _mm512_mask_mul_pd(f, over, kg_u, u);
-            else if (over)
+                if (bad)
+                    bad_lane(tot, nb, q, i, bad, x, y, rad);
+            } else if (over) {
+                __m512d rj = _mm512_sub_pd(sigma, ri), d = _mm512_sub_pd(sigma, _mm512_mul_pd(r2, rinv));
+                __mmask8 bad = _mm512_mask_cmp_pd_mask(over, d, _mm512_mul_pd(lim_v, _mm512_min_pd(ri, rj)),
+                                                       _CMP_GT_OQ);
                 f = _mm512_mask_mul_pd(f, over, _mm512_div_pd(kg, sigma), u);
+                if (bad)
+                    bad_lane(tot, nb, q, i, bad, x, y, rad);
+            }
             f = _mm512_maskz_mov_pd(in, f);
             fxi = _mm512_fmadd_pd(f, dx, fxi);
             fyi = _mm512_fmadd_pd(f, dy, fyi);
@@ -341,34 +381,14 @@ mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, con
 }
 
 static void mie_rows_avx512(const struct particles *p, const struct neighbours *nb, const struct pair_law *law,
-                            double uniform, size_t i0, size_t i1, double *restrict fx, double *restrict fy,
+                            double uniform, double max_overlap, size_t i0, size_t i1, double *restrict fx, double *restrict fy,
                             struct force_totals *tot)
 {
     if (uniform > 0)
-        mie_rows_avx512_impl(p, nb, law, uniform, i0, i1, fx, fy, tot);
+        mie_rows_avx512_impl(p, nb, law, uniform, max_overlap, i0, i1, fx, fy, tot);
     else
-        mie_rows_avx512_impl(p, nb, law, 0.0, i0, i1, fx, fy, tot);
+        mie_rows_avx512_impl(p, nb, law, 0.0, max_overlap, i0, i1, fx, fy, tot);
 }
-#endif
-
-static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
-                         unsigned what, double uniform, size_t i0, size_t i1, double *fx, double *fy, double *fxa,
-                         double *fya, double *pe, double *stiff, struct force_totals *tot)
-{
-#ifdef DEM2D_HAVE_AVX512
-    if ((what & 7u) == 0 && mt->n == 1) {
-        mie_rows_avx512(p, nb, &mt->law[0], uniform, i0, i1, fx, fy, tot);
-        return;
-    }
-#endif
-    switch ((what & 7u) | (mt->n == 1 ? 8u : 0u)) {
-        MIE_CASES(0)
-        MIE_CASES(1)
-    default:
-        break;
-    }
-}
-
 /* The common radius of the disks, or 0 when they differ (or there are none):
  * a monodisperse system lets the kernel skip reading the radii. */
 static double uniform_radius(const struct particles *p)
@@ -381,6 +401,26 @@ static double uniform_radius(const struct particles *p)
         same &= p->radius[i] == p->radius[0];
     return same ? p->radius[0] : 0.0;
 }
+#endif
+
+static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                         unsigned what, double uniform, size_t i0, size_t i1, double *fx, double *fy, double *fxa,
+                         double *fya, double *pe, double *stiff, struct force_totals *tot)
+{
+    (void)uniform; /* only the AVX-512 kernel uses it */
+#ifdef DEM2D_HAVE_AVX512
+    if ((what & 7u) == 0 && mt->n == 1) {
+        mie_rows_avx512(p, nb, &mt->law[0], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
+        return;
+    }
+#endif
+    switch ((what & 7u) | (mt->n == 1 ? 8u : 0u)) {
+        MIE_CASES(0)
+        MIE_CASES(1)
+    default:
+        break;
+    }
+}
 
 /* The Mie pairs on ws->n_threads threads, rows split so that each has about
  * the same number of pairs. */
@@ -390,7 +430,11 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     int T = ws ? ws->n_threads : 1, t;
     size_t n = p->n, bounds[65];
     struct force_totals part[64];
-    double uniform = uniform_radius(p);
+    double uniform = 0; /* a monodisperse system, for the AVX-512 kernel */
+#ifdef DEM2D_HAVE_AVX512
+    if ((what & 7u) == 0 && mt->n == 1)
+        uniform = uniform_radius(p);
+#endif
     if (T > 64)
         T = 64;
     if (T == 1 || n < 200) {
@@ -432,6 +476,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
                 memset(stiff, 0, n * sizeof *stiff);
         }
         memset(&part[me], 0, sizeof part[me]);
+        part[me].bad_i = part[me].bad_j = -1;
         mie_dispatch(p, nb, mt, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff, &part[me]);
 #pragma omp barrier
         /* sum the buffers into the particles' arrays, in thread order */
@@ -456,6 +501,11 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         }
     }
     for (t = 0; t < T; t++) {
+        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
+            tot->bad_i = part[t].bad_i;
+            tot->bad_j = part[t].bad_j;
+            tot->bad_overlap = part[t].bad_overlap;
+        }
         tot->mie += part[t].mie;
         tot->spring += part[t].spring;
         tot->n_pairs += part[t].n_pairs;
@@ -471,6 +521,8 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
     size_t i;
     tot->mie = tot->spring = tot->shear = tot->slip = 0;
     tot->n_pairs = 0;
+    tot->bad_i = tot->bad_j = -1;
+    tot->bad_overlap = 0;
     /* without the optional fields there is nothing to fill */
     if (!(p->optional & PARTICLES_ATTRACTIVE))
         what &= ~FORCES_ATTRACTIVE;

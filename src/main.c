@@ -1,11 +1,15 @@
 /** @file main.c
  * dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--check] [--force] [--quiet]
+ * dem2d --resume DIR [CONFIG.ini] [--set ...] [--quiet]
  * Prologue (arguments, configuration, system), loop (sim_run), epilogue.
- * Exit status: 0 success, 1 failure while running, 2 bad usage or input. */
+ * Exit status: 0 success, 1 failure while running, 2 bad usage or input,
+ * 128 + the signal after a clean stop on SIGINT (130) or SIGTERM (143). */
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "dem2d/checkpoint.h"
 #include "dem2d/output.h"
 #include "dem2d/params.h"
 #include "dem2d/sim.h"
@@ -13,6 +17,7 @@
 
 static const char usage[] =
     "usage: dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--check] [--force] [--quiet]\n"
+    "       dem2d --resume DIR [CONFIG.ini] [--set SECTION.KEY=VALUE ...] [--quiet]\n"
     "       dem2d --help | --version | --reference | --doc-config\n"
     "\n"
     "  -o DIR         write results to DIR (overrides [output] dir)\n"
@@ -21,13 +26,17 @@ static const char usage[] =
     "  --check        validate, print the resolved configuration with units, and exit\n"
     "  --force        replace the results in an existing output directory\n"
     "  --quiet        print nothing but errors\n"
+    "  --resume DIR   go on from the newest checkpoint in DIR to [run] steps, appending to its\n"
+    "                 results; the configuration is DIR/config.ini (or CONFIG.ini) and may differ\n"
+    "                 only in run.steps, run.threads and the output intervals\n"
     "  --reference    print every section and key with its default (configs/reference.ini)\n"
     "  --doc-config   print the same as Markdown (docs/config.md)\n"
     "\n"
-    "Exit status: 0 success, 1 failure while running, 2 bad usage or bad input.\n";
+    "Exit status: 0 success, 1 failure while running, 2 bad usage or bad input,\n"
+    "130 / 143 stopped by SIGINT / SIGTERM after writing a checkpoint.\n";
 
 struct options {
-    const char *config, *dir;
+    const char *config, *dir, *resume;
     char **sets;
     size_t n_sets;
     int check, force, quiet;
@@ -54,13 +63,15 @@ static int parse_args(int argc, char **argv, struct options *opt)
         } else if (strcmp(a, "--doc-config") == 0) {
             params_write_markdown(stdout);
             exit(0);
-        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--set") == 0) {
+        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--set") == 0 || strcmp(a, "--resume") == 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "dem2d: error: %s needs a value\n%s", a, usage);
                 return DEM2D_EINPUT;
             }
             if (a[1] == 'o')
                 opt->dir = argv[++i];
+            else if (a[2] == 'r')
+                opt->resume = argv[++i];
             else
                 opt->sets[opt->n_sets++] = argv[++i];
         } else if (strncmp(a, "--set=", 6) == 0)
@@ -80,11 +91,61 @@ static int parse_args(int argc, char **argv, struct options *opt)
         } else
             opt->config = a;
     }
-    if (!opt->config) {
+    if (opt->resume && (opt->dir || opt->force || opt->check)) {
+        fprintf(stderr, "dem2d: error: --resume DIR writes into DIR; it takes neither -o, --force nor --check\n%s",
+                usage);
+        return DEM2D_EINPUT;
+    }
+    if (!opt->config && !opt->resume) {
         fprintf(stderr, "dem2d: error: no configuration file given\n%s", usage);
         return DEM2D_EINPUT;
     }
     return DEM2D_OK;
+}
+
+/* The one piece of global state: a signal handler can only set a flag. */
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+static int install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    if (sigaction(SIGINT, &sa, NULL) != 0 || sigaction(SIGTERM, &sa, NULL) != 0)
+        return DEM2D_ERUN;
+    /* past a file-size limit, writes fail (EFBIG) and are reported like a full disk */
+    signal(SIGXFSZ, SIG_IGN);
+    return DEM2D_OK;
+}
+
+/* --resume: the configuration must match the checkpoint's but for the keys
+ * marked safe (run length, threads, output intervals). */
+static int check_resume_config(const struct checkpoint *ck, const struct params *prm, const char *ini, int quiet)
+{
+    struct textbuf safe = {0}, unsafe = {0};
+    int rc = params_resume_diff(ck->config, ini, &safe, &unsafe);
+    if (rc == DEM2D_OK && unsafe.len) {
+        DEM2D_ERROR("%s: cannot resume: the configuration differs from the checkpoint's in\n%s"
+                    "(only run.steps, run.threads, output.dir and the output intervals may change)",
+                    ck->path, unsafe.s);
+        rc = DEM2D_EINPUT;
+    } else if (rc == DEM2D_OK && safe.len && !quiet)
+        fprintf(stderr, "dem2d: resuming with changed settings:\n%s", safe.s);
+    if (rc == DEM2D_OK && params_run(prm)->steps < ck->step) {
+        DEM2D_ERROR("%s: [run] steps = %lld is before the checkpoint's step %lld", ck->path,
+                    params_run(prm)->steps, ck->step);
+        rc = DEM2D_EINPUT;
+    }
+    textbuf_free(&safe);
+    textbuf_free(&unsafe);
+    return rc;
 }
 
 static int finish(int rc, struct options *opt, struct params *p, struct sim *s, struct output *o,
@@ -110,36 +171,77 @@ int main(int argc, char **argv)
     struct params prm;
     struct sim sim;
     struct output out;
-    struct textbuf ini = {0};
+    struct textbuf ini = {0}, stored = {0};
+    struct checkpoint ck;
+    struct sim_run_options ro;
     int rc;
 
     memset(&prm, 0, sizeof prm);
     memset(&sim, 0, sizeof sim);
     memset(&out, 0, sizeof out);
+    memset(&ck, 0, sizeof ck);
+    ck.h = -1;
     if ((rc = parse_args(argc, argv, &opt)) != DEM2D_OK) {
         free(opt.sets);
         return rc;
     }
-    rc = params_load(&prm, opt.config, opt.sets, opt.n_sets);
+    if (opt.resume) {
+        if ((rc = checkpoint_open(&ck, opt.resume)) != DEM2D_OK) {
+            free(opt.sets);
+            return rc;
+        }
+        if (!opt.config)
+            textbuf_printf(&stored, "%s/config.ini", opt.resume);
+        opt.dir = opt.resume;
+    }
+    rc = params_load(&prm, opt.config ? opt.config : stored.s, opt.sets, opt.n_sets);
     if (rc == DEM2D_OK && opt.dir)
         rc = params_set_output_dir(&prm, opt.dir);
     if (rc == DEM2D_OK)
         rc = params_write_ini(&prm, &ini);
-    if (rc != DEM2D_OK)
+    if (rc == DEM2D_OK && opt.resume)
+        rc = check_resume_config(&ck, &prm, ini.s, opt.quiet);
+    textbuf_free(&stored);
+    if (rc != DEM2D_OK) {
+        checkpoint_close(&ck);
         return finish(rc, &opt, &prm, &sim, &out, &ini);
+    }
     if (opt.check) {
         fputs(ini.s, stdout);
         return finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini);
     }
     /* Everything is checked, particles included, before anything is written. */
-    if ((rc = sim_init(&sim, &prm)) != DEM2D_OK || (rc = sim_prepare(&sim, opt.quiet)) != DEM2D_OK)
+    if (opt.resume) {
+        rc = sim_init(&sim, &prm, &ck);
+        if (rc == DEM2D_OK)
+            rc = checkpoint_restore(&ck, &sim);
+    } else if ((rc = sim_init(&sim, &prm, NULL)) == DEM2D_OK)
+        rc = sim_prepare(&sim, opt.quiet);
+    if (rc == DEM2D_OK && !opt.resume)
+        rc = output_check_dir(params_output(&prm)->dir, opt.force);
+    if (rc == DEM2D_OK && install_signals() != DEM2D_OK)
+        rc = DEM2D_ERUN;
+    if (rc != DEM2D_OK) {
+        checkpoint_close(&ck);
         return finish(rc, &opt, &prm, &sim, &out, &ini);
-    if ((rc = output_check_dir(params_output(&prm)->dir, opt.force)) != DEM2D_OK)
-        return finish(rc, &opt, &prm, &sim, &out, &ini);
+    }
     rc = output_open(&out, params_output(&prm)->dir, ini.s, params_run(&prm)->seed, &sim.mt,
-                     (const char *const *)sim.columns, sim.n_columns);
+                     (const char *const *)sim.columns, sim.n_columns, opt.resume ? ck.step : -1);
+    checkpoint_close(&ck);
+    ro.quiet = opt.quiet;
+    ro.config_text = ini.s;
+    ro.stop = &stop_signal;
     if (rc == DEM2D_OK)
-        rc = sim_run(&sim, &out, opt.quiet);
+        rc = sim_run(&sim, &out, &ro);
+    if (rc == SIM_STOPPED) {
+        int sig = stop_signal;
+        fprintf(stderr,
+                "dem2d: stopped by %s at step %lld after writing a checkpoint and a snapshot; go on with\n"
+                "  dem2d --resume %s\n",
+                sig == SIGINT ? "SIGINT" : "SIGTERM", sim.step, params_output(&prm)->dir);
+        finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini);
+        return 128 + sig;
+    }
     if (rc != DEM2D_OK)
         DEM2D_ERROR("the run stopped at step %lld; snapshots and log rows written before it are complete",
                     sim.step);

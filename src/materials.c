@@ -66,6 +66,7 @@ int materials_init(struct materials *mt, const struct params *p)
     if (!mt->m || !mt->law)
         return DEM2D_ERUN;
     mt->n = n;
+    mt->max_overlap = params_run(p)->max_overlap;
     for (i = 0; i < n; i++) {
         const struct param_section *s = params_nth(p, SECTION_MATERIAL, i);
         const struct material_params *mp = s->data;

@@ -15,6 +15,7 @@ core_sources = files(
   'output_hdf5.c',
   'output_csv.c',
   'sim.c',
+  'checkpoint.c',
 )
 dem2d_core = static_library('dem2d_core', core_sources,
   include_directories : inc, dependencies : deps)

@@ -152,7 +152,7 @@ done:
 }
 
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
-                const struct materials *mt, const char *const *columns, size_t n_columns)
+                const struct materials *mt, const char *const *columns, size_t n_columns, long long resume_step)
 {
     size_t i;
     memset(o, 0, sizeof *o);
@@ -166,6 +166,7 @@ int output_open(struct output *o, const char *dir, const char *config_text, long
     o->run.mt = mt;
     o->run.columns = columns;
     o->run.n_columns = n_columns;
+    o->run.resume_step = resume_step;
     if (output_write_file_atomic(dir, "config.ini", config_text) != DEM2D_OK)
         return DEM2D_ERUN;
     o->backend[o->n++] = &output_hdf5_backend;

@@ -4,6 +4,7 @@
 #include "dem2d/output.h"
 
 #include <errno.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -13,6 +14,85 @@ struct csv_state {
     char *path;
 };
 
+/* The header a run writes. */
+static int header(FILE *f, const struct output_run *run)
+{
+    size_t k;
+    int bad = 0;
+    for (k = 0; k < run->n_columns; k++)
+        bad |= fprintf(f, "%s%s", k ? "," : "", run->columns[k]) < 0;
+    return bad || fputc('\n', f) == EOF ? -1 : 0;
+}
+
+/* A resumed run: keep the header and the complete rows up to the resume
+ * step (a row the stopped run wrote after its checkpoint, or left half
+ * written, goes: the resumed run writes it again), atomically, then append. */
+static int csv_reopen(struct csv_state *s, const struct output_run *run)
+{
+    FILE *in = fopen(s->path, "r"), *out;
+    struct textbuf tmp = {0}, want = {0};
+    char *line = NULL;
+    size_t cap = 0, rows = 0;
+    ssize_t len;
+    int rc = DEM2D_ERUN, first = 1;
+    if (!in) {
+        DEM2D_ERROR("%s: cannot open the energy log of the run to resume: %s", s->path, strerror(errno));
+        return DEM2D_ERUN;
+    }
+    textbuf_printf(&tmp, "%s.resume.tmp", s->path);
+    {
+        size_t k;
+        for (k = 0; k < run->n_columns; k++)
+            textbuf_printf(&want, "%s%s", k ? "," : "", run->columns[k]);
+        textbuf_printf(&want, "\n");
+    }
+    if (!tmp.s || !want.s || !(out = fopen(tmp.s, "w"))) {
+        fclose(in);
+        goto done;
+    }
+    while ((len = getline(&line, &cap, in)) > 0) {
+        long long step;
+        char *end;
+        if (line[len - 1] != '\n')
+            break; /* a row cut short */
+        if (first) {
+            first = 0;
+            if (strcmp(line, want.s) != 0) {
+                DEM2D_ERROR("%s: its header is not that of this configuration's log; not resuming", s->path);
+                fclose(out);
+                fclose(in);
+                unlink(tmp.s);
+                rc = DEM2D_EINPUT;
+                goto done;
+            }
+        } else {
+            step = strtoll(line, &end, 10);
+            if (end == line || *end != ',' || step > run->resume_step)
+                break;
+            rows++;
+        }
+        if (fputs(line, out) == EOF)
+            break;
+    }
+    fclose(in);
+    if (fflush(out) != 0 || fsync(fileno(out)) != 0 || fclose(out) != 0 || rename(tmp.s, s->path) != 0) {
+        DEM2D_ERROR("%s: cannot rewrite the energy log: %s", s->path, strerror(errno));
+        unlink(tmp.s);
+        goto done;
+    }
+    if (!(s->f = fopen(s->path, "a"))) {
+        DEM2D_ERROR("%s: cannot append: %s", s->path, strerror(errno));
+        goto done;
+    }
+    (void)rows;
+    rc = DEM2D_OK;
+done:
+    free(line);
+    textbuf_free(&tmp);
+    textbuf_free(&want);
+    return rc;
+}
+
 static int csv_open(void *state, const struct output_run *run)
 {
     struct csv_state *s = state;
@@ -21,20 +101,16 @@ static int csv_open(void *state, const struct output_run *run)
     if (!b.s)
         return DEM2D_ERUN;
     s->path = b.s;
+    if (run->resume_step >= 0)
+        return csv_reopen(s, run);
     s->f = fopen(s->path, "w");
     if (!s->f) {
         DEM2D_ERROR("%s: cannot create: %s", s->path, strerror(errno));
         return DEM2D_ERUN;
     }
-    {
-        size_t k;
-        int bad = 0;
-        for (k = 0; k < run->n_columns; k++)
-            bad |= fprintf(s->f, "%s%s", k ? "," : "", run->columns[k]) < 0;
-        if (bad || fputc('\n', s->f) == EOF || fflush(s->f) != 0) {
-            DEM2D_ERROR("%s: write failed: %s", s->path, strerror(errno));
-            return DEM2D_ERUN;
-        }
+    if (header(s->f, run) != 0 || fflush(s->f) != 0) {
+        DEM2D_ERROR("%s: write failed: %s", s->path, strerror(errno));
+        return DEM2D_ERUN;
     }
     return DEM2D_OK;
 }

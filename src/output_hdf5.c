@@ -5,7 +5,9 @@
  * damaged file under a snapshot name, and earlier snapshots stay valid. */
 #include "dem2d/output.h"
 
+#include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -17,6 +19,89 @@ struct hdf5_state {
     char *snap_dir;
     hid_t probes;   /**< DIR/probes.h5, open once there are layered probes; 0 before */
 };
+
+/* Shorten a probe group's rows to those up to the resume step. */
+static herr_t truncate_group(hid_t loc, const char *name, const H5L_info_t *info, void *op_data)
+{
+    static const char *const sets[] = {"step", "time", "fx", "fy", "fx_attractive", "fy_attractive"};
+    long long resume = *(const long long *)op_data, *steps = NULL;
+    hid_t g = H5Gopen2(loc, name, H5P_DEFAULT), d, sp;
+    hsize_t dims[2] = {0, 0}, keep = 0;
+    size_t k;
+    int err = 0;
+    (void)info;
+    if (g < 0)
+        return -1;
+    if ((d = H5Dopen2(g, "step", H5P_DEFAULT)) < 0) {
+        H5Gclose(g);
+        return -1;
+    }
+    sp = H5Dget_space(d);
+    H5Sget_simple_extent_dims(sp, dims, NULL);
+    H5Sclose(sp);
+    steps = util_calloc(dims[0] ? dims[0] : 1, sizeof *steps);
+    err |= !steps || (dims[0] && H5Dread(d, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps) < 0);
+    H5Dclose(d);
+    while (!err && keep < dims[0] && steps[keep] <= resume)
+        keep++;
+    free(steps);
+    for (k = 0; k < sizeof sets / sizeof sets[0] && !err; k++) {
+        hsize_t ext[2];
+        if ((d = H5Dopen2(g, sets[k], H5P_DEFAULT)) < 0) {
+            err = 1;
+            break;
+        }
+        sp = H5Dget_space(d);
+        H5Sget_simple_extent_dims(sp, ext, NULL);
+        H5Sclose(sp);
+        ext[0] = keep;
+        err |= H5Dset_extent(d, ext) < 0;
+        H5Dclose(d);
+    }
+    H5Gclose(g);
+    return err ? -1 : 0;
+}
+
+/* A resumed run: the snapshots after the resume step go (the run writes
+ * them again), and so do the layered-probe rows after it. */
+static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
+{
+    DIR *d = opendir(s->snap_dir);
+    struct dirent *e;
+    struct textbuf path = {0};
+    int rc = DEM2D_OK;
+    if (!d) {
+        DEM2D_ERROR("%s: cannot read: %s", s->snap_dir, strerror(errno));
+        return DEM2D_ERUN;
+    }
+    while ((e = readdir(d)) && rc == DEM2D_OK) {
+        long long step;
+        int tmp = e->d_name[0] == '.' && strstr(e->d_name, ".tmp") != NULL;
+        if (!tmp && (sscanf(e->d_name, "snap_%lld.h5", &step) != 1 || step <= run->resume_step))
+            continue;
+        path.len = 0;
+        textbuf_printf(&path, "%s/%s", s->snap_dir, e->d_name);
+        if (!path.s || unlink(path.s) != 0) {
+            DEM2D_ERROR("%s: cannot remove a snapshot written after the checkpoint: %s", path.s ? path.s : "",
+                        strerror(errno));
+            rc = DEM2D_ERUN;
+        }
+    }
+    closedir(d);
+    path.len = 0;
+    textbuf_printf(&path, "%s/probes.h5", run->dir);
+    if (rc == DEM2D_OK && path.s && access(path.s, F_OK) == 0) {
+        long long resume = run->resume_step;
+        s->probes = H5Fopen(path.s, H5F_ACC_RDWR, H5P_DEFAULT);
+        if (s->probes < 0 ||
+            H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
+            DEM2D_ERROR("%s: cannot shorten the layered probe forces to step %lld", path.s, resume);
+            rc = DEM2D_ERUN;
+        }
+    }
+    textbuf_free(&path);
+    return rc;
+}
 
 static int hdf5_open(void *state, const struct output_run *run)
 {
@@ -33,7 +118,7 @@ static int hdf5_open(void *state, const struct output_run *run)
     s->snap_dir = b.s;
     /* errors are reported by dem2d, not printed by the library */
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    return DEM2D_OK;
+    return run->resume_step >= 0 ? hdf5_resume(s, run) : DEM2D_OK;
 }
 
 static int attr_string(hid_t loc, const char *name, const char *value)
@@ -159,8 +244,13 @@ static int write_particles(hid_t file, const struct output_frame *f)
     for (k = 0; k < sizeof fields / sizeof fields[0]; k++) {
         const double *src = *(double *const *)(const void *)((const char *)p + fields[k].offset);
         size_t i;
+        int wrap = (src == p->x && f->wrap_x) || (src == p->y && f->wrap_y);
+        double lo = src == p->x ? f->xmin : f->ymin, hi = src == p->x ? f->xmax : f->ymax;
         for (i = 0; i < n; i++)
             buf[i] = src[f->order ? f->order[i] : i];
+        /* between list builds a disk moves on across a periodic edge */
+        for (i = 0; i < n && wrap; i++)
+            buf[i] = isfinite(buf[i]) ? util_wrap(buf[i], lo, hi) : buf[i];
         err |= dataset(g, fields[k].name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, buf, fields[k].units);
     }
     {

@@ -22,8 +22,8 @@
 #define BIG 1e300
 
 static const struct param_key run_keys[] = {
-    {"steps", PARAM_INT, OFF(run_params, steps), NULL, 0, 1e15, PARAM_REQUIRED, "1", NULL,
-     "number of time steps to run (0 writes only the initial state with its forces)"},
+    {"steps", PARAM_INT, OFF(run_params, steps), NULL, 0, 1e15, PARAM_REQUIRED | PARAM_RESUME_SAFE, "1", NULL,
+     "number of time steps to run (0 writes only the initial state with its forces); --resume goes on to it"},
     {"dt", PARAM_REAL, OFF(run_params, dt), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN | PARAM_AUTO, "s", NULL,
      "time step, or auto: dt_safety times the critical mass-spring step, re-estimated as contacts change"},
     {"dt_safety", PARAM_REAL, OFF(run_params, dt_safety), "0.8", 0, 1, PARAM_MIN_OPEN, "1", NULL,
@@ -35,8 +35,11 @@ static const struct param_key run_keys[] = {
     {"rebuild_every", PARAM_INT, OFF(run_params, rebuild_every), "0", 0, 1e15, 0, "1", NULL,
      "also rebuild the neighbour lists (and sort the particles) every N steps (0: only when the skin "
      "requires); results do not depend on it beyond rounding"},
-    {"threads", PARAM_INT, OFF(run_params, threads), "1", 0, 4096, 0, "1", NULL,
+    {"threads", PARAM_INT, OFF(run_params, threads), "1", 0, 4096, PARAM_RESUME_SAFE, "1", NULL,
      "OpenMP threads for the force loop (0: all cores); the same count gives bit-identical results"},
+    {"max_overlap", PARAM_REAL, OFF(run_params, max_overlap), "1", 0, 2, 0, "1", NULL,
+     "an overlap beyond this fraction of the smaller radius stops the run as a blow-up (time step too "
+     "large, stiffness too low); 0: no check"},
 };
 
 static const struct param_key domain_keys[] = {
@@ -58,12 +61,16 @@ static const struct param_key domain_keys[] = {
 };
 
 static const struct param_key output_keys[] = {
-    {"dir", PARAM_STRING, OFF(output_params, dir), "output", 0, 0, 0, "", NULL,
+    {"dir", PARAM_STRING, OFF(output_params, dir), "output", 0, 0, PARAM_RESUME_SAFE, "", NULL,
      "output directory (relative to the working directory); -o overrides it"},
-    {"snapshot_every", PARAM_INT, OFF(output_params, snapshot_every), "0", 0, 1e15, 0, "1", NULL,
+    {"snapshot_every", PARAM_INT, OFF(output_params, snapshot_every), "0", 0, 1e15, PARAM_RESUME_SAFE, "1", NULL,
      "write a snapshot at step 0, every N-th step and the last step; 0: step 0 and the last step only"},
-    {"log_every", PARAM_INT, OFF(output_params, log_every), "100", 1, 1e15, 0, "1", NULL,
+    {"log_every", PARAM_INT, OFF(output_params, log_every), "100", 1, 1e15, PARAM_RESUME_SAFE, "1", NULL,
      "append a row to energy.csv every N-th step (step 0 and the last step always)"},
+    {"checkpoint_every", PARAM_INT, OFF(output_params, checkpoint_every), "10000", 0, 1e15, PARAM_RESUME_SAFE,
+     "1", NULL,
+     "write a checkpoint (for --resume) every N-th step; one is always written at the end and on SIGINT or "
+     "SIGTERM; 0: only those"},
     {"format", PARAM_CHOICE, OFF(output_params, format), "hdf5", 0, 0, 0, "", "hdf5",
      "snapshot format"},
 };
@@ -1210,4 +1217,105 @@ void params_write_markdown(FILE *f)
                     key->help);
         }
     }
+}
+
+/* ------------------------------------------------------------- resume */
+
+struct ini_entry {
+    char *section, *key, *value;
+};
+
+/* The (section, key, value) lines of a params_write_ini text. */
+static int ini_entries(const char *text, struct ini_entry **out, size_t *n)
+{
+    const char *s = text;
+    char section[4096] = "";
+    size_t cap = 0;
+    *out = NULL;
+    *n = 0;
+    while (*s) {
+        const char *e = strchr(s, '\n');
+        size_t len = e ? (size_t)(e - s) : strlen(s);
+        char line[4096];
+        if (len < sizeof line) {
+            char *eq;
+            memcpy(line, s, len);
+            line[len] = '\0';
+            if (line[0] == '[' && len > 2 && line[len - 1] == ']') {
+                line[len - 1] = '\0';
+                snprintf(section, sizeof section, "%s", line + 1);
+            } else if (line[0] != ';' && line[0] != '#' && (eq = strstr(line, " = "))) {
+                struct ini_entry *q;
+                *eq = '\0';
+                if (*n == cap) {
+                    q = util_realloc(*out, cap ? 2 * cap : 64, sizeof *q);
+                    if (!q)
+                        return DEM2D_ERUN;
+                    *out = q;
+                    cap = cap ? 2 * cap : 64;
+                }
+                q = &(*out)[(*n)++];
+                q->section = util_strdup(section);
+                q->key = util_strdup(line);
+                q->value = util_strdup(eq + 3);
+                if (!q->section || !q->key || !q->value)
+                    return DEM2D_ERUN;
+            }
+        }
+        s += len + (e ? 1 : 0);
+    }
+    return DEM2D_OK;
+}
+
+static void ini_free(struct ini_entry *e, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        free(e[i].section);
+        free(e[i].key);
+        free(e[i].value);
+    }
+    free(e);
+}
+
+static int resume_safe(const char *section, const char *key)
+{
+    char sub[2][256];
+    int kind = classify_section(section, sub);
+    const struct param_key *k = kind >= 0 ? find_key(&sections[kind], key, NULL) : NULL;
+    return k && (k->flags & PARAM_RESUME_SAFE);
+}
+
+static const char *ini_find(const struct ini_entry *e, size_t n, const char *section, const char *key)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (strcmp(e[i].section, section) == 0 && strcmp(e[i].key, key) == 0)
+            return e[i].value;
+    return NULL;
+}
+
+int params_resume_diff(const char *old_ini, const char *new_ini, struct textbuf *safe, struct textbuf *unsafe)
+{
+    struct ini_entry *a = NULL, *b = NULL;
+    size_t na = 0, nb = 0, i;
+    int rc = DEM2D_ERUN;
+    if (ini_entries(old_ini, &a, &na) != DEM2D_OK || ini_entries(new_ini, &b, &nb) != DEM2D_OK)
+        goto done;
+    for (i = 0; i < na; i++) {
+        const char *v = ini_find(b, nb, a[i].section, a[i].key);
+        if (v && strcmp(v, a[i].value) == 0)
+            continue;
+        textbuf_printf(resume_safe(a[i].section, a[i].key) ? safe : unsafe, "  %s.%s (%s -> %s)\n", a[i].section,
+                       a[i].key, a[i].value, v ? v : "not set");
+    }
+    for (i = 0; i < nb; i++)
+        if (!ini_find(a, na, b[i].section, b[i].key))
+            textbuf_printf(resume_safe(b[i].section, b[i].key) ? safe : unsafe, "  %s.%s (not set -> %s)\n",
+                           b[i].section, b[i].key, b[i].value);
+    rc = safe->failed || unsafe->failed ? DEM2D_ERUN : DEM2D_OK;
+done:
+    ini_free(a, na);
+    ini_free(b, nb);
+    return rc;
 }

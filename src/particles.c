@@ -6,12 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* every particle has the core fields; the optional ones exist only when
- * enabled (a fluid without probes or contacts needs neither) */
-#define FIELDS_D(X) X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(pe) X(stiff)
-#define FIELDS_ATTRACTIVE(X) X(fxa) X(fya)
-#define FIELDS_CONTACT(X) X(fdx) X(fdy) X(torque) X(stiff_rot)
-#define FIELDS_I32(X) X(material) X(motion) X(group) X(layer)
+#define FIELDS_D PARTICLES_FIELDS_D
+#define FIELDS_ATTRACTIVE PARTICLES_FIELDS_ATTRACTIVE
+#define FIELDS_CONTACT PARTICLES_FIELDS_CONTACT
+#define FIELDS_I32 PARTICLES_FIELDS_I32
 
 static int grow(struct particles *p, size_t cap)
 {
@@ -47,6 +45,11 @@ static int grow(struct particles *p, size_t cap)
 #undef GROW32
     p->cap = cap;
     return DEM2D_OK;
+}
+
+int particles_reserve(struct particles *p, size_t cap)
+{
+    return cap <= p->cap ? DEM2D_OK : grow(p, cap);
 }
 
 int particles_init(struct particles *p, size_t cap)

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "dem2d/checkpoint.h"
 #include "dem2d/setup.h"
 
 static int check_periodic_range(struct sim *s, double range)
@@ -350,7 +351,7 @@ void sim_log_values(struct sim *s)
 
 /* ---------------------------------------------------------------- init */
 
-int sim_init(struct sim *s, struct params *prm)
+int sim_init(struct sim *s, struct params *prm, const struct checkpoint *ck)
 {
     size_t i;
     int rc;
@@ -368,7 +369,11 @@ int sim_init(struct sim *s, struct params *prm)
     if (!s->rng)
         return DEM2D_ERUN;
     gsl_rng_set(s->rng, (unsigned long)params_run(prm)->seed);
-    if (pp->file) {
+    if (ck) {
+        if ((rc = checkpoint_read_particles(ck, &s->p)) != DEM2D_OK)
+            return rc;
+        s->resumed = 1;
+    } else if (pp->file) {
         struct textbuf path = {0};
         textbuf_printf(&path, "%s%s", pp->file[0] == '/' ? "" : prm->base_dir, pp->file);
         if (path.failed)
@@ -379,7 +384,7 @@ int sim_init(struct sim *s, struct params *prm)
             return rc;
         particles_update_mass(&s->p, &s->mt, 0);
     }
-    for (i = 0; i < params_count(prm, SECTION_BLOCK); i++)
+    for (i = 0; i < params_count(prm, SECTION_BLOCK) && !ck; i++)
         if ((rc = setup_generate(&s->p, &s->mt, prm, params_nth(prm, SECTION_BLOCK, i), s->rng, prm)) != DEM2D_OK)
             return rc;
     if ((rc = groups_init(s)) != DEM2D_OK || (rc = columns_init(s)) != DEM2D_OK)
@@ -569,11 +574,15 @@ static int cmp_id(const void *a, const void *b)
 static int snapshot(struct sim *s, struct output *o)
 {
     struct output_frame f;
-    /* positions go out wrapped into the box: a rebuild wraps them (the
-     * forces stay those of this step, the order of the particles changes) */
-    if (!neighbours_wrapped(&s->p, params_domain(s->prm)) &&
-        neighbours_build(&s->nb, &s->p, &s->cells, &s->mt, params_domain(s->prm)) != DEM2D_OK)
-        return DEM2D_ERUN;
+    const struct domain_params *d = params_domain(s->prm);
+    /* positions go out wrapped into the box; writing changes nothing in the
+     * state, so a run does not depend on when it writes */
+    f.xmin = d->xmin;
+    f.xmax = d->xmax;
+    f.ymin = d->ymin;
+    f.ymax = d->ymax;
+    f.wrap_x = d->periodic_x;
+    f.wrap_y = d->periodic_y;
     f.step = s->step;
     f.time = s->time;
     f.p = &s->p;
@@ -625,41 +634,121 @@ static double seconds(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-int sim_run(struct sim *s, struct output *o, int quiet)
+/* A non-finite position, velocity or force, or an overlap beyond
+ * [run] max_overlap: say which particle, when, and the likely cause. */
+static int check_blowup(const struct sim *s)
+{
+    const struct particles *p = &s->p;
+    size_t i, n = p->n;
+    double sum = 0;
+    for (i = 0; i < n; i++)
+        sum += (p->x[i] + p->y[i] + p->vx[i] + p->vy[i] + p->omega[i] + p->fx[i] + p->fy[i]) * 0.0;
+    if (sum != 0 || !isfinite(sum)) {
+        for (i = 0; i < n; i++) {
+            const char *what = !isfinite(p->x[i]) || !isfinite(p->y[i])    ? "position"
+                               : !isfinite(p->vx[i]) || !isfinite(p->vy[i]) ? "velocity"
+                               : !isfinite(p->omega[i])                     ? "angular velocity"
+                                                                            : "force";
+            if (isfinite(p->x[i]) && isfinite(p->y[i]) && isfinite(p->vx[i]) && isfinite(p->vy[i]) &&
+                isfinite(p->omega[i]) && isfinite(p->fx[i]) && isfinite(p->fy[i]))
+                continue;
+            DEM2D_ERROR("blow-up at step %lld: particle %lld (radius %g m) has a non-finite %s; the time step "
+                        "(%g s) is likely too large for the stiffness, or two disks started on top of each other",
+                        s->step, (long long)p->id[i], p->radius[i], what, s->dt);
+            return DEM2D_ERUN;
+        }
+    }
+    if (s->ft.bad_i >= 0) {
+        DEM2D_ERROR("blow-up at step %lld: particles %lld and %lld overlap by %.3g of the smaller radius "
+                    "([run] max_overlap = %g); the time step (%g s) is likely too large or the stiffness too low "
+                    "for the speeds and forces",
+                    s->step, (long long)p->id[s->ft.bad_i], (long long)p->id[s->ft.bad_j], s->ft.bad_overlap,
+                    s->mt.max_overlap, s->dt);
+        return DEM2D_ERUN;
+    }
+    return DEM2D_OK;
+}
+
+/* A checkpoint of the present state; the layered-probe rows recorded so
+ * far are written first, so that the checkpoint owes nothing to memory. */
+static int checkpoint(struct sim *s, struct output *o, const struct sim_run_options *ro)
+{
+    if (groups_flush_layers(s, o) != DEM2D_OK)
+        return DEM2D_ERUN;
+    return checkpoint_write(s, params_output(s->prm)->dir, ro->config_text);
+}
+
+int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
 {
     const struct run_params *run = params_run(s->prm);
     const struct output_params *out = params_output(s->prm);
-    long long last = run->steps, report = last >= 10 ? last / 10 : 1;
-    double t0;
+    long long last = run->steps, report = last >= 10 ? last / 10 : 1, first = s->step;
+    int quiet = ro->quiet;
+    double t0, e_logged = 0;
+    long long step_logged = s->step;
 
-    if (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK)
+    if (!s->resumed && (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK))
         return DEM2D_ERUN;
+    if (!s->resumed)
+        e_logged = s->values[4];
     if (!quiet)
-        fprintf(stderr, "dem2d: %zu particles, %lld steps of %g s, output in %s\n", s->p.n, last, s->dt, out->dir);
+        fprintf(stderr, "dem2d: %zu particles, %s step %lld to %lld, dt %g s, output in %s\n", s->p.n,
+                s->resumed ? "resuming at" : "from", s->step, last, s->dt, out->dir);
     t0 = seconds();
     while (s->step < last) {
         long long next = s->step + 1;
+        /* which steps compute energies depends on the configuration only
+         * (not on progress reports), so that a resumed run repeats the bits */
         int logged = next % out->log_every == 0 || next == last ||
-                     (out->snapshot_every > 0 && next % out->snapshot_every == 0) || (!quiet && next % report == 0);
+                     (out->snapshot_every > 0 && next % out->snapshot_every == 0);
+        if (ro->stop && *ro->stop)
+            break;
         s->what = (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u) |
                   (s->n_probes ? FORCES_ATTRACTIVE : 0u);
         if (sim_step(s) != DEM2D_OK)
             return DEM2D_ERUN;
-        if ((s->step % out->log_every == 0 || s->step == last) && log_row(s, o) != DEM2D_OK)
+        if (check_blowup(s) != DEM2D_OK) {
+            if (snapshot(s, o) == DEM2D_OK)
+                DEM2D_ERROR("the state at step %lld is in snapshot snap_%010lld.h5 for inspection", s->step,
+                            s->step);
             return DEM2D_ERUN;
+        }
+        if (s->step % out->log_every == 0 || s->step == last) {
+            if (log_row(s, o) != DEM2D_OK)
+                return DEM2D_ERUN;
+            e_logged = s->values[4];
+            step_logged = s->step;
+        }
         if (((out->snapshot_every > 0 && s->step % out->snapshot_every == 0) || s->step == last) &&
             snapshot(s, o) != DEM2D_OK)
             return DEM2D_ERUN;
+        if (((out->checkpoint_every > 0 && s->step % out->checkpoint_every == 0) || s->step == last) &&
+            checkpoint(s, o, ro) != DEM2D_OK)
+            return DEM2D_ERUN;
         if (!quiet && s->step % report == 0) {
-            sim_log_values(s);
-            fprintf(stderr, "dem2d: step %lld/%lld  kinetic %.6g J  potential %.6g J  total %.10g J\n", s->step,
-                    last, s->values[2], s->values[3], s->values[4]);
+            double wall = seconds() - t0;
+            fprintf(stderr, "dem2d: step %lld/%lld  %.4g particle-steps/s  total energy %.10g J (step %lld)\n",
+                    s->step, last, wall > 0 ? (double)(s->step - first) * (double)s->p.n / wall : 0.0, e_logged,
+                    step_logged);
         }
     }
+    if (s->step < last) {
+        /* stopped by a signal: the checkpoint holds the exact state; the
+         * snapshot after it gets this step's energies, which the run itself
+         * never needs */
+        if (checkpoint(s, o, ro) != DEM2D_OK)
+            return DEM2D_ERUN;
+        s->what = FORCES_ENERGY | FORCES_ATTRACTIVE;
+        if (sim_compute_forces(s, 0.0, 0) != DEM2D_OK || snapshot(s, o) != DEM2D_OK)
+            return DEM2D_ERUN;
+        return SIM_STOPPED;
+    }
+    if (first == last && checkpoint(s, o, ro) != DEM2D_OK)
+        return DEM2D_ERUN;
     if (!quiet) {
         double wall = seconds() - t0;
-        fprintf(stderr, "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s)\n", last, s->p.n,
-                wall, wall > 0 ? (double)last * (double)s->p.n / wall : 0.0);
+        fprintf(stderr, "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s)\n", last - first,
+                s->p.n, wall, wall > 0 ? (double)(last - first) * (double)s->p.n / wall : 0.0);
     }
     return DEM2D_OK;
 }

@@ -67,6 +67,8 @@ BALANCE = """[run]
 steps = {steps}
 dt = {dt}
 seed = 3
+; the probe block starts inside the random fill: deep overlaps on purpose
+max_overlap = 0
 [domain]
 xmin = 0
 xmax = 1

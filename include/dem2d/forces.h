@@ -22,6 +22,9 @@ struct force_totals {
     double shear;    /**< shear spring energy of frictional contacts [J] */
     double slip;     /**< energy dissipated by friction slip in this evaluation [J] */
     long n_pairs;    /**< pairs within the cutoff */
+    /* the first pair found overlapping beyond materials.max_overlap: */
+    long bad_i, bad_j;   /**< its particles (indices), -1 if none */
+    double bad_overlap;  /**< its overlap / the smaller radius */
 };
 
 /** What to compute besides forces. */

@@ -47,6 +47,8 @@ struct materials {
     struct material *m;
     struct pair_law *law;  /**< n * n, law[a * n + b] */
     double max_cutoff_factor;
+    double max_overlap;    /**< [run] max_overlap: an overlap beyond this fraction of the smaller
+                                radius is reported as a blow-up (0: not checked) */
 };
 
 int materials_init(struct materials *mt, const struct params *p);

@@ -20,6 +20,7 @@ struct output_run {
     const struct materials *mt;
     const char *const *columns;  /**< names of the energy log columns */
     size_t n_columns;
+    long long resume_step;    /**< -1: a new run; else a resumed one, whose files keep what is up to this step */
 };
 
 struct output_frame {
@@ -27,6 +28,8 @@ struct output_frame {
     double time;
     const struct particles *p;
     const size_t *order;      /**< write particle order[k] k-th (by id), NULL: as stored */
+    double xmin, xmax, ymin, ymax;  /**< the box: positions go out wrapped into it ... */
+    int wrap_x, wrap_y;             /**< ... along its periodic axes */
 };
 
 /** One row of the energy log: a value per column of output_run. */
@@ -69,9 +72,11 @@ struct output {
  * holds results (energy.csv, config.ini, snapshots/) is refused without
  * force: DEM2D_EINPUT. Creates nothing. */
 int output_check_dir(const char *dir, int force);
-/** Create the directory, write config.ini atomically and open the backends. */
+/** Create the directory, write config.ini atomically and open the backends.
+ * With resume_step >= 0 the directory holds a run resumed at that step:
+ * what its files hold after that step is removed and writing appends. */
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
-                const struct materials *mt, const char *const *columns, size_t n_columns);
+                const struct materials *mt, const char *const *columns, size_t n_columns, long long resume_step);
 int output_snapshot(struct output *o, const struct output_frame *f);
 int output_log(struct output *o, const struct output_log_row *row);
 int output_layers(struct output *o, const struct output_layers *rows);

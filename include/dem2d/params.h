@@ -17,6 +17,7 @@ enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE 
 #define PARAM_OPTIONAL 2u   /**< no default; unset means "not given" */
 #define PARAM_MIN_OPEN 4u   /**< the minimum itself is not allowed */
 #define PARAM_AUTO 8u       /**< the word "auto" is allowed and stored as 0 */
+#define PARAM_RESUME_SAFE 16u /**< may differ when a run is resumed (run length, output intervals) */
 
 struct param_key {
     const char *key;
@@ -53,6 +54,7 @@ struct run_params {
     double skin;         /**< 0 means auto */
     long long rebuild_every;
     long long threads;
+    double max_overlap;  /**< overlap / smaller radius that stops the run as a blow-up; 0: no check */
 };
 
 struct domain_params {
@@ -66,7 +68,7 @@ enum output_format { OUTPUT_HDF5 };
 
 struct output_params {
     char *dir;
-    long long snapshot_every, log_every;
+    long long snapshot_every, log_every, checkpoint_every;
     int format;
 };
 
@@ -186,6 +188,10 @@ int params_set_output_dir(struct params *p, const char *dir);
 /** The fully resolved configuration as INI text with units and help as
  * comments: readable back by params_load. */
 int params_write_ini(const struct params *p, struct textbuf *out);
+/** Compare two resolved configurations (params_write_ini texts) for a
+ * resume: the keys that differ go to `safe` or `unsafe` as
+ * "section.key (old -> new)" lines, by their PARAM_RESUME_SAFE flag. */
+int params_resume_diff(const char *old_ini, const char *new_ini, struct textbuf *safe, struct textbuf *unsafe);
 /** Every section and key with defaults: configs/reference.ini. */
 void params_write_reference(FILE *f);
 /** The same as a Markdown table: docs/config.md. */

@@ -30,7 +30,17 @@ struct particles {
     int32_t *layer;    /**< its layer in a layered probe group, -1 for none */
 };
 
+/* The fields, for code that treats them all alike (X is applied to each
+ * name): every particle has the core ones; the optional ones exist only when
+ * enabled (a fluid without probes or contacts needs neither). */
+#define PARTICLES_FIELDS_D(X) X(x) X(y) X(vx) X(vy) X(omega) X(radius) X(mass) X(inertia) X(fx) X(fy) X(pe) X(stiff)
+#define PARTICLES_FIELDS_ATTRACTIVE(X) X(fxa) X(fya)
+#define PARTICLES_FIELDS_CONTACT(X) X(fdx) X(fdy) X(torque) X(stiff_rot)
+#define PARTICLES_FIELDS_I32(X) X(material) X(motion) X(group) X(layer)
+
 int particles_init(struct particles *p, size_t cap);
+/** Make room for cap particles (n unchanged). */
+int particles_reserve(struct particles *p, size_t cap);
 void particles_free(struct particles *p);
 /** Append one particle; its id is the next counter value. Forces zero. */
 int particles_add(struct particles *p, double x, double y, double radius, int32_t material, int32_t motion,

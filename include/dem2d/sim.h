@@ -8,6 +8,7 @@
 #ifndef DEM2D_SIM_H
 #define DEM2D_SIM_H
 
+#include <signal.h>
 #include <gsl/gsl_rng.h>
 #include "dem2d/cells.h"
 #include "dem2d/contacts.h"
@@ -63,11 +64,26 @@ struct sim {
     size_t n_columns;
     char **columns;
     double *values;
+    int resumed;              /**< restored from a checkpoint: step 0 is not written again */
 };
 
-/** Build the system from a loaded configuration. Problems with particle
- * input are added to prm->errors (DEM2D_EINPUT). */
-int sim_init(struct sim *s, struct params *prm);
+struct checkpoint;
+
+/** How sim_run writes and when it stops. */
+struct sim_run_options {
+    int quiet;
+    const char *config_text;            /**< the resolved configuration, for checkpoints */
+    const volatile sig_atomic_t *stop;  /**< set (to the signal number) by SIGINT/SIGTERM; NULL: none */
+};
+
+/** sim_run stopped on a signal, after writing a checkpoint. */
+#define SIM_STOPPED 3
+
+/** Build the system from a loaded configuration, its particles from the
+ * particle file and blocks or, with ck, from a checkpoint (then
+ * checkpoint_restore sets the rest). Problems with particle input are added
+ * to prm->errors (DEM2D_EINPUT). */
+int sim_init(struct sim *s, struct params *prm, const struct checkpoint *ck);
 /** Compute forces (and, as s->what asks, energies and stiffnesses) at the
  * present state, rebuilding the neighbour lists when they are stale or
  * force_rebuild is set; shear increments use dt_shear (0 initially). */
@@ -76,8 +92,9 @@ int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild);
 int sim_prepare(struct sim *s, int quiet);
 /** One velocity-Verlet step. */
 int sim_step(struct sim *s);
-/** Run the configured steps, writing through o. */
-int sim_run(struct sim *s, struct output *o, int quiet);
+/** Run to the configured step, writing through o: DEM2D_OK, DEM2D_ERUN
+ * (a write error or a blow-up, reported) or SIM_STOPPED. */
+int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro);
 /** The energy log row of the present state, in s->values. */
 void sim_log_values(struct sim *s);
 void sim_free(struct sim *s);
