@@ -301,9 +301,9 @@ int checkpoint_write(const struct sim *s, const char *dir, const char *config_te
         goto done;
     }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    f = H5Fcreate(tmp.s, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    f = (hid_t)output_h5_create();
     if (f < 0) {
-        DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
+        DEM2D_ERROR("%s: cannot create the checkpoint in memory", fin.s);
         goto done;
     }
     err |= attr_string(f, "format", FORMAT) | attr_string(f, "version", DEM2D_VERSION);
@@ -311,20 +311,15 @@ int checkpoint_write(const struct sim *s, const char *dir, const char *config_te
     err |= write_state(f, s);
     if (!err)
         err |= attr_ll(f, "complete", 1);
-    if (H5Fclose(f) < 0)
-        err = 1;
-    if (err || output_fsync_path(tmp.s) != 0) {
-        DEM2D_ERROR("%s: writing the checkpoint failed (disk full?): %s; the earlier checkpoints are kept", fin.s,
-                    errno ? strerror(errno) : "HDF5 write error");
-        unlink(tmp.s);
+    if (err) {
+        DEM2D_ERROR("%s: building the checkpoint failed (out of memory?)", fin.s);
+        H5Fclose(f);
         goto done;
     }
-    if (rename(tmp.s, fin.s) != 0) {
-        DEM2D_ERROR("%s: cannot rename the finished checkpoint: %s", fin.s, strerror(errno));
-        unlink(tmp.s);
+    if (output_h5_commit(f, tmp.s, fin.s, cdir.s, "checkpoint") != DEM2D_OK) {
+        DEM2D_ERROR("the earlier checkpoints in %s are kept", cdir.s);
         goto done;
     }
-    output_fsync_path(cdir.s);
     {
         /* keep the newest KEEP: the one just written and the one before it */
         struct ckpt_file *l;

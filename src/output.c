@@ -10,6 +10,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <hdf5.h>
+
 #include "dem2d_version.h"
 
 static int exists(const char *dir, const char *name)
@@ -149,6 +151,67 @@ done:
     textbuf_free(&tmp);
     textbuf_free(&fin);
     return rc;
+}
+
+long long output_h5_create(void)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
+    if (fapl < 0)
+        return -1;
+    /* grow by 1 MiB; nothing is written to disk by the library */
+    if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
+        f = H5Fcreate("dem2d-memory.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    return (long long)f;
+}
+
+int output_h5_commit(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                     const char *what)
+{
+    hid_t f = (hid_t)file;
+    ssize_t size;
+    char *buf = NULL;
+    size_t done = 0;
+    int fd = -1, err = 0;
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 || (size = H5Fget_file_image(f, NULL, 0)) <= 0 ||
+        !(buf = malloc((size_t)size)) || H5Fget_file_image(f, buf, (size_t)size) != size) {
+        DEM2D_ERROR("%s: building the %s in memory failed", final_path, what);
+        H5Fclose(f);
+        free(buf);
+        return DEM2D_ERUN;
+    }
+    H5Fclose(f);
+    if ((fd = open(tmp_path, O_WRONLY | O_CREAT | O_TRUNC, 0666)) < 0)
+        err = 1;
+    while (!err && done < (size_t)size) {
+        ssize_t w = write(fd, buf + done, (size_t)size - done);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            if (w == 0)
+                errno = ENOSPC;
+            err = 1;
+            break;
+        }
+        done += (size_t)w;
+    }
+    if (!err && fsync(fd) != 0)
+        err = 1;
+    if (fd >= 0 && close(fd) != 0 && !err)
+        err = 1;
+    free(buf);
+    if (err) {
+        DEM2D_ERROR("%s: writing the %s failed (disk full?): %s", final_path, what, strerror(errno));
+        unlink(tmp_path);
+        return DEM2D_ERUN;
+    }
+    if (rename(tmp_path, final_path) != 0) {
+        DEM2D_ERROR("%s: cannot rename the finished %s: %s", final_path, what, strerror(errno));
+        unlink(tmp_path);
+        return DEM2D_ERUN;
+    }
+    output_fsync_path(dir);
+    return DEM2D_OK;
 }
 
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,

@@ -278,9 +278,11 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     textbuf_printf(&fin, "%s/snap_%010lld.h5", s->snap_dir, f->step);
     if (!tmp.s || !fin.s)
         goto done;
-    file = H5Fcreate(tmp.s, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    /* built in memory and written out in one piece: a write error never
+     * reaches the library, and the file appears complete or not at all */
+    file = (hid_t)output_h5_create();
     if (file < 0) {
-        DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
+        DEM2D_ERROR("%s: cannot create the snapshot in memory", fin.s);
         goto done;
     }
     err |= attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
@@ -290,19 +292,13 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     err |= attr_string(file, "version", run->version);
     err |= write_particles(file, f);
     err |= write_materials(file, run->mt);
-    if (H5Fclose(file) < 0)
-        err = 1;
-    if (err || output_fsync_path(tmp.s) != 0) {
-        DEM2D_ERROR("%s: writing the snapshot failed (disk full?): %s", fin.s, strerror(errno));
-        unlink(tmp.s);
+    if (err) {
+        DEM2D_ERROR("%s: building the snapshot failed (out of memory?)", fin.s);
+        H5Fclose(file);
         goto done;
     }
-    if (rename(tmp.s, fin.s) != 0) {
-        DEM2D_ERROR("%s: cannot rename the finished snapshot: %s", fin.s, strerror(errno));
-        unlink(tmp.s);
+    if (output_h5_commit(file, tmp.s, fin.s, s->snap_dir, "snapshot") != DEM2D_OK)
         goto done;
-    }
-    output_fsync_path(s->snap_dir);
     rc = DEM2D_OK;
 done:
     textbuf_free(&tmp);

@@ -77,7 +77,8 @@ static const struct param_key output_keys[] = {
 
 static const struct param_key particles_keys[] = {
     {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
-     "particle CSV (x,y,radius,material[,vx,vy,omega,motion]), relative to the config file"},
+     "particle CSV (header x,y,radius,material[,vx,vy,omega,motion,group,id]; ids, when given, are unique "
+     "whole numbers), relative to the config file"},
 };
 
 #define LAW_KEYS(type, g_flags, o_flags, g_def, c_def, cf_def, sf_def, es_def, what)                  \
@@ -857,6 +858,25 @@ static int block_uses(int generator, const char *key)
     return 0;
 }
 
+/* Does a wall's or group's motion use the key? (Those it does not use are
+ * errors when given, and left out of the resolved configuration.) */
+static int motion_uses(const struct param_section *s, const char *key)
+{
+    if (s->kind == SECTION_WALL) {
+        int m = ((const struct wall_params *)s->data)->motion;
+        if (!strcmp(key, "target_stress") || !strcmp(key, "gain") || !strcmp(key, "max_speed"))
+            return m == WALL_SERVO;
+        if (!strcmp(key, "vx") || !strcmp(key, "vy"))
+            return m == WALL_VELOCITY;
+    } else if (s->kind == SECTION_GROUP) {
+        int m = ((const struct group_params *)s->data)->motion;
+        if (!strcmp(key, "vx") || !strcmp(key, "vy") || !strcmp(key, "start_step") || !strcmp(key, "stop_step") ||
+            !strcmp(key, "layers"))
+            return m == GROUP_PRESCRIBED;
+    }
+    return 1;
+}
+
 /* Cross-field rules, each reported with the line of the key it concerns. */
 static void validate(struct params *p)
 {
@@ -1125,11 +1145,34 @@ static void format_value(const struct param_section *s, const struct param_key *
     }
 }
 
+/* The help of a key as comment lines of at most about 100 characters
+ * (the reader takes lines of up to 198). */
 static void key_comment(struct textbuf *out, const struct param_key *k)
 {
     char allowed[256];
+    struct textbuf text = {0};
+    const char *s;
     allowed_text(k, allowed, sizeof allowed);
-    textbuf_printf(out, "; %s (allowed: %s)\n", k->help, allowed);
+    textbuf_printf(&text, "%s (allowed: %s)", k->help, allowed);
+    if (!text.s) {
+        out->failed = 1;
+        return;
+    }
+    for (s = text.s; *s;) {
+        size_t len = strlen(s), cut = len;
+        if (len > 96) {
+            for (cut = 96; cut > 0 && s[cut] != ' '; cut--)
+                ;
+            if (cut == 0)
+                for (cut = 96; s[cut] && s[cut] != ' '; cut++)
+                    ;
+        }
+        textbuf_printf(out, "; %.*s\n", (int)cut, s);
+        s += cut;
+        while (*s == ' ')
+            s++;
+    }
+    textbuf_free(&text);
 }
 
 static const int section_order[SECTION_N] = {SECTION_RUN,      SECTION_DOMAIN, SECTION_OUTPUT,
@@ -1151,8 +1194,9 @@ int params_write_ini(const struct params *p, struct textbuf *out)
             for (k = 0; k < d->n_keys; k++) {
                 char v[1100];
                 const struct param_key *key = &d->keys[k];
-                if (s->kind == SECTION_BLOCK &&
-                    !block_uses(((const struct block_params *)s->data)->generator, key->key))
+                if ((s->kind == SECTION_BLOCK &&
+                     !block_uses(((const struct block_params *)s->data)->generator, key->key)) ||
+                    !motion_uses(s, key->key))
                     continue;
                 /* after validation every number a generator takes has a value (the region, spacing) */
                 if (!s->origin[k].set && !key->def && !(s->kind == SECTION_BLOCK && key->type == PARAM_REAL)) {

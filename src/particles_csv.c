@@ -7,10 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum column { COL_X, COL_Y, COL_RADIUS, COL_MATERIAL, COL_VX, COL_VY, COL_OMEGA, COL_MOTION, COL_GROUP, COL_N };
+enum column { COL_X, COL_Y, COL_RADIUS, COL_MATERIAL, COL_VX, COL_VY, COL_OMEGA, COL_MOTION, COL_GROUP, COL_ID, COL_N };
 static const char *const column_names[COL_N] = {"x", "y", "radius", "material", "vx", "vy", "omega", "motion",
-                                                "group"};
-#define COLUMN_LIST "x, y, radius, material, vx, vy, omega, motion, group"
+                                                "group", "id"};
+#define COLUMN_LIST "x, y, radius, material, vx, vy, omega, motion, group, id"
 
 int setup_group_index(const struct params *prm, const char *name)
 {
@@ -52,6 +52,59 @@ static size_t split(char *line, char **field, size_t max)
     }
 }
 
+/* An id: a whole number from 0 to 2^62, digits only. */
+static int parse_id(const char *s, int64_t *id)
+{
+    char *end;
+    long long v;
+    if (*s < '0' || *s > '9')
+        return 0;
+    errno = 0;
+    v = strtoll(s, &end, 10);
+    if (*end != '\0' || errno == ERANGE || v > (1LL << 62))
+        return 0;
+    *id = (int64_t)v;
+    return 1;
+}
+
+struct id_line {
+    int64_t id;
+    int line;
+};
+
+static int cmp_id_line(const void *a, const void *b)
+{
+    const struct id_line *x = a, *y = b;
+    if (x->id != y->id)
+        return (x->id > y->id) - (x->id < y->id);
+    return (x->line > y->line) - (x->line < y->line);
+}
+
+/* The id column: every id once. The particles get them (in file order) and
+ * later ones (blocks) start above the largest. */
+static int apply_ids(struct particles *pt, size_t first, struct id_line *ids, size_t n, const char *path,
+                     struct params *errs)
+{
+    struct id_line *sorted = util_calloc(n ? n : 1, sizeof *sorted);
+    size_t k, n_dup = 0;
+    if (!sorted)
+        return DEM2D_ERUN;
+    memcpy(sorted, ids, n * sizeof *ids);
+    qsort(sorted, n, sizeof *sorted, cmp_id_line);
+    for (k = 1; k < n; k++)
+        if (sorted[k].id == sorted[k - 1].id && n_dup++ < MAX_REPORTED)
+            params_error(errs, path, sorted[k].line, NULL, "id", "id %lld is also on line %d",
+                         (long long)sorted[k].id, sorted[k - 1].line);
+    if (!n_dup)
+        for (k = 0; k < n; k++) {
+            pt->id[first + k] = ids[k].id;
+            if (ids[k].id >= pt->next_id)
+                pt->next_id = ids[k].id + 1;
+        }
+    free(sorted);
+    return n_dup ? DEM2D_EINPUT : DEM2D_OK;
+}
+
 static int parse_number(const char *s, double *x)
 {
     char *end;
@@ -79,8 +132,9 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
     const struct domain_params *dom = params_domain(prm);
     FILE *f = fopen(path, "r");
     char *line = NULL, *field[COL_N + 1];
-    size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0;
+    size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0, first = pt->n, cap_ids = 0;
     int col_of[COL_N], line_no = 0, rc = DEM2D_OK, have_header = 0;
+    struct id_line *ids = NULL;
     ssize_t got;
 
     for (k = 0; k < COL_N; k++)
@@ -138,6 +192,7 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
             size_t nf = split(t, field, COL_N + 1);
             double v[COL_N] = {0};
             int material = -1, motion = MOTION_FREE, group = -1, ok = 1;
+            int64_t id = 0;
             if (nf != n_fields) {
                 if (n_bad++ < MAX_REPORTED)
                     params_error(errs, path, line_no, NULL, NULL, "%zu fields, the header has %zu", nf, n_fields);
@@ -176,6 +231,12 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                                          "unknown group '%s' (no [group.%s] section)", s, s);
                         ok = 0;
                     }
+                } else if (k == COL_ID) {
+                    if (!parse_id(s, &id)) {
+                        if (n_bad++ < MAX_REPORTED)
+                            params_error(errs, path, line_no, NULL, "id", "'%s' is not a whole number >= 0", s);
+                        ok = 0;
+                    }
                 } else if (!parse_number(s, &v[k])) {
                     if (n_bad++ < MAX_REPORTED)
                         params_error(errs, path, line_no, NULL, column_names[k], "'%s' is not a finite number", s);
@@ -203,6 +264,19 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
             }
             if (n_bad == 0)
                 pt->group[pt->n - 1] = group;
+            if (col_of[COL_ID] >= 0) {
+                if (n_rows == cap_ids) {
+                    struct id_line *q = util_realloc(ids, cap_ids ? 2 * cap_ids : 256, sizeof *q);
+                    if (!q) {
+                        rc = DEM2D_ERUN;
+                        break;
+                    }
+                    ids = q;
+                    cap_ids = cap_ids ? 2 * cap_ids : 256;
+                }
+                ids[n_rows].id = id;
+                ids[n_rows].line = line_no;
+            }
             n_rows++;
         }
     }
@@ -212,6 +286,9 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
     }
     free(line);
     fclose(f);
+    if (rc == DEM2D_OK && n_bad == 0 && col_of[COL_ID] >= 0)
+        rc = apply_ids(pt, first, ids, n_rows, path, errs);
+    free(ids);
     if (rc != DEM2D_OK)
         return rc;
     if (!have_header) {

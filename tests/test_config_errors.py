@@ -74,8 +74,11 @@ def test_set_is_validated_like_the_file(run_dem2d, tmp_path):
     assert "dt = 0.05" in res.stdout.splitlines()
     assert "correction = 0.8" in res.stdout.splitlines()
     assert "seed = 1" in res.stdout.splitlines()  # defaults are printed too
-    assert "; time step, or auto: dt_safety times the critical mass-spring step, re-estimated as contacts change (allowed: a number > 0, in s, or auto)" \
-        in res.stdout.splitlines()
+    # each key's help, wrapped into comment lines short enough to read back
+    comments = " ".join(line[2:] for line in res.stdout.splitlines() if line.startswith("; "))
+    assert ("time step, or auto: dt_safety times the critical mass-spring step, re-estimated as contacts "
+            "change (allowed: a number > 0, in s, or auto)") in comments
+    assert max(len(line) for line in res.stdout.splitlines()) <= 198
 
 
 @pytest.mark.parametrize("args, message", [

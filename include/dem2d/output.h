@@ -89,4 +89,14 @@ int output_write_file_atomic(const char *dir, const char *name, const char *text
 /** fsync a path (a file or a directory). */
 int output_fsync_path(const char *path);
 
+/** An HDF5 file built in memory (the core driver, no backing store): its
+ * id, or a negative value on failure. output_h5_commit writes it out. */
+long long output_h5_create(void);
+/** Close the in-memory file and write its bytes to tmp_path with write(2),
+ * fsync, rename to final_path and fsync dir: a full disk or a signal can
+ * leave only the temporary file, which is removed on failure. `what` names
+ * the file in messages ("snapshot", "checkpoint"). */
+int output_h5_commit(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                     const char *what);
+
 #endif

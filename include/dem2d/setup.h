@@ -10,7 +10,7 @@
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
 
-/** Read a particle CSV with header x,y,radius,material[,vx,vy,omega,motion,group].
+/** Read a particle CSV with header x,y,radius,material[,vx,vy,omega,motion,group,id].
  * Every bad row is reported; DEM2D_EINPUT if any. */
 int setup_read_csv(struct particles *pt, const struct materials *mt, const struct params *prm, const char *path,
                    struct params *errs);
