@@ -4,16 +4,19 @@
 # A second call reinstalls and rebuilds nothing that is up to date.
 
 BUILD  := build
+# the same sources under AddressSanitizer and UndefinedBehaviorSanitizer, for the C tests
+ASAN   := build-asan
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMPS := .make
-# Debian 12 packages: compiler and build tools, the three C libraries, venv
-DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv
+# Debian 12 packages: compiler and build tools, the three C libraries, venv;
+# valgrind for the memory check of tests/test_valgrind.py
+DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv valgrind
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 HEADLINE := configs/melt.ini
 HEADLINE_DIR := runs/melt
 
-.PHONY: all build run test bench deps docs clean
+.PHONY: all build build-asan run test bench deps docs clean
 
 all: build
 
@@ -43,12 +46,20 @@ $(BUILD)/build.ninja: $(STAMPS)/deb
 build: $(BUILD)/build.ninja
 	@meson compile -C $(BUILD) >/dev/null || meson compile -C $(BUILD)
 
+$(ASAN)/build.ninja: $(STAMPS)/deb
+	@if [ -f $@ ]; then touch $@; else meson setup $(ASAN) --buildtype=debug -Dwerror=true \
+	    -Db_sanitize=address,undefined -Db_lundef=false -Dc_args=-fno-sanitize-recover=all; fi
+
+build-asan: $(ASAN)/build.ninja
+	@meson compile -C $(ASAN) >/dev/null || meson compile -C $(ASAN)
+
 run: build $(VENV)/.installed
 	./$(BUILD)/dem2d $(HEADLINE) -o $(HEADLINE_DIR) --force
 	$(PY) -m dem2d_analysis.summary $(HEADLINE_DIR)
 
-test: build $(VENV)/.installed
+test: build build-asan $(VENV)/.installed
 	meson test -C $(BUILD) --print-errorlogs
+	meson test -C $(ASAN) --print-errorlogs
 	$(PY) -m pytest
 
 bench: build $(VENV)/.installed
@@ -60,4 +71,4 @@ docs: build
 	./$(BUILD)/dem2d --doc-config > docs/config.md
 
 clean:
-	rm -rf $(BUILD) $(STAMPS) runs
+	rm -rf $(BUILD) $(ASAN) $(STAMPS) runs

@@ -266,7 +266,8 @@ static int merge_parts(struct neighbours *nb, int T, const size_t *rows0)
             struct pair_list *l = k ? &nb->contact : &nb->mie;
             const struct pair_list *part = &nb->parts[2 * t + k];
             size_t off = k ? off_c[t] : off_m[t], r, rows = rows0[t + 1] - rows0[t];
-            memcpy(l->j + off, part->j, part->n_pairs * sizeof *part->j);
+            if (part->n_pairs) /* an empty part may have no array at all */
+                memcpy(l->j + off, part->j, part->n_pairs * sizeof *part->j);
             for (r = 0; r < rows; r++)
                 l->start[rows0[t] + r] = off + part->start[r];
         }

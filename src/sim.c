@@ -3,9 +3,13 @@
 #include "dem2d/sim.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "dem2d/checkpoint.h"
 #include "dem2d/setup.h"
@@ -351,6 +355,88 @@ void sim_log_values(struct sim *s)
 
 /* ---------------------------------------------------------------- init */
 
+/* How many disks a block will hold, about (from its region, spacing or
+ * count; a file block by its size, at least 16 bytes a row). */
+static double block_estimate(const struct params *prm, const struct param_section *ps)
+{
+    const struct block_params *b = ps->data;
+    struct stat st;
+    if (b->generator == GENERATOR_HEX) {
+        double h = b->spacing * sqrt(3.0) / 2.0;
+        return (floor((b->xmax - b->xmin) / b->spacing) + 1.0) * (floor((b->ymax - b->ymin) / h) + 1.0);
+    }
+    if (b->generator == GENERATOR_RANDOM)
+        return (double)b->count;
+    if (b->file) {
+        struct textbuf path = {0};
+        double n = 0;
+        textbuf_printf(&path, "%s%s", b->file[0] == '/' ? "" : prm->base_dir, b->file);
+        if (path.s && stat(path.s, &st) == 0)
+            n = (double)st.st_size / 16.0;
+        textbuf_free(&path);
+        return n;
+    }
+    return 0;
+}
+
+/* Memory this machine can give the run [bytes]: what the kernel reports
+ * available, or the address-space limit if lower. */
+static double memory_available(void)
+{
+    double avail = INFINITY;
+    struct rlimit rl;
+    FILE *f = fopen("/proc/meminfo", "r");
+    if (f) {
+        char line[256];
+        double kb;
+        while (fgets(line, sizeof line, f))
+            if (sscanf(line, "MemAvailable: %lf kB", &kb) == 1)
+                avail = kb * 1024.0;
+        fclose(f);
+    }
+    if (!isfinite(avail))
+        avail = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    if (getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY && (double)rl.rlim_cur < avail)
+        avail = (double)rl.rlim_cur;
+    return avail;
+}
+
+/* Refuse, before anything is allocated for them, blocks that would need more
+ * particles than the lists can index or more memory than there is. The
+ * estimate per disk: its fields (about 200 bytes) and its half of the
+ * neighbour-list entries within the largest cutoff plus the skin at the
+ * blocks' mean density (4 bytes each), twice over for list building. */
+static int check_resources(struct sim *s, const struct params *prm)
+{
+    const struct domain_params *d = params_domain(prm);
+    size_t k, nb = params_count(prm, SECTION_BLOCK);
+    double n = (double)s->p.n, rmax = 0, area = (d->xmax - d->xmin) * (d->ymax - d->ymin), bytes, avail, reach;
+    for (k = 0; k < nb; k++) {
+        const struct param_section *ps = params_nth(prm, SECTION_BLOCK, k);
+        const struct block_params *b = ps->data;
+        double r = b->generator == GENERATOR_HEX ? b->radius : b->radius_max;
+        n += block_estimate(prm, ps);
+        rmax = r > rmax ? r : rmax;
+    }
+    for (k = 0; k < s->p.n; k++)
+        rmax = s->p.radius[k] > rmax ? s->p.radius[k] : rmax;
+    reach = 2.0 * rmax * s->mt.max_cutoff_factor * 1.3;
+    bytes = n * (200.0 + 2.0 * 4.0 * 0.5 * DEM2D_PI * reach * reach * (area > 0 ? n / area : 0.0));
+    avail = memory_available();
+    if (n > (double)NEIGHBOURS_MAX_PARTICLES || bytes > avail) {
+        const struct param_section *ps = nb ? params_nth(prm, SECTION_BLOCK, 0) : params_nth(prm, SECTION_RUN, 0);
+        params_error(s->prm, prm->path, ps->line, ps->name, NULL,
+                     "the configuration asks for about %.3g particles and %.3g GiB of memory; %s", n,
+                     bytes / 1073741824.0,
+                     n > (double)NEIGHBOURS_MAX_PARTICLES ? "dem2d indexes at most 268435455 particles"
+                                                          : "more than the machine has available");
+        if (bytes > avail)
+            textbuf_printf(&s->prm->errors, "  (available: %.3g GiB)\n", avail / 1073741824.0);
+        return DEM2D_EINPUT;
+    }
+    return DEM2D_OK;
+}
+
 int sim_init(struct sim *s, struct params *prm, const struct checkpoint *ck)
 {
     size_t i;
@@ -384,6 +470,8 @@ int sim_init(struct sim *s, struct params *prm, const struct checkpoint *ck)
             return rc;
         particles_update_mass(&s->p, &s->mt, 0);
     }
+    if (!ck && (rc = check_resources(s, prm)) != DEM2D_OK)
+        return rc;
     for (i = 0; i < params_count(prm, SECTION_BLOCK) && !ck; i++)
         if ((rc = setup_generate(&s->p, &s->mt, prm, params_nth(prm, SECTION_BLOCK, i), s->rng, prm)) != DEM2D_OK)
             return rc;

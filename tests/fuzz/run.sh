@@ -1,0 +1,30 @@
+#!/bin/sh
+# Fuzz the configuration reader and the particle CSV reader with libFuzzer
+# under AddressSanitizer and UndefinedBehaviorSanitizer.
+#
+#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s, targets config csv)
+#
+# Needs clang with libFuzzer (Debian: clang). Each target starts from its seed
+# corpus (tests/fuzz/corpus_TARGET, copied from configs/ and tests/data/bad/)
+# and works in build-fuzz/; a crash leaves crash-* there: copy it into
+# tests/fuzz/regressions/TARGET/ so that `meson test` replays it from then on.
+set -eu
+cd "$(dirname "$0")/../.."
+secs=${1:-60}
+[ $# -gt 0 ] && shift
+targets=${*:-config csv}
+out=build-fuzz
+mkdir -p "$out"
+cflags="-std=c99 -D_POSIX_C_SOURCE=200809L -g -O1 -fno-omit-frame-pointer -fopenmp -Iinclude -I$out"
+sanitize="-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined"
+printf '#define DEM2D_VERSION "fuzz"\n' > "$out/dem2d_version.h"
+libs="$(pkg-config --cflags --libs gsl hdf5 inih) -lm"
+for t in $targets; do
+    clang $cflags $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" $(ls src/*.c | grep -v src/main.c) $libs
+    mkdir -p "$out/corpus_$t"
+    cp "tests/fuzz/corpus_$t"/* "$out/corpus_$t"/
+    echo "fuzz_$t: $secs s"
+    (cd "$out" && ./"fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+        "corpus_$t" > "fuzz_$t.log" 2>&1) || { tail -50 "$out/fuzz_$t.log"; exit 1; }
+    grep -E "stat::number_of_executed_units|stat::peak_rss_mb|Done" "$out/fuzz_$t.log" || true
+done
