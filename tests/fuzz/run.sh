@@ -1,14 +1,14 @@
-#!/bin/sh
+#!/usr/bin/env bash
 # Fuzz the configuration reader and the particle CSV reader with libFuzzer
 # under AddressSanitizer and UndefinedBehaviorSanitizer.
 #
-#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s, targets config csv)
+#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s each, targets config csv, run side by side)
 #
-# Needs clang with libFuzzer (Debian: clang). Each target starts from its seed
+# Needs clang with libFuzzer and OpenMP (Debian: clang libomp-dev). Each target starts from its seed
 # corpus (tests/fuzz/corpus_TARGET, copied from configs/ and tests/data/bad/)
 # and works in build-fuzz/; a crash leaves crash-* there: copy it into
 # tests/fuzz/regressions/TARGET/ so that `meson test` replays it from then on.
-set -eu
+set -u
 cd "$(dirname "$0")/../.."
 secs=${1:-60}
 [ $# -gt 0 ] && shift
@@ -20,11 +20,26 @@ sanitize="-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined"
 printf '#define DEM2D_VERSION "fuzz"\n' > "$out/dem2d_version.h"
 libs="$(pkg-config --cflags --libs gsl hdf5 inih) -lm"
 for t in $targets; do
-    clang $cflags $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" $(ls src/*.c | grep -v src/main.c) $libs
+    clang $cflags $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" $(ls src/*.c | grep -v src/main.c) $libs ||
+        exit 1
     mkdir -p "$out/corpus_$t"
     cp "tests/fuzz/corpus_$t"/* "$out/corpus_$t"/
-    echo "fuzz_$t: $secs s"
-    (cd "$out" && ./"fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-        "corpus_$t" > "fuzz_$t.log" 2>&1) || { tail -50 "$out/fuzz_$t.log"; exit 1; }
-    grep -E "stat::number_of_executed_units|stat::peak_rss_mb|Done" "$out/fuzz_$t.log" || true
 done
+# the targets side by side, one core each
+for t in $targets; do
+    echo "fuzz_$t: $secs s"
+    (cd "$out" && exec ./"fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+        "corpus_$t" > "fuzz_$t.log" 2>&1) &
+done
+status=0
+for t in $targets; do
+    wait -n || status=1
+done
+for t in $targets; do
+    echo "fuzz_$t:"
+    grep -E "stat::number_of_executed_units|stat::peak_rss_mb|stat::new_units_added" "$out/fuzz_$t.log" || true
+    if ls "$out"/crash-* "$out"/timeout-* "$out"/leak-* > /dev/null 2>&1; then
+        status=1
+    fi
+done
+[ $status -eq 0 ] || { echo "a target crashed, hung or leaked: see $out/fuzz_*.log and $out/crash-*"; exit 1; }
