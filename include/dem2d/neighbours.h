@@ -28,7 +28,12 @@ struct pair_list {
     size_t *start;     /**< n + 1 */
     uint32_t *j;
     size_t n_pairs, cap_pairs, cap_rows;
+    int fill;          /**< how pairs are stored: LIST_GROW, LIST_COUNT or LIST_FIXED */
 };
+
+#define LIST_GROW 0    /**< append, growing j as needed */
+#define LIST_COUNT 1   /**< only count the pairs (j is not touched) */
+#define LIST_FIXED 2   /**< append into j, which an earlier count sized exactly */
 
 #define NEIGHBOURS_INDEX_BITS 28
 #define NEIGHBOURS_INDEX_MASK ((1u << NEIGHBOURS_INDEX_BITS) - 1u)
@@ -60,6 +65,8 @@ struct neighbours {
     double max_cutoff_factor;
     long n_builds;
     int n_threads;               /**< threads that build the lists */
+    size_t in_place_bytes;       /**< lists expected larger than this are built by several threads in
+                                      place (counted, then filled) rather than copied from parts */
     int any_rigid;               /**< some particle belongs to a prescribed group */
     struct pair_list *parts;     /**< per thread: Mie, contact */
     int n_parts;

@@ -220,6 +220,17 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         snprintf(what, sizeof what, "%s, list on two threads", label);
         compare_forces(what, &p, &nb2, &mt, &d);
         neighbours_free(&nb2);
+        /* and built in place (counted, then filled), as large lists are */
+        neighbours_init(&nb2, skin, 2);
+        nb2.in_place_bytes = 0;
+        CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on two threads in place", label);
+        CHECK(nb2.mie.n_pairs == n_mie && nb2.contact.n_pairs == n_con,
+              "%s: %zu pairs on two threads in place, %zu on one", label, nb2.mie.n_pairs, n_mie);
+        CHECK(nb2.mie.n_pairs == 0 || memcmp(nb2.mie.j, nb.mie.j, n_mie * sizeof *nb.mie.j) == 0,
+              "%s: the in-place list differs from the one built on one thread", label);
+        snprintf(what, sizeof what, "%s, list on two threads in place", label);
+        compare_forces(what, &p, &nb2, &mt, &d);
+        neighbours_free(&nb2);
         CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
     }
 
