@@ -63,29 +63,12 @@ static int put_ll(hid_t g, const char *name, long long v)
 
 static int attr_string(hid_t loc, const char *name, const char *value)
 {
-    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a;
-    herr_t st = -1;
-    H5Tset_size(t, H5T_VARIABLE);
-    a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    if (a >= 0) {
-        st = H5Awrite(a, t, &value);
-        H5Aclose(a);
-    }
-    H5Sclose(sp);
-    H5Tclose(t);
-    return st < 0 ? 1 : 0;
+    return output_h5_attr_string((long long)loc, name, value) != 0;
 }
 
 static int attr_ll(hid_t loc, const char *name, long long v)
 {
-    hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2(loc, name, H5T_NATIVE_LLONG, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = -1;
-    if (a >= 0) {
-        st = H5Awrite(a, H5T_NATIVE_LLONG, &v);
-        H5Aclose(a);
-    }
-    H5Sclose(sp);
-    return st < 0 ? 1 : 0;
+    return output_h5_attr_scalar((long long)loc, name, (long long)H5T_NATIVE_LLONG, &v) != 0;
 }
 
 static hid_t group(hid_t loc, const char *name)
@@ -364,6 +347,7 @@ static char *read_attr_string(hid_t loc, const char *name)
         return NULL;
     t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8); /* as output_h5_attr_string writes them */
     if (H5Aread(a, t, &v) >= 0 && v) {
         copy = util_strdup(v);
         H5free_memory(v);

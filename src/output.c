@@ -153,6 +153,34 @@ done:
     return rc;
 }
 
+int output_h5_attr_string(long long loc, const char *name, const char *value)
+{
+    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a;
+    herr_t st = -1;
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    a = H5Acreate2((hid_t)loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    if (a >= 0) {
+        st = H5Awrite(a, t, &value);
+        H5Aclose(a);
+    }
+    H5Sclose(sp);
+    H5Tclose(t);
+    return st < 0 ? -1 : 0;
+}
+
+int output_h5_attr_scalar(long long loc, const char *name, long long type, const void *value)
+{
+    hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2((hid_t)loc, name, (hid_t)type, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t st = -1;
+    if (a >= 0) {
+        st = H5Awrite(a, (hid_t)type, value);
+        H5Aclose(a);
+    }
+    H5Sclose(sp);
+    return st < 0 ? -1 : 0;
+}
+
 long long output_h5_create(void)
 {
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;

@@ -121,34 +121,6 @@ static int hdf5_open(void *state, const struct output_run *run)
     return run->resume_step >= 0 ? hdf5_resume(s, run) : DEM2D_OK;
 }
 
-static int attr_string(hid_t loc, const char *name, const char *value)
-{
-    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a;
-    herr_t st = -1;
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8);
-    a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    if (a >= 0) {
-        st = H5Awrite(a, t, &value);
-        H5Aclose(a);
-    }
-    H5Sclose(sp);
-    H5Tclose(t);
-    return st < 0 ? -1 : 0;
-}
-
-static int attr_scalar(hid_t loc, const char *name, hid_t type, const void *value)
-{
-    hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = -1;
-    if (a >= 0) {
-        st = H5Awrite(a, type, value);
-        H5Aclose(a);
-    }
-    H5Sclose(sp);
-    return st < 0 ? -1 : 0;
-}
-
 static int dataset(hid_t loc, const char *name, hid_t file_type, hid_t mem_type, size_t n, const void *data,
                    const char *units)
 {
@@ -161,7 +133,7 @@ static int dataset(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
     if (d >= 0) {
         st = H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
         if (st >= 0 && units)
-            st = attr_string(d, "units", units);
+            st = output_h5_attr_string(d, "units", units);
         H5Dclose(d);
     }
     H5Sclose(sp);
@@ -285,11 +257,11 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
         DEM2D_ERROR("%s: cannot create the snapshot in memory", fin.s);
         goto done;
     }
-    err |= attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
-    err |= attr_scalar(file, "time", H5T_NATIVE_DOUBLE, &f->time);
-    err |= attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
-    err |= attr_string(file, "config", run->config_text);
-    err |= attr_string(file, "version", run->version);
+    err |= output_h5_attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
+    err |= output_h5_attr_scalar(file, "time", H5T_NATIVE_DOUBLE, &f->time);
+    err |= output_h5_attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
+    err |= output_h5_attr_string(file, "config", run->config_text);
+    err |= output_h5_attr_string(file, "version", run->version);
     err |= write_particles(file, f);
     err |= write_materials(file, run->mt);
     if (err) {
@@ -318,7 +290,7 @@ static int extendible(hid_t g, const char *name, hid_t type, size_t width, const
     H5Sclose(sp);
     if (d < 0)
         return -1;
-    if (units && attr_string(d, "units", units) < 0) {
+    if (units && output_h5_attr_string(d, "units", units) < 0) {
         H5Dclose(d);
         return -1;
     }
@@ -374,7 +346,7 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
         g = H5Gcreate2(s->probes, l->group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
         if (g < 0)
             return DEM2D_ERUN;
-        err |= attr_scalar(g, "layers", H5T_NATIVE_LLONG, &n);
+        err |= output_h5_attr_scalar(g, "layers", H5T_NATIVE_LLONG, &n);
         err |= dataset(g, "y_edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, l->n_layers + 1, l->y_edges, "m");
         err |= extendible(g, "step", H5T_STD_I64LE, 0, NULL) < 0;
         err |= extendible(g, "time", H5T_IEEE_F64LE, 0, "s") < 0;

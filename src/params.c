@@ -858,23 +858,38 @@ static int block_uses(int generator, const char *key)
     return 0;
 }
 
-/* Does a wall's or group's motion use the key? (Those it does not use are
- * errors when given, and left out of the resolved configuration.) */
-static int motion_uses(const struct param_section *s, const char *key)
+/* The motion a wall's or group's key belongs to when the section's motion
+ * is another (the key is then an error when given, and left out of the
+ * resolved configuration); NULL when the key is used. */
+static const char *motion_needed(const struct param_section *s, const char *key)
 {
     if (s->kind == SECTION_WALL) {
         int m = ((const struct wall_params *)s->data)->motion;
         if (!strcmp(key, "target_stress") || !strcmp(key, "gain") || !strcmp(key, "max_speed"))
-            return m == WALL_SERVO;
+            return m == WALL_SERVO ? NULL : "servo";
         if (!strcmp(key, "vx") || !strcmp(key, "vy"))
-            return m == WALL_VELOCITY;
+            return m == WALL_VELOCITY ? NULL : "velocity";
     } else if (s->kind == SECTION_GROUP) {
         int m = ((const struct group_params *)s->data)->motion;
         if (!strcmp(key, "vx") || !strcmp(key, "vy") || !strcmp(key, "start_step") || !strcmp(key, "stop_step") ||
             !strcmp(key, "layers"))
-            return m == GROUP_PRESCRIBED;
+            return m == GROUP_PRESCRIBED ? NULL : "prescribed";
     }
-    return 1;
+    return NULL;
+}
+
+/* Keys given that the section's motion does not use. */
+static void check_motion_keys(struct params *p, struct param_section *s)
+{
+    const struct section_desc *d = &sections[s->kind];
+    size_t k;
+    for (k = 0; k < d->n_keys; k++) {
+        const char *need = motion_needed(s, d->keys[k].key);
+        if (need && params_is_set(s, d->keys[k].key)) {
+            const struct param_origin *o = params_origin(s, d->keys[k].key);
+            params_error(p, o->file, o->line, s->name, d->keys[k].key, "only used by motion = %s", need);
+        }
+    }
 }
 
 /* Cross-field rules, each reported with the line of the key it concerns. */
@@ -942,29 +957,15 @@ static void validate(struct params *p)
         static const char *const servo_keys[] = {"target_stress", "gain", "max_speed"};
         if (w->x1 == w->x2 && w->y1 == w->y2)
             params_error(p, p->path, s->line, s->name, NULL, "the two ends are the same point");
-        for (j = 0; j < 3; j++) {
+        for (j = 0; j < 3; j++)
             if (w->motion == WALL_SERVO && !params_is_set(s, servo_keys[j]))
                 params_error(p, p->path, s->line, s->name, servo_keys[j], "required by motion = servo");
-            if (w->motion != WALL_SERVO && params_is_set(s, servo_keys[j])) {
-                o = params_origin(s, servo_keys[j]);
-                params_error(p, o->file, o->line, s->name, servo_keys[j], "only used by motion = servo");
-            }
-        }
-        for (j = 0; j < 2; j++)
-            if (w->motion != WALL_VELOCITY && params_is_set(s, j ? "vy" : "vx")) {
-                o = params_origin(s, j ? "vy" : "vx");
-                params_error(p, o->file, o->line, s->name, j ? "vy" : "vx", "only used by motion = velocity");
-            }
+        check_motion_keys(p, s);
     }
     for (i = 0; i < params_count(p, SECTION_GROUP); i++) {
         struct param_section *s = params_nth(p, SECTION_GROUP, i);
         const struct group_params *g = s->data;
-        static const char *const prescribed_keys[] = {"vx", "vy", "start_step", "stop_step", "layers"};
-        for (j = 0; j < 5; j++)
-            if (g->motion != GROUP_PRESCRIBED && params_is_set(s, prescribed_keys[j])) {
-                o = params_origin(s, prescribed_keys[j]);
-                params_error(p, o->file, o->line, s->name, prescribed_keys[j], "only used by motion = prescribed");
-            }
+        check_motion_keys(p, s);
         if (params_is_set(s, "stop_step") && g->stop_step <= g->start_step) {
             o = params_origin(s, "stop_step");
             params_error(p, o->file, o->line, s->name, "stop_step", "must be larger than start_step");
@@ -1196,7 +1197,7 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                 const struct param_key *key = &d->keys[k];
                 if ((s->kind == SECTION_BLOCK &&
                      !block_uses(((const struct block_params *)s->data)->generator, key->key)) ||
-                    !motion_uses(s, key->key))
+                    motion_needed(s, key->key))
                     continue;
                 /* after validation every number a generator takes has a value (the region, spacing) */
                 if (!s->origin[k].set && !key->def && !(s->kind == SECTION_BLOCK && key->type == PARAM_REAL)) {

@@ -1,11 +1,14 @@
 /** @file util.c
  * Checked allocation, diagnostics and small string helpers. */
+/* madvise(MADV_HUGEPAGE) is Linux, beyond POSIX */
+#define _DEFAULT_SOURCE
 #include "dem2d/util.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <sys/mman.h>
 #include <string.h>
 
 void util_message(const char *kind, const char *fmt, ...)
@@ -18,6 +21,23 @@ void util_message(const char *kind, const char *fmt, ...)
     fputc('\n', stderr);
 }
 
+/* Large arrays (particle fields, pair lists of big runs) on huge pages
+ * where the kernel offers them on request: fewer TLB misses in the force
+ * loop's gathers. Only the 2 MiB-aligned interior can use them; a refusal
+ * changes nothing. */
+static void *huge_pages(void *p, size_t bytes)
+{
+#ifdef MADV_HUGEPAGE
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    uintptr_t a = ((uintptr_t)p + huge - 1) & ~(huge - 1), e = ((uintptr_t)p + bytes) & ~(huge - 1);
+    if (p && bytes >= 4 * huge && e > a)
+        (void)madvise((void *)a, (size_t)(e - a), MADV_HUGEPAGE);
+#else
+    (void)bytes;
+#endif
+    return p;
+}
+
 void *util_calloc(size_t n, size_t size)
 {
     void *p;
@@ -28,7 +48,7 @@ void *util_calloc(size_t n, size_t size)
     p = calloc(n, size);
     if (!p)
         DEM2D_ERROR("out of memory allocating %zu x %zu bytes", n, size);
-    return p;
+    return huge_pages(p, n <= SIZE_MAX / size ? n * size : 0);
 }
 
 void *util_realloc(void *p, size_t n, size_t size)
@@ -41,7 +61,7 @@ void *util_realloc(void *p, size_t n, size_t size)
     q = realloc(p, (n != 0 && size != 0) ? n * size : 1);
     if (!q)
         DEM2D_ERROR("out of memory allocating %zu x %zu bytes", n, size);
-    return q;
+    return huge_pages(q, n * size);
 }
 
 char *util_strdup(const char *s)

@@ -89,6 +89,11 @@ int output_write_file_atomic(const char *dir, const char *name, const char *text
 /** fsync a path (a file or a directory). */
 int output_fsync_path(const char *path);
 
+/** A string / scalar attribute on an HDF5 object (ids as long long, so
+ * that this header needs no hdf5.h); 0 or -1. */
+int output_h5_attr_string(long long loc, const char *name, const char *value);
+int output_h5_attr_scalar(long long loc, const char *name, long long type, const void *value);
+
 /** An HDF5 file built in memory (the core driver, no backing store): its
  * id, or a negative value on failure. output_h5_commit writes it out. */
 long long output_h5_create(void);
