@@ -89,7 +89,8 @@ static int apply_ids(struct particles *pt, size_t first, struct id_line *ids, si
     size_t k, n_dup = 0;
     if (!sorted)
         return DEM2D_ERUN;
-    memcpy(sorted, ids, n * sizeof *ids);
+    if (n)
+        memcpy(sorted, ids, n * sizeof *ids);
     qsort(sorted, n, sizeof *sorted, cmp_id_line);
     for (k = 1; k < n; k++)
         if (sorted[k].id == sorted[k - 1].id && n_dup++ < MAX_REPORTED)
@@ -286,7 +287,7 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
     }
     free(line);
     fclose(f);
-    if (rc == DEM2D_OK && n_bad == 0 && col_of[COL_ID] >= 0)
+    if (rc == DEM2D_OK && n_bad == 0 && n_rows > 0 && col_of[COL_ID] >= 0)
         rc = apply_ids(pt, first, ids, n_rows, path, errs);
     free(ids);
     if (rc != DEM2D_OK)
