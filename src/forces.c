@@ -409,8 +409,9 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
 {
     (void)uniform; /* only the AVX-512 kernel uses it */
 #ifdef DEM2D_HAVE_AVX512
-    if ((what & 7u) == 0 && mt->n == 1) {
-        mie_rows_avx512(p, nb, &mt->law[0], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
+    /* one Mie law (one material, or grains with one attracting material) */
+    if ((what & 7u) == 0 && mt->one_mie >= 0) {
+        mie_rows_avx512(p, nb, &mt->law[mt->one_mie], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
         return;
     }
 #endif
@@ -432,7 +433,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     struct force_totals part[64];
     double uniform = 0; /* a monodisperse system, for the AVX-512 kernel */
 #ifdef DEM2D_HAVE_AVX512
-    if ((what & 7u) == 0 && mt->n == 1)
+    if ((what & 7u) == 0 && mt->one_mie >= 0)
         uniform = uniform_radius(p);
 #endif
     if (T > 64)

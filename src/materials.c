@@ -57,6 +57,26 @@ static void mix(struct law_params *out, const struct law_params *a, const struct
     out->energy_shift = a->energy_shift || b->energy_shift;
 }
 
+void materials_derive(struct materials *mt)
+{
+    size_t a, b, n = mt->n, n_mie = 0;
+    mt->max_cutoff_factor = 1.0;
+    mt->one_mie = -1;
+    /* the upper half of the table ([pair.A.B] sets both halves) */
+    for (a = 0; a < n; a++)
+        for (b = a; b < n; b++) {
+            const struct pair_law *l = &mt->law[a * n + b];
+            if (l->kind != PAIR_MIE)
+                continue;
+            if (l->cutoff_factor > mt->max_cutoff_factor)
+                mt->max_cutoff_factor = l->cutoff_factor;
+            n_mie++;
+            mt->one_mie = (int)(a * n + b);
+        }
+    if (n_mie != 1)
+        mt->one_mie = -1;
+}
+
 int materials_init(struct materials *mt, const struct params *p)
 {
     size_t i, a, b, n = params_count(p, SECTION_MATERIAL);
@@ -128,10 +148,7 @@ int materials_init(struct materials *mt, const struct params *p)
             return DEM2D_EINPUT;
         }
     }
-    mt->max_cutoff_factor = 1.0;
-    for (i = 0; i < n * n; i++)
-        if (mt->law[i].kind == PAIR_MIE && mt->law[i].cutoff_factor > mt->max_cutoff_factor)
-            mt->max_cutoff_factor = mt->law[i].cutoff_factor;
+    materials_derive(mt);
     return DEM2D_OK;
 }
 

@@ -47,11 +47,16 @@ struct materials {
     struct material *m;
     struct pair_law *law;  /**< n * n, law[a * n + b] */
     double max_cutoff_factor;
+    int one_mie;           /**< the index in law of the only Mie law (a, b and b, a being one),
+                                -1 when there are several or none: then every pair of the Mie
+                                list follows it */
     double max_overlap;    /**< [run] max_overlap: an overlap beyond this fraction of the smaller
                                 radius is reported as a blow-up (0: not checked) */
 };
 
 int materials_init(struct materials *mt, const struct params *p);
+/** Set what follows from the law table: max_cutoff_factor, one_mie. */
+void materials_derive(struct materials *mt);
 void materials_free(struct materials *mt);
 /** Index of a material by name, -1 if unknown. */
 int materials_find(const struct materials *mt, const char *name);

@@ -60,14 +60,24 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
     materials_resolve_law(&mt->law[3], &l[1]);
     materials_resolve_law(&mt->law[1], &mixed);
     materials_resolve_law(&mt->law[2], &mixed);
-    mt->max_cutoff_factor = 3.0;
     mt->n = (size_t)n_mat;  /* one material: its law is law[0] */
+    if (n_mat == 3) {
+        /* two materials of which only the first attracts, the other pairs
+         * not interacting: the Mie list has one law (the kernel's one_mie) */
+        size_t k;
+        mt->n = 2;
+        for (k = 1; k < 4; k++) {
+            mt->law[k].kind = PAIR_NONE;
+            mt->law[k].cutoff_factor = mt->law[k].cutoff2 = 0;
+        }
+    }
+    materials_derive(mt);
     particles_init(p, 16);
     for (i = 0; i < n; i++) {
         double r = 0.02 * exp(log(ratio) * gsl_rng_uniform(rng));
         double x = d->xmin + (d->xmax - d->xmin) * gsl_rng_uniform(rng);
         double y = d->ymin + (d->ymax - d->ymin) * gsl_rng_uniform(rng);
-        particles_add(p, x, y, r, (int32_t)(i % (size_t)n_mat), MOTION_FREE, 0, 0, 0);
+        particles_add(p, x, y, r, (int32_t)(i % mt->n), MOTION_FREE, 0, 0, 0);
     }
     particles_update_mass(p, mt, 0);
 }
@@ -283,5 +293,6 @@ int main(void)
     /* one material (the kernel then has one law; with AVX-512 a vector kernel) */
     run_case_n("one material, periodic", 1, 1, 5.0, 5.0, 3000, 1.0, 1, 10);
     run_case_n("one material, ratio 10, walls", 0, 0, 10.0, 8.0, 1500, 10.0, 1, 11);
+    run_case_n("two materials, one Mie law, periodic", 1, 1, 6.0, 6.0, 3000, 3.0, 3, 12);
     return check_result("test_cells");
 }
