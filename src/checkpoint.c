@@ -284,7 +284,7 @@ int checkpoint_write(const struct sim *s, const char *dir, const char *config_te
         goto done;
     }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    f = (hid_t)output_h5_create();
+    f = (hid_t)output_h5_create(fin.s);
     if (f < 0) {
         DEM2D_ERROR("%s: cannot create the checkpoint in memory", fin.s);
         goto done;

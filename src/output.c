@@ -181,20 +181,32 @@ int output_h5_attr_scalar(long long loc, const char *name, long long type, const
     return st < 0 ? -1 : 0;
 }
 
-long long output_h5_create(void)
+long long output_h5_create(const char *name)
 {
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
     if (fapl < 0)
         return -1;
     /* grow by 1 MiB; nothing is written to disk by the library */
     if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
-        f = H5Fcreate("dem2d-memory.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+        f = H5Fcreate(name, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
     H5Pclose(fapl);
     return (long long)f;
 }
 
-int output_h5_commit(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                     const char *what)
+long long output_h5_open_memory(const char *path)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
+    if (fapl < 0)
+        return -1;
+    /* the core driver reads the whole file; with no backing store nothing goes back to it */
+    if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
+        f = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    return (long long)f;
+}
+
+int output_h5_write_image(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                          const char *what)
 {
     hid_t f = (hid_t)file;
     ssize_t size;
@@ -204,11 +216,9 @@ int output_h5_commit(long long file, const char *tmp_path, const char *final_pat
     if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 || (size = H5Fget_file_image(f, NULL, 0)) <= 0 ||
         !(buf = malloc((size_t)size)) || H5Fget_file_image(f, buf, (size_t)size) != size) {
         DEM2D_ERROR("%s: building the %s in memory failed", final_path, what);
-        H5Fclose(f);
         free(buf);
         return DEM2D_ERUN;
     }
-    H5Fclose(f);
     if ((fd = open(tmp_path, O_WRONLY | O_CREAT | O_TRUNC, 0666)) < 0)
         err = 1;
     while (!err && done < (size_t)size) {
@@ -240,6 +250,14 @@ int output_h5_commit(long long file, const char *tmp_path, const char *final_pat
     }
     output_fsync_path(dir);
     return DEM2D_OK;
+}
+
+int output_h5_commit(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                     const char *what)
+{
+    int rc = output_h5_write_image(file, tmp_path, final_path, dir, what);
+    H5Fclose((hid_t)file);
+    return rc;
 }
 
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,

@@ -92,7 +92,7 @@ static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
     textbuf_printf(&path, "%s/probes.h5", run->dir);
     if (rc == DEM2D_OK && path.s && access(path.s, F_OK) == 0) {
         long long resume = run->resume_step;
-        s->probes = H5Fopen(path.s, H5F_ACC_RDWR, H5P_DEFAULT);
+        s->probes = (hid_t)output_h5_open_memory(path.s);
         if (s->probes < 0 ||
             H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
             DEM2D_ERROR("%s: cannot shorten the layered probe forces to step %lld", path.s, resume);
@@ -252,7 +252,7 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
         goto done;
     /* built in memory and written out in one piece: a write error never
      * reaches the library, and the file appears complete or not at all */
-    file = (hid_t)output_h5_create();
+    file = (hid_t)output_h5_create(fin.s);
     if (file < 0) {
         DEM2D_ERROR("%s: cannot create the snapshot in memory", fin.s);
         goto done;
@@ -322,7 +322,8 @@ static int append(hid_t g, const char *name, hid_t mem_type, size_t width, size_
 }
 
 /* Layered probe forces go to DIR/probes.h5, one group per probe, rows
- * appended and flushed at every snapshot. */
+ * appended at every snapshot and checkpoint. The file lives in memory and
+ * is written out whole each time (atomically), so it is never half written. */
 static int hdf5_layers(void *state, const struct output_run *run, const struct output_layers *l)
 {
     struct hdf5_state *s = state;
@@ -333,9 +334,9 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
         textbuf_printf(&path, "%s/probes.h5", run->dir);
         if (!path.s)
             return DEM2D_ERUN;
-        s->probes = H5Fcreate(path.s, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+        s->probes = (hid_t)output_h5_create(path.s);
         if (s->probes < 0) {
-            DEM2D_ERROR("%s: cannot create: %s", path.s, strerror(errno));
+            DEM2D_ERROR("%s: cannot create in memory", path.s);
             textbuf_free(&path);
             return DEM2D_ERUN;
         }
@@ -368,9 +369,23 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
         err |= append(g, "fy_attractive", H5T_NATIVE_DOUBLE, l->n_layers, l->n_rows, l->fya);
     }
     H5Gclose(g);
-    if (err || H5Fflush(s->probes, H5F_SCOPE_GLOBAL) < 0) {
-        DEM2D_ERROR("%s/probes.h5: writing the layered probe forces failed (disk full?)", run->dir);
+    if (err) {
+        DEM2D_ERROR("%s/probes.h5: adding the layered probe forces failed (out of memory?)", run->dir);
         return DEM2D_ERUN;
+    }
+    {
+        /* the whole file, rewritten under a temporary name and renamed: a
+         * kill or a full disk leaves the previous complete one */
+        struct textbuf tmp = {0}, fin = {0};
+        int rc;
+        textbuf_printf(&tmp, "%s/.probes.h5.tmp", run->dir);
+        textbuf_printf(&fin, "%s/probes.h5", run->dir);
+        rc = tmp.s && fin.s ? output_h5_write_image(s->probes, tmp.s, fin.s, run->dir, "layered probe forces")
+                            : DEM2D_ERUN;
+        textbuf_free(&tmp);
+        textbuf_free(&fin);
+        if (rc != DEM2D_OK)
+            return rc;
     }
     return DEM2D_OK;
 }

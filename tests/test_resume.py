@@ -12,7 +12,9 @@
 - a write that fails (a file-size limit, as a full disk) stops the run with
   exit 1 and a message, every snapshot already written reads back, and the
   run resumes from its last checkpoint to the same bits;
-- resuming with a changed physical key is refused, naming the key.
+- resuming with a changed physical key is refused, naming the key;
+- the layered probe rows of probes.h5 of a resumed run are those of the
+  uninterrupted one (none lost, none twice).
 """
 import resource
 import signal
@@ -80,6 +82,7 @@ motion = prescribed
 vx = -0.1
 vy = -0.5
 stop_step = 500
+layers = 2
 [particles.g]
 generator = random
 material = grain
@@ -123,8 +126,15 @@ def run_ok(run_dem2d, args, cwd):
 
 
 def assert_same_run(a, b):
-    """Same bytes in energy.csv, same bits in the final snapshot."""
+    """Same bytes in energy.csv, same bits in the final snapshot and in the
+    layered probe rows of probes.h5 (when there is one)."""
     assert (a / "energy.csv").read_bytes() == (b / "energy.csv").read_bytes()
+    assert (a / "probes.h5").exists() == (b / "probes.h5").exists()
+    if (a / "probes.h5").exists():
+        with h5py.File(a / "probes.h5", "r") as ha, h5py.File(b / "probes.h5", "r") as hb:
+            for g in ha:
+                for k in ha[g]:
+                    np.testing.assert_array_equal(ha[g][k][()], hb[g][k][()], err_msg=f"probes.h5 {g}/{k}")
     sa, sb = Path(io.list_snapshots(a)[-1]), Path(io.list_snapshots(b)[-1])
     assert sa.name == sb.name
     with h5py.File(sa, "r") as ha, h5py.File(sb, "r") as hb:

@@ -94,9 +94,17 @@ int output_fsync_path(const char *path);
 int output_h5_attr_string(long long loc, const char *name, const char *value);
 int output_h5_attr_scalar(long long loc, const char *name, long long type, const void *value);
 
-/** An HDF5 file built in memory (the core driver, no backing store): its
- * id, or a negative value on failure. output_h5_commit writes it out. */
-long long output_h5_create(void);
+/** An HDF5 file built in memory (the core driver, no backing store), named
+ * after the file it will become (names must differ while open; nothing is
+ * written there): its id, or a negative value on failure.
+ * output_h5_commit writes it out. */
+long long output_h5_create(const char *name);
+/** Open an HDF5 file on disk into memory (the core driver): changes stay in
+ * memory until output_h5_write_image. */
+long long output_h5_open_memory(const char *path);
+/** Write an in-memory file's bytes as output_h5_commit does, leaving it open. */
+int output_h5_write_image(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                          const char *what);
 /** Close the in-memory file and write its bytes to tmp_path with write(2),
  * fsync, rename to final_path and fsync dir: a full disk or a signal can
  * leave only the temporary file, which is removed on failure. `what` names
