@@ -170,8 +170,8 @@ def test_grains_resume_is_bit_identical(stop, run_dem2d, tmp_path):
 
 
 def test_sigterm_stops_cleanly_and_resumes(dem2d, run_dem2d, tmp_path):
-    args = [melt_config(), "--set", "run.steps=20000", "--set", "output.log_every=100",
-            "--set", "output.checkpoint_every=5000", "--quiet"]
+    args = [melt_config(), "--set", "run.steps=8000", "--set", "output.log_every=100",
+            "--set", "output.checkpoint_every=2000", "--quiet"]
     proc = subprocess.Popen([str(dem2d), *map(str, args), "-o", "stopped"], cwd=tmp_path,
                             stderr=subprocess.PIPE, text=True)
     log = tmp_path / "stopped" / "energy.csv"
@@ -184,7 +184,7 @@ def test_sigterm_stops_cleanly_and_resumes(dem2d, run_dem2d, tmp_path):
     assert "dem2d --resume stopped" in err
     ckpts = sorted((tmp_path / "stopped" / "checkpoints").glob("ckpt_*.h5"))
     step = int(ckpts[-1].stem.split("_")[1])
-    assert 1000 <= step < 20000
+    assert 1000 <= step < 8000
     assert (tmp_path / "stopped" / "snapshots" / f"snap_{step:010d}.h5").exists()
     run_ok(run_dem2d, ["--resume", "stopped"], tmp_path)
     run_ok(run_dem2d, [*args[:-1], "-o", "full"], tmp_path)
