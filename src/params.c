@@ -37,9 +37,10 @@ static const struct param_key run_keys[] = {
      "requires); results do not depend on it beyond rounding"},
     {"threads", PARAM_INT, OFF(run_params, threads), "1", 0, 4096, PARAM_RESUME_SAFE, "1", NULL,
      "OpenMP threads for the force loop (0: all cores); the same count gives bit-identical results"},
-    {"max_overlap", PARAM_REAL, OFF(run_params, max_overlap), "1", 0, 2, 0, "1", NULL,
+    {"max_overlap", PARAM_REAL, OFF(run_params, max_overlap), "1.9", 0, 2, 0, "1", NULL,
      "an overlap beyond this fraction of the smaller radius stops the run as a blow-up (time step too "
-     "large, stiffness too low); 0: no check"},
+     "large, stiffness too low); a hot Mie fluid, with its soft overlap spring, reaches a radius now and "
+     "then; 0: no check"},
 };
 
 static const struct param_key domain_keys[] = {

@@ -1,7 +1,7 @@
 """Blow-ups and resource limits (issue 5).
 
-- the melted fluid at a time step 2 to 3 times the stable one: the first
-  overlap beyond [run] max_overlap stops the run, exit 1, naming both
+- the melted fluid at a time step 3 times the stable one: the first
+  overlap beyond [run] max_overlap (default 1.9 radii) stops the run, exit 1, naming both
   particles, the step and the time step, with a snapshot of that step
   whose overlap is the one reported;
 - two disks on the same spot give non-finite forces: the run stops at
@@ -47,10 +47,10 @@ def test_overlap_blowup_names_the_pair_and_leaves_a_snapshot(run_dem2d, tmp_path
                      "--set", "run.steps=2000"], cwd=tmp_path)
     assert res.returncode == 1
     m = re.search(r"blow-up at step (\d+): particles (\d+) and (\d+) overlap by ([0-9.]+) of the smaller "
-                  r"radius \(\[run\] max_overlap = 1\); the time step \(8 s\) is likely too large", res.stderr)
+                  r"radius \(\[run\] max_overlap = 1.9\); the time step \(8 s\) is likely too large", res.stderr)
     assert m, res.stderr
     step, a, b, frac = int(m[1]), int(m[2]), int(m[3]), float(m[4])
-    assert 0 < step < 2000 and frac > 1.0
+    assert 0 < step < 2000 and frac > 1.9
     snap = io.read_snapshot(tmp_path / "out" / "snapshots" / f"snap_{step:010d}.h5")
     p = snap.particles
     ia, ib = (int(np.flatnonzero(p["id"] == k)[0]) for k in (a, b))
