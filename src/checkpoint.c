@@ -284,9 +284,10 @@ int checkpoint_write(const struct sim *s, const char *dir, const char *config_te
         goto done;
     }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    f = (hid_t)output_h5_create(fin.s);
+    errno = 0;
+    f = (hid_t)output_h5_create_file(tmp.s);
     if (f < 0) {
-        DEM2D_ERROR("%s: cannot create the checkpoint in memory", fin.s);
+        DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
         goto done;
     }
     err |= attr_string(f, "format", FORMAT) | attr_string(f, "version", DEM2D_VERSION);
@@ -295,11 +296,14 @@ int checkpoint_write(const struct sim *s, const char *dir, const char *config_te
     if (!err)
         err |= attr_ll(f, "complete", 1);
     if (err) {
-        DEM2D_ERROR("%s: building the checkpoint failed (out of memory?)", fin.s);
+        DEM2D_ERROR("%s: writing the checkpoint failed (disk full?): %s", fin.s,
+                    errno ? strerror(errno) : "HDF5 write error");
         H5Fclose(f);
+        unlink(tmp.s);
+        DEM2D_ERROR("the earlier checkpoints in %s are kept", cdir.s);
         goto done;
     }
-    if (output_h5_commit(f, tmp.s, fin.s, cdir.s, "checkpoint") != DEM2D_OK) {
+    if (output_h5_finish_file(f, tmp.s, fin.s, cdir.s, "checkpoint") != DEM2D_OK) {
         DEM2D_ERROR("the earlier checkpoints in %s are kept", cdir.s);
         goto done;
     }

@@ -176,6 +176,7 @@ int main(int argc, char **argv)
     struct sim_run_options ro;
     int rc;
 
+    output_h5_init();
     memset(&prm, 0, sizeof prm);
     memset(&sim, 0, sizeof sim);
     memset(&out, 0, sizeof out);

@@ -181,6 +181,39 @@ int output_h5_attr_scalar(long long loc, const char *name, long long type, const
     return st < 0 ? -1 : 0;
 }
 
+void output_h5_init(void)
+{
+    /* A file whose close failed (a full disk) stays in the library's table,
+     * and its clean-up at exit would touch it again and crash: dem2d closes
+     * what it opened itself and leaves the rest to the end of the process. */
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+long long output_h5_create_file(const char *tmp_path)
+{
+    return (long long)H5Fcreate(tmp_path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+}
+
+int output_h5_finish_file(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                          const char *what)
+{
+    errno = 0;
+    if (H5Fclose((hid_t)file) < 0 || output_fsync_path(tmp_path) != 0) {
+        DEM2D_ERROR("%s: writing the %s failed (disk full?): %s", final_path, what,
+                    errno ? strerror(errno) : "HDF5 write error");
+        unlink(tmp_path);
+        return DEM2D_ERUN;
+    }
+    if (rename(tmp_path, final_path) != 0) {
+        DEM2D_ERROR("%s: cannot rename the finished %s: %s", final_path, what, strerror(errno));
+        unlink(tmp_path);
+        return DEM2D_ERUN;
+    }
+    output_fsync_path(dir);
+    return DEM2D_OK;
+}
+
 long long output_h5_create(const char *name)
 {
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
@@ -250,14 +283,6 @@ int output_h5_write_image(long long file, const char *tmp_path, const char *fina
     }
     output_fsync_path(dir);
     return DEM2D_OK;
-}
-
-int output_h5_commit(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                     const char *what)
-{
-    int rc = output_h5_write_image(file, tmp_path, final_path, dir, what);
-    H5Fclose((hid_t)file);
-    return rc;
 }
 
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,

@@ -250,11 +250,10 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     textbuf_printf(&fin, "%s/snap_%010lld.h5", s->snap_dir, f->step);
     if (!tmp.s || !fin.s)
         goto done;
-    /* built in memory and written out in one piece: a write error never
-     * reaches the library, and the file appears complete or not at all */
-    file = (hid_t)output_h5_create(fin.s);
+    errno = 0;
+    file = (hid_t)output_h5_create_file(tmp.s);
     if (file < 0) {
-        DEM2D_ERROR("%s: cannot create the snapshot in memory", fin.s);
+        DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
         goto done;
     }
     err |= output_h5_attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
@@ -265,11 +264,13 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     err |= write_particles(file, f);
     err |= write_materials(file, run->mt);
     if (err) {
-        DEM2D_ERROR("%s: building the snapshot failed (out of memory?)", fin.s);
+        DEM2D_ERROR("%s: writing the snapshot failed (disk full?): %s", fin.s,
+                    errno ? strerror(errno) : "HDF5 write error");
         H5Fclose(file);
+        unlink(tmp.s);
         goto done;
     }
-    if (output_h5_commit(file, tmp.s, fin.s, s->snap_dir, "snapshot") != DEM2D_OK)
+    if (output_h5_finish_file(file, tmp.s, fin.s, s->snap_dir, "snapshot") != DEM2D_OK)
         goto done;
     rc = DEM2D_OK;
 done:

@@ -94,22 +94,29 @@ int output_fsync_path(const char *path);
 int output_h5_attr_string(long long loc, const char *name, const char *value);
 int output_h5_attr_scalar(long long loc, const char *name, long long type, const void *value);
 
-/** An HDF5 file built in memory (the core driver, no backing store), named
- * after the file it will become (names must differ while open; nothing is
- * written there): its id, or a negative value on failure.
- * output_h5_commit writes it out. */
+/** Call before anything else of HDF5 (see output.c). */
+void output_h5_init(void);
+
+/** An HDF5 file created at tmp_path (an id, negative on failure), to be
+ * finished by output_h5_finish_file: close, fsync, rename to final_path,
+ * fsync dir. On failure the temporary file is removed and nothing bears the
+ * final name, so a kill or a full disk never leaves a damaged file under it.
+ * `what` names the file in messages ("snapshot", "checkpoint"). */
+long long output_h5_create_file(const char *tmp_path);
+int output_h5_finish_file(long long file, const char *tmp_path, const char *final_path, const char *dir,
+                          const char *what);
+
+/** An HDF5 file kept in memory (the core driver, no backing store), named
+ * after the file it stands for (names must differ while open; nothing is
+ * written there): an id, negative on failure. Used for probes.h5, which is
+ * appended to during the run and written out whole each time. */
 long long output_h5_create(const char *name);
 /** Open an HDF5 file on disk into memory (the core driver): changes stay in
  * memory until output_h5_write_image. */
 long long output_h5_open_memory(const char *path);
-/** Write an in-memory file's bytes as output_h5_commit does, leaving it open. */
+/** Write an in-memory file's bytes to tmp_path with write(2), fsync,
+ * rename to final_path and fsync dir, leaving it open. */
 int output_h5_write_image(long long file, const char *tmp_path, const char *final_path, const char *dir,
                           const char *what);
-/** Close the in-memory file and write its bytes to tmp_path with write(2),
- * fsync, rename to final_path and fsync dir: a full disk or a signal can
- * leave only the temporary file, which is removed on failure. `what` names
- * the file in messages ("snapshot", "checkpoint"). */
-int output_h5_commit(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                     const char *what);
 
 #endif
