@@ -25,20 +25,32 @@ int forces_ws_init(struct forces_ws *ws, int threads)
 
 void forces_ws_free(struct forces_ws *ws)
 {
-    free(ws->buf);
+    int k;
+    for (k = 0; k < 6; k++)
+        free(ws->buf[k]);
     memset(ws, 0, sizeof *ws);
 }
 
-static int ws_reserve(struct forces_ws *ws, size_t n)
+/* The other threads' buffers of the fields this step fills (a fluid's
+ * force-only steps need two of the six: at a million disks 16 MB, not 48). */
+static int ws_reserve(struct forces_ws *ws, size_t n, unsigned what)
 {
-    double *b;
-    if (ws->n_threads <= 1 || n <= ws->cap)
+    int k;
+    if (ws->n_threads <= 1)
         return DEM2D_OK;
-    b = util_realloc(ws->buf, (size_t)(ws->n_threads - 1) * 6 * n, sizeof *b);
-    if (!b)
-        return DEM2D_ERUN;
-    ws->buf = b;
-    ws->cap = n;
+    if (n > ws->cap) {
+        for (k = 0; k < 6; k++) {
+            free(ws->buf[k]);
+            ws->buf[k] = NULL;
+        }
+        ws->cap = n;
+    }
+    for (k = 0; k < 6; k++) {
+        int need = k < 2 || (k < 4 && (what & FORCES_ATTRACTIVE)) || (k == 4 && (what & FORCES_ENERGY)) ||
+                   (k == 5 && (what & FORCES_STIFFNESS));
+        if (need && !ws->buf[k] && !(ws->buf[k] = util_calloc((size_t)(ws->n_threads - 1) * ws->cap, sizeof(double))))
+            return DEM2D_ERUN;
+    }
     return DEM2D_OK;
 }
 
@@ -442,7 +454,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         mie_dispatch(p, nb, mt, what, uniform, 0, n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff, tot);
         return DEM2D_OK;
     }
-    if (ws_reserve(ws, n) != DEM2D_OK)
+    if (ws_reserve(ws, n, what) != DEM2D_OK)
         return DEM2D_ERUN;
     bounds[0] = 0;
     for (t = 1; t < T; t++) {
@@ -460,10 +472,12 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
 #pragma omp parallel num_threads(T)
     {
         int me = omp_get_thread_num();
-        double *b = me ? ws->buf + (size_t)(me - 1) * 6 * ws->cap : NULL;
-        double *fx = me ? b : p->fx, *fy = me ? b + ws->cap : p->fy, *fxa = me ? b + 2 * ws->cap : p->fxa;
-        double *fya = me ? b + 3 * ws->cap : p->fya, *pe = me ? b + 4 * ws->cap : p->pe;
-        double *stiff = me ? b + 5 * ws->cap : p->stiff;
+        size_t off = me ? (size_t)(me - 1) * ws->cap : 0;
+        /* a field this step does not fill may have no buffer: its pointer is then never used */
+#define WS(k, own) (me ? (ws->buf[k] ? ws->buf[k] + off : NULL) : (own))
+        double *fx = WS(0, p->fx), *fy = WS(1, p->fy), *fxa = WS(2, p->fxa), *fya = WS(3, p->fya);
+        double *pe = WS(4, p->pe), *stiff = WS(5, p->stiff);
+#undef WS
         if (me) {
             memset(fx, 0, n * sizeof *fx);
             memset(fy, 0, n * sizeof *fy);
@@ -487,17 +501,17 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
 #pragma omp for schedule(static)
             for (i = 0; i < n; i++)
                 for (u = 1; u < T; u++) {
-                    const double *bu = ws->buf + (size_t)(u - 1) * 6 * c;
-                    p->fx[i] += bu[i];
-                    p->fy[i] += bu[c + i];
+                    size_t q = (size_t)(u - 1) * c + i;
+                    p->fx[i] += ws->buf[0][q];
+                    p->fy[i] += ws->buf[1][q];
                     if (what & FORCES_ATTRACTIVE) {
-                        p->fxa[i] += bu[2 * c + i];
-                        p->fya[i] += bu[3 * c + i];
+                        p->fxa[i] += ws->buf[2][q];
+                        p->fya[i] += ws->buf[3][q];
                     }
                     if (what & FORCES_ENERGY)
-                        p->pe[i] += bu[4 * c + i];
+                        p->pe[i] += ws->buf[4][q];
                     if (what & FORCES_STIFFNESS)
-                        p->stiff[i] += bu[5 * c + i];
+                        p->stiff[i] += ws->buf[5][q];
                 }
         }
     }

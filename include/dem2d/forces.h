@@ -39,7 +39,8 @@ struct force_totals {
 struct forces_ws {
     int n_threads;
     size_t cap;        /**< particles per buffer */
-    double *buf;       /**< (n_threads - 1) x 6 x cap */
+    double *buf[6];    /**< per field (fx, fy, fxa, fya, pe, stiff): (n_threads - 1) x cap, each
+                            allocated when a step first needs that field */
 };
 
 /** threads: 0 for all cores. */
