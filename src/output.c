@@ -190,6 +190,19 @@ void output_h5_init(void)
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
 }
 
+/* A finished temporary file takes its final name: rename, then fsync of
+ * the directory; on failure the temporary file goes. */
+static int publish(const char *tmp_path, const char *final_path, const char *dir, const char *what)
+{
+    if (rename(tmp_path, final_path) != 0) {
+        DEM2D_ERROR("%s: cannot rename the finished %s: %s", final_path, what, strerror(errno));
+        unlink(tmp_path);
+        return DEM2D_ERUN;
+    }
+    output_fsync_path(dir);
+    return DEM2D_OK;
+}
+
 long long output_h5_create_file(const char *tmp_path)
 {
     return (long long)H5Fcreate(tmp_path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -205,37 +218,31 @@ int output_h5_finish_file(long long file, const char *tmp_path, const char *fina
         unlink(tmp_path);
         return DEM2D_ERUN;
     }
-    if (rename(tmp_path, final_path) != 0) {
-        DEM2D_ERROR("%s: cannot rename the finished %s: %s", final_path, what, strerror(errno));
-        unlink(tmp_path);
-        return DEM2D_ERUN;
-    }
-    output_fsync_path(dir);
-    return DEM2D_OK;
+    return publish(tmp_path, final_path, dir, what);
+}
+
+/* An in-memory file, new (path NULL: named name) or read whole from path:
+ * the core driver, growing by 1 MiB, with no backing store, so the library
+ * writes nothing to disk. */
+static long long core_file(const char *name, const char *path)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
+    if (fapl < 0)
+        return -1;
+    if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
+        f = path ? H5Fopen(path, H5F_ACC_RDWR, fapl) : H5Fcreate(name, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    return (long long)f;
 }
 
 long long output_h5_create(const char *name)
 {
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
-    if (fapl < 0)
-        return -1;
-    /* grow by 1 MiB; nothing is written to disk by the library */
-    if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
-        f = H5Fcreate(name, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
-    H5Pclose(fapl);
-    return (long long)f;
+    return core_file(name, NULL);
 }
 
 long long output_h5_open_memory(const char *path)
 {
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
-    if (fapl < 0)
-        return -1;
-    /* the core driver reads the whole file; with no backing store nothing goes back to it */
-    if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
-        f = H5Fopen(path, H5F_ACC_RDWR, fapl);
-    H5Pclose(fapl);
-    return (long long)f;
+    return core_file(NULL, path);
 }
 
 int output_h5_write_image(long long file, const char *tmp_path, const char *final_path, const char *dir,
@@ -276,13 +283,7 @@ int output_h5_write_image(long long file, const char *tmp_path, const char *fina
         unlink(tmp_path);
         return DEM2D_ERUN;
     }
-    if (rename(tmp_path, final_path) != 0) {
-        DEM2D_ERROR("%s: cannot rename the finished %s: %s", final_path, what, strerror(errno));
-        unlink(tmp_path);
-        return DEM2D_ERUN;
-    }
-    output_fsync_path(dir);
-    return DEM2D_OK;
+    return publish(tmp_path, final_path, dir, what);
 }
 
 int output_open(struct output *o, const char *dir, const char *config_text, long long seed,

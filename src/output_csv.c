@@ -14,14 +14,13 @@ struct csv_state {
     char *path;
 };
 
-/* The header a run writes. */
-static int header(FILE *f, const struct output_run *run)
+/* The header a run writes, with its newline. */
+static void header(struct textbuf *b, const struct output_run *run)
 {
     size_t k;
-    int bad = 0;
     for (k = 0; k < run->n_columns; k++)
-        bad |= fprintf(f, "%s%s", k ? "," : "", run->columns[k]) < 0;
-    return bad || fputc('\n', f) == EOF ? -1 : 0;
+        textbuf_printf(b, "%s%s", k ? "," : "", run->columns[k]);
+    textbuf_printf(b, "\n");
 }
 
 /* A resumed run: keep the header and the complete rows up to the resume
@@ -32,7 +31,7 @@ static int csv_reopen(struct csv_state *s, const struct output_run *run)
     FILE *in = fopen(s->path, "r"), *out;
     struct textbuf tmp = {0}, want = {0};
     char *line = NULL;
-    size_t cap = 0, rows = 0;
+    size_t cap = 0;
     ssize_t len;
     int rc = DEM2D_ERUN, first = 1;
     if (!in) {
@@ -40,12 +39,7 @@ static int csv_reopen(struct csv_state *s, const struct output_run *run)
         return DEM2D_ERUN;
     }
     textbuf_printf(&tmp, "%s.resume.tmp", s->path);
-    {
-        size_t k;
-        for (k = 0; k < run->n_columns; k++)
-            textbuf_printf(&want, "%s%s", k ? "," : "", run->columns[k]);
-        textbuf_printf(&want, "\n");
-    }
+    header(&want, run);
     if (!tmp.s || !want.s || !(out = fopen(tmp.s, "w"))) {
         fclose(in);
         goto done;
@@ -69,7 +63,6 @@ static int csv_reopen(struct csv_state *s, const struct output_run *run)
             step = strtoll(line, &end, 10);
             if (end == line || *end != ',' || step > run->resume_step)
                 break;
-            rows++;
         }
         if (fputs(line, out) == EOF)
             break;
@@ -84,7 +77,6 @@ static int csv_reopen(struct csv_state *s, const struct output_run *run)
         DEM2D_ERROR("%s: cannot append: %s", s->path, strerror(errno));
         goto done;
     }
-    (void)rows;
     rc = DEM2D_OK;
 done:
     free(line);
@@ -108,9 +100,16 @@ static int csv_open(void *state, const struct output_run *run)
         DEM2D_ERROR("%s: cannot create: %s", s->path, strerror(errno));
         return DEM2D_ERUN;
     }
-    if (header(s->f, run) != 0 || fflush(s->f) != 0) {
-        DEM2D_ERROR("%s: write failed: %s", s->path, strerror(errno));
-        return DEM2D_ERUN;
+    {
+        struct textbuf h = {0};
+        int bad;
+        header(&h, run);
+        bad = !h.s || fputs(h.s, s->f) == EOF || fflush(s->f) != 0;
+        textbuf_free(&h);
+        if (bad) {
+            DEM2D_ERROR("%s: write failed: %s", s->path, strerror(errno));
+            return DEM2D_ERUN;
+        }
     }
     return DEM2D_OK;
 }

@@ -729,22 +729,22 @@ static int check_blowup(const struct sim *s)
     const struct particles *p = &s->p;
     size_t i, n = p->n;
     double sum = 0;
+    /* x * 0 is 0 for a finite x and NaN otherwise: one cheap pass, and the
+     * search for the particle only when something is not finite */
     for (i = 0; i < n; i++)
         sum += (p->x[i] + p->y[i] + p->vx[i] + p->vy[i] + p->omega[i] + p->fx[i] + p->fy[i]) * 0.0;
-    if (sum != 0 || !isfinite(sum)) {
-        for (i = 0; i < n; i++) {
-            const char *what = !isfinite(p->x[i]) || !isfinite(p->y[i])    ? "position"
-                               : !isfinite(p->vx[i]) || !isfinite(p->vy[i]) ? "velocity"
-                               : !isfinite(p->omega[i])                     ? "angular velocity"
-                                                                            : "force";
-            if (isfinite(p->x[i]) && isfinite(p->y[i]) && isfinite(p->vx[i]) && isfinite(p->vy[i]) &&
-                isfinite(p->omega[i]) && isfinite(p->fx[i]) && isfinite(p->fy[i]))
-                continue;
-            DEM2D_ERROR("blow-up at step %lld: particle %lld (radius %g m) has a non-finite %s; the time step "
-                        "(%g s) is likely too large for the stiffness, or two disks started on top of each other",
-                        s->step, (long long)p->id[i], p->radius[i], what, s->dt);
-            return DEM2D_ERUN;
-        }
+    for (i = 0; sum != 0 && i < n; i++) {
+        const char *what = !isfinite(p->x[i]) || !isfinite(p->y[i])    ? "position"
+                           : !isfinite(p->vx[i]) || !isfinite(p->vy[i]) ? "velocity"
+                           : !isfinite(p->omega[i])                     ? "angular velocity"
+                           : !isfinite(p->fx[i]) || !isfinite(p->fy[i]) ? "force"
+                                                                        : NULL;
+        if (!what)
+            continue;
+        DEM2D_ERROR("blow-up at step %lld: particle %lld (radius %g m) has a non-finite %s; the time step "
+                    "(%g s) is likely too large for the stiffness, or two disks started on top of each other",
+                    s->step, (long long)p->id[i], p->radius[i], what, s->dt);
+        return DEM2D_ERUN;
     }
     if (s->ft.bad_i >= 0) {
         DEM2D_ERROR("blow-up at step %lld: particles %lld and %lld overlap by %.3g of the smaller radius "
