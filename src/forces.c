@@ -403,12 +403,13 @@ static void mie_rows_avx512(const struct particles *p, const struct neighbours *
 }
 /* The common radius of the disks, or 0 when they differ (or there are none):
  * a monodisperse system lets the kernel skip reading the radii. */
-static double uniform_radius(const struct particles *p)
+static double uniform_radius(const struct particles *p, int threads)
 {
     size_t i;
     int same = 1;
     if (p->n == 0)
         return 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(& : same) if (p->n > 10000)
     for (i = 1; i < p->n; i++)
         same &= p->radius[i] == p->radius[0];
     return same ? p->radius[0] : 0.0;
@@ -446,7 +447,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     double uniform = 0; /* a monodisperse system, for the AVX-512 kernel */
 #ifdef DEM2D_HAVE_AVX512
     if ((what & 7u) == 0 && mt->one_mie >= 0)
-        uniform = uniform_radius(p);
+        uniform = uniform_radius(p, T);
 #endif
     if (T > 64)
         T = 64;

@@ -731,6 +731,7 @@ static int check_blowup(const struct sim *s)
     double sum = 0;
     /* x * 0 is 0 for a finite x and NaN otherwise: one cheap pass, and the
      * search for the particle only when something is not finite */
+#pragma omp parallel for num_threads(s->ws.n_threads) schedule(static) reduction(+ : sum) if (n > 10000)
     for (i = 0; i < n; i++)
         sum += (p->x[i] + p->y[i] + p->vx[i] + p->vy[i] + p->omega[i] + p->fx[i] + p->fy[i]) * 0.0;
     for (i = 0; sum != 0 && i < n; i++) {
