@@ -99,24 +99,7 @@ void cells_free(struct cells *c)
 
 int cells_neighbour(const struct cells *c, size_t ci, int k, size_t *cj, double *sx, double *sy)
 {
-    long cx = (long)(ci % (size_t)c->nx) + c->stencil[2 * k], cy = (long)(ci / (size_t)c->nx) + c->stencil[2 * k + 1];
-    *sx = *sy = 0;
-    if (k > 0 && c->brute)
-        return 0;
-    if (cx < 0 || cx >= c->nx) {
-        if (!c->periodic_x || c->brute)
-            return 0;
-        *sx = cx < 0 ? -c->lx : c->lx;
-        cx = (cx + c->nx) % c->nx;
-    }
-    if (cy >= c->ny) {
-        if (!c->periodic_y || c->brute)
-            return 0;
-        *sy = c->ly;
-        cy -= c->ny;
-    }
-    *cj = (size_t)cy * (size_t)c->nx + (size_t)cx;
-    return 1;
+    return cells_neighbour_xy(c, (long)(ci % (size_t)c->nx), (long)(ci / (size_t)c->nx), k, cj, sx, sy);
 }
 
 long cells_collect_pairs(const struct cells *c, const struct particles *p,

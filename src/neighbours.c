@@ -474,36 +474,121 @@ static inline int consider(const struct neighbours *nb, const struct particles *
     return push(law->kind == PAIR_MIE ? mie : con, j, code);
 }
 
+/* The one law of every pair inside class k, or NULL: the class holds one
+ * material and no particle of a prescribed group. */
+static const struct pair_law *class_law(const struct neighbours *nb, const struct materials *mt,
+                                        const struct size_class *k)
+{
+    uint64_t m = k->materials;
+    int a;
+    if (nb->any_rigid || k->grid.brute || m == 0 || m == ~(uint64_t)0 || (m & (m - 1)) != 0)
+        return NULL;
+    for (a = 0; !((m >> a) & 1); a++)
+        ;
+    return materials_law(mt, a, a);
+}
+
+/* Pairs of particle i (of class d) with the particles of a smaller class o:
+ * every cell of o's grid within R of i. Along a periodic axis whose cells
+ * within R are fewer than the axis has, the image shift comes from the cell
+ * index's wrap; otherwise (a range as wide as the box) from the minimum image. */
+static int cross_pairs(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
+                       const struct domain_params *dom, size_t i, const struct size_class *o, double R,
+                       struct pair_list *mie, struct pair_list *con)
+{
+    const struct cells *g = &o->grid;
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    long x0 = (long)floor((p->x[i] - R - dom->xmin) / g->hx), x1 = (long)floor((p->x[i] + R - dom->xmin) / g->hx);
+    long y0 = (long)floor((p->y[i] - R - dom->ymin) / g->hy), y1 = (long)floor((p->y[i] + R - dom->ymin) / g->hy);
+    long cx, cy;
+    /* min_x: the whole axis is scanned, so the image is the nearest one */
+    int min_x = dom->periodic_x && x1 - x0 + 1 >= g->nx, min_y = dom->periodic_y && y1 - y0 + 1 >= g->ny;
+    if (!dom->periodic_x || min_x) {
+        x0 = x0 < 0 || min_x ? 0 : x0;
+        x1 = x1 >= g->nx || min_x ? g->nx - 1 : x1;
+    }
+    if (!dom->periodic_y || min_y) {
+        y0 = y0 < 0 || min_y ? 0 : y0;
+        y1 = y1 >= g->ny || min_y ? g->ny - 1 : y1;
+    }
+    for (cy = y0; cy <= y1; cy++) {
+        long wy = cy < 0 ? cy + g->ny : cy >= g->ny ? cy - g->ny : cy;
+        double sy = cy < 0 ? -ly : cy >= g->ny ? ly : 0.0;
+        for (cx = x0; cx <= x1; cx++) {
+            long wx = cx < 0 ? cx + g->nx : cx >= g->nx ? cx - g->nx : cx;
+            double sx = cx < 0 ? -lx : cx >= g->nx ? lx : 0.0;
+            size_t cell = (size_t)wy * (size_t)g->nx + (size_t)wx, b;
+            for (b = g->start[cell]; b < g->start[cell + 1]; b++) {
+                size_t j = o->begin + b;
+                double dx = p->x[i] - (p->x[j] + sx), dy = p->y[i] - (p->y[j] + sy);
+                double mx = sx > 0 ? 1 : sx < 0 ? -1 : 0, my = sy > 0 ? 1 : sy < 0 ? -1 : 0;
+                if (min_x) {
+                    mx = nearbyint(dx / lx);
+                    dx -= mx * lx;
+                }
+                if (min_y) {
+                    my = nearbyint(dy / ly);
+                    dy -= my * ly;
+                }
+                if (consider(nb, p, mt, i, j, dx, dy, ((int)mx + 1) + 3 * ((int)my + 1), mie, con) != DEM2D_OK)
+                    return DEM2D_ERUN;
+            }
+        }
+    }
+    return DEM2D_OK;
+}
+
 /* Rows [i0, i1) with size classes: pairs inside a class through its grid's
- * half stencil, pairs with a larger class d by scanning the cells of d's grid
- * within reach (each cross pair sits in the row of the smaller disk). */
+ * half stencil, pairs with a smaller class by scanning the cells of that
+ * class's grid within reach. Each cross pair sits in the row of the larger
+ * disk: a large disk visits the cells of a small class once, where every
+ * small disk visiting the coarse cells of the large ones would test many
+ * more candidates (a grain among a few hundred hydrate disks: about 2
+ * candidates per hydrate disk, against some 20). */
 static int build_rows_multi(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
                             const struct domain_params *dom, size_t i0, size_t i1, struct pair_list *mie,
                             struct pair_list *con)
 {
     size_t i;
-    int K = nb->n_classes, c = 0;
+    int K = nb->n_classes, c = -1;
     double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    const struct size_class *k = NULL;
+    const struct pair_law *one = NULL;
+    struct pair_list *one_list = NULL;
     mie->n_pairs = con->n_pairs = 0;
     if (reserve(mie, i1 - i0, mie->cap_pairs) != DEM2D_OK || reserve(con, i1 - i0, con->cap_pairs) != DEM2D_OK)
         return DEM2D_ERUN;
     for (i = i0; i < i1; i++) {
-        const struct size_class *k;
         size_t ci;
+        long gx, gy;
         int st, d;
-        while (i >= nb->classes[c].end)
-            c++;
-        k = &nb->classes[c];
+        if (c < 0 || i >= k->end) {
+            while (i >= nb->classes[++c].end)
+                ;
+            k = &nb->classes[c];
+            one = class_law(nb, mt, k);
+            one_list = one && one->kind == PAIR_MIE ? mie : con;
+        }
         mie->start[i - i0] = mie->n_pairs;
         con->start[i - i0] = con->n_pairs;
         ci = k->grid.cell_of[i - k->begin];
+        gx = (long)(ci % (size_t)k->grid.nx);
+        gy = (long)(ci / (size_t)k->grid.nx);
         for (st = 0; st < k->grid.n_stencil; st++) {
             size_t cj, b;
             double sx, sy;
             int code;
-            if (!cells_neighbour(&k->grid, ci, st, &cj, &sx, &sy))
+            if (!cells_neighbour_xy(&k->grid, gx, gy, st, &cj, &sx, &sy))
                 continue;
             code = ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : 0) + 1);
+            if (one) {
+                if (one->kind != PAIR_NONE &&
+                    filter_one_law(one_list, p->x, p->y, p->radius, p->x[i] - sx, p->y[i] - sy, p->radius[i],
+                                   one->cutoff_factor, nb->skin, st == 0 ? i + 1 : k->begin + k->grid.start[cj],
+                                   k->begin + k->grid.start[cj + 1], code) != DEM2D_OK)
+                    return DEM2D_ERUN;
+                continue;
+            }
             for (b = k->grid.start[cj]; b < k->grid.start[cj + 1]; b++) {
                 size_t j = k->begin + b;
                 double dx = p->x[i] - sx - p->x[j], dy = p->y[i] - sy - p->y[j];
@@ -520,39 +605,13 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
                     return DEM2D_ERUN;
             }
         }
-        for (d = c + 1; d < K; d++) {
+        for (d = 0; d < c; d++) {
             const struct size_class *o = &nb->classes[d];
-            const struct cells *g = &o->grid;
             double R = nb->reach[c * K + d] + nb->skin;
-            long x0, x1, y0, y1, cx, cy;
             if (o->end == o->begin || R <= nb->skin)
                 continue;
-            x0 = (long)floor((p->x[i] - R - dom->xmin) / g->hx);
-            x1 = (long)floor((p->x[i] + R - dom->xmin) / g->hx);
-            y0 = (long)floor((p->y[i] - R - dom->ymin) / g->hy);
-            y1 = (long)floor((p->y[i] + R - dom->ymin) / g->hy);
-            if (!dom->periodic_x || x1 - x0 + 1 >= g->nx) {
-                x0 = dom->periodic_x || x0 < 0 ? 0 : x0;
-                x1 = dom->periodic_x || x1 >= g->nx ? g->nx - 1 : x1;
-            }
-            if (!dom->periodic_y || y1 - y0 + 1 >= g->ny) {
-                y0 = dom->periodic_y || y0 < 0 ? 0 : y0;
-                y1 = dom->periodic_y || y1 >= g->ny ? g->ny - 1 : y1;
-            }
-            for (cy = y0; cy <= y1; cy++)
-                for (cx = x0; cx <= x1; cx++) {
-                    size_t cell = (size_t)((cy % g->ny + g->ny) % g->ny) * (size_t)g->nx +
-                                  (size_t)((cx % g->nx + g->nx) % g->nx), b;
-                    for (b = g->start[cell]; b < g->start[cell + 1]; b++) {
-                        size_t j = o->begin + b;
-                        double dx = p->x[i] - p->x[j], dy = p->y[i] - p->y[j];
-                        double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
-                        dx -= mx * lx;
-                        dy -= my * ly;
-                        if (consider(nb, p, mt, i, j, dx, dy, ((int)mx + 1) + 3 * ((int)my + 1), mie, con) != DEM2D_OK)
-                            return DEM2D_ERUN;
-                    }
-                }
+            if (cross_pairs(nb, p, mt, dom, i, o, R, mie, con) != DEM2D_OK)
+                return DEM2D_ERUN;
         }
     }
     mie->start[i1 - i0] = mie->n_pairs;

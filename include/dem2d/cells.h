@@ -42,6 +42,32 @@ void cells_free(struct cells *c);
  * there is none (beyond a wall). k = 0 is the cell itself. */
 int cells_neighbour(const struct cells *c, size_t ci, int k, size_t *cj, double *sx, double *sy);
 
+/** The same for the cell at column cx, row cy (ci = cy nx + cx), without
+ * the division that splits ci: for loops that visit a stencil per particle. */
+static inline int cells_neighbour_xy(const struct cells *c, long cx, long cy, int k, size_t *cj, double *sx,
+                                     double *sy)
+{
+    cx += c->stencil[2 * k];
+    cy += c->stencil[2 * k + 1];
+    *sx = *sy = 0;
+    if (k > 0 && c->brute)
+        return 0;
+    if (cx < 0 || cx >= c->nx) {
+        if (!c->periodic_x || c->brute)
+            return 0;
+        *sx = cx < 0 ? -c->lx : c->lx;
+        cx = cx < 0 ? cx + c->nx : cx - c->nx;
+    }
+    if (cy >= c->ny) {
+        if (!c->periodic_y || c->brute)
+            return 0;
+        *sy = c->ly;
+        cy -= c->ny;
+    }
+    *cj = (size_t)cy * (size_t)c->nx + (size_t)cx;
+    return 1;
+}
+
 /** Every pair (i < j by visit order) closer than the given per-pair range,
  * for tests: range2(i, j) returns the squared range. Appends pairs to
  * *pairs (2 entries each) and returns the count, or -1 on memory failure. */

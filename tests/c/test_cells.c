@@ -43,7 +43,10 @@ static void min_image(const struct domain_params *d, double *dx, double *dy)
         *dy -= ly * nearbyint(*dy / ly);
 }
 
-/* Two materials; radii log-uniform over [rmin, ratio * rmin]. */
+/* Two materials; radii log-uniform over [rmin, ratio * rmin]. n_mat: 1 one
+ * material, 2 two in turn, 3 two of which only the first interacts, 4 two
+ * by size (the large disks one, the small the other: grains and hydrate,
+ * each size class then holds one material). */
 static void make_system(struct particles *p, struct materials *mt, const struct domain_params *d, size_t n,
                         double ratio, int n_mat, gsl_rng *rng)
 {
@@ -60,7 +63,7 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
     materials_resolve_law(&mt->law[3], &l[1]);
     materials_resolve_law(&mt->law[1], &mixed);
     materials_resolve_law(&mt->law[2], &mixed);
-    mt->n = (size_t)n_mat;  /* one material: its law is law[0] */
+    mt->n = n_mat == 4 ? 2 : (size_t)n_mat;  /* one material: its law is law[0] */
     if (n_mat == 3) {
         /* two materials of which only the first attracts, the other pairs
          * not interacting: the Mie list has one law (the kernel's one_mie) */
@@ -77,7 +80,8 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
         double r = 0.02 * exp(log(ratio) * gsl_rng_uniform(rng));
         double x = d->xmin + (d->xmax - d->xmin) * gsl_rng_uniform(rng);
         double y = d->ymin + (d->ymax - d->ymin) * gsl_rng_uniform(rng);
-        particles_add(p, x, y, r, (int32_t)(i % mt->n), MOTION_FREE, 0, 0, 0);
+        int32_t m = n_mat == 4 ? r > 0.02 * sqrt(ratio) : (int32_t)(i % mt->n);
+        particles_add(p, x, y, r, m, MOTION_FREE, 0, 0, 0);
     }
     particles_update_mass(p, mt, 0);
 }
@@ -294,5 +298,13 @@ int main(void)
     run_case_n("one material, periodic", 1, 1, 5.0, 5.0, 3000, 1.0, 1, 10);
     run_case_n("one material, ratio 10, walls", 0, 0, 10.0, 8.0, 1500, 10.0, 1, 11);
     run_case_n("two materials, one Mie law, periodic", 1, 1, 6.0, 6.0, 3000, 3.0, 3, 12);
+    /* a material per size: the pairs inside a class take its one law */
+    run_case_n("two materials by size, ratio 30, periodic", 1, 1, 16.0, 14.0, 2500, 30.0, 4, 13);
+    run_case_n("two materials by size, ratio 30, walls", 0, 0, 12.0, 9.0, 2000, 30.0, 4, 14);
+    /* a box narrower than twice the reach of the large disks to the small
+     * ones along x (their scan then takes the whole axis, the nearest image),
+     * wider along y (the image from the cell index's wrap) */
+    run_case_n("ratio 10, box narrower than the cross reach", 1, 1, 1.3, 1.5, 150, 10.0, 2, 15);
+    run_case_n("two materials by size, box narrower than the cross reach", 1, 1, 1.3, 1.5, 150, 10.0, 4, 16);
     return check_result("test_cells");
 }
