@@ -5,9 +5,45 @@
 
 #include <math.h>
 
-static double sign(double v)
+/* The translational kick of particles [i0, i1), with or without the
+ * contacts' damping forces fdx, fdy (a constant where it is inlined, so
+ * that the loop has no condition left in it). Written without branches (a
+ * particle that is not free keeps its velocity by a select) so that the
+ * compiler vectorises it; the energy sums are then partial sums per vector
+ * lane, in a fixed order. */
+static inline void kick_linear(struct particles *p, const struct materials *mt, const struct domain_params *dom,
+                               double half_dt, size_t i0, size_t i1, double *e, const int contact)
 {
-    return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0;
+    size_t i;
+    const double gx = dom->gravity_x, gy = dom->gravity_y;
+    const struct material *restrict mat = mt->m;
+    const int32_t *restrict material = p->material, *restrict motion = p->motion;
+    const double *restrict fx = p->fx, *restrict fy = p->fy, *restrict mass = p->mass;
+    const double *restrict fdx = p->fdx, *restrict fdy = p->fdy;
+    double *restrict vx = p->vx, *restrict vy = p->vy;
+    double e_local = 0, e_visc = 0, e_contact = 0;
+#pragma omp simd reduction(+ : e_local, e_visc, e_contact)
+    for (i = i0; i < i1; i++) {
+        const struct material *m = &mat[material[i]];
+        double mi = mass[i], fdxi = contact ? fdx[i] : 0.0, fdyi = contact ? fdy[i] : 0.0;
+        double f_x = fx[i] + fdxi + mi * gx, f_y = fy[i] + fdyi + mi * gy, vx0 = vx[i], vy0 = vy[i];
+        double lx = -m->local_damping * fabs(f_x) * ((vx0 > 0 ? 1.0 : 0.0) - (vx0 < 0 ? 1.0 : 0.0));
+        double ly = -m->local_damping * fabs(f_y) * ((vy0 > 0 ? 1.0 : 0.0) - (vy0 < 0 ? 1.0 : 0.0));
+        double cx = -m->viscous_damping * mi * vx0, cy = -m->viscous_damping * mi * vy0;
+        double h = half_dt / mi, vx1 = vx0 + h * (f_x + lx + cx), vy1 = vy0 + h * (f_y + ly + cy);
+        int free_i = motion[i] == MOTION_FREE;
+        /* the displacement over the half step, 0 for a particle that is not free (a select on
+         * these rather than on the sums: the compiler does not vectorise a conditional sum) */
+        double ax = free_i ? 0.5 * half_dt * (vx0 + vx1) : 0.0, ay = free_i ? 0.5 * half_dt * (vy0 + vy1) : 0.0;
+        vx[i] = free_i ? vx1 : vx0;
+        vy[i] = free_i ? vy1 : vy0;
+        e_local -= lx * ax + ly * ay;
+        e_visc -= cx * ax + cy * ay;
+        e_contact -= fdxi * ax + fdyi * ay;
+    }
+    e[0] = e_local;
+    e[1] = e_visc;
+    e[2] = e_contact;
 }
 
 /* Kick particles [i0, i1); the dissipated energies go to e[0..2]. */
@@ -15,42 +51,29 @@ static void kick_range(struct particles *p, const struct materials *mt, const st
                        double half_dt, size_t i0, size_t i1, double *e)
 {
     size_t i;
-    double gx = dom->gravity_x, gy = dom->gravity_y;
-    double e_local = 0, e_visc = 0, e_contact = 0;
-    for (i = i0; i < i1; i++) {
-        const struct material *m;
-        double mass, fx, fy, fdx, fdy, lx, ly, cx, cy, vx0, vy0;
-        if (p->motion[i] != MOTION_FREE)
-            continue;
-        m = &mt->m[p->material[i]];
-        mass = p->mass[i];
-        fdx = p->fdx ? p->fdx[i] : 0.0;
-        fdy = p->fdy ? p->fdy[i] : 0.0;
-        fx = p->fx[i] + fdx + mass * gx;
-        fy = p->fy[i] + fdy + mass * gy;
-        vx0 = p->vx[i];
-        vy0 = p->vy[i];
-        lx = -m->local_damping * fabs(fx) * sign(vx0);
-        ly = -m->local_damping * fabs(fy) * sign(vy0);
-        cx = -m->viscous_damping * mass * vx0;
-        cy = -m->viscous_damping * mass * vy0;
-        p->vx[i] += half_dt / mass * (fx + lx + cx);
-        p->vy[i] += half_dt / mass * (fy + ly + cy);
-        {
-            double ax = 0.5 * half_dt * (vx0 + p->vx[i]), ay = 0.5 * half_dt * (vy0 + p->vy[i]);
-            e_local -= lx * ax + ly * ay;
-            e_visc -= cx * ax + cy * ay;
-            e_contact -= fdx * ax + fdy * ay;
-        }
-        if (m->rotation && p->torque) {
-            double t = p->torque[i], w0 = p->omega[i], tl = -m->local_damping * fabs(t) * sign(w0);
-            p->omega[i] += half_dt / p->inertia[i] * (t + tl);
-            e_local -= tl * 0.5 * half_dt * (w0 + p->omega[i]);
+    const struct material *restrict mat = mt->m;
+    const int32_t *restrict material = p->material, *restrict motion = p->motion;
+    double e_local = 0;
+    if (p->fdx)
+        kick_linear(p, mt, dom, half_dt, i0, i1, e, 1);
+    else
+        kick_linear(p, mt, dom, half_dt, i0, i1, e, 0);
+    if (p->torque) {
+        const double *restrict torque = p->torque, *restrict inertia = p->inertia;
+        double *restrict omega = p->omega;
+#pragma omp simd reduction(+ : e_local)
+        for (i = i0; i < i1; i++) {
+            const struct material *m = &mat[material[i]];
+            double t = torque[i], w0 = omega[i];
+            double tl = -m->local_damping * fabs(t) * ((w0 > 0 ? 1.0 : 0.0) - (w0 < 0 ? 1.0 : 0.0));
+            double w1 = w0 + half_dt / inertia[i] * (t + tl);
+            int turn = (motion[i] == MOTION_FREE) & (m->rotation != 0);
+            double a = turn ? 0.5 * half_dt * (w0 + w1) : 0.0;
+            omega[i] = turn ? w1 : w0;
+            e_local -= tl * a;
         }
     }
-    e[0] = e_local;
-    e[1] = e_visc;
-    e[2] = e_contact;
+    e[0] += e_local;
 }
 
 /* The kick of a step without contacts, damping or gravity: v += F/m h. */
