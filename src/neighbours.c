@@ -240,16 +240,13 @@ int neighbours_wrapped(const struct particles *p, const struct domain_params *do
     return 1;
 }
 
-static int sort_by_cell(struct particles *p, struct cells *c, int T)
+/* The grid c of particles now permuted into its order: the same cells, with
+ * consecutive particles (the starts stay, the order becomes the identity). */
+static int cells_now_sorted(struct cells *c, size_t n)
 {
-    size_t k, n = p->n;
-    size_t *cell = util_calloc(n, sizeof *cell);
-    if (!cell || particles_permute(p, c->order, T) != DEM2D_OK) {
-        free(cell);
+    size_t k, *cell = util_calloc(n, sizeof *cell);
+    if (!cell)
         return DEM2D_ERUN;
-    }
-    /* the same cells, now with consecutive particles: the starts stay, the
-     * order becomes the identity */
     for (k = 0; k < n; k++)
         cell[k] = c->cell_of[c->order[k]];
     for (k = 0; k < n; k++) {
@@ -258,6 +255,13 @@ static int sort_by_cell(struct particles *p, struct cells *c, int T)
     }
     free(cell);
     return DEM2D_OK;
+}
+
+static int sort_by_cell(struct particles *p, struct cells *c, int T)
+{
+    if (particles_permute(p, c->order, T) != DEM2D_OK)
+        return DEM2D_ERUN;
+    return cells_now_sorted(c, p->n);
 }
 
 /* The lists on T threads; part t builds the rows rows0[t] .. rows0[t+1].
@@ -352,6 +356,19 @@ static int build_threads(struct neighbours *nb, const struct particles *p, const
     return DEM2D_OK;
 }
 
+/* Cells per interaction range for n particles over the box: 2 (13 cells of
+ * a quarter of the area in the half stencil, a third fewer candidates) where
+ * such a cell holds at least 2 particles on average, else 1 (5 cells): below
+ * that, visiting the cells costs more than the candidates they spare. The
+ * hydrate disks of the radius-ratio-30 mix (about 0.6 per small cell) ran
+ * 20-30 % faster with 1; the fluid at cutoff 3 sigma (2.9 per small cell)
+ * 10 % faster with 2. */
+static int grid_sub(size_t n, const struct domain_params *dom, double range)
+{
+    double area = (dom->xmax - dom->xmin) * (dom->ymax - dom->ymin);
+    return area > 0 && (double)n * 0.25 * range * range / area >= 2.0 ? 2 : 1;
+}
+
 /* ---------------------------------------------------------- size classes */
 
 #define MAX_CLASSES 16
@@ -391,9 +408,18 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
             return DEM2D_ERUN;
         }
     }
-#define CLASS_OF(r) (int)fmin((double)(K - 1), floor(log2((r) / rmin)))
-    for (i = 0; i < n; i++)
-        count[CLASS_OF(p->radius[i]) + 1]++;
+    {
+        /* the class of each particle, computed once (the log is the costly part) */
+        unsigned char *cls = util_calloc(n ? n : 1, 1);
+        if (!cls) {
+            free(perm);
+            return DEM2D_ERUN;
+        }
+#pragma omp parallel for num_threads(T) schedule(static) if (n > 10000)
+        for (i = 0; i < n; i++)
+            cls[i] = (unsigned char)fmin((double)(K - 1), floor(log2(p->radius[i] / rmin)));
+        for (i = 0; i < n; i++)
+            count[cls[i] + 1]++;
     for (c = 0; c < K; c++)
         count[c + 1] += count[c];
     for (c = 0; c < K; c++) {
@@ -402,9 +428,10 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         nb->classes[c].rmax = 0;
         nb->classes[c].materials = 0;
     }
-    for (i = 0; i < n; i++)
-        perm[count[CLASS_OF(p->radius[i])]++] = i;
-#undef CLASS_OF
+        for (i = 0; i < n; i++)
+            perm[count[cls[i]]++] = i;
+        free(cls);
+    }
     if (particles_permute(p, perm, T) != DEM2D_OK) {
         free(perm);
         return DEM2D_ERUN;
@@ -438,7 +465,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         double side = nb->reach[c * K + c] + nb->skin;
         if (k->end == k->begin)
             continue;
-        if (cells_build(&k->grid, &v, dom, side, 2) != DEM2D_OK) {
+        if (cells_build(&k->grid, &v, dom, side, grid_sub(v.n, dom, side)) != DEM2D_OK) {
             free(perm);
             return DEM2D_ERUN;
         }
@@ -450,13 +477,10 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         return DEM2D_ERUN;
     }
     free(perm);
-    for (c = 0; c < K; c++) {
-        struct size_class *k = &nb->classes[c];
-        struct particles v = view(p, k->begin, k->end);
-        if (k->end > k->begin &&
-            cells_build(&k->grid, &v, dom, nb->reach[c * K + c] + nb->skin, 2) != DEM2D_OK)
+    for (c = 0; c < K; c++)
+        if (nb->classes[c].end > nb->classes[c].begin &&
+            cells_now_sorted(&nb->classes[c].grid, nb->classes[c].end - nb->classes[c].begin) != DEM2D_OK)
             return DEM2D_ERUN;
-    }
     return DEM2D_OK;
 }
 
@@ -647,6 +671,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
     }
     {
         double rmin = INFINITY, rmax = 0;
+#pragma omp parallel for num_threads(T) schedule(static) reduction(min : rmin) reduction(max : rmax) if (n > 10000)
         for (i = 0; i < n; i++) {
             rmin = p->radius[i] < rmin ? p->radius[i] : rmin;
             rmax = p->radius[i] > rmax ? p->radius[i] : rmax;
@@ -656,7 +681,8 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             int K = (int)fmin((double)MAX_CLASSES, floor(log2(rmax / rmin)) + 1.0);
             if (classes_sort(nb, p, mt, dom, rmin, K, T) != DEM2D_OK)
                 return DEM2D_ERUN;
-        } else if (cells_build(c, p, dom, range + nb->skin, 2) != DEM2D_OK || sort_by_cell(p, c, T) != DEM2D_OK)
+        } else if (cells_build(c, p, dom, range + nb->skin, grid_sub(n, dom, range + nb->skin)) != DEM2D_OK ||
+                   sort_by_cell(p, c, T) != DEM2D_OK)
             return DEM2D_ERUN;
     }
     for (iy = -1; iy <= 1; iy++)
