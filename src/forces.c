@@ -176,12 +176,12 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
  * with constant flags (what) and, for a single material, a constant law
  * (one_law), so the compiler drops the work a step does not need. Forces on
  * j go to fx, fy (and fxa, fya, pe, stiff), which may be a thread's buffers. */
-static inline void mie_rows(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
-                            const unsigned what, const int one_law, size_t i0, size_t i1, double *restrict fx,
+static inline void mie_rows(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
+                            const struct materials *mt, const unsigned what, const int one_law, size_t i0, size_t i1,
+                            double *restrict fx,
                             double *restrict fy, double *restrict fxa, double *restrict fya, double *restrict pe,
                             double *restrict stiff, struct force_totals *tot)
 {
-    const struct pair_list *l = &nb->mie;
     const double *restrict x = p->x, *restrict y = p->y, *restrict rad = p->radius;
     const int32_t *restrict mat = p->material;
     const uint32_t *restrict jl = l->j;
@@ -268,7 +268,7 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
 
 #define MIE_CASE(w, one)                                                                                      \
     case (w) | ((one) ? 8u : 0u):                                                                             \
-        mie_rows(p, nb, mt, (w), (one), i0, i1, fx, fy, fxa, fya, pe, stiff, tot);                            \
+        mie_rows(p, nb, l, mt, (w), (one), i0, i1, fx, fy, fxa, fya, pe, stiff, tot);                         \
         break;
 #define MIE_CASES(one)                                                                                        \
     MIE_CASE(0u, one) MIE_CASE(1u, one) MIE_CASE(2u, one) MIE_CASE(3u, one) MIE_CASE(4u, one) MIE_CASE(5u, one) \
@@ -296,10 +296,10 @@ static inline __m512d rsqrt_pd(__m512d x)
  * cutoff are constants and the radii are not read. Built only with
  * -Dnative=true on a machine with AVX-512. */
 /* The first lane of `bad`, recomputed in scalar, for the blow-up report. */
-static void bad_lane(struct force_totals *tot, const struct neighbours *nb, size_t q, size_t i, __mmask8 bad,
-                     const double *x, const double *y, const double *rad)
+static void bad_lane(struct force_totals *tot, const struct neighbours *nb, const struct pair_list *l, size_t q,
+                     size_t i, __mmask8 bad, const double *x, const double *y, const double *rad)
 {
-    uint32_t e = nb->mie.j[q + (size_t)__builtin_ctz(bad)];
+    uint32_t e = l->j[q + (size_t)__builtin_ctz(bad)];
     size_t j = e & NEIGHBOURS_INDEX_MASK, code = e >> NEIGHBOURS_INDEX_BITS;
     double dx = x[i] - x[j] - nb->shift_x[code], dy = y[i] - y[j] - nb->shift_y[code];
     double rmin = rad[i] < rad[j] ? rad[i] : rad[j];
@@ -307,11 +307,10 @@ static void bad_lane(struct force_totals *tot, const struct neighbours *nb, size
 }
 
 static inline __attribute__((always_inline)) void
-mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, const struct pair_law *law, double uniform,
-                     double max_overlap, size_t i0, size_t i1, double *restrict fx, double *restrict fy,
-                     struct force_totals *tot)
+mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
+                     const struct pair_law *law, double uniform, double max_overlap, size_t i0, size_t i1,
+                     double *restrict fx, double *restrict fy, struct force_totals *tot)
 {
-    const struct pair_list *l = &nb->mie;
     const double *x = p->x, *y = p->y, *rad = p->radius;
     const __m512d cut2 = _mm512_set1_pd(law->cutoff2);
     const __m512d c42g = _mm512_set1_pd(42.0 * law->g), kg = _mm512_set1_pd(law->k_factor * law->g);
@@ -369,14 +368,14 @@ mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, con
                 __mmask8 bad = _mm512_mask_cmp_pd_mask(over, s, s_lim, _CMP_GT_OQ);
                 f = _mm512_mask_mul_pd(f, over, kg_u, u);
                 if (bad)
-                    bad_lane(tot, nb, q, i, bad, x, y, rad);
+                    bad_lane(tot, nb, l, q, i, bad, x, y, rad);
             } else if (over) {
                 __m512d rj = _mm512_sub_pd(sigma, ri), d = _mm512_sub_pd(sigma, _mm512_mul_pd(r2, rinv));
                 __mmask8 bad = _mm512_mask_cmp_pd_mask(over, d, _mm512_mul_pd(lim_v, _mm512_min_pd(ri, rj)),
                                                        _CMP_GT_OQ);
                 f = _mm512_mask_mul_pd(f, over, _mm512_div_pd(kg, sigma), u);
                 if (bad)
-                    bad_lane(tot, nb, q, i, bad, x, y, rad);
+                    bad_lane(tot, nb, l, q, i, bad, x, y, rad);
             }
             f = _mm512_maskz_mov_pd(in, f);
             fxi = _mm512_fmadd_pd(f, dx, fxi);
@@ -392,14 +391,14 @@ mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, con
     tot->n_pairs += n_pairs;
 }
 
-static void mie_rows_avx512(const struct particles *p, const struct neighbours *nb, const struct pair_law *law,
-                            double uniform, double max_overlap, size_t i0, size_t i1, double *restrict fx, double *restrict fy,
-                            struct force_totals *tot)
+static void mie_rows_avx512(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
+                            const struct pair_law *law, double uniform, double max_overlap, size_t i0, size_t i1,
+                            double *restrict fx, double *restrict fy, struct force_totals *tot)
 {
     if (uniform > 0)
-        mie_rows_avx512_impl(p, nb, law, uniform, max_overlap, i0, i1, fx, fy, tot);
+        mie_rows_avx512_impl(p, nb, l, law, uniform, max_overlap, i0, i1, fx, fy, tot);
     else
-        mie_rows_avx512_impl(p, nb, law, 0.0, max_overlap, i0, i1, fx, fy, tot);
+        mie_rows_avx512_impl(p, nb, l, law, 0.0, max_overlap, i0, i1, fx, fy, tot);
 }
 /* The common radius of the disks, or 0 when they differ (or there are none):
  * a monodisperse system lets the kernel skip reading the radii. */
@@ -416,15 +415,16 @@ static double uniform_radius(const struct particles *p, int threads)
 }
 #endif
 
-static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
-                         unsigned what, double uniform, size_t i0, size_t i1, double *fx, double *fy, double *fxa,
-                         double *fya, double *pe, double *stiff, struct force_totals *tot)
+/* Rows [i0, i1) of list l (the Mie list or one of its blocks). */
+static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
+                         const struct materials *mt, unsigned what, double uniform, size_t i0, size_t i1, double *fx,
+                         double *fy, double *fxa, double *fya, double *pe, double *stiff, struct force_totals *tot)
 {
     (void)uniform; /* only the AVX-512 kernel uses it */
 #ifdef DEM2D_HAVE_AVX512
     /* one Mie law (one material, or grains with one attracting material) */
     if ((what & 7u) == 0 && mt->one_mie >= 0) {
-        mie_rows_avx512(p, nb, &mt->law[mt->one_mie], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
+        mie_rows_avx512(p, nb, l, &mt->law[mt->one_mie], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
         return;
     }
 #endif
@@ -436,8 +436,9 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
     }
 }
 
-/* The Mie pairs on ws->n_threads threads, rows split so that each has about
- * the same number of pairs. */
+/* The Mie pairs on threads: a list built in blocks on T threads, each
+ * block on the thread of its number; a list in one piece on ws->n_threads
+ * threads, its rows split so that each has about the same number of pairs. */
 static int mie_pairs(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
                      struct forces_ws *ws, struct force_totals *tot)
 {
@@ -451,14 +452,28 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
 #endif
     if (T > 64)
         T = 64;
+    if (nb->n_blocks > 1 && nb->n_blocks <= T)
+        T = nb->n_blocks;
+    else if (nb->n_blocks > 1)
+        T = 1; /* fewer threads than blocks (never, in a run): one thread takes them all */
     if (T == 1 || n < 200) {
-        mie_dispatch(p, nb, mt, what, uniform, 0, n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff, tot);
+        int b;
+        for (b = 0; b < nb->n_blocks; b++) {
+            struct pair_list v;
+            neighbours_block(nb, &nb->mie, b, &v);
+            mie_dispatch(p, nb, &v, mt, what, uniform, nb->n_blocks > 1 ? nb->block_row[b] : 0,
+                         nb->n_blocks > 1 ? nb->block_row[b + 1] : n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff,
+                         tot);
+        }
         return DEM2D_OK;
     }
     if (ws_reserve(ws, n, what) != DEM2D_OK)
         return DEM2D_ERUN;
     bounds[0] = 0;
-    for (t = 1; t < T; t++) {
+    if (nb->n_blocks > 1)
+        memcpy(bounds, nb->block_row, ((size_t)T + 1) * sizeof *bounds);
+    else
+        for (t = 1; t < T; t++) {
         size_t target = nb->mie.n_pairs / (size_t)T * (size_t)t, lo = bounds[t - 1], hi = n;
         while (lo < hi) {
             size_t mid = lo + (hi - lo) / 2;
@@ -467,8 +482,8 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
             else
                 hi = mid;
         }
-        bounds[t] = lo;
-    }
+            bounds[t] = lo;
+        }
     bounds[T] = n;
 #pragma omp parallel num_threads(T)
     {
@@ -493,7 +508,12 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         }
         memset(&part[me], 0, sizeof part[me]);
         part[me].bad_i = part[me].bad_j = -1;
-        mie_dispatch(p, nb, mt, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff, &part[me]);
+        {
+            struct pair_list v;
+            neighbours_block(nb, &nb->mie, nb->n_blocks > 1 ? me : 0, &v);
+            mie_dispatch(p, nb, &v, mt, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff,
+                         &part[me]);
+        }
 #pragma omp barrier
         /* sum the buffers into the particles' arrays, in thread order */
         {
@@ -533,8 +553,8 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
                    const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
                    struct forces_ws *ws, struct force_totals *tot)
 {
-    const struct pair_list *l = &nb->contact;
     size_t i;
+    int b;
     tot->mie = tot->spring = tot->shear = tot->slip = 0;
     tot->n_pairs = 0;
     tot->bad_i = tot->bad_j = -1;
@@ -544,18 +564,23 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
         what &= ~FORCES_ATTRACTIVE;
     if (mie_pairs(p, nb, mt, what, ws, tot) != DEM2D_OK)
         return DEM2D_ERUN;
-    for (i = 0; i < p->n && l->n_pairs > 0; i++) {
-        size_t q;
-        for (q = l->start[i]; q < l->start[i + 1]; q++) {
-            size_t j = l->j[q] & NEIGHBOURS_INDEX_MASK, code = l->j[q] >> NEIGHBOURS_INDEX_BITS;
-            double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
-            double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
-            if (r2 >= sigma * sigma || r2 == 0)
-                continue;
-            tot->n_pairs++;
-            if (contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), ct, dt, i, j, dx, dy, sqrt(r2),
-                             tot) != DEM2D_OK)
-                return DEM2D_ERUN;
+    for (b = 0; b < nb->n_blocks && nb->contact.n_pairs > 0; b++) {
+        struct pair_list v;
+        size_t i0 = nb->n_blocks > 1 ? nb->block_row[b] : 0, i1 = nb->n_blocks > 1 ? nb->block_row[b + 1] : p->n;
+        neighbours_block(nb, &nb->contact, b, &v);
+        for (i = i0; i < i1; i++) {
+            size_t q;
+            for (q = v.start[i]; q < v.start[i + 1]; q++) {
+                size_t j = v.j[q] & NEIGHBOURS_INDEX_MASK, code = v.j[q] >> NEIGHBOURS_INDEX_BITS;
+                double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
+                double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
+                if (r2 >= sigma * sigma || r2 == 0)
+                    continue;
+                tot->n_pairs++;
+                if (contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), ct, dt, i, j, dx, dy,
+                                 sqrt(r2), tot) != DEM2D_OK)
+                    return DEM2D_ERUN;
+            }
         }
     }
     if (!dom->periodic_x || !dom->periodic_y)

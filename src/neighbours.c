@@ -15,7 +15,7 @@ int neighbours_init(struct neighbours *nb, double skin, int threads)
     memset(nb, 0, sizeof *nb);
     nb->skin = skin;
     nb->n_threads = threads;
-    nb->in_place_bytes = (size_t)64 << 20;
+    nb->n_blocks = 1;
     return DEM2D_OK;
 }
 
@@ -89,7 +89,7 @@ static int reserve(struct pair_list *l, size_t n_rows, size_t n_pairs)
         l->start = q;
         l->cap_rows = n_rows + 1;
     }
-    if (n_pairs > l->cap_pairs && l->fill == LIST_GROW) {
+    if (n_pairs > l->cap_pairs) {
         size_t cap = l->cap_pairs ? l->cap_pairs : 1024;
         uint32_t *j;
         while (cap < n_pairs)
@@ -105,15 +105,6 @@ static int reserve(struct pair_list *l, size_t n_rows, size_t n_pairs)
 
 static inline int push(struct pair_list *l, size_t j, int code)
 {
-    if (l->fill != LIST_GROW) {
-        if (l->fill == LIST_FIXED) {
-            if (l->n_pairs == l->cap_pairs)
-                return DEM2D_ERUN; /* the count said otherwise: never happens */
-            l->j[l->n_pairs] = neighbours_entry(j, code);
-        }
-        l->n_pairs++;
-        return DEM2D_OK;
-    }
     if (l->n_pairs == l->cap_pairs && reserve(l, 0, l->n_pairs + 1) != DEM2D_OK)
         return DEM2D_ERUN;
     l->j[l->n_pairs++] = neighbours_entry(j, code);
@@ -128,7 +119,7 @@ static int filter_one_law(struct pair_list *l, const double *x, const double *y,
 {
     if (e <= b)
         return DEM2D_OK;
-    if (l->fill == LIST_GROW && l->n_pairs + (e - b) > l->cap_pairs && reserve(l, 0, l->n_pairs + (e - b)) != DEM2D_OK)
+    if (l->n_pairs + (e - b) > l->cap_pairs && reserve(l, 0, l->n_pairs + (e - b)) != DEM2D_OK)
         return DEM2D_ERUN;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     {
@@ -144,12 +135,8 @@ static int filter_one_law(struct pair_list *l, const double *x, const double *y,
             int got;
             in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ);
             got = __builtin_popcount(in);
-            if (l->fill != LIST_COUNT) {
-                if (l->n_pairs + (size_t)got > l->cap_pairs)
-                    return DEM2D_ERUN; /* a fixed list the count sized: never happens */
-                _mm256_mask_compressstoreu_epi32(
-                    l->j + l->n_pairs, in, _mm256_add_epi32(_mm256_set1_epi32((int)neighbours_entry(b, code)), iota));
-            }
+            _mm256_mask_compressstoreu_epi32(l->j + l->n_pairs, in,
+                                             _mm256_add_epi32(_mm256_set1_epi32((int)neighbours_entry(b, code)), iota));
             l->n_pairs += (size_t)got;
         }
     }
@@ -264,98 +251,6 @@ static int sort_by_cell(struct particles *p, struct cells *c, int T)
     return cells_now_sorted(c, p->n);
 }
 
-/* The lists on T threads; part t builds the rows rows0[t] .. rows0[t+1].
- * Small lists: each thread appends its pairs to its part, and the parts are
- * then copied into the lists. Large ones (over nb->in_place_bytes, 64 MiB,
- * judged from the last build or, for the first, from the density): a second
- * copy would cost more memory than the rest of the run (at a million disks,
- * more than LAMMPS uses in all), so each thread first only counts its pairs,
- * the counts give each its offset, and each then fills its share of the
- * lists in place: the filter runs twice, the pairs are stored once. Both
- * ways give the same lists. */
-static int build_rows_multi(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
-                            const struct domain_params *dom, size_t i0, size_t i1, struct pair_list *mie,
-                            struct pair_list *con);
-
-/* multi: thread t builds the rows of particles bounds[t] .. bounds[t + 1]
- * by size class; else those of cells bounds[t] .. bounds[t + 1]. */
-static int build_threads(struct neighbours *nb, const struct particles *p, const struct cells *c,
-                         const struct materials *mt, const struct domain_params *dom, const size_t *bounds, int T,
-                         int multi, double expected_pairs)
-{
-    size_t off_m[65], off_c[65], rows0[65];
-    int t, pass, failed = 0;
-    /* the previous build's size predicts this one's */
-    double pairs = nb->n_builds ? (double)(nb->mie.n_pairs + nb->contact.n_pairs) : expected_pairs;
-    int in_place = pairs * (double)sizeof(uint32_t) > (double)nb->in_place_bytes;
-    for (t = 0; t <= T; t++)
-        rows0[t] = multi ? bounds[t] : c->start[bounds[t]];
-    for (pass = 0; pass < 2 && !failed; pass++) {
-        if (pass == 1) {
-            off_m[0] = off_c[0] = 0;
-            for (t = 0; t < T; t++) {
-                off_m[t + 1] = off_m[t] + nb->parts[2 * t].n_pairs;
-                off_c[t + 1] = off_c[t] + nb->parts[2 * t + 1].n_pairs;
-            }
-            if (reserve(&nb->mie, rows0[T], off_m[T]) != DEM2D_OK ||
-                reserve(&nb->contact, rows0[T], off_c[T]) != DEM2D_OK)
-                return DEM2D_ERUN;
-        }
-#pragma omp parallel for num_threads(T) schedule(static, 1) reduction(| : failed)
-        for (t = 0; t < T; t++) {
-            struct pair_list *pm = &nb->parts[2 * t], *pc = &nb->parts[2 * t + 1];
-            size_t count_m = pm->n_pairs, count_c = pc->n_pairs, r, rows = rows0[t + 1] - rows0[t];
-            uint32_t *own_m = pm->j, *own_c = pc->j;
-            size_t own_cap_m = pm->cap_pairs, own_cap_c = pc->cap_pairs;
-            if (pass == 0) {
-                pm->fill = pc->fill = in_place ? LIST_COUNT : LIST_GROW;
-                failed |= (multi ? build_rows_multi(nb, p, mt, dom, bounds[t], bounds[t + 1], pm, pc)
-                                 : build_rows(nb, p, c, mt, dom, bounds[t], bounds[t + 1], pm, pc)) != DEM2D_OK;
-                continue;
-            }
-            if (in_place) {
-                /* the parts keep their own row starts; their pairs go straight into the lists */
-                pm->fill = pc->fill = LIST_FIXED;
-                pm->j = nb->mie.j + off_m[t];
-                pc->j = nb->contact.j + off_c[t];
-                pm->cap_pairs = count_m;
-                pc->cap_pairs = count_c;
-                failed |= (multi ? build_rows_multi(nb, p, mt, dom, bounds[t], bounds[t + 1], pm, pc)
-                                 : build_rows(nb, p, c, mt, dom, bounds[t], bounds[t + 1], pm, pc)) != DEM2D_OK;
-                failed |= pm->n_pairs != count_m || pc->n_pairs != count_c;
-                pm->j = own_m;
-                pc->j = own_c;
-                pm->cap_pairs = own_cap_m;
-                pc->cap_pairs = own_cap_c;
-                pm->fill = pc->fill = LIST_GROW;
-            } else {
-                if (count_m)
-                    memcpy(nb->mie.j + off_m[t], pm->j, count_m * sizeof *pm->j);
-                if (count_c)
-                    memcpy(nb->contact.j + off_c[t], pc->j, count_c * sizeof *pc->j);
-            }
-            for (r = 0; r < rows; r++) {
-                nb->mie.start[rows0[t] + r] = off_m[t] + pm->start[r];
-                nb->contact.start[rows0[t] + r] = off_c[t] + pc->start[r];
-            }
-        }
-    }
-    if (failed)
-        return DEM2D_ERUN;
-    if (in_place)
-        for (t = 0; t < 2 * T; t++) {
-            /* what an earlier small build left in the parts is not needed again soon */
-            free(nb->parts[t].j);
-            nb->parts[t].j = NULL;
-            nb->parts[t].cap_pairs = 0;
-        }
-    nb->mie.n_pairs = off_m[T];
-    nb->contact.n_pairs = off_c[T];
-    nb->mie.start[rows0[T]] = off_m[T];
-    nb->contact.start[rows0[T]] = off_c[T];
-    return DEM2D_OK;
-}
-
 /* Cells per interaction range for n particles over the box: 2 (13 cells of
  * a quarter of the area in the half stencil, a third fewer candidates) where
  * such a cell holds at least 2 particles on average, else 1 (5 cells): below
@@ -367,6 +262,58 @@ static int grid_sub(size_t n, const struct domain_params *dom, double range)
 {
     double area = (dom->xmax - dom->xmin) * (dom->ymax - dom->ymin);
     return area > 0 && (double)n * 0.25 * range * range / area >= 2.0 ? 2 : 1;
+}
+
+/* The lists on T threads, left in T blocks: thread t builds the rows
+ * rows0[t] .. rows0[t + 1] into its part of the pairs, and their starts
+ * straight into the shared start arrays (from index rows0[t] + t on). The
+ * force loop then reads each block where it was built: the pairs are
+ * stored once and never copied, and nothing is counted twice. */
+static int build_rows_multi(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
+                            const struct domain_params *dom, size_t i0, size_t i1, struct pair_list *mie,
+                            struct pair_list *con);
+
+/* multi: thread t builds the rows of particles bounds[t] .. bounds[t + 1]
+ * by size class; else those of cells bounds[t] .. bounds[t + 1]. */
+static int build_threads(struct neighbours *nb, const struct particles *p, const struct cells *c,
+                         const struct materials *mt, const struct domain_params *dom, const size_t *bounds, int T,
+                         int multi)
+{
+    size_t rows0[65];
+    int t, failed = 0;
+    for (t = 0; t <= T; t++)
+        rows0[t] = multi ? bounds[t] : c->start[bounds[t]];
+    if (reserve(&nb->mie, rows0[T] + (size_t)T - 1, 0) != DEM2D_OK ||
+        reserve(&nb->contact, rows0[T] + (size_t)T - 1, 0) != DEM2D_OK)
+        return DEM2D_ERUN;
+#pragma omp parallel for num_threads(T) schedule(static, 1) reduction(| : failed)
+    for (t = 0; t < T; t++) {
+        struct pair_list *pm = &nb->parts[2 * t], *pc = &nb->parts[2 * t + 1];
+        size_t rows = rows0[t + 1] - rows0[t];
+        /* the block's starts are a window of the shared arrays, sized so that
+         * reserve() never reallocates them */
+        free(pm->start);
+        free(pc->start);
+        pm->start = nb->mie.start + rows0[t] + (size_t)t;
+        pc->start = nb->contact.start + rows0[t] + (size_t)t;
+        pm->cap_rows = pc->cap_rows = rows + 1;
+        failed |= (multi ? build_rows_multi(nb, p, mt, dom, bounds[t], bounds[t + 1], pm, pc)
+                         : build_rows(nb, p, c, mt, dom, bounds[t], bounds[t + 1], pm, pc)) != DEM2D_OK;
+        pm->start = pc->start = NULL;
+        pm->cap_rows = pc->cap_rows = 0;
+    }
+    if (failed)
+        return DEM2D_ERUN;
+    nb->n_blocks = T;
+    nb->mie.n_pairs = nb->contact.n_pairs = 0;
+    for (t = 0; t <= T; t++) {
+        nb->block_row[t] = rows0[t];
+        if (t < T) {
+            nb->mie.n_pairs += nb->parts[2 * t].n_pairs;
+            nb->contact.n_pairs += nb->parts[2 * t + 1].n_pairs;
+        }
+    }
+    return DEM2D_OK;
 }
 
 /* ---------------------------------------------------------- size classes */
@@ -650,7 +597,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
                      const struct domain_params *dom)
 {
     size_t i, n = p->n, bounds[65];
-    double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin, expected;
+    double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
     int ix, iy, t, T = nb->n_threads > 64 ? 64 : nb->n_threads < 1 ? 1 : nb->n_threads, multi;
 
     if (range < 0)
@@ -696,11 +643,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         nb->any_rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
     if (T > 1 && n < 200)
         T = 1;
-    {
-        /* half the disks within reach at the mean density (an upper bound when sizes differ) */
-        double reach = range + nb->skin;
-        expected = 0.5 * (double)n * DEM2D_PI * reach * reach * (double)n / (lx * ly);
-    }
+    nb->n_blocks = 1;
     if (multi) {
         if (T == 1 || n < 200) {
             if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->mie, &nb->contact) != DEM2D_OK)
@@ -709,7 +652,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         }
         for (t = 0; t <= T; t++)
             bounds[t] = t == T ? n : n / (size_t)T * (size_t)t;
-        if (ensure_parts(nb, T) != DEM2D_OK || build_threads(nb, p, c, mt, dom, bounds, T, 1, expected) != DEM2D_OK)
+        if (ensure_parts(nb, T) != DEM2D_OK || build_threads(nb, p, c, mt, dom, bounds, T, 1) != DEM2D_OK)
             return DEM2D_ERUN;
         return finish(nb, p);
     }
@@ -726,7 +669,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
             return DEM2D_ERUN;
     } else {
-        if (ensure_parts(nb, T) != DEM2D_OK || build_threads(nb, p, c, mt, dom, bounds, T, 0, expected) != DEM2D_OK)
+        if (ensure_parts(nb, T) != DEM2D_OK || build_threads(nb, p, c, mt, dom, bounds, T, 0) != DEM2D_OK)
             return DEM2D_ERUN;
     }
     return finish(nb, p);
@@ -770,6 +713,10 @@ static int finish(struct neighbours *nb, const struct particles *p)
     memcpy(nb->y0, p->y, n * sizeof *p->y);
     memcpy(nb->r0, p->radius, n * sizeof *p->radius);
     nb->n = n;
+    if (nb->n_blocks <= 1) {
+        nb->block_row[0] = 0;
+        nb->block_row[1] = n;
+    }
     nb->n_builds++;
     return DEM2D_OK;
 }

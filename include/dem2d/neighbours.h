@@ -25,15 +25,10 @@
  * the entries [start[i], start[i+1]), each the index of j in the low 28
  * bits and its image shift code (0..8) in the high 4: 4 bytes a pair. */
 struct pair_list {
-    size_t *start;     /**< n + 1 */
+    size_t *start;     /**< n + 1 (n + blocks: see struct neighbours) */
     uint32_t *j;
     size_t n_pairs, cap_pairs, cap_rows;
-    int fill;          /**< how pairs are stored: LIST_GROW, LIST_COUNT or LIST_FIXED */
 };
-
-#define LIST_GROW 0    /**< append, growing j as needed */
-#define LIST_COUNT 1   /**< only count the pairs (j is not touched) */
-#define LIST_FIXED 2   /**< append into j, which an earlier count sized exactly */
 
 #define NEIGHBOURS_INDEX_BITS 28
 #define NEIGHBOURS_INDEX_MASK ((1u << NEIGHBOURS_INDEX_BITS) - 1u)
@@ -65,15 +60,33 @@ struct neighbours {
     double max_cutoff_factor;
     long n_builds;
     int n_threads;               /**< threads that build the lists */
-    size_t in_place_bytes;       /**< lists expected larger than this are built by several threads in
-                                      place (counted, then filled) rather than copied from parts */
     int any_rigid;               /**< some particle belongs to a prescribed group */
+    /* Lists built on several threads stay in the threads' blocks (no copy,
+     * no counting pass): block b holds the rows of particles block_row[b] ..
+     * block_row[b + 1], its pairs in parts[2 b] (Mie) and parts[2 b + 1]
+     * (contact), its row starts in mie.start and contact.start from index
+     * block_row[b] + b on (each block has its own end entry). With one
+     * block, mie.j and contact.j hold the pairs. mie.n_pairs and
+     * contact.n_pairs are the totals either way. */
+    int n_blocks;
+    size_t block_row[65];
     struct pair_list *parts;     /**< per thread: Mie, contact */
     int n_parts;
     struct size_class *classes;  /**< with radii spread over more than a factor of 4 */
     int n_classes;
     double *reach;               /**< n_classes^2: interaction range between two classes [m] */
 };
+
+/** Block b of list l (&nb->mie or &nb->contact) as a list of its own: the
+ * neighbours of particle i of the block are v->j[v->start[i] .. v->start[i + 1]). */
+static inline void neighbours_block(const struct neighbours *nb, const struct pair_list *l, int b,
+                                    struct pair_list *v)
+{
+    v->start = l->start + b;
+    v->j = nb->n_blocks > 1 ? nb->parts[2 * b + (l == &nb->contact)].j : l->j;
+    v->n_pairs = nb->n_blocks > 1 ? nb->parts[2 * b + (l == &nb->contact)].n_pairs : l->n_pairs;
+    v->cap_pairs = v->cap_rows = 0;
+}
 
 int neighbours_init(struct neighbours *nb, double skin, int threads);
 void neighbours_free(struct neighbours *nb);

@@ -144,6 +144,22 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     }
     CHECK(dfmax <= 1e-12 * fmax, "%s: forces-only kernel differs by %g of the largest force", label, dfmax / fmax);
     CHECK(tot.n_pairs == (long)n_ref, "%s: forces only: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
+    {
+        /* and on two threads (a list built in two blocks: each on its own thread) */
+        struct forces_ws ws;
+        forces_ws_init(&ws, 2);
+        forces_clear(p, 0);
+        CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &ws, &tot) == DEM2D_OK, "%s: forces on two threads", label);
+        dfmax = 0;
+        for (i = 0; i < n; i++) {
+            double err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
+            dfmax = err > dfmax ? err : dfmax;
+        }
+        CHECK(dfmax <= 1e-12 * fmax, "%s: forces on two threads differ by %g of the largest force", label,
+              dfmax / fmax);
+        CHECK(tot.n_pairs == (long)n_ref, "%s: two threads: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
+        forces_ws_free(&ws);
+    }
     fmax = dfmax = 0;
     forces_clear(p, FORCES_ENERGY);
     CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, NULL, &tot) == DEM2D_OK, "%s: forces", label);
@@ -234,16 +250,28 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         snprintf(what, sizeof what, "%s, list on two threads", label);
         compare_forces(what, &p, &nb2, &mt, &d);
         neighbours_free(&nb2);
-        /* and built in place (counted, then filled), as large lists are */
+        /* the two threads' blocks hold, row by row, the list built on one thread */
         neighbours_init(&nb2, skin, 2);
-        nb2.in_place_bytes = 0;
-        CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on two threads in place", label);
-        CHECK(nb2.mie.n_pairs == n_mie && nb2.contact.n_pairs == n_con,
-              "%s: %zu pairs on two threads in place, %zu on one", label, nb2.mie.n_pairs, n_mie);
-        CHECK(nb2.mie.n_pairs == 0 || memcmp(nb2.mie.j, nb.mie.j, n_mie * sizeof *nb.mie.j) == 0,
-              "%s: the in-place list differs from the one built on one thread", label);
-        snprintf(what, sizeof what, "%s, list on two threads in place", label);
-        compare_forces(what, &p, &nb2, &mt, &d);
+        CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on two threads, again", label);
+        /* (under 200 disks the list is built on one thread) */
+        CHECK(nb2.n_blocks == (n < 200 ? 1 : 2), "%s: %d blocks on two threads", label, nb2.n_blocks);
+        {
+            size_t rows_differ = 0;
+            int b, kind;
+            for (kind = 0; kind < 2; kind++)
+                for (b = 0; b < nb2.n_blocks; b++) {
+                    const struct pair_list *one = kind ? &nb.contact : &nb.mie;
+                    struct pair_list v;
+                    neighbours_block(&nb2, kind ? &nb2.contact : &nb2.mie, b, &v);
+                    for (i = nb2.block_row[b]; i < nb2.block_row[b + 1]; i++) {
+                        size_t len = v.start[i + 1] - v.start[i];
+                        rows_differ += len != one->start[i + 1] - one->start[i] ||
+                                       (len && memcmp(v.j + v.start[i], one->j + one->start[i], len * sizeof *v.j));
+                    }
+                }
+            CHECK(rows_differ == 0 && nb2.block_row[0] == 0 && nb2.block_row[nb2.n_blocks] == n,
+                  "%s: %zu rows of the blocks differ from the list built on one thread", label, rows_differ);
+        }
         neighbours_free(&nb2);
         CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
     }
