@@ -229,13 +229,15 @@ int neighbours_wrapped(const struct particles *p, const struct domain_params *do
 
 /* The grid c of particles now permuted into its order: the same cells, with
  * consecutive particles (the starts stay, the order becomes the identity). */
-static int cells_now_sorted(struct cells *c, size_t n)
+static int cells_now_sorted(struct cells *c, size_t n, int T)
 {
     size_t k, *cell = util_calloc(n, sizeof *cell);
     if (!cell)
         return DEM2D_ERUN;
+#pragma omp parallel for num_threads(T) schedule(static) if (n > 10000)
     for (k = 0; k < n; k++)
         cell[k] = c->cell_of[c->order[k]];
+#pragma omp parallel for num_threads(T) schedule(static) if (n > 10000)
     for (k = 0; k < n; k++) {
         c->cell_of[k] = cell[k];
         c->order[k] = k;
@@ -248,7 +250,7 @@ static int sort_by_cell(struct particles *p, struct cells *c, int T)
 {
     if (particles_permute(p, c->order, T) != DEM2D_OK)
         return DEM2D_ERUN;
-    return cells_now_sorted(c, p->n);
+    return cells_now_sorted(c, p->n, T);
 }
 
 /* Cells per interaction range for n particles over the box: 2 (13 cells of
@@ -426,7 +428,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
     free(perm);
     for (c = 0; c < K; c++)
         if (nb->classes[c].end > nb->classes[c].begin &&
-            cells_now_sorted(&nb->classes[c].grid, nb->classes[c].end - nb->classes[c].begin) != DEM2D_OK)
+            cells_now_sorted(&nb->classes[c].grid, nb->classes[c].end - nb->classes[c].begin, T) != DEM2D_OK)
             return DEM2D_ERUN;
     return DEM2D_OK;
 }
@@ -638,9 +640,13 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
             nb->shift_y[(ix + 1) + 3 * (iy + 1)] = iy * ly;
         }
     nb->max_cutoff_factor = mt->max_cutoff_factor;
-    nb->any_rigid = 0;
-    for (i = 0; i < n && !nb->any_rigid; i++)
-        nb->any_rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
+    {
+        int rigid = 0;
+#pragma omp parallel for num_threads(T) schedule(static) reduction(| : rigid) if (n > 10000)
+        for (i = 0; i < n; i++)
+            rigid |= p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
+        nb->any_rigid = rigid;
+    }
     if (T > 1 && n < 200)
         T = 1;
     nb->n_blocks = 1;
@@ -709,9 +715,15 @@ static int finish(struct neighbours *nb, const struct particles *p)
         nb->r0 = r0;
         nb->cap = n;
     }
-    memcpy(nb->x0, p->x, n * sizeof *p->x);
-    memcpy(nb->y0, p->y, n * sizeof *p->y);
-    memcpy(nb->r0, p->radius, n * sizeof *p->radius);
+    {
+        size_t i;
+#pragma omp parallel for num_threads(nb->n_threads < 1 ? 1 : nb->n_threads) schedule(static) if (n > 10000)
+        for (i = 0; i < n; i++) {
+            nb->x0[i] = p->x[i];
+            nb->y0[i] = p->y[i];
+            nb->r0[i] = p->radius[i];
+        }
+    }
     nb->n = n;
     if (nb->n_blocks <= 1) {
         nb->block_row[0] = 0;
