@@ -178,9 +178,8 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
  * j go to fx, fy (and fxa, fya, pe, stiff), which may be a thread's buffers. */
 static inline void mie_rows(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
                             const struct materials *mt, const unsigned what, const int one_law, size_t i0, size_t i1,
-                            double *restrict fx,
-                            double *restrict fy, double *restrict fxa, double *restrict fya, double *restrict pe,
-                            double *restrict stiff, struct force_totals *tot)
+                            double *restrict fx, double *restrict fy, double *restrict fxa, double *restrict fya,
+                            double *restrict pe, double *restrict stiff, struct force_totals *tot)
 {
     const double *restrict x = p->x, *restrict y = p->y, *restrict rad = p->radius;
     const int32_t *restrict mat = p->material;
@@ -443,7 +442,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
                      struct forces_ws *ws, struct force_totals *tot)
 {
     int T = ws ? ws->n_threads : 1, t;
-    size_t n = p->n, bounds[65];
+    size_t n = p->n, bounds[65], reach[64][4];
     struct force_totals part[64];
     double uniform = 0; /* a monodisperse system, for the AVX-512 kernel */
 #ifdef DEM2D_HAVE_AVX512
@@ -461,15 +460,21 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         for (b = 0; b < nb->n_blocks; b++) {
             struct pair_list v;
             neighbours_block(nb, &nb->mie, b, &v);
-            mie_dispatch(p, nb, &v, mt, what, uniform, nb->n_blocks > 1 ? nb->block_row[b] : 0,
-                         nb->n_blocks > 1 ? nb->block_row[b + 1] : n, p->fx, p->fy, p->fxa, p->fya, p->pe, p->stiff,
-                         tot);
+            mie_dispatch(p, nb, &v, mt, what, uniform, nb->block_row[b], nb->block_row[b + 1], p->fx, p->fy, p->fxa,
+                         p->fya, p->pe, p->stiff, tot);
         }
         return DEM2D_OK;
     }
     if (ws_reserve(ws, n, what) != DEM2D_OK)
         return DEM2D_ERUN;
     bounds[0] = 0;
+    for (t = 0; t < T; t++) {
+        /* the particles thread t's rows can change: the whole range for a list in one piece */
+        reach[t][0] = nb->n_blocks > 1 ? nb->block_reach[t][0] : 0;
+        reach[t][1] = nb->n_blocks > 1 ? nb->block_reach[t][1] : n;
+        reach[t][2] = nb->n_blocks > 1 ? nb->block_reach[t][2] : 0;
+        reach[t][3] = nb->n_blocks > 1 ? nb->block_reach[t][3] : 0;
+    }
     if (nb->n_blocks > 1)
         memcpy(bounds, nb->block_row, ((size_t)T + 1) * sizeof *bounds);
     else
@@ -495,16 +500,24 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         double *pe = WS(4, p->pe), *stiff = WS(5, p->stiff);
 #undef WS
         if (me) {
-            memset(fx, 0, n * sizeof *fx);
-            memset(fy, 0, n * sizeof *fy);
-            if (what & FORCES_ATTRACTIVE) {
-                memset(fxa, 0, n * sizeof *fxa);
-                memset(fya, 0, n * sizeof *fya);
+            /* only the particles this thread's rows can reach (with blocks: about
+             * 1 / T of them and the rows next to them) */
+            int w;
+            for (w = 0; w < 2; w++) {
+                size_t b = reach[me][2 * w], e = reach[me][2 * w + 1], len = (e - b) * sizeof(double);
+                if (e <= b)
+                    continue;
+                memset(fx + b, 0, len);
+                memset(fy + b, 0, len);
+                if (what & FORCES_ATTRACTIVE) {
+                    memset(fxa + b, 0, len);
+                    memset(fya + b, 0, len);
+                }
+                if (what & FORCES_ENERGY)
+                    memset(pe + b, 0, len);
+                if (what & FORCES_STIFFNESS)
+                    memset(stiff + b, 0, len);
             }
-            if (what & FORCES_ENERGY)
-                memset(pe, 0, n * sizeof *pe);
-            if (what & FORCES_STIFFNESS)
-                memset(stiff, 0, n * sizeof *stiff);
         }
         memset(&part[me], 0, sizeof part[me]);
         part[me].bad_i = part[me].bad_j = -1;
@@ -515,24 +528,28 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
                          &part[me]);
         }
 #pragma omp barrier
-        /* sum the buffers into the particles' arrays, in thread order */
+        /* sum the buffers into the particles' arrays, in thread order (each
+         * particle's sum: thread 0's part, then 1's, 2's, ...) */
         {
             size_t i, c = ws->cap;
-            int u;
+            int u, w;
+            for (u = 1; u < T; u++)
+                for (w = 0; w < 2; w++) {
+                    size_t b = reach[u][2 * w], e = reach[u][2 * w + 1];
 #pragma omp for schedule(static)
-            for (i = 0; i < n; i++)
-                for (u = 1; u < T; u++) {
-                    size_t q = (size_t)(u - 1) * c + i;
-                    p->fx[i] += ws->buf[0][q];
-                    p->fy[i] += ws->buf[1][q];
-                    if (what & FORCES_ATTRACTIVE) {
-                        p->fxa[i] += ws->buf[2][q];
-                        p->fya[i] += ws->buf[3][q];
+                    for (i = b; i < e; i++) {
+                        size_t q = (size_t)(u - 1) * c + i;
+                        p->fx[i] += ws->buf[0][q];
+                        p->fy[i] += ws->buf[1][q];
+                        if (what & FORCES_ATTRACTIVE) {
+                            p->fxa[i] += ws->buf[2][q];
+                            p->fya[i] += ws->buf[3][q];
+                        }
+                        if (what & FORCES_ENERGY)
+                            p->pe[i] += ws->buf[4][q];
+                        if (what & FORCES_STIFFNESS)
+                            p->stiff[i] += ws->buf[5][q];
                     }
-                    if (what & FORCES_ENERGY)
-                        p->pe[i] += ws->buf[4][q];
-                    if (what & FORCES_STIFFNESS)
-                        p->stiff[i] += ws->buf[5][q];
                 }
         }
     }
@@ -566,9 +583,8 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
         return DEM2D_ERUN;
     for (b = 0; b < nb->n_blocks && nb->contact.n_pairs > 0; b++) {
         struct pair_list v;
-        size_t i0 = nb->n_blocks > 1 ? nb->block_row[b] : 0, i1 = nb->n_blocks > 1 ? nb->block_row[b + 1] : p->n;
         neighbours_block(nb, &nb->contact, b, &v);
-        for (i = i0; i < i1; i++) {
+        for (i = nb->block_row[b]; i < nb->block_row[b + 1]; i++) {
             size_t q;
             for (q = v.start[i]; q < v.start[i + 1]; q++) {
                 size_t j = v.j[q] & NEIGHBOURS_INDEX_MASK, code = v.j[q] >> NEIGHBOURS_INDEX_BITS;

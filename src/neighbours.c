@@ -306,6 +306,27 @@ static int build_threads(struct neighbours *nb, const struct particles *p, const
     }
     if (failed)
         return DEM2D_ERUN;
+    for (t = 0; t < T; t++) {
+        size_t *r = nb->block_reach[t];
+        r[0] = 0;
+        r[1] = rows0[T];
+        r[2] = r[3] = 0;
+        if (!multi && !c->brute && bounds[t + 1] > bounds[t]) {
+            /* the half stencil reaches sub rows of cells up, and along x at most to
+             * the ends of those rows; past the top edge it wraps to the first rows */
+            size_t nx = (size_t)c->nx, row0 = bounds[t] / nx, row1 = (bounds[t + 1] - 1) / nx;
+            size_t up = (row1 + (size_t)c->sub + 1) * nx;
+            r[0] = c->start[row0 * nx];
+            r[1] = c->start[up < c->n_cells ? up : c->n_cells];
+            if (c->periodic_y && row1 + (size_t)c->sub >= (size_t)c->ny) {
+                r[3] = c->start[(size_t)c->sub * nx];
+                if (r[3] >= r[0]) { /* they meet: one range */
+                    r[0] = 0;
+                    r[3] = 0;
+                }
+            }
+        }
+    }
     nb->n_blocks = T;
     nb->mie.n_pairs = nb->contact.n_pairs = 0;
     for (t = 0; t <= T; t++) {

@@ -66,10 +66,12 @@ struct neighbours {
      * block_row[b + 1], its pairs in parts[2 b] (Mie) and parts[2 b + 1]
      * (contact), its row starts in mie.start and contact.start from index
      * block_row[b] + b on (each block has its own end entry). With one
-     * block, mie.j and contact.j hold the pairs. mie.n_pairs and
-     * contact.n_pairs are the totals either way. */
+     * block (block_row 0, n), mie.j and contact.j hold the pairs.
+     * mie.n_pairs and contact.n_pairs are the totals either way. */
     int n_blocks;
     size_t block_row[65];
+    size_t block_reach[64][4];   /**< the particles whose forces block b can change: [r[0], r[1]) and
+                                      [r[2], r[3]) (the rows a periodic edge wraps to; often empty) */
     struct pair_list *parts;     /**< per thread: Mie, contact */
     int n_parts;
     struct size_class *classes;  /**< with radii spread over more than a factor of 4 */

@@ -145,19 +145,19 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     CHECK(dfmax <= 1e-12 * fmax, "%s: forces-only kernel differs by %g of the largest force", label, dfmax / fmax);
     CHECK(tot.n_pairs == (long)n_ref, "%s: forces only: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
     {
-        /* and on two threads (a list built in two blocks: each on its own thread) */
+        /* and on threads (a list built in blocks: each on its own thread; else two) */
         struct forces_ws ws;
-        forces_ws_init(&ws, 2);
+        forces_ws_init(&ws, nb->n_blocks > 1 ? nb->n_blocks : 2);
         forces_clear(p, 0);
-        CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &ws, &tot) == DEM2D_OK, "%s: forces on two threads", label);
+        CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &ws, &tot) == DEM2D_OK, "%s: forces on threads", label);
         dfmax = 0;
         for (i = 0; i < n; i++) {
             double err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
             dfmax = err > dfmax ? err : dfmax;
         }
-        CHECK(dfmax <= 1e-12 * fmax, "%s: forces on two threads differ by %g of the largest force", label,
-              dfmax / fmax);
-        CHECK(tot.n_pairs == (long)n_ref, "%s: two threads: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
+        CHECK(dfmax <= 1e-12 * fmax, "%s: forces on %d threads differ by %g of the largest force", label,
+              ws.n_threads, dfmax / fmax);
+        CHECK(tot.n_pairs == (long)n_ref, "%s: threads: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
         forces_ws_free(&ws);
     }
     fmax = dfmax = 0;
@@ -272,6 +272,12 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
             CHECK(rows_differ == 0 && nb2.block_row[0] == 0 && nb2.block_row[nb2.n_blocks] == n,
                   "%s: %zu rows of the blocks differ from the list built on one thread", label, rows_differ);
         }
+        neighbours_free(&nb2);
+        /* three blocks: the middle one's forces reach the rows above and below it */
+        neighbours_init(&nb2, skin, 3);
+        CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on three threads", label);
+        snprintf(what, sizeof what, "%s, list on three threads", label);
+        compare_forces(what, &p, &nb2, &mt, &d);
         neighbours_free(&nb2);
         CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
     }
