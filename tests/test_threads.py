@@ -36,3 +36,75 @@ def test_other_thread_counts_agree_to_rounding(run_dem2d, tmp_path):
     np.testing.assert_allclose(two["x"], one["x"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(two["vx"], one["vx"], rtol=0, atol=1e-9 * np.abs(one["vx"]).max())
     np.testing.assert_allclose(e2["total"], e1["total"], rtol=1e-10)
+
+
+# grains with hydrate disks ten times smaller: size classes (a grid each),
+# frictional contacts with history, the vectorised kick with contact damping
+MIX = """\
+[run]
+steps = 200
+dt = 0.002
+seed = 5
+threads = {threads}
+max_overlap = 0
+
+[domain]
+xmin = 0.0
+xmax = 12.0
+ymin = 0.0
+ymax = 12.0
+periodic_x = true
+periodic_y = true
+
+[material.grain]
+density = 2650.0
+attraction = false
+kn = 100000.0
+ks = 50000.0
+friction = 0.3
+normal_damping = 0.1
+
+[material.hydrate]
+density = 920.0
+gamma = 0.078
+cutoff_factor = 3.0
+
+[particles.grains]
+generator = random
+material = grain
+radius_min = 0.4
+radius_max = 0.6
+count = 60
+kinetic_energy = 0.5
+
+[particles.hydrate]
+generator = random
+material = hydrate
+radius_min = 0.045
+radius_max = 0.055
+count = 2500
+kinetic_energy = 0.002
+
+[output]
+snapshot_every = 0
+log_every = 50
+"""
+
+
+def run_mix(run_dem2d, tmp_path, name, threads):
+    (tmp_path / f"{name}.ini").write_text(MIX.format(threads=threads))
+    res = run_dem2d([tmp_path / f"{name}.ini", "-o", name, "--quiet"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    return read_snapshot(list_snapshots(tmp_path / name)[-1]).particles, read_energy(tmp_path / name)
+
+
+def test_grains_with_hydrate_same_thread_count_is_bit_identical(run_dem2d, tmp_path):
+    a, ea = run_mix(run_dem2d, tmp_path, "a", 2)
+    b, eb = run_mix(run_dem2d, tmp_path, "b", 2)
+    assert len(a["x"]) == 2560
+    # contacts act: grains turn, the contact damping and friction dissipate
+    assert np.abs(a["omega"]).max() > 0
+    assert ea["dissipated_contact"][-1] > 0 and ea["dissipated_slip"][-1] > 0
+    for key in ("x", "y", "vx", "vy", "fx", "fy", "omega"):
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    np.testing.assert_array_equal(ea["total"], eb["total"])
