@@ -467,28 +467,28 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     }
     if (ws_reserve(ws, n, what) != DEM2D_OK)
         return DEM2D_ERUN;
-    bounds[0] = 0;
-    for (t = 0; t < T; t++) {
-        /* the particles thread t's rows can change: the whole range for a list in one piece */
-        reach[t][0] = nb->n_blocks > 1 ? nb->block_reach[t][0] : 0;
-        reach[t][1] = nb->n_blocks > 1 ? nb->block_reach[t][1] : n;
-        reach[t][2] = nb->n_blocks > 1 ? nb->block_reach[t][2] : 0;
-        reach[t][3] = nb->n_blocks > 1 ? nb->block_reach[t][3] : 0;
-    }
-    if (nb->n_blocks > 1)
+    /* the particles thread t's rows can change: for a list in one piece, all of them */
+    if (nb->n_blocks > 1) {
         memcpy(bounds, nb->block_row, ((size_t)T + 1) * sizeof *bounds);
-    else
+        memcpy(reach, nb->block_reach, (size_t)T * sizeof *reach);
+    } else {
+        bounds[0] = 0;
         for (t = 1; t < T; t++) {
-        size_t target = nb->mie.n_pairs / (size_t)T * (size_t)t, lo = bounds[t - 1], hi = n;
-        while (lo < hi) {
-            size_t mid = lo + (hi - lo) / 2;
-            if (nb->mie.start[mid] < target)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
+            size_t target = nb->mie.n_pairs / (size_t)T * (size_t)t, lo = bounds[t - 1], hi = n;
+            while (lo < hi) {
+                size_t mid = lo + (hi - lo) / 2;
+                if (nb->mie.start[mid] < target)
+                    lo = mid + 1;
+                else
+                    hi = mid;
+            }
             bounds[t] = lo;
         }
+        for (t = 0; t < T; t++) {
+            reach[t][0] = reach[t][2] = reach[t][3] = 0;
+            reach[t][1] = n;
+        }
+    }
     bounds[T] = n;
 #pragma omp parallel num_threads(T)
     {
@@ -504,9 +504,10 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
              * 1 / T of them and the rows next to them) */
             int w;
             for (w = 0; w < 2; w++) {
-                size_t b = reach[me][2 * w], e = reach[me][2 * w + 1], len = (e - b) * sizeof(double);
+                size_t b = reach[me][2 * w], e = reach[me][2 * w + 1], len;
                 if (e <= b)
                     continue;
+                len = (e - b) * sizeof(double);
                 memset(fx + b, 0, len);
                 memset(fy + b, 0, len);
                 if (what & FORCES_ATTRACTIVE) {

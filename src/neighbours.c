@@ -111,6 +111,12 @@ static inline int push(struct pair_list *l, size_t j, int code)
     return DEM2D_OK;
 }
 
+/* The code of the image shift (sx, sy) of the second particle: (ix + 1) + 3 (iy + 1). */
+static inline int image_code(double sx, double sy)
+{
+    return ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : sy < 0 ? -1 : 0) + 1);
+}
+
 /* One law, no rigid groups, particles sorted (a cell's particles are the
  * consecutive indices b .. e): append to l every j of [b, e) within reach of
  * (xi, yi). Eight candidates at a time with AVX-512 where it is built in. */
@@ -183,7 +189,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                 /* the image of j is at x_j + shift: x_i - (x_j + shift) = (x_i - s) - x_j */
                 xi = x[i] - sx;
                 yi = y[i] - sy;
-                code = ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : 0) + 1);
+                code = image_code(sx, sy);
                 if (one) {
                     if (one->kind != PAIR_NONE &&
                         filter_one_law(one_list, x, y, rad, xi, yi, ri, one->cutoff_factor, skin,
@@ -266,16 +272,16 @@ static int grid_sub(size_t n, const struct domain_params *dom, double range)
     return area > 0 && (double)n * 0.25 * range * range / area >= 2.0 ? 2 : 1;
 }
 
-/* The lists on T threads, left in T blocks: thread t builds the rows
- * rows0[t] .. rows0[t + 1] into its part of the pairs, and their starts
- * straight into the shared start arrays (from index rows0[t] + t on). The
- * force loop then reads each block where it was built: the pairs are
- * stored once and never copied, and nothing is counted twice. */
 static int build_rows_multi(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
                             const struct domain_params *dom, size_t i0, size_t i1, struct pair_list *mie,
                             struct pair_list *con);
 
-/* multi: thread t builds the rows of particles bounds[t] .. bounds[t + 1]
+/* The lists on T threads, left in T blocks: thread t builds the rows
+ * rows0[t] .. rows0[t + 1] into its part of the pairs, and their starts
+ * straight into the shared start arrays (from index rows0[t] + t on). The
+ * force loop then reads each block where it was built: the pairs are
+ * stored once and never copied, and nothing is counted twice.
+ * multi: thread t builds the rows of particles bounds[t] .. bounds[t + 1]
  * by size class; else those of cells bounds[t] .. bounds[t + 1]. */
 static int build_threads(struct neighbours *nb, const struct particles *p, const struct cells *c,
                          const struct materials *mt, const struct domain_params *dom, const size_t *bounds, int T,
@@ -361,6 +367,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
                         const struct domain_params *dom, double rmin, int K, int T)
 {
     size_t n = p->n, i, count[MAX_CLASSES + 1] = {0}, *perm = util_calloc(n, sizeof *perm);
+    unsigned char *cls;
     int c, d;
     if (!perm)
         return DEM2D_ERUN;
@@ -378,18 +385,16 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
             return DEM2D_ERUN;
         }
     }
-    {
-        /* the class of each particle, computed once (the log is the costly part) */
-        unsigned char *cls = util_calloc(n ? n : 1, 1);
-        if (!cls) {
-            free(perm);
-            return DEM2D_ERUN;
-        }
+    /* the class of each particle, computed once (the log is the costly part) */
+    if (!(cls = util_calloc(n ? n : 1, 1))) {
+        free(perm);
+        return DEM2D_ERUN;
+    }
 #pragma omp parallel for num_threads(T) schedule(static) if (n > 10000)
-        for (i = 0; i < n; i++)
-            cls[i] = (unsigned char)fmin((double)(K - 1), floor(log2(p->radius[i] / rmin)));
-        for (i = 0; i < n; i++)
-            count[cls[i] + 1]++;
+    for (i = 0; i < n; i++)
+        cls[i] = (unsigned char)fmin((double)(K - 1), floor(log2(p->radius[i] / rmin)));
+    for (i = 0; i < n; i++)
+        count[cls[i] + 1]++;
     for (c = 0; c < K; c++)
         count[c + 1] += count[c];
     for (c = 0; c < K; c++) {
@@ -398,10 +403,9 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         nb->classes[c].rmax = 0;
         nb->classes[c].materials = 0;
     }
-        for (i = 0; i < n; i++)
-            perm[count[cls[i]]++] = i;
-        free(cls);
-    }
+    for (i = 0; i < n; i++)
+        perm[count[cls[i]]++] = i;
+    free(cls);
     if (particles_permute(p, perm, T) != DEM2D_OK) {
         free(perm);
         return DEM2D_ERUN;
@@ -475,7 +479,7 @@ static const struct pair_law *class_law(const struct neighbours *nb, const struc
 {
     uint64_t m = k->materials;
     int a;
-    if (nb->any_rigid || k->grid.brute || m == 0 || m == ~(uint64_t)0 || (m & (m - 1)) != 0)
+    if (nb->any_rigid || k->grid.brute || m == 0 || (m & (m - 1)) != 0) /* not one material */
         return NULL;
     for (a = 0; !((m >> a) & 1); a++)
         ;
@@ -514,8 +518,7 @@ static int cross_pairs(const struct neighbours *nb, const struct particles *p, c
             size_t cell = (size_t)wy * (size_t)g->nx + (size_t)wx, b;
             for (b = g->start[cell]; b < g->start[cell + 1]; b++) {
                 size_t j = o->begin + b;
-                double dx = p->x[i] - (p->x[j] + sx), dy = p->y[i] - (p->y[j] + sy);
-                double mx = sx > 0 ? 1 : sx < 0 ? -1 : 0, my = sy > 0 ? 1 : sy < 0 ? -1 : 0;
+                double dx = p->x[i] - (p->x[j] + sx), dy = p->y[i] - (p->y[j] + sy), mx = sx, my = sy;
                 if (min_x) {
                     mx = nearbyint(dx / lx);
                     dx -= mx * lx;
@@ -524,7 +527,7 @@ static int cross_pairs(const struct neighbours *nb, const struct particles *p, c
                     my = nearbyint(dy / ly);
                     dy -= my * ly;
                 }
-                if (consider(nb, p, mt, i, j, dx, dy, ((int)mx + 1) + 3 * ((int)my + 1), mie, con) != DEM2D_OK)
+                if (consider(nb, p, mt, i, j, dx, dy, image_code(mx, my), mie, con) != DEM2D_OK)
                     return DEM2D_ERUN;
             }
         }
@@ -574,7 +577,7 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
             int code;
             if (!cells_neighbour_xy(&k->grid, gx, gy, st, &cj, &sx, &sy))
                 continue;
-            code = ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : 0) + 1);
+            code = image_code(sx, sy);
             if (one) {
                 if (one->kind != PAIR_NONE &&
                     filter_one_law(one_list, p->x, p->y, p->radius, p->x[i] - sx, p->y[i] - sy, p->radius[i],
