@@ -13,11 +13,16 @@ ARGS = ["--quiet", "--set", "run.steps=300", "--set", "domain.xmax=84", "--set",
         "--set", "output.log_every=50"]
 
 
-def run(run_dem2d, tmp_path, name, threads):
-    res = run_dem2d([REPO / "configs" / "melt.ini", "-o", name, *ARGS, "--set", f"run.threads={threads}"],
-                    cwd=tmp_path)
+def run_config(run_dem2d, tmp_path, name, config, *args):
+    """Run config into tmp_path/name; return the last snapshot's particles and the energy log."""
+    res = run_dem2d([config, "-o", name, *args], cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     return read_snapshot(list_snapshots(tmp_path / name)[-1]).particles, read_energy(tmp_path / name)
+
+
+def run(run_dem2d, tmp_path, name, threads):
+    return run_config(run_dem2d, tmp_path, name, REPO / "configs" / "melt.ini", *ARGS,
+                      "--set", f"run.threads={threads}")
 
 
 def test_same_thread_count_is_bit_identical(run_dem2d, tmp_path):
@@ -93,9 +98,7 @@ log_every = 50
 
 def run_mix(run_dem2d, tmp_path, name, threads):
     (tmp_path / f"{name}.ini").write_text(MIX.format(threads=threads))
-    res = run_dem2d([tmp_path / f"{name}.ini", "-o", name, "--quiet"], cwd=tmp_path)
-    assert res.returncode == 0, res.stderr
-    return read_snapshot(list_snapshots(tmp_path / name)[-1]).particles, read_energy(tmp_path / name)
+    return run_config(run_dem2d, tmp_path, name, tmp_path / f"{name}.ini", "--quiet")
 
 
 def test_grains_with_hydrate_same_thread_count_is_bit_identical(run_dem2d, tmp_path):
