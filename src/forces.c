@@ -435,22 +435,81 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
     }
 }
 
-/* The Mie pairs on threads: a list built in blocks on T threads, each
- * block on the thread of its number; a list in one piece on ws->n_threads
- * threads, its rows split so that each has about the same number of pairs. */
+/* Add the pair totals of parts [0, k) to tot, in their order (the first
+ * overlap past the blow-up limit: the first part's that has one). */
+static void add_parts(struct force_totals *tot, const struct force_totals *part, int k)
+{
+    int t;
+    for (t = 0; t < k; t++) {
+        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
+            tot->bad_i = part[t].bad_i;
+            tot->bad_j = part[t].bad_j;
+            tot->bad_overlap = part[t].bad_overlap;
+        }
+        tot->mie += part[t].mie;
+        tot->spring += part[t].spring;
+        tot->n_pairs += part[t].n_pairs;
+    }
+}
+
+static void clear_parts(struct force_totals *part, int k)
+{
+    int t;
+    for (t = 0; t < k; t++) {
+        memset(&part[t], 0, sizeof part[t]);
+        part[t].bad_i = part[t].bad_j = -1;
+    }
+}
+
+/* The Mie pairs of a list in coloured bands (struct neighbours): the even
+ * bands on the T threads, whichever thread takes which, then the odd ones,
+ * all straight into the particles' arrays. The same bits on any T: each
+ * particle gets its own band's pairs and the band's below in a fixed order,
+ * and the totals are summed band by band. */
+static void mie_bands(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
+                      double uniform, int T, struct force_totals *tot)
+{
+    struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
+    int B = nb->n_blocks;
+    clear_parts(part, B);
+#pragma omp parallel num_threads(T) if (T > 1)
+    {
+        int colour, b;
+        for (colour = 0; colour < 2; colour++) {
+#pragma omp for schedule(dynamic, 1)
+            for (b = colour; b < B; b += 2) {
+                struct pair_list v;
+                neighbours_block(nb, &nb->mie, b, &v);
+                mie_dispatch(p, nb, &v, mt, what, uniform, nb->block_row[b], nb->block_row[b + 1], p->fx, p->fy,
+                             p->fxa, p->fya, p->pe, p->stiff, &part[b]);
+            }
+        }
+    }
+    add_parts(tot, part, B);
+}
+
+/* The Mie pairs, on threads: coloured bands (above); a list built in
+ * blocks for T threads (size classes), each block on the thread of its
+ * number with its own force buffers, summed in thread order; a list in one
+ * piece on ws->n_threads threads, its rows split so that each has about the
+ * same number of pairs, also with buffers. */
 static int mie_pairs(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
                      struct forces_ws *ws, struct force_totals *tot)
 {
     int T = ws ? ws->n_threads : 1, t;
-    size_t n = p->n, bounds[65], reach[64][4];
-    struct force_totals part[64];
+    size_t n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
+    struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
     double uniform = 0; /* a monodisperse system, for the AVX-512 kernel */
 #ifdef DEM2D_HAVE_AVX512
     if ((what & 7u) == 0 && mt->one_mie >= 0)
         uniform = uniform_radius(p, T);
 #endif
-    if (T > 64)
-        T = 64;
+    if (nb->coloured) {
+        mie_bands(p, nb, mt, what, uniform, T, tot);
+        return DEM2D_OK;
+    }
+    if (T > NEIGHBOURS_MAX_BLOCKS)
+        T = NEIGHBOURS_MAX_BLOCKS;
     if (nb->n_blocks > 1 && nb->n_blocks <= T)
         T = nb->n_blocks;
     else if (nb->n_blocks > 1)
@@ -467,11 +526,9 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     }
     if (ws_reserve(ws, n, what) != DEM2D_OK)
         return DEM2D_ERUN;
-    /* the particles thread t's rows can change: for a list in one piece, all of them */
-    if (nb->n_blocks > 1) {
+    if (nb->n_blocks > 1)
         memcpy(bounds, nb->block_row, ((size_t)T + 1) * sizeof *bounds);
-        memcpy(reach, nb->block_reach, (size_t)T * sizeof *reach);
-    } else {
+    else {
         bounds[0] = 0;
         for (t = 1; t < T; t++) {
             size_t target = nb->mie.n_pairs / (size_t)T * (size_t)t, lo = bounds[t - 1], hi = n;
@@ -484,12 +541,9 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
             }
             bounds[t] = lo;
         }
-        for (t = 0; t < T; t++) {
-            reach[t][0] = reach[t][2] = reach[t][3] = 0;
-            reach[t][1] = n;
-        }
     }
     bounds[T] = n;
+    clear_parts(part, T);
 #pragma omp parallel num_threads(T)
     {
         int me = omp_get_thread_num();
@@ -500,28 +554,18 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         double *pe = WS(4, p->pe), *stiff = WS(5, p->stiff);
 #undef WS
         if (me) {
-            /* only the particles this thread's rows can reach (with blocks: about
-             * 1 / T of them and the rows next to them) */
-            int w;
-            for (w = 0; w < 2; w++) {
-                size_t b = reach[me][2 * w], e = reach[me][2 * w + 1], len;
-                if (e <= b)
-                    continue;
-                len = (e - b) * sizeof(double);
-                memset(fx + b, 0, len);
-                memset(fy + b, 0, len);
-                if (what & FORCES_ATTRACTIVE) {
-                    memset(fxa + b, 0, len);
-                    memset(fya + b, 0, len);
-                }
-                if (what & FORCES_ENERGY)
-                    memset(pe + b, 0, len);
-                if (what & FORCES_STIFFNESS)
-                    memset(stiff + b, 0, len);
+            size_t len = n * sizeof(double);
+            memset(fx, 0, len);
+            memset(fy, 0, len);
+            if (what & FORCES_ATTRACTIVE) {
+                memset(fxa, 0, len);
+                memset(fya, 0, len);
             }
+            if (what & FORCES_ENERGY)
+                memset(pe, 0, len);
+            if (what & FORCES_STIFFNESS)
+                memset(stiff, 0, len);
         }
-        memset(&part[me], 0, sizeof part[me]);
-        part[me].bad_i = part[me].bad_j = -1;
         {
             struct pair_list v;
             neighbours_block(nb, &nb->mie, nb->n_blocks > 1 ? me : 0, &v);
@@ -533,37 +577,26 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
          * particle's sum: thread 0's part, then 1's, 2's, ...) */
         {
             size_t i, c = ws->cap;
-            int u, w;
-            for (u = 1; u < T; u++)
-                for (w = 0; w < 2; w++) {
-                    size_t b = reach[u][2 * w], e = reach[u][2 * w + 1];
+            int u;
+            for (u = 1; u < T; u++) {
 #pragma omp for schedule(static)
-                    for (i = b; i < e; i++) {
-                        size_t q = (size_t)(u - 1) * c + i;
-                        p->fx[i] += ws->buf[0][q];
-                        p->fy[i] += ws->buf[1][q];
-                        if (what & FORCES_ATTRACTIVE) {
-                            p->fxa[i] += ws->buf[2][q];
-                            p->fya[i] += ws->buf[3][q];
-                        }
-                        if (what & FORCES_ENERGY)
-                            p->pe[i] += ws->buf[4][q];
-                        if (what & FORCES_STIFFNESS)
-                            p->stiff[i] += ws->buf[5][q];
+                for (i = 0; i < n; i++) {
+                    size_t q = (size_t)(u - 1) * c + i;
+                    p->fx[i] += ws->buf[0][q];
+                    p->fy[i] += ws->buf[1][q];
+                    if (what & FORCES_ATTRACTIVE) {
+                        p->fxa[i] += ws->buf[2][q];
+                        p->fya[i] += ws->buf[3][q];
                     }
+                    if (what & FORCES_ENERGY)
+                        p->pe[i] += ws->buf[4][q];
+                    if (what & FORCES_STIFFNESS)
+                        p->stiff[i] += ws->buf[5][q];
                 }
+            }
         }
     }
-    for (t = 0; t < T; t++) {
-        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
-            tot->bad_i = part[t].bad_i;
-            tot->bad_j = part[t].bad_j;
-            tot->bad_overlap = part[t].bad_overlap;
-        }
-        tot->mie += part[t].mie;
-        tot->spring += part[t].spring;
-        tot->n_pairs += part[t].n_pairs;
-    }
+    add_parts(tot, part, T);
     return DEM2D_OK;
 }
 

@@ -93,7 +93,7 @@ static void kick_plain(struct particles *p, double half_dt, size_t i0, size_t i1
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
                     double half_dt, struct dissipation *d, int threads, int plain)
 {
-    int T = threads < 1 ? 1 : threads > 64 ? 64 : threads, t;
+    int T = threads < 1 ? 1 : threads > 64 ? 64 : threads, t, K;
     double e[64][3];
     if (p->n < 10000)
         T = 1;
@@ -104,12 +104,14 @@ void integrate_kick(struct particles *p, const struct materials *mt, const struc
                        t == T - 1 ? p->n : p->n / (size_t)T * (size_t)(t + 1));
         return;
     }
-    /* the same split for the same T: partial sums added in thread order */
-#pragma omp parallel for num_threads(T) schedule(static, 1)
-    for (t = 0; t < T; t++)
-        kick_range(p, mt, dom, half_dt, p->n / (size_t)T * (size_t)t,
-                   t == T - 1 ? p->n : p->n / (size_t)T * (size_t)(t + 1), e[t]);
-    for (t = 0; t < T; t++) {
+    /* the dissipated energies: partial sums over K fixed chunks (64, or one
+     * below 10 000 particles) added in chunk order, the same bits on any T */
+    K = p->n < 10000 ? 1 : 64;
+#pragma omp parallel for num_threads(T) schedule(static)
+    for (t = 0; t < K; t++)
+        kick_range(p, mt, dom, half_dt, p->n / (size_t)K * (size_t)t,
+                   t == K - 1 ? p->n : p->n / (size_t)K * (size_t)(t + 1), e[t]);
+    for (t = 0; t < K; t++) {
         d->local += e[t][0];
         d->viscous += e[t][1];
         d->contact += e[t][2];

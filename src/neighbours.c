@@ -275,74 +275,70 @@ static int grid_sub(size_t n, const struct domain_params *dom, double range)
 static int build_rows_multi(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
                             const struct domain_params *dom, size_t i0, size_t i1, struct pair_list *mie,
                             struct pair_list *con);
+static int ensure_parts(struct neighbours *nb, int B);
 
-/* The lists on T threads, left in T blocks: thread t builds the rows
- * rows0[t] .. rows0[t + 1] into its part of the pairs, and their starts
- * straight into the shared start arrays (from index rows0[t] + t on). The
- * force loop then reads each block where it was built: the pairs are
- * stored once and never copied, and nothing is counted twice.
- * multi: thread t builds the rows of particles bounds[t] .. bounds[t + 1]
- * by size class; else those of cells bounds[t] .. bounds[t + 1]. */
-static int build_threads(struct neighbours *nb, const struct particles *p, const struct cells *c,
-                         const struct materials *mt, const struct domain_params *dom, const size_t *bounds, int T,
-                         int multi)
+/* The lists in B blocks, built on T threads (any thread may take any
+ * block): block b holds the rows rows0[b] .. rows0[b + 1] in its part of
+ * the pairs, and their starts straight in the shared start arrays (from
+ * index rows0[b] + b on). The force loop then reads each block where it was
+ * built: the pairs are stored once and never copied, and nothing is
+ * counted twice.
+ * multi: block b holds the rows of particles bounds[b] .. bounds[b + 1] by
+ * size class; else those of cells bounds[b] .. bounds[b + 1]. */
+static int build_blocks(struct neighbours *nb, const struct particles *p, const struct cells *c,
+                        const struct materials *mt, const struct domain_params *dom, const size_t *bounds, int B,
+                        int T, int multi)
 {
-    size_t rows0[65];
-    int t, failed = 0;
-    for (t = 0; t <= T; t++)
-        rows0[t] = multi ? bounds[t] : c->start[bounds[t]];
-    if (reserve(&nb->mie, rows0[T] + (size_t)T - 1, 0) != DEM2D_OK ||
-        reserve(&nb->contact, rows0[T] + (size_t)T - 1, 0) != DEM2D_OK)
+    size_t rows0[NEIGHBOURS_MAX_BLOCKS + 1];
+    int b, failed = 0;
+    for (b = 0; b <= B; b++)
+        rows0[b] = multi ? bounds[b] : c->start[bounds[b]];
+    if (ensure_parts(nb, B) != DEM2D_OK || reserve(&nb->mie, rows0[B] + (size_t)B - 1, 0) != DEM2D_OK ||
+        reserve(&nb->contact, rows0[B] + (size_t)B - 1, 0) != DEM2D_OK)
         return DEM2D_ERUN;
-#pragma omp parallel for num_threads(T) schedule(static, 1) reduction(| : failed)
-    for (t = 0; t < T; t++) {
-        struct pair_list *pm = &nb->parts[2 * t], *pc = &nb->parts[2 * t + 1];
-        size_t rows = rows0[t + 1] - rows0[t];
+#pragma omp parallel for num_threads(T) schedule(dynamic, 1) reduction(| : failed) if (T > 1)
+    for (b = 0; b < B; b++) {
+        struct pair_list *pm = &nb->parts[2 * b], *pc = &nb->parts[2 * b + 1];
+        size_t rows = rows0[b + 1] - rows0[b];
         /* the block's starts are a window of the shared arrays, sized so that
          * reserve() never reallocates them */
         free(pm->start);
         free(pc->start);
-        pm->start = nb->mie.start + rows0[t] + (size_t)t;
-        pc->start = nb->contact.start + rows0[t] + (size_t)t;
+        pm->start = nb->mie.start + rows0[b] + (size_t)b;
+        pc->start = nb->contact.start + rows0[b] + (size_t)b;
         pm->cap_rows = pc->cap_rows = rows + 1;
-        failed |= (multi ? build_rows_multi(nb, p, mt, dom, bounds[t], bounds[t + 1], pm, pc)
-                         : build_rows(nb, p, c, mt, dom, bounds[t], bounds[t + 1], pm, pc)) != DEM2D_OK;
+        failed |= (multi ? build_rows_multi(nb, p, mt, dom, bounds[b], bounds[b + 1], pm, pc)
+                         : build_rows(nb, p, c, mt, dom, bounds[b], bounds[b + 1], pm, pc)) != DEM2D_OK;
         pm->start = pc->start = NULL;
         pm->cap_rows = pc->cap_rows = 0;
     }
     if (failed)
         return DEM2D_ERUN;
-    for (t = 0; t < T; t++) {
-        size_t *r = nb->block_reach[t];
-        r[0] = 0;
-        r[1] = rows0[T];
-        r[2] = r[3] = 0;
-        if (!multi && !c->brute && bounds[t + 1] > bounds[t]) {
-            /* the half stencil reaches sub rows of cells up, and along x at most to
-             * the ends of those rows; past the top edge it wraps to the first rows */
-            size_t nx = (size_t)c->nx, row0 = bounds[t] / nx, row1 = (bounds[t + 1] - 1) / nx;
-            size_t up = (row1 + (size_t)c->sub + 1) * nx;
-            r[0] = c->start[row0 * nx];
-            r[1] = c->start[up < c->n_cells ? up : c->n_cells];
-            if (c->periodic_y && row1 + (size_t)c->sub >= (size_t)c->ny) {
-                r[3] = c->start[(size_t)c->sub * nx];
-                if (r[3] >= r[0]) { /* they meet: one range */
-                    r[0] = 0;
-                    r[3] = 0;
-                }
-            }
-        }
-    }
-    nb->n_blocks = T;
+    nb->n_blocks = B;
     nb->mie.n_pairs = nb->contact.n_pairs = 0;
-    for (t = 0; t <= T; t++) {
-        nb->block_row[t] = rows0[t];
-        if (t < T) {
-            nb->mie.n_pairs += nb->parts[2 * t].n_pairs;
-            nb->contact.n_pairs += nb->parts[2 * t + 1].n_pairs;
+    for (b = 0; b <= B; b++) {
+        nb->block_row[b] = rows0[b];
+        if (b < B) {
+            nb->mie.n_pairs += nb->parts[2 * b].n_pairs;
+            nb->contact.n_pairs += nb->parts[2 * b + 1].n_pairs;
         }
     }
     return DEM2D_OK;
+}
+
+/* The coloured bands of a grid (struct neighbours): as many as fit, up to
+ * NEIGHBOURS_MAX_BLOCKS, an even number, each at least sub cell rows high
+ * (so that a band's pairs reach no further than the next band); 1 where
+ * fewer than two fit, or for the all-pairs fallback. They depend on the
+ * grid only, never on the thread count: the sums come out the same on any. */
+static int colour_bands(const struct cells *c, size_t n)
+{
+    int B = c->ny / c->sub;
+    if (c->brute || n < 200)
+        return 1;
+    B = B > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : B;
+    B -= B % 2;
+    return B < 2 ? 1 : B;
 }
 
 /* ---------------------------------------------------------- size classes */
@@ -616,15 +612,14 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
     return DEM2D_OK;
 }
 
-static int ensure_parts(struct neighbours *nb, int T);
 static int finish(struct neighbours *nb, const struct particles *p);
 
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom)
 {
-    size_t i, n = p->n, bounds[65];
+    size_t i, n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
     double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
-    int ix, iy, t, T = nb->n_threads > 64 ? 64 : nb->n_threads < 1 ? 1 : nb->n_threads, multi;
+    int ix, iy, t, T = nb->n_threads > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : nb->n_threads < 1 ? 1 : nb->n_threads, multi;
 
     if (range < 0)
         return DEM2D_ERUN;
@@ -674,40 +669,39 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
     if (T > 1 && n < 200)
         T = 1;
     nb->n_blocks = 1;
+    nb->coloured = 0;
     if (multi) {
-        if (T == 1 || n < 200) {
+        if (T == 1) {
             if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->mie, &nb->contact) != DEM2D_OK)
                 return DEM2D_ERUN;
             return finish(nb, p);
         }
         for (t = 0; t <= T; t++)
             bounds[t] = t == T ? n : n / (size_t)T * (size_t)t;
-        if (ensure_parts(nb, T) != DEM2D_OK || build_threads(nb, p, c, mt, dom, bounds, T, 1) != DEM2D_OK)
+        if (build_blocks(nb, p, c, mt, dom, bounds, T, T, 1) != DEM2D_OK)
             return DEM2D_ERUN;
         return finish(nb, p);
     }
-    /* cell ranges with about n / T particles each */
-    bounds[0] = 0;
-    for (t = 1; t < T; t++) {
-        size_t cc = bounds[t - 1];
-        while (cc < c->n_cells && c->start[cc] < n / (size_t)T * (size_t)t)
-            cc++;
-        bounds[t] = cc;
-    }
-    bounds[T] = c->n_cells;
-    if (T == 1) {
-        if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
+    {
+        int B = colour_bands(c, n);
+        if (B == 1) {
+            if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
+                return DEM2D_ERUN;
+            return finish(nb, p);
+        }
+        /* bands of ny / B rows, the first ny % B a row higher */
+        for (t = 0, bounds[0] = 0; t < B; t++)
+            bounds[t + 1] = bounds[t] + (size_t)c->nx * (size_t)(c->ny / B + (t < c->ny % B));
+        if (build_blocks(nb, p, c, mt, dom, bounds, B, T, 0) != DEM2D_OK)
             return DEM2D_ERUN;
-    } else {
-        if (ensure_parts(nb, T) != DEM2D_OK || build_threads(nb, p, c, mt, dom, bounds, T, 0) != DEM2D_OK)
-            return DEM2D_ERUN;
+        nb->coloured = 1;
     }
     return finish(nb, p);
 }
 
-static int ensure_parts(struct neighbours *nb, int T)
+static int ensure_parts(struct neighbours *nb, int B)
 {
-    if (nb->parts && nb->n_parts >= T)
+    if (nb->parts && nb->n_parts >= B)
         return DEM2D_OK;
     if (nb->parts) {
         int t;
@@ -715,10 +709,10 @@ static int ensure_parts(struct neighbours *nb, int T)
             list_free(&nb->parts[t]);
         free(nb->parts);
     }
-    nb->parts = util_calloc(2 * (size_t)T, sizeof *nb->parts);
+    nb->parts = util_calloc(2 * (size_t)B, sizeof *nb->parts);
     if (!nb->parts)
         return DEM2D_ERUN;
-    nb->n_parts = T;
+    nb->n_parts = B;
     return DEM2D_OK;
 }
 

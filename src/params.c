@@ -36,7 +36,7 @@ static const struct param_key run_keys[] = {
      "also rebuild the neighbour lists (and sort the particles) every N steps (0: only when the skin "
      "requires); results do not depend on it beyond rounding"},
     {"threads", PARAM_INT, OFF(run_params, threads), "1", 0, 4096, PARAM_RESUME_SAFE, "1", NULL,
-     "OpenMP threads for the force loop (0: all cores); the same count gives bit-identical results"},
+     "OpenMP threads for the force loop (0: all cores); the same count gives bit-identical results, and any count on one cell grid (radii within a factor of 4)"},
     {"max_overlap", PARAM_REAL, OFF(run_params, max_overlap), "1.9", 0, 2, 0, "1", NULL,
      "an overlap beyond this fraction of the smaller radius stops the run as a blow-up (time step too "
      "large, stiffness too low); a hot Mie fluid, with its soft overlap spring, reaches a radius now and "

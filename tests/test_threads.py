@@ -1,6 +1,6 @@
-"""OpenMP threads: the same thread count repeats bit for bit, and another
-thread count gives the same trajectory to rounding (docs/model.md,
-neighbour search)."""
+"""OpenMP threads: the same thread count repeats bit for bit; a system on one
+cell grid gives the same bits on any thread count, and one with size classes
+the same trajectory to rounding (docs/model.md, neighbour search)."""
 from pathlib import Path
 
 import numpy as np
@@ -34,13 +34,32 @@ def test_same_thread_count_is_bit_identical(run_dem2d, tmp_path):
     np.testing.assert_array_equal(ea["total"], eb["total"])
 
 
-def test_other_thread_counts_agree_to_rounding(run_dem2d, tmp_path):
+def assert_same_bits(a, b, ea, eb, keys=("x", "y", "vx", "vy", "fx", "fy", "pe")):
+    for key in keys:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    for key in ea.dtype.names:
+        np.testing.assert_array_equal(ea[key], eb[key], err_msg=key)
+
+
+def test_one_grid_gives_the_same_bits_on_any_thread_count(run_dem2d, tmp_path):
     one, e1 = run(run_dem2d, tmp_path, "one", 1)
-    two, e2 = run(run_dem2d, tmp_path, "two", 2)
-    np.testing.assert_array_equal(one["id"], two["id"])
-    np.testing.assert_allclose(two["x"], one["x"], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(two["vx"], one["vx"], rtol=0, atol=1e-9 * np.abs(one["vx"]).max())
-    np.testing.assert_allclose(e2["total"], e1["total"], rtol=1e-10)
+    for threads in (2, 3):
+        other, e = run(run_dem2d, tmp_path, f"t{threads}", threads)
+        assert_same_bits(one, other, e1, e)
+
+
+def test_damped_lattice_gives_the_same_bits_on_any_thread_count(run_dem2d, tmp_path):
+    # 12 480 disks with local damping: the kick's dissipation sums run on the threads too
+    args = ["--quiet", "--set", "run.steps=40", "--set", "domain.xmax=504", "--set", "output.snapshot_every=0",
+            "--set", "output.log_every=10", "--set", "material.fluid.local_damping=0.2"]
+    res = {}
+    for threads in (1, 2, 3):
+        res[threads] = run_config(run_dem2d, tmp_path, f"t{threads}", REPO / "configs" / "melt.ini", *args,
+                                  "--set", f"run.threads={threads}")
+    one, e1 = res[1]
+    assert len(one["x"]) == 12480 and e1["dissipated_local"][-1] > 0
+    for threads in (2, 3):
+        assert_same_bits(one, res[threads][0], e1, res[threads][1])
 
 
 # grains with hydrate disks ten times smaller: size classes (a grid each),
@@ -111,3 +130,12 @@ def test_grains_with_hydrate_same_thread_count_is_bit_identical(run_dem2d, tmp_p
     for key in ("x", "y", "vx", "vy", "fx", "fy", "omega"):
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
     np.testing.assert_array_equal(ea["total"], eb["total"])
+
+
+def test_grains_with_hydrate_other_thread_counts_agree_to_rounding(run_dem2d, tmp_path):
+    one, e1 = run_mix(run_dem2d, tmp_path, "one", 1)
+    two, e2 = run_mix(run_dem2d, tmp_path, "two", 2)
+    np.testing.assert_array_equal(one["id"], two["id"])
+    np.testing.assert_allclose(two["x"], one["x"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(two["vx"], one["vx"], rtol=0, atol=1e-9 * np.abs(one["vx"]).max())
+    np.testing.assert_allclose(e2["total"], e1["total"], rtol=1e-10)

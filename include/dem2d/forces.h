@@ -32,10 +32,11 @@ struct force_totals {
 #define FORCES_STIFFNESS 2u  /**< stiffness sums for the time step */
 #define FORCES_ATTRACTIVE 4u /**< the attractive parts fxa, fya (for probes) */
 
-/** Per-thread force buffers for the parallel pair loop. With T threads,
- * thread 0 adds into the particles' arrays and thread t > 0 into its own
- * buffers, summed in thread order afterwards: the same T gives the same
- * bits run after run. */
+/** Per-thread force buffers for the parallel pair loop over a list in
+ * size classes (coloured bands need none, struct neighbours). With T
+ * threads, thread 0 adds into the particles' arrays and thread t > 0 into
+ * its own buffers, summed in thread order afterwards: the same T gives the
+ * same bits run after run. */
 struct forces_ws {
     int n_threads;
     size_t cap;        /**< particles per buffer */

@@ -34,6 +34,8 @@ struct pair_list {
 #define NEIGHBOURS_INDEX_MASK ((1u << NEIGHBOURS_INDEX_BITS) - 1u)
 /** The largest particle count the lists can index (2^28 - 1 = 268 435 455). */
 #define NEIGHBOURS_MAX_PARTICLES ((size_t)NEIGHBOURS_INDEX_MASK)
+/** The most blocks a list is kept in. */
+#define NEIGHBOURS_MAX_BLOCKS 64
 
 static inline uint32_t neighbours_entry(size_t j, int code)
 {
@@ -61,18 +63,24 @@ struct neighbours {
     long n_builds;
     int n_threads;               /**< threads that build the lists */
     int any_rigid;               /**< some particle belongs to a prescribed group */
-    /* Lists built on several threads stay in the threads' blocks (no copy,
-     * no counting pass): block b holds the rows of particles block_row[b] ..
-     * block_row[b + 1], its pairs in parts[2 b] (Mie) and parts[2 b + 1]
-     * (contact), its row starts in mie.start and contact.start from index
-     * block_row[b] + b on (each block has its own end entry). With one
-     * block (block_row 0, n), mie.j and contact.j hold the pairs.
-     * mie.n_pairs and contact.n_pairs are the totals either way. */
+    /* The lists are kept in blocks of consecutive rows, built on any of
+     * the threads and never copied: block b holds the rows of particles
+     * block_row[b] .. block_row[b + 1], its pairs in parts[2 b] (Mie) and
+     * parts[2 b + 1] (contact), its row starts in mie.start and
+     * contact.start from index block_row[b] + b on (each block has its own
+     * end entry). With one block (block_row 0, n), mie.j and contact.j hold
+     * the pairs. mie.n_pairs and contact.n_pairs are the totals either way.
+     * Coloured blocks (one cell grid): each is a band of whole cell rows at
+     * least `sub` rows high, and there is an even number of them. A band's
+     * pairs reach its own rows and the sub rows above it (across the
+     * periodic edge: the first rows), so the even bands can run at once
+     * and then the odd ones, all adding straight into the particles'
+     * arrays; each particle's sum has the same order on any number of
+     * threads. Otherwise (size classes) block t is thread t's. */
     int n_blocks;
-    size_t block_row[65];
-    size_t block_reach[64][4];   /**< the particles whose forces block b can change: [r[0], r[1]) and
-                                      [r[2], r[3]) (the rows a periodic edge wraps to; often empty) */
-    struct pair_list *parts;     /**< per thread: Mie, contact */
+    int coloured;
+    size_t block_row[NEIGHBOURS_MAX_BLOCKS + 1];
+    struct pair_list *parts;     /**< per block: Mie, contact */
     int n_parts;
     struct size_class *classes;  /**< with radii spread over more than a factor of 4 */
     int n_classes;

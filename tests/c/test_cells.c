@@ -145,9 +145,10 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     CHECK(dfmax <= 1e-12 * fmax, "%s: forces-only kernel differs by %g of the largest force", label, dfmax / fmax);
     CHECK(tot.n_pairs == (long)n_ref, "%s: forces only: interacting pairs %ld vs %zu", label, tot.n_pairs, n_ref);
     {
-        /* and on threads (a list built in blocks: each on its own thread; else two) */
+        /* and on threads (a list built in blocks for T threads: each on its own
+         * thread; else, coloured bands or one piece, two) */
         struct forces_ws ws;
-        forces_ws_init(&ws, nb->n_blocks > 1 ? nb->n_blocks : 2);
+        forces_ws_init(&ws, nb->n_blocks > 1 && !nb->coloured ? nb->n_blocks : 2);
         forces_clear(p, 0);
         CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &ws, &tot) == DEM2D_OK, "%s: forces on threads", label);
         dfmax = 0;
@@ -180,6 +181,59 @@ static void compare_forces(const char *label, struct particles *p, const struct 
           "%s: Newton's third law: sum F = (%g, %g) of %g", label, sum_fx, sum_fy, sum_abs);
     printf("%s: %zu disks, %zu pairs in range, %zu in the list, max force error %.2g\n", label, n, n_ref,
            nb->mie.n_pairs, dfmax / fmax);
+    free(fx);
+    free(fy);
+    free(pe);
+}
+
+/* Row i of the Mie (kind 0) or contact (1) list, whichever block holds it. */
+static const uint32_t *list_row(const struct neighbours *nb, int kind, size_t i, size_t *len)
+{
+    int b = 0;
+    struct pair_list v;
+    while (b + 1 < nb->n_blocks && nb->block_row[b + 1] <= i)
+        b++;
+    neighbours_block(nb, kind ? &nb->contact : &nb->mie, b, &v);
+    *len = v.start[i + 1] - v.start[i];
+    return v.j + v.start[i];
+}
+
+/* Forces (and, with energies, the energy shares and totals) on 1, 2 and 3
+ * threads from the coloured bands of the list nb, and on 2 from nb2 (built
+ * on two threads): the same bits every time. */
+static void same_bits_on_threads(const char *label, struct particles *p, const struct neighbours *nb,
+                                 const struct neighbours *nb2, const struct materials *mt,
+                                 const struct domain_params *d)
+{
+    size_t n = p->n, bytes = n * sizeof(double);
+    double *fx = malloc(bytes), *fy = malloc(bytes), *pe = malloc(bytes);
+    unsigned what;
+    for (what = 0; what <= FORCES_ENERGY; what += FORCES_ENERGY) {
+        int t, differ = 0;
+        double e1 = 0;
+        for (t = 1; t <= 4; t++) {
+            struct forces_ws ws;
+            struct force_totals tot;
+            struct contacts ct;
+            contacts_init(&ct);
+            forces_ws_init(&ws, t == 4 ? 2 : t);
+            forces_clear(p, what);
+            CHECK(forces_compute(p, t == 4 ? nb2 : nb, mt, d, &ct, 0.0, what, &ws, &tot) == DEM2D_OK,
+                  "%s: forces on %d threads", label, ws.n_threads);
+            if (t == 1) {
+                memcpy(fx, p->fx, bytes);
+                memcpy(fy, p->fy, bytes);
+                memcpy(pe, p->pe, bytes);
+                e1 = tot.mie + tot.spring;
+            } else
+                differ += memcmp(fx, p->fx, bytes) != 0 || memcmp(fy, p->fy, bytes) != 0 ||
+                          (what && (memcmp(pe, p->pe, bytes) != 0 || e1 != tot.mie + tot.spring));
+            forces_ws_free(&ws);
+            contacts_free(&ct);
+        }
+        CHECK(differ == 0, "%s: coloured bands, %s: %d of 3 thread counts give other bits than one thread", label,
+              what ? "with energies" : "forces only", differ);
+    }
     free(fx);
     free(fy);
     free(pe);
@@ -250,28 +304,26 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         snprintf(what, sizeof what, "%s, list on two threads", label);
         compare_forces(what, &p, &nb2, &mt, &d);
         neighbours_free(&nb2);
-        /* the two threads' blocks hold, row by row, the list built on one thread */
+        /* the list built on two threads holds, row by row, the list built on one */
         neighbours_init(&nb2, skin, 2);
         CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on two threads, again", label);
         /* (under 200 disks the list is built on one thread) */
-        CHECK(nb2.n_blocks == (n < 200 ? 1 : 2), "%s: %d blocks on two threads", label, nb2.n_blocks);
+        CHECK(nb2.n_blocks == (nb2.coloured ? nb.n_blocks : n < 200 ? 1 : 2) && nb2.coloured == nb.coloured,
+              "%s: %d blocks on two threads, %d on one", label, nb2.n_blocks, nb.n_blocks);
+        CHECK(nb2.block_row[0] == 0 && nb2.block_row[nb2.n_blocks] == n, "%s: the blocks cover the rows", label);
         {
-            size_t rows_differ = 0;
-            int b, kind;
+            size_t rows_differ = 0, len1, len2;
+            int kind;
             for (kind = 0; kind < 2; kind++)
-                for (b = 0; b < nb2.n_blocks; b++) {
-                    const struct pair_list *one = kind ? &nb.contact : &nb.mie;
-                    struct pair_list v;
-                    neighbours_block(&nb2, kind ? &nb2.contact : &nb2.mie, b, &v);
-                    for (i = nb2.block_row[b]; i < nb2.block_row[b + 1]; i++) {
-                        size_t len = v.start[i + 1] - v.start[i];
-                        rows_differ += len != one->start[i + 1] - one->start[i] ||
-                                       (len && memcmp(v.j + v.start[i], one->j + one->start[i], len * sizeof *v.j));
-                    }
+                for (i = 0; i < n; i++) {
+                    const uint32_t *r1 = list_row(&nb, kind, i, &len1), *r2 = list_row(&nb2, kind, i, &len2);
+                    rows_differ += len1 != len2 || (len1 && memcmp(r1, r2, len1 * sizeof *r1));
                 }
-            CHECK(rows_differ == 0 && nb2.block_row[0] == 0 && nb2.block_row[nb2.n_blocks] == n,
-                  "%s: %zu rows of the blocks differ from the list built on one thread", label, rows_differ);
+            CHECK(rows_differ == 0, "%s: %zu rows of the blocks differ from the list built on one thread", label,
+                  rows_differ);
         }
+        if (nb.coloured)
+            same_bits_on_threads(label, &p, &nb, &nb2, &mt, &d);
         neighbours_free(&nb2);
         /* three blocks: the middle one's forces reach the rows above and below it */
         neighbours_init(&nb2, skin, 3);
