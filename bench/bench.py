@@ -38,7 +38,8 @@ KINETIC = 0.1         # J per disk
 DENSITY = 1000.0      # kg/m^3
 DT = 0.5              # s; sqrt(m / k_rep) = 10.9 s for these disks
 HEADLINE = re.compile(r"dem2d: (\d+) steps of (\d+) particles in (\S+) s "
-                      r"\((\S+) particle-steps/s\)")
+                      r"\((\S+) particle-steps/s\); "
+                      r"the final log row, snapshot and checkpoint took (\S+) s")
 
 
 def lattice(n_target):

@@ -19,7 +19,8 @@ count T (dem2d: --set run.threads=T; LAMMPS: mpirun -np T), a calibration
 fixes one step count for both codes such that each run's loop takes at least
 --min-seconds, and the two codes are run alternately, dem2d then LAMMPS, for
 --pairs pairs. Rates are atom-steps/s of the step loop (dem2d's last stderr
-line; LAMMPS's "Loop time of T on P procs for S steps with N atoms"); peak
+line, which times the end-of-run snapshot and checkpoint apart; LAMMPS's
+"Loop time of T on P procs for S steps with N atoms"); peak
 resident memory is ru_maxrss from wait4() in GNU time, which starts each
 process (for LAMMPS the sum over its MPI ranks). The markdown table goes to
 stdout (and --output), progress to stderr.
@@ -319,7 +320,7 @@ def run_dem2d(binary, case, steps, threads, log_every=None):
     if rc != 0 or not m:
         raise SystemExit(f"dem2d failed (exit {rc}) in {case}:\n{err[-3000:]}")
     res = dict(seconds=float(m.group(3)), rate=float(m.group(4)), rss=read_rss(rss_file),
-               n=int(m.group(2)), steps=int(m.group(1)))
+               n=int(m.group(2)), steps=int(m.group(1)), end_writes=float(m.group(5)))
     from dem2d_analysis import io
     e = io.read_energy(str(Path(case) / "out"))
     res["builds"] = int(e["neighbour_builds"][-1])
@@ -475,7 +476,8 @@ def benchmark(args, binary, workdir):
                 rows.append(dict(n=n, cutoff=cutoff, threads=threads, steps=steps,
                                  dem2d=[r["rate"] for r in rd], lammps=[r["rate"] for r in rl],
                                  ratio=[a["rate"] / b["rate"] for a, b in zip(rd, rl)],
-                                 rss_d=max(r["rss"] for r in rd), rss_l=max(r["rss"] for r in rl)))
+                                 rss_d=max(r["rss"] for r in rd), rss_l=max(r["rss"] for r in rl),
+                                 end_writes=statistics.median(r["end_writes"] for r in rd)))
             if not args.keep:
                 shutil.rmtree(case, ignore_errors=True)
     return rows, checks
@@ -484,8 +486,8 @@ def benchmark(args, binary, workdir):
 def fmt_table(rows):
     lines = ["| N | cutoff (sigma) | threads | steps | dem2d min | dem2d median | LAMMPS min | "
              "LAMMPS median | ratio min | ratio median | dem2d B/particle | LAMMPS B/particle | "
-             "dem2d MiB | LAMMPS MiB |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "dem2d MiB | LAMMPS MiB | dem2d end writes (s) |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(
             f"| {r['n']} | {r['cutoff']:g} | {r['threads']} | {r['steps']} | "
@@ -493,7 +495,7 @@ def fmt_table(rows):
             f"{min(r['lammps']):.4g} | {statistics.median(r['lammps']):.4g} | "
             f"{min(r['ratio']):.3f} | {statistics.median(r['ratio']):.3f} | "
             f"{r['rss_d'] / r['n']:.0f} | {r['rss_l'] / r['n']:.0f} | "
-            f"{r['rss_d'] / 2**20:.1f} | {r['rss_l'] / 2**20:.1f} |")
+            f"{r['rss_d'] / 2**20:.1f} | {r['rss_l'] / 2**20:.1f} | {r['end_writes']:.3f} |")
     return lines
 
 
@@ -520,7 +522,10 @@ def report(args, binary, rows, checks, mix_rows, command, load0):
         out += [f"Melted Mie fluid: sigma = {SIGMA:g} m, density {DENSITY:g} kg/m^3, g = gamma x correction = "
                 f"{GAMMA:g} x {CORRECTION:g} J/m^2, k = {K_REP:.5g} N/m, energy shift on; hex lattice "
                 f"{SPACING} sigma, periodic box; start kinetic energy {KINETIC / (G * SIGMA):g} g sigma per disk; "
-                f"dt = sqrt(m/k)/20 = {DT:.5g} s; skin {SKIN:g} sigma. Rates in atom-steps/s of the step loop, "
+                f"dt = sqrt(m/k)/20 = {DT:.5g} s; skin {SKIN:g} sigma. Rates in atom-steps/s of the step loop "
+                f"(dem2d's from its first step to the end of its last: its end-of-run log row, snapshot and "
+                f"checkpoint are timed apart, in the last column, as LAMMPS's loop time leaves out what "
+                f"follows `run`), "
                 f"min and median over {args.pairs} alternating pair(s) (dem2d, then LAMMPS) of runs >= "
                 f"{args.min_seconds:g} s; ratio = dem2d / LAMMPS per pair; memory = peak RSS "
                 f"(LAMMPS: sum over ranks), nothing subtracted.", ""]

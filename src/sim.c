@@ -773,7 +773,7 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     const struct output_params *out = params_output(s->prm);
     long long last = run->steps, report = last >= 10 ? last / 10 : 1, first = s->step;
     int quiet = ro->quiet;
-    double t0, e_logged = 0;
+    double t0, t_steps = -1, e_logged = 0;
     long long step_logged = s->step;
 
     if (!s->resumed && (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK))
@@ -802,6 +802,11 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
                             s->step);
             return DEM2D_ERUN;
         }
+        /* the step loop's time ends here, before the end-of-run log row,
+         * snapshot and checkpoint (as LAMMPS's loop time ends before what
+         * follows `run`); those are timed apart */
+        if (s->step == last)
+            t_steps = seconds() - t0;
         if (s->step % out->log_every == 0 || s->step == last) {
             if (log_row(s, o) != DEM2D_OK)
                 return DEM2D_ERUN;
@@ -835,9 +840,12 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     if (first == last && checkpoint(s, o, ro) != DEM2D_OK)
         return DEM2D_ERUN;
     if (!quiet) {
-        double wall = seconds() - t0;
-        fprintf(stderr, "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s)\n", last - first,
-                s->p.n, wall, wall > 0 ? (double)(last - first) * (double)s->p.n / wall : 0.0);
+        double wall = seconds() - t0, steps = t_steps >= 0 ? t_steps : 0.0; /* no step: none timed */
+        fprintf(stderr,
+                "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s); "
+                "the final log row, snapshot and checkpoint took %.3f s\n",
+                last - first, s->p.n, steps, steps > 0 ? (double)(last - first) * (double)s->p.n / steps : 0.0,
+                wall - steps);
     }
     return DEM2D_OK;
 }

@@ -17,7 +17,8 @@ from dem2d_analysis import io, layout
 DT = 0.1           # s
 KINETIC = 0.01     # J per particle
 HEADLINE = re.compile(r"dem2d: (\d+) steps of (\d+) particles in (\S+) s "
-                      r"\((\S+) particle-steps/s\)")
+                      r"\((\S+) particle-steps/s\); "
+                      r"the final log row, snapshot and checkpoint took (\S+) s")
 
 
 def expected_steps(steps, every):
