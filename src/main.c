@@ -8,6 +8,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "dem2d/checkpoint.h"
 #include "dem2d/output.h"
@@ -165,6 +168,19 @@ static int finish(int rc, struct options *opt, struct params *p, struct sim *s, 
     return rc;
 }
 
+/* Large arrays in pages of their own, returned to the system when freed.
+ * glibc otherwise raises its mmap threshold after the first such free, and
+ * the neighbour lists (two arrays per band, growing at the first builds)
+ * then take recycled heap memory whose unused capacity is resident: 15 %
+ * more peak memory at a million disks (524 against 453 MiB on 2 threads),
+ * at the same speed within noise. */
+static void memory_setup(void)
+{
+#ifdef __GLIBC__
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
+}
+
 int main(int argc, char **argv)
 {
     struct options opt;
@@ -176,6 +192,7 @@ int main(int argc, char **argv)
     struct sim_run_options ro;
     int rc;
 
+    memory_setup();
     output_h5_init();
     memset(&prm, 0, sizeof prm);
     memset(&sim, 0, sizeof sim);

@@ -619,7 +619,8 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
 {
     size_t i, n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
     double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
-    int ix, iy, t, T = nb->n_threads > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : nb->n_threads < 1 ? 1 : nb->n_threads, multi;
+    int ix, iy, t, multi;
+    int T = nb->n_threads > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : nb->n_threads < 1 ? 1 : nb->n_threads;
 
     if (range < 0)
         return DEM2D_ERUN;
