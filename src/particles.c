@@ -110,20 +110,26 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
 {
     size_t k, n = p->n;
     int T = threads > 0 ? threads : 1;
-    /* one buffer of 8-byte slots serves every field (doubles, int64, int32) */
-    void *buf = util_calloc(n, 8);
-    double *tmp = buf;
-    int64_t *tmp64 = buf;
-    int32_t *tmp32 = buf;
-    if (!buf)
+    /* each field is gathered into a spare array, which then takes the field's
+     * place; the field's old array is the next spare (no copy back). The
+     * spare starts with 8-byte slots for the doubles and the ids; the 32-bit
+     * fields come last, since after the first of them it has 4-byte slots. */
+    void *spare;
+    if (n == 0)
+        return DEM2D_OK;
+    if (!(spare = util_calloc(p->cap, 8)))
         return DEM2D_ERUN;
-#define PERMUTE(f, b)                                                           \
-    _Pragma("omp parallel for num_threads(T) schedule(static) if (n > 10000)") \
-    for (k = 0; k < n; k++)                                                     \
-        b[k] = p->f[perm[k]];                                                   \
-    memcpy(p->f, b, n * sizeof *b);
-#define PERMUTE_D(f) PERMUTE(f, tmp)
-#define PERMUTE_I32(f) PERMUTE(f, tmp32)
+#define PERMUTE(f, type)                                                           \
+    {                                                                              \
+        type *b = spare;                                                           \
+        _Pragma("omp parallel for num_threads(T) schedule(static) if (n > 10000)") \
+        for (k = 0; k < n; k++)                                                    \
+            b[k] = p->f[perm[k]];                                                  \
+        spare = p->f;                                                              \
+        p->f = b;                                                                  \
+    }
+#define PERMUTE_D(f) PERMUTE(f, double)
+#define PERMUTE_I32(f) PERMUTE(f, int32_t)
     FIELDS_D(PERMUTE_D)
     if (p->optional & PARTICLES_ATTRACTIVE) {
         FIELDS_ATTRACTIVE(PERMUTE_D)
@@ -131,12 +137,12 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
     if (p->optional & PARTICLES_CONTACT) {
         FIELDS_CONTACT(PERMUTE_D)
     }
+    PERMUTE(id, int64_t)
     FIELDS_I32(PERMUTE_I32)
-    PERMUTE(id, tmp64)
 #undef PERMUTE_D
 #undef PERMUTE_I32
 #undef PERMUTE
-    free(buf);
+    free(spare);
     return DEM2D_OK;
 }
 
