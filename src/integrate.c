@@ -5,6 +5,13 @@
 
 #include <math.h>
 
+/* The sign of v (0 for 0) as a difference of selects: no branch, so a loop
+ * using it still vectorises. */
+static inline double sign_of(double v)
+{
+    return (v > 0 ? 1.0 : 0.0) - (v < 0 ? 1.0 : 0.0);
+}
+
 /* The translational kick of particles [i0, i1), with or without the
  * contacts' damping forces fdx, fdy (a constant where it is inlined, so
  * that the loop has no condition left in it). Written without branches (a
@@ -27,8 +34,8 @@ static inline void kick_linear(struct particles *p, const struct materials *mt, 
         const struct material *m = &mat[material[i]];
         double mi = mass[i], fdxi = contact ? fdx[i] : 0.0, fdyi = contact ? fdy[i] : 0.0;
         double f_x = fx[i] + fdxi + mi * gx, f_y = fy[i] + fdyi + mi * gy, vx0 = vx[i], vy0 = vy[i];
-        double lx = -m->local_damping * fabs(f_x) * ((vx0 > 0 ? 1.0 : 0.0) - (vx0 < 0 ? 1.0 : 0.0));
-        double ly = -m->local_damping * fabs(f_y) * ((vy0 > 0 ? 1.0 : 0.0) - (vy0 < 0 ? 1.0 : 0.0));
+        double lx = -m->local_damping * fabs(f_x) * sign_of(vx0);
+        double ly = -m->local_damping * fabs(f_y) * sign_of(vy0);
         double cx = -m->viscous_damping * mi * vx0, cy = -m->viscous_damping * mi * vy0;
         double h = half_dt / mi, vx1 = vx0 + h * (f_x + lx + cx), vy1 = vy0 + h * (f_y + ly + cy);
         int free_i = motion[i] == MOTION_FREE;
@@ -65,7 +72,7 @@ static void kick_range(struct particles *p, const struct materials *mt, const st
         for (i = i0; i < i1; i++) {
             const struct material *m = &mat[material[i]];
             double t = torque[i], w0 = omega[i];
-            double tl = -m->local_damping * fabs(t) * ((w0 > 0 ? 1.0 : 0.0) - (w0 < 0 ? 1.0 : 0.0));
+            double tl = -m->local_damping * fabs(t) * sign_of(w0);
             double w1 = w0 + half_dt / inertia[i] * (t + tl);
             int turn = (motion[i] == MOTION_FREE) & (m->rotation != 0);
             double a = turn ? 0.5 * half_dt * (w0 + w1) : 0.0;

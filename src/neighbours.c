@@ -206,7 +206,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                         double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
                         dx -= mx * lx;
                         dy -= my * ly;
-                        cd = ((int)mx + 1) + 3 * ((int)my + 1);
+                        cd = image_code(mx, my);
                     }
                     reach = law->cutoff_factor * (ri + rad[j]) + skin;
                     if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
@@ -482,7 +482,7 @@ static const struct pair_law *class_law(const struct neighbours *nb, const struc
     return materials_law(mt, a, a);
 }
 
-/* Pairs of particle i (of class d) with the particles of a smaller class o:
+/* Pairs of particle i with the particles of a smaller class o:
  * every cell of o's grid within R of i. Along a periodic axis whose cells
  * within R are fewer than the axis has, the image shift comes from the cell
  * index's wrap; otherwise (a range as wide as the box) from the minimum image. */
@@ -592,7 +592,7 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
                     double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
                     dx -= mx * lx;
                     dy -= my * ly;
-                    cd = ((int)mx + 1) + 3 * ((int)my + 1);
+                    cd = image_code(mx, my);
                 }
                 if (consider(nb, p, mt, i, j, dx, dy, cd, mie, con) != DEM2D_OK)
                     return DEM2D_ERUN;

@@ -773,7 +773,7 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     const struct output_params *out = params_output(s->prm);
     long long last = run->steps, report = last >= 10 ? last / 10 : 1, first = s->step;
     int quiet = ro->quiet;
-    double t0, t_steps = -1, e_logged = 0;
+    double t0, t_steps = 0, e_logged = 0; /* t_steps: the step loop's time (none without a step) */
     long long step_logged = s->step;
 
     if (!s->resumed && (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK))
@@ -840,12 +840,12 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     if (first == last && checkpoint(s, o, ro) != DEM2D_OK)
         return DEM2D_ERUN;
     if (!quiet) {
-        double wall = seconds() - t0, steps = t_steps >= 0 ? t_steps : 0.0; /* no step: none timed */
+        double wall = seconds() - t0;
         fprintf(stderr,
                 "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s); "
                 "the final log row, snapshot and checkpoint took %.3f s\n",
-                last - first, s->p.n, steps, steps > 0 ? (double)(last - first) * (double)s->p.n / steps : 0.0,
-                wall - steps);
+                last - first, s->p.n, t_steps,
+                t_steps > 0 ? (double)(last - first) * (double)s->p.n / t_steps : 0.0, wall - t_steps);
     }
     return DEM2D_OK;
 }
