@@ -1,21 +1,26 @@
+# The engine as a static library that the program and the C tests link.
+# The core (particles, cells, lists, contact history, the step) at the top,
+# the physics (pair kernels' loops, walls, integration, materials) and the
+# input and output (configuration, particle setup, writers, checkpoints) in
+# folders of their own.
 core_sources = files(
   'util.c',
-  'params.c',
-  'materials.c',
   'particles.c',
-  'particles_csv.c',
-  'generators.c',
   'cells.c',
   'contacts.c',
   'neighbours.c',
-  'walls.c',
-  'forces.c',
-  'integrate.c',
-  'output.c',
-  'output_hdf5.c',
-  'output_csv.c',
   'sim.c',
-  'checkpoint.c',
+  'physics/materials.c',
+  'physics/forces.c',
+  'physics/walls.c',
+  'physics/integrate.c',
+  'io/params.c',
+  'io/setup_csv.c',
+  'io/setup_generators.c',
+  'io/output.c',
+  'io/output_hdf5.c',
+  'io/output_csv.c',
+  'io/checkpoint.c',
 )
 dem2d_core = static_library('dem2d_core', core_sources,
   include_directories : inc, dependencies : deps)

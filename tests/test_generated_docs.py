@@ -1,5 +1,5 @@
 """configs/reference.ini and docs/config.md are generated from the one
-descriptor table in src/params.c (`make docs`); they must match the
+descriptor table in src/io/params.c (`make docs`); they must match the
 program, so a key added to the table cannot be missing from the docs."""
 from pathlib import Path
 

@@ -1,4 +1,4 @@
-/** @file particles_csv.c
+/** @file setup_csv.c
  * The particle CSV reader: strict, every bad row reported with its line. */
 #include "dem2d/setup.h"
 

@@ -1,4 +1,4 @@
-/** @file generators.c
+/** @file setup_generators.c
  * The [particles.NAME] generators: hex lattice, random non-overlapping fill,
  * particle CSV, and random initial velocities of a chosen mean kinetic
  * energy with zero block momentum, drawn from the run's seeded generator. */
