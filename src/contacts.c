@@ -1,6 +1,7 @@
 /** @file contacts.c
  * An open-addressing hash table (linear probing) per step; two of them
- * alternate, so no deletion is ever needed. */
+ * alternate, so no deletion is ever needed during a run (forgetting the
+ * contacts of removed bodies marks them seen instead). */
 #include "dem2d/contacts.h"
 
 #include <stdlib.h>
@@ -28,34 +29,56 @@ static void order(int64_t *a, int64_t *b)
 
 static void clear(struct contact_table *t)
 {
-    size_t i;
-    for (i = 0; i < t->cap; i++)
-        t->e[i].a = t->e[i].b = 0;
+    memset(t->a, 0, t->cap * sizeof *t->a);
+    memset(t->b, 0, t->cap * sizeof *t->b);
     t->n = 0;
+}
+
+static void table_free(struct contact_table *t)
+{
+    free(t->a);
+    free(t->b);
+    free(t->fs);
+    free(t->ks);
+    free(t->seen);
+    memset(t, 0, sizeof *t);
 }
 
 static int table_init(struct contact_table *t, size_t cap)
 {
-    t->e = util_calloc(cap, sizeof *t->e);
-    if (!t->e)
-        return DEM2D_ERUN;
+    memset(t, 0, sizeof *t);
+    t->a = util_calloc(cap, sizeof *t->a);
+    t->b = util_calloc(cap, sizeof *t->b);
+    t->fs = util_calloc(cap, sizeof *t->fs);
+    t->ks = util_calloc(cap, sizeof *t->ks);
+    t->seen = util_calloc(cap, sizeof *t->seen);
     t->cap = cap;
-    t->n = 0;
+    if (!t->a || !t->b || !t->fs || !t->ks || !t->seen) {
+        table_free(t);
+        return DEM2D_ERUN;
+    }
     return DEM2D_OK;
+}
+
+/* The slot of the pair, or the empty slot where it would go. */
+static size_t slot(const struct contact_table *t, int64_t a, int64_t b)
+{
+    size_t mask = t->cap - 1, i = (size_t)hash(a, b) & mask;
+    while (t->a[i] != t->b[i] && !(t->a[i] == a && t->b[i] == b))
+        i = (i + 1) & mask;
+    return i;
 }
 
 static void insert(struct contact_table *t, int64_t a, int64_t b, double fs, double ks)
 {
-    size_t mask = t->cap - 1, i = (size_t)hash(a, b) & mask;
-    while (t->e[i].a != t->e[i].b && !(t->e[i].a == a && t->e[i].b == b))
-        i = (i + 1) & mask;
-    if (t->e[i].a == t->e[i].b)
+    size_t i = slot(t, a, b);
+    if (t->a[i] == t->b[i])
         t->n++;
-    t->e[i].a = a;
-    t->e[i].b = b;
-    t->e[i].fs = fs;
-    t->e[i].ks = ks;
-    t->e[i].seen = 0;
+    t->a[i] = a;
+    t->b[i] = b;
+    t->fs[i] = fs;
+    t->ks[i] = ks;
+    t->seen[i] = 0;
 }
 
 static int grow(struct contact_table *t)
@@ -65,9 +88,9 @@ static int grow(struct contact_table *t)
     if (table_init(&bigger, 2 * t->cap) != DEM2D_OK)
         return DEM2D_ERUN;
     for (i = 0; i < t->cap; i++)
-        if (t->e[i].a != t->e[i].b)
-            insert(&bigger, t->e[i].a, t->e[i].b, t->e[i].fs, t->e[i].ks);
-    free(t->e);
+        if (t->a[i] != t->b[i])
+            insert(&bigger, t->a[i], t->b[i], t->fs[i], t->ks[i]);
+    table_free(t);
     *t = bigger;
     return DEM2D_OK;
 }
@@ -82,9 +105,8 @@ int contacts_init(struct contacts *c)
 
 void contacts_free(struct contacts *c)
 {
-    free(c->old.e);
-    free(c->cur.e);
-    memset(c, 0, sizeof *c);
+    table_free(&c->old);
+    table_free(&c->cur);
 }
 
 int contacts_begin(struct contacts *c)
@@ -96,14 +118,13 @@ int contacts_begin(struct contacts *c)
 double contacts_get(struct contacts *c, int64_t a, int64_t b)
 {
     struct contact_table *t = &c->old;
-    size_t mask = t->cap - 1, i;
+    size_t i;
     order(&a, &b);
-    for (i = (size_t)hash(a, b) & mask; t->e[i].a != t->e[i].b; i = (i + 1) & mask)
-        if (t->e[i].a == a && t->e[i].b == b) {
-            t->e[i].seen = 1;
-            return t->e[i].fs;
-        }
-    return 0.0;
+    i = slot(t, a, b);
+    if (t->a[i] == t->b[i])
+        return 0.0;
+    t->seen[i] = 1;
+    return t->fs[i];
 }
 
 int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks)
@@ -121,8 +142,8 @@ double contacts_end(struct contacts *c)
     double lost = 0;
     size_t i;
     for (i = 0; i < t.cap; i++)
-        if (t.e[i].a != t.e[i].b && !t.e[i].seen)
-            lost += t.e[i].fs * t.e[i].fs / (2.0 * t.e[i].ks);
+        if (t.a[i] != t.b[i] && !t.seen[i])
+            lost += t.fs[i] * t.fs[i] / (2.0 * t.ks[i]);
     c->old = c->cur;
     c->cur = t;
     return lost;
@@ -131,4 +152,92 @@ double contacts_end(struct contacts *c)
 size_t contacts_count(const struct contacts *c)
 {
     return c->old.n;
+}
+
+static int cmp_i64(const void *x, const void *y)
+{
+    int64_t a = *(const int64_t *)x, b = *(const int64_t *)y;
+    return (a > b) - (a < b);
+}
+
+static int removed(const int64_t *sorted, size_t n, int64_t id)
+{
+    return n > 0 && bsearch(&id, sorted, n, sizeof *sorted, cmp_i64) != NULL;
+}
+
+double contacts_forget(struct contacts *c, const int64_t *ids, size_t n)
+{
+    struct contact_table *t = &c->old;
+    double e = 0;
+    int64_t *sorted;
+    size_t i;
+    if (n == 0)
+        return 0.0;
+    if (!(sorted = util_calloc(n, sizeof *sorted)))
+        return 0.0; /* the contacts are then counted as opened, their energy as slip: reported by util_calloc */
+    memcpy(sorted, ids, n * sizeof *sorted);
+    qsort(sorted, n, sizeof *sorted, cmp_i64);
+    for (i = 0; i < t->cap; i++)
+        if (t->a[i] != t->b[i] && !t->seen[i] && (removed(sorted, n, t->a[i]) || removed(sorted, n, t->b[i]))) {
+            /* marked seen: contacts_end does not book it as an opened contact */
+            t->seen[i] = 1;
+            e += t->fs[i] * t->fs[i] / (2.0 * t->ks[i]);
+        }
+    free(sorted);
+    return e;
+}
+
+int contacts_seed(struct contacts *c, int64_t a, int64_t b, double fs, double ks)
+{
+    order(&a, &b);
+    if (a == b)
+        return DEM2D_OK;
+    if (2 * (c->old.n + 1) > c->old.cap && grow(&c->old) != DEM2D_OK)
+        return DEM2D_ERUN;
+    insert(&c->old, a, b, fs, ks);
+    return DEM2D_OK;
+}
+
+int contacts_state(struct contacts *c, struct state *st)
+{
+    struct contact_table *t = &c->old;
+    int err;
+    c->cur_cap = (int64_t)c->cur.cap;
+    err = state_add(st, "contacts", "a", STATE_I64, t->a, t->cap) != DEM2D_OK;
+    err |= state_add(st, "contacts", "b", STATE_I64, t->b, t->cap) != DEM2D_OK;
+    err |= state_add(st, "contacts", "fs", STATE_F64, t->fs, t->cap) != DEM2D_OK;
+    err |= state_add(st, "contacts", "ks", STATE_F64, t->ks, t->cap) != DEM2D_OK;
+    err |= state_add(st, "contacts", "cur_cap", STATE_I64, &c->cur_cap, 1) != DEM2D_OK;
+    return err ? DEM2D_ERUN : DEM2D_OK;
+}
+
+/* A power of two of at least 1. */
+static int power_of_two(long long n)
+{
+    return n >= 1 && (n & (n - 1)) == 0;
+}
+
+int contacts_restore_size(struct contacts *c, const struct state_source *src)
+{
+    long long cap = src->length(src->ctx, "contacts/a");
+    int64_t cur_cap = 0;
+    int rc = state_read_i64(src, "contacts/cur_cap", &cur_cap);
+    if (rc != DEM2D_OK)
+        return rc;
+    if (!power_of_two(cap) || !power_of_two(cur_cap)) {
+        DEM2D_ERROR("the saved contact tables have sizes %lld and %lld, not powers of two", cap, (long long)cur_cap);
+        return DEM2D_EINPUT;
+    }
+    contacts_free(c);
+    if (table_init(&c->old, (size_t)cap) != DEM2D_OK || table_init(&c->cur, (size_t)cur_cap) != DEM2D_OK)
+        return DEM2D_ERUN;
+    return DEM2D_OK;
+}
+
+void contacts_restored(struct contacts *c)
+{
+    size_t i;
+    c->old.n = 0;
+    for (i = 0; i < c->old.cap; i++)
+        c->old.n += c->old.a[i] != c->old.b[i];
 }

@@ -13,6 +13,7 @@
 #endif
 
 #include "dem2d/checkpoint.h"
+#include "dem2d/h5util.h"
 #include "dem2d/output.h"
 #include "dem2d/params.h"
 #include "dem2d/sim.h"
@@ -156,9 +157,13 @@ static int finish(int rc, struct options *opt, struct params *p, struct sim *s, 
 {
     if (p->errors.len)
         fputs(p->errors.s, stderr);
-    if (rc == DEM2D_EINPUT && p->n_errors)
-        fprintf(stderr, "dem2d: %zu error%s in the input; nothing was run\n", p->n_errors,
-                p->n_errors == 1 ? "" : "s");
+    if (rc == DEM2D_EINPUT && p->n_errors + p->n_hidden) {
+        size_t n = p->n_errors + p->n_hidden;
+        char hidden[64] = "";
+        if (p->n_hidden)
+            snprintf(hidden, sizeof hidden, " (%zu not shown)", p->n_hidden);
+        fprintf(stderr, "dem2d: %zu error%s in the input%s; nothing was run\n", n, n == 1 ? "" : "s", hidden);
+    }
     if (output_close(o) != DEM2D_OK && rc == DEM2D_OK)
         rc = DEM2D_ERUN;
     sim_free(s);
@@ -171,14 +176,29 @@ static int finish(int rc, struct options *opt, struct params *p, struct sim *s, 
 /* Large arrays in pages of their own, returned to the system when freed.
  * glibc otherwise raises its mmap threshold after the first such free, and
  * the neighbour lists (two arrays per band, growing at the first builds)
- * then take recycled heap memory whose unused capacity is resident: 15 %
- * more peak memory at a million disks (524 against 453 MiB on 2 threads),
- * at the same speed within noise. */
+ * then take recycled heap memory whose unused capacity is resident
+ * (bench/README.md, 2026-12-16 evening). */
 static void memory_setup(void)
 {
 #ifdef __GLIBC__
     mallopt(M_MMAP_THRESHOLD, 128 * 1024);
 #endif
+}
+
+/* Where and under which configuration sim_run's checkpoints go. */
+struct saver {
+    const char *dir, *config;
+};
+
+static int save_checkpoint(struct sim *s, void *ctx)
+{
+    const struct saver *sv = ctx;
+    struct state st = {0};
+    int rc = sim_state(s, &st);
+    if (rc == DEM2D_OK)
+        rc = checkpoint_write(&st, sv->dir, s->step, sv->config);
+    state_free(&st);
+    return rc;
 }
 
 int main(int argc, char **argv)
@@ -187,13 +207,18 @@ int main(int argc, char **argv)
     struct params prm;
     struct sim sim;
     struct output out;
+    struct output_run run;
     struct textbuf ini = {0}, stored = {0};
     struct checkpoint ck;
+    struct state_source src;
     struct sim_run_options ro;
+    struct saver saver;
+    const char **groups = NULL;
+    size_t k;
     int rc;
 
     memory_setup();
-    output_h5_init();
+    h5util_init();
     memset(&prm, 0, sizeof prm);
     memset(&sim, 0, sizeof sim);
     memset(&out, 0, sizeof out);
@@ -205,6 +230,10 @@ int main(int argc, char **argv)
     }
     if (opt.resume) {
         if ((rc = checkpoint_open(&ck, opt.resume)) != DEM2D_OK) {
+            if (rc == DEM2D_EINPUT)
+                DEM2D_ERROR("%s/checkpoints: no complete checkpoint to resume from (the run writes them every "
+                            "[output] checkpoint_every steps and at its end)",
+                            opt.resume);
             free(opt.sets);
             return rc;
         }
@@ -220,35 +249,51 @@ int main(int argc, char **argv)
     if (rc == DEM2D_OK && opt.resume)
         rc = check_resume_config(&ck, &prm, ini.s, opt.quiet);
     textbuf_free(&stored);
-    if (rc != DEM2D_OK) {
-        checkpoint_close(&ck);
-        return finish(rc, &opt, &prm, &sim, &out, &ini);
-    }
-    if (opt.check) {
-        fputs(ini.s, stdout);
-        return finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini);
-    }
-    /* Everything is checked, particles included, before anything is written. */
-    if (opt.resume) {
-        rc = sim_init(&sim, &prm, &ck);
-        if (rc == DEM2D_OK)
-            rc = checkpoint_restore(&ck, &sim);
-    } else if ((rc = sim_init(&sim, &prm, NULL)) == DEM2D_OK)
-        rc = sim_prepare(&sim, opt.quiet);
+    /* Everything is checked, particles and the initial forces included,
+     * before anything is written; --check goes exactly this far. */
+    if (rc == DEM2D_OK && opt.resume) {
+        src = checkpoint_source(&ck);
+        if ((rc = sim_init(&sim, &prm, &src)) == DEM2D_OK)
+            rc = sim_restore(&sim, &src);
+    } else if (rc == DEM2D_OK && (rc = sim_init(&sim, &prm, NULL)) == DEM2D_OK)
+        rc = sim_prepare(&sim, opt.quiet || opt.check);
     if (rc == DEM2D_OK && !opt.resume)
-        rc = output_check_dir(params_output(&prm)->dir, opt.force);
-    if (rc == DEM2D_OK && install_signals() != DEM2D_OK)
+        rc = output_check_dir(params_output(&prm)->dir, opt.force, !opt.check);
+    if (rc == DEM2D_OK && opt.check)
+        fputs(ini.s, stdout);
+    if (rc == DEM2D_OK && !opt.check && install_signals() != DEM2D_OK)
         rc = DEM2D_ERUN;
-    if (rc != DEM2D_OK) {
+    if (rc != DEM2D_OK || opt.check) {
         checkpoint_close(&ck);
         return finish(rc, &opt, &prm, &sim, &out, &ini);
     }
-    rc = output_open(&out, params_output(&prm)->dir, ini.s, params_run(&prm)->seed, &sim.mt,
-                     (const char *const *)sim.columns, sim.n_columns, opt.resume ? ck.step : -1);
+    if (!(groups = util_calloc(sim.probes.n, sizeof *groups))) {
+        checkpoint_close(&ck);
+        return finish(DEM2D_ERUN, &opt, &prm, &sim, &out, &ini);
+    }
+    for (k = 0; k < sim.probes.n; k++)
+        groups[k] = sim.probes.g[k].name;
+    memset(&run, 0, sizeof run);
+    run.dir = params_output(&prm)->dir;
+    run.config_text = ini.s;
+    run.seed = params_run(&prm)->seed;
+    run.mt = &sim.mt;
+    run.group_names = groups;
+    run.n_groups = sim.probes.n;
+    run.columns = (const char *const *)sim.columns.name;
+    run.units = sim.columns.unit;
+    run.roles = sim.columns.role;
+    run.meanings = sim.columns.meaning;
+    run.n_columns = sim.columns.n;
+    run.resume_step = opt.resume ? ck.step : -1;
+    rc = output_open(&out, &run);
     checkpoint_close(&ck);
+    saver.dir = params_output(&prm)->dir;
+    saver.config = ini.s;
     ro.quiet = opt.quiet;
-    ro.config_text = ini.s;
     ro.stop = &stop_signal;
+    ro.save = save_checkpoint;
+    ro.save_ctx = &saver;
     if (rc == DEM2D_OK)
         rc = sim_run(&sim, &out, &ro);
     if (rc == SIM_STOPPED) {
@@ -258,10 +303,13 @@ int main(int argc, char **argv)
                 "  dem2d --resume %s\n",
                 sig == SIGINT ? "SIGINT" : "SIGTERM", sim.step, params_output(&prm)->dir);
         finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini);
+        free((void *)groups);
         return 128 + sig;
     }
     if (rc != DEM2D_OK)
         DEM2D_ERROR("the run stopped at step %lld; snapshots and log rows written before it are complete",
                     sim.step);
-    return finish(rc, &opt, &prm, &sim, &out, &ini);
+    rc = finish(rc, &opt, &prm, &sim, &out, &ini);
+    free((void *)groups);
+    return rc;
 }

@@ -69,7 +69,7 @@ int neighbours_stale(const struct neighbours *nb, const struct particles *p)
 {
     size_t i;
     double d2max = 0, grow = 0;
-    if (nb->n_builds == 0 || nb->n != p->n)
+    if (nb->n_builds == 0 || nb->version != p->version || nb->n != p->n)
         return 1;
 #pragma omp parallel for num_threads(nb->n_threads) schedule(static) reduction(max : d2max, grow) if (p->n > 10000)
     for (i = 0; i < p->n; i++) {
@@ -165,8 +165,8 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
     size_t ci, a, i0 = c->start[c0];
     double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin, skin = nb->skin;
     const double *x = p->x, *y = p->y, *rad = p->radius;
-    /* one material and no rigid probe: the same law for every pair */
-    const struct pair_law *one = mt->n == 1 && !c->brute && !nb->any_rigid ? &mt->law[0] : NULL;
+    /* one material, no rigid probe and no fixed disk: the same law for every pair */
+    const struct pair_law *one = mt->n == 1 && !c->brute && !nb->any_rigid && !nb->any_fixed ? &mt->law[0] : NULL;
     struct pair_list *one_list = one && one->kind == PAIR_MIE ? mie : con;
     mie->n_pairs = con->n_pairs = 0;
     if (reserve(mie, c->start[c1] - i0, mie->cap_pairs) != DEM2D_OK ||
@@ -175,7 +175,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
     for (ci = c0; ci < c1; ci++)
         for (a = c->start[ci]; a < c->start[ci + 1]; a++) {
             size_t i = c->order[a];
-            int k, rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
+            int k, rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0, fixed = p->motion[i] == MOTION_FIXED;
             const struct pair_law *row = &mt->law[(size_t)p->material[i] * mt->n];
             double ri = rad[i];
             mie->start[i - i0] = mie->n_pairs;
@@ -211,7 +211,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                     reach = law->cutoff_factor * (ri + rad[j]) + skin;
                     if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
                         continue;
-                    if (rigid && p->group[j] == p->group[i])
+                    if ((rigid && p->group[j] == p->group[i]) || (fixed && p->motion[j] == MOTION_FIXED))
                         continue;
                     if (push(law->kind == PAIR_MIE ? mie : con, j, cd) != DEM2D_OK)
                         return DEM2D_ERUN;
@@ -221,16 +221,6 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
     mie->start[c->start[c1] - i0] = mie->n_pairs;
     con->start[c->start[c1] - i0] = con->n_pairs;
     return DEM2D_OK;
-}
-
-int neighbours_wrapped(const struct particles *p, const struct domain_params *dom)
-{
-    size_t i;
-    for (i = 0; i < p->n; i++)
-        if ((dom->periodic_x && (p->x[i] < dom->xmin || p->x[i] >= dom->xmax)) ||
-            (dom->periodic_y && (p->y[i] < dom->ymin || p->y[i] >= dom->ymax)))
-            return 0;
-    return 1;
 }
 
 /* The grid c of particles now permuted into its order: the same cells, with
@@ -465,17 +455,19 @@ static inline int consider(const struct neighbours *nb, const struct particles *
         return DEM2D_OK;
     if (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i])
         return DEM2D_OK;
+    if (p->motion[i] == MOTION_FIXED && p->motion[j] == MOTION_FIXED)
+        return DEM2D_OK;
     return push(law->kind == PAIR_MIE ? mie : con, j, code);
 }
 
 /* The one law of every pair inside class k, or NULL: the class holds one
- * material and no particle of a prescribed group. */
+ * material, and there is no particle of a prescribed group and no fixed one. */
 static const struct pair_law *class_law(const struct neighbours *nb, const struct materials *mt,
                                         const struct size_class *k)
 {
     uint64_t m = k->materials;
     int a;
-    if (nb->any_rigid || k->grid.brute || m == 0 || (m & (m - 1)) != 0) /* not one material */
+    if (nb->any_rigid || nb->any_fixed || k->grid.brute || m == 0 || (m & (m - 1)) != 0) /* not one material */
         return NULL;
     for (a = 0; !((m >> a) & 1); a++)
         ;
@@ -661,11 +653,14 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         }
     nb->max_cutoff_factor = mt->max_cutoff_factor;
     {
-        int rigid = 0;
-#pragma omp parallel for num_threads(T) schedule(static) reduction(| : rigid) if (n > 10000)
-        for (i = 0; i < n; i++)
+        int rigid = 0, fixed = 0;
+#pragma omp parallel for num_threads(T) schedule(static) reduction(| : rigid, fixed) if (n > 10000)
+        for (i = 0; i < n; i++) {
             rigid |= p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0;
+            fixed |= p->motion[i] == MOTION_FIXED;
+        }
         nb->any_rigid = rigid;
+        nb->any_fixed = fixed;
     }
     if (T > 1 && n < 200)
         T = 1;
@@ -721,6 +716,30 @@ static int ensure_parts(struct neighbours *nb, int B)
 static int finish(struct neighbours *nb, const struct particles *p)
 {
     size_t n = p->n;
+    if (neighbours_reserve(nb, n) != DEM2D_OK)
+        return DEM2D_ERUN;
+    {
+        size_t i;
+#pragma omp parallel for num_threads(nb->n_threads < 1 ? 1 : nb->n_threads) schedule(static) if (n > 10000)
+        for (i = 0; i < n; i++) {
+            nb->x0[i] = p->x[i];
+            nb->y0[i] = p->y[i];
+            nb->r0[i] = p->radius[i];
+        }
+    }
+    nb->n = n;
+    nb->version = p->version;
+    nb->order = p->order;
+    if (nb->n_blocks <= 1) {
+        nb->block_row[0] = 0;
+        nb->block_row[1] = n;
+    }
+    nb->n_builds++;
+    return DEM2D_OK;
+}
+
+int neighbours_reserve(struct neighbours *nb, size_t n)
+{
     if (n > nb->cap) {
         double *x0 = util_realloc(nb->x0, n, sizeof *x0), *y0, *r0;
         if (!x0)
@@ -734,20 +753,57 @@ static int finish(struct neighbours *nb, const struct particles *p)
         nb->r0 = r0;
         nb->cap = n;
     }
-    {
-        size_t i;
-#pragma omp parallel for num_threads(nb->n_threads < 1 ? 1 : nb->n_threads) schedule(static) if (n > 10000)
-        for (i = 0; i < n; i++) {
-            nb->x0[i] = p->x[i];
-            nb->y0[i] = p->y[i];
-            nb->r0[i] = p->radius[i];
-        }
-    }
-    nb->n = n;
-    if (nb->n_blocks <= 1) {
-        nb->block_row[0] = 0;
-        nb->block_row[1] = n;
-    }
-    nb->n_builds++;
     return DEM2D_OK;
+}
+
+int neighbours_state(struct neighbours *nb, const struct particles *p, struct state *st)
+{
+    int err = state_add(st, "neighbours", "x0", STATE_F64, nb->x0, p->n) != DEM2D_OK;
+    err |= state_add(st, "neighbours", "y0", STATE_F64, nb->y0, p->n) != DEM2D_OK;
+    err |= state_add(st, "neighbours", "r0", STATE_F64, nb->r0, p->n) != DEM2D_OK;
+    err |= state_add(st, "neighbours", "n_builds", STATE_I64, &nb->n_builds, 1) != DEM2D_OK;
+    return err ? DEM2D_ERUN : DEM2D_OK;
+}
+
+int neighbours_restore(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
+                       const struct domain_params *dom)
+{
+    size_t n = p->n, i;
+    double *keep = util_calloc(3 * (n ? n : 1), sizeof *keep);
+    int64_t *ids = util_calloc(n ? n : 1, sizeof *ids);
+    int64_t n_builds = nb->n_builds;
+    int rc = DEM2D_OK;
+    if (!keep || !ids) {
+        free(keep);
+        free(ids);
+        return DEM2D_ERUN;
+    }
+    if (n_builds < 1) {
+        DEM2D_ERROR("resume: the saved state has %lld list builds", (long long)n_builds);
+        free(keep);
+        free(ids);
+        return DEM2D_EINPUT;
+    }
+    /* the build reads x, y and radius: give it those of the last build */
+    memcpy(keep, p->x, n * sizeof *keep);
+    memcpy(keep + n, p->y, n * sizeof *keep);
+    memcpy(keep + 2 * n, p->radius, n * sizeof *keep);
+    memcpy(ids, p->id, n * sizeof *ids);
+    memcpy(p->x, nb->x0, n * sizeof *keep);
+    memcpy(p->y, nb->y0, n * sizeof *keep);
+    memcpy(p->radius, nb->r0, n * sizeof *keep);
+    if (neighbours_build(nb, p, c, mt, dom) != DEM2D_OK)
+        rc = DEM2D_ERUN;
+    for (i = 0; i < n && rc == DEM2D_OK; i++)
+        if (p->id[i] != ids[i]) {
+            DEM2D_ERROR("resume: the neighbour lists could not be rebuilt in the order of the checkpoint");
+            rc = DEM2D_ERUN;
+        }
+    memcpy(p->x, keep, n * sizeof *keep);
+    memcpy(p->y, keep + n, n * sizeof *keep);
+    memcpy(p->radius, keep + 2 * n, n * sizeof *keep);
+    nb->n_builds = n_builds;
+    free(keep);
+    free(ids);
+    return rc;
 }

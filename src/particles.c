@@ -1,5 +1,5 @@
 /** @file particles.c
- * Structure-of-arrays particle storage. */
+ * The particle store and the lifecycle of a particle (particles.h). */
 #include "dem2d/particles.h"
 
 #include <math.h>
@@ -70,40 +70,104 @@ void particles_free(struct particles *p)
     memset(p, 0, sizeof *p);
 }
 
-int particles_add(struct particles *p, double x, double y, double radius, int32_t material, int32_t motion,
-                  double vx, double vy, double omega)
+int particles_append(struct particles *p, const struct materials *mt, const struct particle_spec *s)
 {
     size_t i = p->n;
+    double m = mt->m[s->material].density * DEM2D_PI * s->radius * s->radius;
     if (p->n == p->cap && grow(p, 2 * p->cap) != DEM2D_OK)
         return DEM2D_ERUN;
-    p->id[i] = p->next_id++;
-    p->x[i] = x;
-    p->y[i] = y;
-    p->radius[i] = radius;
-    p->material[i] = material;
-    p->motion[i] = motion;
-    p->vx[i] = vx;
-    p->vy[i] = vy;
-    p->omega[i] = omega;
-    p->group[i] = p->layer[i] = -1;
-    p->mass[i] = p->inertia[i] = 0;
+    if (s->id >= 0) {
+        p->id[i] = s->id;
+        if (s->id >= p->next_id)
+            p->next_id = s->id + 1;
+    } else if (s->id == PARTICLES_ID_LATER) {
+        p->id[i] = -1;
+        p->n_unnumbered++;
+    } else
+        p->id[i] = p->next_id++;
+    p->x[i] = s->x;
+    p->y[i] = s->y;
+    p->vx[i] = s->vx;
+    p->vy[i] = s->vy;
+    p->omega[i] = s->omega;
+    p->radius[i] = s->radius;
+    p->material[i] = s->material;
+    p->motion[i] = s->motion;
+    p->group[i] = s->group;
+    p->layer[i] = -1;
+    p->mass[i] = m;
+    p->inertia[i] = 0.5 * m * s->radius * s->radius;
     p->fx[i] = p->fy[i] = p->pe[i] = p->stiff[i] = 0;
     if (p->optional & PARTICLES_ATTRACTIVE)
         p->fxa[i] = p->fya[i] = 0;
     if (p->optional & PARTICLES_CONTACT)
         p->fdx[i] = p->fdy[i] = p->torque[i] = p->stiff_rot[i] = 0;
     p->n++;
+    p->version++;
     return DEM2D_OK;
 }
 
-void particles_update_mass(struct particles *p, const struct materials *mt, size_t from)
+void particles_number(struct particles *p)
 {
     size_t i;
-    for (i = from; i < p->n; i++) {
-        double r = p->radius[i];
-        p->mass[i] = mt->m[p->material[i]].density * DEM2D_PI * r * r;
-        p->inertia[i] = 0.5 * p->mass[i] * r * r;
+    for (i = 0; i < p->n && p->n_unnumbered > 0; i++)
+        if (p->id[i] < 0) {
+            p->id[i] = p->next_id++;
+            p->n_unnumbered--;
+        }
+}
+
+double particles_kill(struct particles *p, size_t i)
+{
+    double e = 0;
+    if (p->motion[i] == MOTION_DEAD)
+        return 0.0;
+    if (p->motion[i] == MOTION_FREE)
+        e = 0.5 * p->mass[i] * (p->vx[i] * p->vx[i] + p->vy[i] * p->vy[i]) +
+            0.5 * p->inertia[i] * p->omega[i] * p->omega[i];
+    p->motion[i] = MOTION_DEAD;
+    p->n_dead++;
+    p->version++;
+    return e;
+}
+
+int particles_compact(struct particles *p, int64_t **removed, size_t *n_removed)
+{
+    size_t i, k = 0, r = 0;
+    int64_t *ids = NULL;
+    *removed = NULL;
+    *n_removed = 0;
+    if (p->n_dead == 0)
+        return DEM2D_OK;
+    if (!(ids = util_calloc(p->n_dead, sizeof *ids)))
+        return DEM2D_ERUN;
+    for (i = 0; i < p->n; i++) {
+        if (p->motion[i] == MOTION_DEAD) {
+            ids[r++] = p->id[i];
+            continue;
+        }
+        if (k != i) {
+#define MOVE(f) p->f[k] = p->f[i];
+            FIELDS_D(MOVE)
+            if (p->optional & PARTICLES_ATTRACTIVE) {
+                FIELDS_ATTRACTIVE(MOVE)
+            }
+            if (p->optional & PARTICLES_CONTACT) {
+                FIELDS_CONTACT(MOVE)
+            }
+            FIELDS_I32(MOVE)
+            MOVE(id)
+#undef MOVE
+        }
+        k++;
     }
+    p->n = k;
+    p->n_dead = 0;
+    p->version++;
+    p->order++;
+    *removed = ids;
+    *n_removed = r;
+    return DEM2D_OK;
 }
 
 int particles_permute(struct particles *p, const size_t *perm, int threads)
@@ -115,7 +179,13 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
      * spare starts with 8-byte slots for the doubles and the ids; the 32-bit
      * fields come last, since after the first of them it has 4-byte slots. */
     void *spare;
-    if (n == 0)
+    int identity = 1;
+    /* the identity changes no index (a list built again on particles its
+     * build already sorted): nothing to do, and `order` stays */
+#pragma omp parallel for num_threads(T) schedule(static) reduction(& : identity) if (n > 10000)
+    for (k = 0; k < n; k++)
+        identity &= perm[k] == k;
+    if (n == 0 || identity)
         return DEM2D_OK;
     if (!(spare = util_calloc(p->cap, 8)))
         return DEM2D_ERUN;
@@ -143,6 +213,7 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
 #undef PERMUTE_I32
 #undef PERMUTE
     free(spare);
+    p->order++;
     return DEM2D_OK;
 }
 
@@ -164,4 +235,83 @@ int particles_enable(struct particles *p, unsigned fields)
 #undef ALLOC
     p->optional |= add;
     return DEM2D_OK;
+}
+
+struct id_index {
+    int64_t id;
+    size_t index;
+};
+
+static int cmp_id(const void *a, const void *b)
+{
+    const struct id_index *x = a, *y = b;
+    return (x->id > y->id) - (x->id < y->id);
+}
+
+int particles_order_by_id(const struct particles *p, size_t *order)
+{
+    size_t i, n = p->n;
+    int64_t id_min = n ? p->id[0] : 0, id_max = id_min;
+    struct id_index *by_id;
+    for (i = 0; i < n; i++) {
+        id_min = p->id[i] < id_min ? p->id[i] : id_min;
+        id_max = p->id[i] > id_max ? p->id[i] : id_max;
+    }
+    /* unique ids spanning exactly n numbers (no particle removed yet) are a
+     * permutation of id_min .. id_max: no sort needed */
+    if (n && (uint64_t)(id_max - id_min) + 1 == n) {
+        for (i = 0; i < n; i++)
+            order[p->id[i] - id_min] = i;
+        return DEM2D_OK;
+    }
+    if (!(by_id = util_calloc(n, sizeof *by_id)))
+        return DEM2D_ERUN;
+    for (i = 0; i < n; i++) {
+        by_id[i].id = p->id[i];
+        by_id[i].index = i;
+    }
+    qsort(by_id, n, sizeof *by_id, cmp_id);
+    for (i = 0; i < n; i++)
+        order[i] = by_id[i].index;
+    free(by_id);
+    return DEM2D_OK;
+}
+
+int particles_state(struct particles *p, struct state *st)
+{
+    int err = state_add(st, "particles", "next_id", STATE_I64, &p->next_id, 1) != DEM2D_OK;
+    err |= state_add(st, "particles", "id", STATE_I64, p->id, p->n) != DEM2D_OK;
+#define ADD_D(f) err |= state_add(st, "particles", #f, STATE_F64, p->f, p->n) != DEM2D_OK;
+#define ADD_I(f) err |= state_add(st, "particles", #f, STATE_I32, p->f, p->n) != DEM2D_OK;
+    FIELDS_D(ADD_D)
+    if (p->optional & PARTICLES_ATTRACTIVE) {
+        FIELDS_ATTRACTIVE(ADD_D)
+    }
+    if (p->optional & PARTICLES_CONTACT) {
+        FIELDS_CONTACT(ADD_D)
+    }
+    FIELDS_I32(ADD_I)
+#undef ADD_D
+#undef ADD_I
+    return err ? DEM2D_ERUN : DEM2D_OK;
+}
+
+int particles_restore(struct particles *p, const struct state_source *src)
+{
+    long long n = src->length(src->ctx, "particles/id");
+    struct state st = {0};
+    int rc;
+    if (n < 0) {
+        DEM2D_ERROR("the saved state has no particles/id");
+        return DEM2D_EINPUT;
+    }
+    if ((rc = particles_reserve(p, (size_t)n > 16 ? (size_t)n : 16)) != DEM2D_OK)
+        return rc;
+    p->n = (size_t)n;
+    if ((rc = particles_state(p, &st)) == DEM2D_OK)
+        rc = src->read(src->ctx, &st);
+    state_free(&st);
+    p->version++;
+    p->order++;
+    return rc;
 }

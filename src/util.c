@@ -8,7 +8,10 @@
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <unistd.h>
 #include <string.h>
 
 void util_message(const char *kind, const char *fmt, ...)
@@ -163,4 +166,15 @@ double util_wrap(double x, double lo, double hi)
         x += l;
     /* fmod can round up to exactly hi */
     return x >= hi ? lo : x;
+}
+
+int util_fsync_path(const char *path)
+{
+    int fd = open(path, O_RDONLY), rc = 0;
+    if (fd < 0)
+        return -1;
+    if (fsync(fd) != 0 && errno != EINVAL)
+        rc = -1;
+    close(fd);
+    return rc;
 }

@@ -153,21 +153,35 @@ def test_pair_parameters_mixing_and_override():
 CONFIG = "[run]\nsteps = 20\ndt = 0.5\nseed = 7\n\n[material.a]\ndensity = 1000\ngamma = 0.039\n"
 
 
-def write_energy(run_dir, rows):
+#: The columns of the synthetic runs below, as (name, role): a run of
+#: dem2d describes its own in energy_columns.csv, which write_energy writes too.
+COLUMNS = (("step", "state"), ("time", "state"), ("kinetic", "state"), ("potential", "state"),
+           ("total", "state"), ("n_particles", "state"), ("mie", "state"), ("spring", "state"),
+           ("px", "state"), ("py", "state"), ("balance", "state"), ("dissipated_local", "out"),
+           ("work_probes", "in"))
+NAMES = tuple(c for c, _ in COLUMNS)
+COL = {c: k for k, c in enumerate(NAMES)}
+
+
+def write_energy(run_dir, rows, columns=COLUMNS):
     with open(os.path.join(run_dir, "energy.csv"), "w") as f:
-        f.write(",".join(io.ENERGY_COLUMNS) + "\n")
+        f.write(",".join(c for c, _ in columns) + "\n")
         for row in rows:
             f.write(",".join("%.17g" % v for v in row) + "\n")
+    with open(os.path.join(run_dir, "energy_columns.csv"), "w") as f:
+        f.write("name,unit,role,meaning\n")
+        for c, role in columns:
+            f.write(f'{c},J,{role},"the {c} of a synthetic run"\n')
 
 
 def energy_rows(rng, steps, n):
+    """Rows of a conservative run: nothing dissipated, no work, balance = total."""
     rows = []
     for s in steps:
         ke, mie_e, spring = rng.uniform(0, 1), -rng.uniform(1, 2), rng.uniform(0, .1)
         pot = mie_e + spring
         rows.append([s, 0.5 * s, ke, pot, ke + pot, n, mie_e, spring,
-                     rng.normal(), rng.normal(),
-                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, ke + pot, 0.5, 1])
+                     rng.normal(), rng.normal(), ke + pot, 0.0, 0.0])
     return np.array(rows)
 
 
@@ -185,8 +199,10 @@ def write_snapshot(path, step, n, rng, config=CONFIG):
             p[k].attrs["units"] = "m"
         p["material"] = np.zeros(n, dtype=np.int32)
         p["motion"] = np.zeros(n, dtype=np.int32)
+        p["group"] = np.full(n, -1, dtype=np.int32)
         m = h.create_group("materials")
         m["name"] = np.array([b"a"], dtype="S8")
+        h.create_group("groups")["name"] = np.array([b"probe"], dtype="S8")
         for k in layout.MATERIAL_FLOATS:
             m[k] = np.ones(1)
 
@@ -207,10 +223,22 @@ def make_run(run_dir, steps=(0, 10, 20), n=6, seed=3):
 def test_read_energy_round_trip(tmp_path):
     rows = make_run(tmp_path)
     e = io.read_energy(tmp_path)
-    assert e.dtype.names == io.ENERGY_COLUMNS
+    assert e.dtype.names == NAMES
     assert e["step"].dtype == np.int64 and e["n_particles"].dtype == np.int64
-    for i, col in enumerate(io.ENERGY_COLUMNS):
+    for i, col in enumerate(NAMES):
         assert_allclose(e[col], rows[:, i], rtol=0, atol=0)
+    cols = io.read_energy_columns(tmp_path)
+    assert [c["name"] for c in cols] == list(NAMES)
+    assert [c["role"] for c in cols] == [r for _, r in COLUMNS]
+    assert cols[2]["meaning"] == "the kinetic of a synthetic run" and cols[2]["unit"] == "J"
+
+
+@pytest.mark.parametrize("text", ["", "name,unit,meaning\nstep,1,x\n", "name,unit,role,meaning\nstep,1,sideways,x\n",
+                                  "name,unit,role,meaning\nstep,,state,x\n"])
+def test_read_energy_columns_refuses_a_bad_file(tmp_path, text):
+    (tmp_path / "energy_columns.csv").write_text(text)
+    with pytest.raises(ValueError):
+        io.read_energy_columns(tmp_path)
 
 
 def test_read_energy_single_row(tmp_path):
@@ -219,7 +247,7 @@ def test_read_energy_single_row(tmp_path):
     assert e.shape == (1,) and e["step"][0] == 0
 
 
-@pytest.mark.parametrize("content", [None, "", ",".join(io.ENERGY_COLUMNS) + "\n"])
+@pytest.mark.parametrize("content", [None, "", ",".join(NAMES) + "\n"])
 def test_read_energy_missing_or_empty_raises(tmp_path, content):
     if content is not None:
         (tmp_path / "energy.csv").write_text(content)
@@ -238,6 +266,7 @@ def test_list_and_read_snapshots(tmp_path):
     assert s.materials["name"] == ["a"]
     assert s.units["x"] == "m"
     assert io.list_snapshots(tmp_path / "nowhere") == []
+    assert s.groups == ["probe"]
     with pytest.raises(ValueError):
         io.snapshot_step("snap_12.h5")
 
@@ -268,6 +297,27 @@ def test_write_particles_csv(tmp_path):
     assert back["motion"][-1] == "fixed"
     with pytest.raises(ValueError):
         io.write_particles_csv(tmp_path / "q.csv", x, y[:3], r, ["a"] * 7)
+    with pytest.raises(ValueError):   # ids repeat
+        io.write_particles_csv(tmp_path / "q.csv", x, y, r, ["a"] * 7, id=[1] * 7)
+
+
+def test_write_snapshot_csv_has_every_column_dem2d_reads(tmp_path):
+    make_run(tmp_path, steps=(0,), n=4)
+    path = tmp_path / "snapshots" / "snap_0000000000.h5"
+    with h5py.File(path, "r+") as h:
+        h["particles/motion"][...] = np.array([0, 1, 2, 0], dtype=np.int32)
+        h["particles/group"][...] = np.array([-1, -1, 0, -1], dtype=np.int32)
+        h["particles/id"][...] = np.array([7, 3, 9, 4], dtype=np.int64)
+    snap = io.read_snapshot(path)
+    out = io.write_snapshot_csv(snap, tmp_path / "p.csv")
+    lines = out.read_text().splitlines()
+    assert lines[0] == "x,y,radius,material,vx,vy,omega,motion,group,id"
+    back = np.genfromtxt(out, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    assert list(back["motion"]) == ["free", "fixed", "prescribed", "free"]
+    assert [str(g) for g in back["group"]] == ["", "", "probe", ""]
+    assert list(back["id"]) == [7, 3, 9, 4]
+    for k in ("x", "y", "radius", "vx", "vy", "omega"):
+        assert_allclose(back[k], snap.particles[k], rtol=0, atol=0)
 
 
 def test_layout_accepts_a_good_run(tmp_path):
@@ -327,6 +377,8 @@ def test_layout_finds_run_deviations(tmp_path):
     assert any("does not match snap_" in b for b in bad)
     assert any("snap_0000000040.h5: cannot be opened" in b for b in bad)
     assert any("energy.csv header" in b for b in bad)
+    os.remove(tmp_path / "energy_columns.csv")
+    assert any("energy_columns.csv" in b for b in layout.check_run(tmp_path))
     os.remove(tmp_path / "config.ini")
     assert any("config.ini" in b for b in layout.check_run(tmp_path))
 
@@ -334,34 +386,61 @@ def test_layout_finds_run_deviations(tmp_path):
 # --- summary --------------------------------------------------------------
 
 def test_summarize_known_answers(tmp_path):
+    """A conservative run: the balance error relative to |U0|."""
     rng = np.random.default_rng(5)
     rows = energy_rows(rng, range(0, 101, 10), 40)
-    rows[:, 4] = rows[0, 4] + np.linspace(0, 1, len(rows)) ** 2 * 1e-3
-    rows[5, 4] = rows[0, 4] - 2e-3                    # largest deviation
+    rows[:, COL["balance"]] = rows[0, COL["balance"]] + np.linspace(0, 1, len(rows)) ** 2 * 1e-3
+    rows[5, COL["balance"]] = rows[0, COL["balance"]] - 2e-3                    # largest deviation
     write_energy(tmp_path, rows)
     s = summary.summarize(tmp_path)
     assert (s["n_particles"], s["steps"], s["log_rows"]) == (40, 100, 11)
     assert_allclose(s["time"], 50.0)
-    assert_allclose(s["energy_drift"], 2e-3 / abs(rows[0, 3]), rtol=1e-9)
-    assert_allclose(s["momentum"], rows[-1, 8:10], rtol=0, atol=0)
-    assert_allclose(s["mean_kinetic_per_particle"], rows[:, 2].mean() / 40,
+    assert_allclose(s["balance_error"], 2e-3, rtol=1e-9)
+    assert s["drift_scale"] == "potential" and s["exchanged"] == 0
+    assert_allclose(s["balance_drift"], 2e-3 / abs(rows[0, COL["potential"]]), rtol=1e-9)
+    assert_allclose(s["momentum"], rows[-1, [COL["px"], COL["py"]]], rtol=0, atol=0)
+    assert_allclose(s["mean_kinetic_per_particle"], rows[:, COL["kinetic"]].mean() / 40,
                     rtol=1e-14)
     text = summary.format_summary(s)
-    assert "particles: 40" in text and "energy drift" in text
+    assert "particles: 40" in text and "energy balance" in text and "of |U0|" in text
+
+
+def test_summarize_a_damped_run_with_work(tmp_path):
+    """Energy dissipated and put in by a probe: the total changes by them, the
+    balance does not but for the integrator's error, which is reported
+    against the energy exchanged (the sum of the accounts' magnitudes)."""
+    rng = np.random.default_rng(8)
+    rows = energy_rows(rng, range(0, 51, 10), 10)
+    dissipated = np.linspace(0, 3.0, len(rows))
+    work = -np.linspace(0, 1.0, len(rows))         # the probe took energy out
+    rows[:, COL["dissipated_local"]] = dissipated
+    rows[:, COL["work_probes"]] = work
+    rows[:, COL["total"]] = 5.0 - dissipated + work   # all booked ...
+    rows[:, COL["balance"]] = 5.0 + np.array([0, 1, -3, 2, 0, 1]) * 1e-4   # ... up to the integrator's error
+    write_energy(tmp_path, rows)
+    s = summary.summarize(tmp_path)
+    assert s["drift_scale"] == "exchanged"
+    assert_allclose(s["exchanged"], 4.0, rtol=1e-12)
+    assert_allclose(s["balance_error"], 3e-4, rtol=1e-9)
+    assert_allclose(s["balance_drift"], 3e-4 / 4.0, rtol=1e-9)
+    assert np.isfinite(s["balance_drift"])
+    assert "of the 4 J dissipated and worked" in summary.format_summary(s)
 
 
 def test_summarize_zero_potential_falls_back_to_total(tmp_path):
     rows = energy_rows(np.random.default_rng(6), [0, 1], 3)
-    rows[:, 3] = rows[:, 6] = rows[:, 7] = 0.0
-    rows[:, 4] = [2.0, 2.5]
+    rows[:, COL["potential"]] = rows[:, COL["mie"]] = rows[:, COL["spring"]] = 0.0
+    rows[:, COL["total"]] = rows[:, COL["balance"]] = [2.0, 2.5]
     write_energy(tmp_path, rows)
-    assert_allclose(summary.summarize(tmp_path)["energy_drift"], 0.25)
+    s = summary.summarize(tmp_path)
+    assert s["drift_scale"] == "total"
+    assert_allclose(s["balance_drift"], 0.25)
 
 
 def test_summary_cli(tmp_path, capsys):
     make_run(tmp_path)
     assert summary.main([str(tmp_path)]) == 0
-    assert "energy drift" in capsys.readouterr().out
+    assert "energy balance" in capsys.readouterr().out
     assert summary.main([str(tmp_path / "nowhere")]) == 1
     assert summary.main([]) == 2
     with pytest.raises(ValueError):

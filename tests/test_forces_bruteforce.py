@@ -2,7 +2,8 @@
 
 300 polydisperse disks (radius ratio 3) of two materials with a [pair.a.b]
 override, some overlapping each other, some fixed or prescribed, a few thrown
-at the walls, run for STEPS steps. In the snapshots of step 0 and of the last
+at the walls, run for STEPS steps. Pairs of two fixed disks, and fixed disks
+against the edges, are not computed (neither side moves). In the snapshots of step 0 and of the last
 step (when the thrown disks are in the walls) the per-particle force (fx, fy)
 and energy share (pe), and in energy.csv the totals (mie, spring, potential,
 kinetic, px, py) must match the brute force of the snapshot's own
@@ -108,7 +109,9 @@ def brute_force(p, periodic_x, periodic_y, shift):
     dy = min_image(p["y"][:, None] - p["y"][None, :], ly, periodic_y)
     r = np.hypot(dx, dy)
     sigma = p["radius"][:, None] + p["radius"][None, :]
-    other = ~np.eye(N, dtype=bool)
+    # pairs of two fixed disks are not computed (neither moves: docs/model.md)
+    fixed = np.asarray(p["motion"]) == "fixed"
+    other = ~np.eye(N, dtype=bool) & ~(fixed[:, None] & fixed[None, :])
     kw = dict(stiffness_factor=table("stiffness_factor"),
               cutoff_factor=table("cutoff_factor"))
     f = mie.force(r, sigma, table("g"), **kw) * other
@@ -127,14 +130,15 @@ def brute_force(p, periodic_x, periodic_y, shift):
     n_wall = 0
     for active, gap, comp, sign in walls:
         if active:
-            ov = np.maximum(p["radius"] - gap, 0.0)
+            ov = np.where(fixed, 0.0, np.maximum(p["radius"] - gap, 0.0))   # fixed disks feel no edge
             comp += sign * WALL_K * ov
             pe += 0.5 * WALL_K * ov**2
             spring_total += 0.5 * WALL_K * np.sum(ov**2)
             n_wall += np.count_nonzero(ov)
     n_overlap = np.count_nonzero((r < sigma) & other) // 2
+    n_fixed_pairs = np.count_nonzero((r < 4 * sigma) & fixed[:, None] & fixed[None, :]) // 2
     return dict(fx=fx, fy=fy, pe=pe, mie=mie_total, spring=spring_total,
-                n_overlap=n_overlap, n_wall=n_wall)
+                n_overlap=n_overlap, n_wall=n_wall, n_fixed_pairs=n_fixed_pairs)
 
 
 def write_case(tmp_path, p, periodic_x, periodic_y, shift):
@@ -221,6 +225,7 @@ def test_forces_match_brute_force(case, tmp_path, run_dem2d):
 
     ref0 = check_state(first, e[0], periodic_x, periodic_y, shift)
     assert ref0["n_overlap"] >= 10, "the configuration should have overlaps"
+    assert ref0["n_fixed_pairs"] >= 1, "the configuration should have fixed disks within reach of each other"
     last = snapshot_particles(io.read_snapshot(snaps[1]))
     ref1 = check_state(last, e[1], periodic_x, periodic_y, shift)
     if not (periodic_x and periodic_y):

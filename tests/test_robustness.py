@@ -4,8 +4,9 @@
   overlap beyond [run] max_overlap (default 1.9 radii) stops the run, exit 1, naming both
   particles, the step and the time step, with a snapshot of that step
   whose overlap is the one reported;
-- two disks on the same spot give non-finite forces: the run stops at
-  once naming a particle and the non-finite quantity;
+- a time step so large that positions overflow: the run stops at once
+  naming a particle and the non-finite quantity (two disks on the same
+  spot, which would give non-finite forces, are refused with the input);
 - a configuration asking for more particles or memory than there is gets
   exit 2, the estimate, and no output directory, before anything is built;
 - a CSV id column gives the particles their ids.
@@ -67,10 +68,10 @@ def test_stable_time_step_does_not_trip_the_check(run_dem2d, tmp_path):
     assert res.returncode == 0, res.stderr
 
 
-def test_non_finite_force_stops_the_run(run_dem2d, tmp_path):
-    (tmp_path / "pair.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n5,5,0.5,fluid\n")
+def test_non_finite_position_stops_the_run(run_dem2d, tmp_path):
+    (tmp_path / "pair.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n5.5,5,0.5,fluid\n")
     (tmp_path / "pair.ini").write_text(PAIR.format(limit=0))
-    res = run_dem2d(["pair.ini", "--quiet"], cwd=tmp_path)
+    res = run_dem2d(["pair.ini", "--quiet", "--set", "run.dt=1e200"], cwd=tmp_path)
     assert res.returncode == 1
     assert re.search(r"blow-up at step 1: particle [01] \(radius 0.5 m\) has a non-finite (position|velocity|force)",
                      res.stderr), res.stderr
@@ -101,7 +102,7 @@ def test_more_memory_than_the_limit_is_refused(dem2d, tmp_path):
                          preexec_fn=limited, timeout=120)
     assert res.returncode == 2, res.stderr
     m = re.search(r"asks for about ([0-9.e+]+) particles and ([0-9.e+]+) GiB of memory; more than the machine "
-                  r"has available\n  \(available: ([0-9.]+) GiB\)", res.stderr)
+                  r"has available \(available: ([0-9.]+) GiB\)", res.stderr)
     assert m, res.stderr
     assert float(m[1]) > 3e6 and float(m[2]) > float(m[3]) and float(m[3]) <= 1.5
     assert not (tmp_path / "out").exists()

@@ -12,14 +12,12 @@ import re
 
 import numpy as np
 
-#: The leading columns of energy.csv, in order; columns of walls
-#: (``wall_<NAME>_...``) and probes (``probe_...``) follow them.
-ENERGY_COLUMNS = ("step", "time", "kinetic", "potential", "total",
-                  "n_particles", "mie", "spring", "px", "py",
-                  "shear", "gravity", "dissipated_local", "dissipated_viscous",
-                  "dissipated_contact", "dissipated_slip", "work_walls",
-                  "work_probes", "balance", "dt", "neighbour_builds")
+#: The columns of energy.csv come from the run itself: its header, and
+#: ``energy_columns.csv`` beside it with each column's unit and meaning
+#: (read_energy_columns). These are read as integers:
 _INT_COLUMNS = ("step", "n_particles", "neighbour_builds")
+#: The motions of the particle files and snapshots, by their code.
+MOTIONS = ("free", "fixed", "prescribed")
 #: File name of a complete snapshot: snap_<step zero-padded to 10 digits>.h5
 SNAPSHOT_RE = re.compile(r"snap_(\d{10})\.h5")
 
@@ -54,6 +52,35 @@ def read_energy(run_dir):
                          ndmin=1)
 
 
+def read_energy_columns(run_dir):
+    """The columns of ``run_dir/energy.csv`` as the engine describes them.
+
+    Returns a list of dicts with keys ``name``, ``unit``, ``role`` and
+    ``meaning``, in the order of the log's header, from
+    ``run_dir/energy_columns.csv``. The role is ``state`` (a quantity at the
+    logged step), ``out`` or ``in`` (an account of energy that left the
+    system or was put in since the start; ``balance`` is total + out - in),
+    ``wall`` or ``probe``. Raises ValueError when the file is missing or
+    malformed.
+    """
+    import csv
+
+    path = os.path.join(run_dir, "energy_columns.csv")
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: no such file")
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows or rows[0] != ["name", "unit", "role", "meaning"]:
+        raise ValueError(f"{path}: header is not name,unit,role,meaning")
+    roles = ("state", "out", "in", "wall", "probe")
+    bad = [k + 2 for k, r in enumerate(rows[1:])
+           if len(r) != 4 or not r[0] or not r[1] or r[2] not in roles]
+    if bad:
+        raise ValueError(f"{path}: line {bad[0]} is not name,unit,role,meaning "
+                         f"with a role of {', '.join(roles)}")
+    return [dict(name=r[0], unit=r[1], role=r[2], meaning=r[3]) for r in rows[1:]]
+
+
 def list_snapshots(run_dir):
     """Sorted paths of the complete snapshots ``run_dir/snapshots/snap_*.h5``.
 
@@ -80,8 +107,10 @@ class Snapshot:
     """One snapshot: root attributes and the arrays of /particles and /materials.
 
     ``particles`` maps dataset name to array (x, y in m; vx, vy in m/s;
-    omega in rad/s; radius in m; fx, fy in N; pe in J; id, material, motion
-    integers). ``materials`` maps dataset name to array, ``name`` as a list of str.
+    omega in rad/s; radius in m; fx, fy in N; pe in J; id, material, motion,
+    group integers). ``materials`` maps dataset name to array, ``name`` as a
+    list of str; ``groups`` the names of the groups (``group`` indexes them,
+    -1 for none).
     """
     path: str
     step: int
@@ -93,6 +122,7 @@ class Snapshot:
     particles: dict
     materials: dict
     units: dict
+    groups: list = dataclasses.field(default_factory=list)
 
     @property
     def n(self):
@@ -116,6 +146,9 @@ def read_snapshot(path):
             materials = {k: d[()] for k, d in h["materials"].items()}
             if "name" in materials:
                 materials["name"] = [_as_str(s) for s in materials["name"]]
+        groups = []
+        if "groups" in h and "name" in h["groups"]:
+            groups = [_as_str(s) for s in h["groups/name"][()]]
     return Snapshot(path=path,
                     step=int(attrs.get("step", -1)),
                     time=float(attrs.get("time", math.nan)),
@@ -123,7 +156,7 @@ def read_snapshot(path):
                     version=_as_str(attrs.get("version", "")),
                     seed=int(attrs.get("seed", -1)),
                     attrs=attrs, particles=particles, materials=materials,
-                    units=units)
+                    units=units, groups=groups)
 
 
 def read_config(run_dir):
@@ -166,27 +199,60 @@ def write_config(path, sections):
 
 
 def write_particles_csv(path, x, y, radius, material, vx=None, vy=None,
-                        omega=None, motion=None):
-    """Write a particle file ``x,y,radius,material[,vx,vy,omega,motion]``.
+                        omega=None, motion=None, group=None, id=None):
+    """Write a particle file ``x,y,radius,material[,vx,vy,omega,motion,group,id]``.
 
-    x, y, radius in m, vx, vy in m/s, omega in rad/s; material by name and
-    motion as free|fixed|prescribed (str sequences). Numbers are written with
-    17 significant digits so they round-trip exactly. Returns ``path``.
+    x, y, radius in m, vx, vy in m/s, omega in rad/s; material by name,
+    motion as free|fixed|prescribed and group by name ("" for none; str
+    sequences); id whole numbers >= 0. Numbers are written with 17
+    significant digits so they round-trip exactly. Returns ``path``.
     """
     cols = {"x": x, "y": y, "radius": radius, "material": material}
     for name, val in (("vx", vx), ("vy", vy), ("omega", omega),
-                      ("motion", motion)):
+                      ("motion", motion), ("group", group), ("id", id)):
         if val is not None:
             cols[name] = val
     n = len(x)
     if any(len(v) != n for v in cols.values()):
         raise ValueError("particle columns differ in length")
+    if id is not None and (len(set(int(i) for i in id)) != n or min(id, default=0) < 0):
+        raise ValueError("ids must be unique whole numbers >= 0")
 
     def fmt(v):
-        return v if isinstance(v, str) else "%.17g" % v
+        if isinstance(v, str):
+            return v
+        if isinstance(v, (int, np.integer)):
+            return str(int(v))
+        return "%.17g" % v
 
     with open(path, "w") as f:
         f.write(",".join(cols) + "\n")
         for i in range(n):
             f.write(",".join(fmt(c[i]) for c in cols.values()) + "\n")
     return path
+
+
+def write_snapshot_csv(snapshot, path):
+    """Write a :class:`Snapshot` as a particle file dem2d reads back whole.
+
+    Every column dem2d reads: x, y, radius, material (by name), vx, vy,
+    omega, motion (free|fixed|prescribed), group (by name, empty for none)
+    and id, in the snapshot's order (by id), to 17 significant digits. A run
+    whose ``[particles] file`` is this file starts from the snapshot's
+    particles with their ids; contact histories are not in a snapshot (a run
+    started with ``[particles] from`` the run's directory keeps them).
+    Returns ``path``.
+    """
+    p = snapshot.particles
+    names = snapshot.materials.get("name")
+    if names is None:
+        raise ValueError(f"{snapshot.path}: no /materials/name to name the materials by")
+    group = p.get("group", np.full(len(p["id"]), -1))
+    if np.any(group >= len(snapshot.groups)):
+        raise ValueError(f"{snapshot.path}: a group index has no name in /groups/name")
+    return write_particles_csv(
+        path, p["x"], p["y"], p["radius"], [names[m] for m in p["material"]],
+        vx=p["vx"], vy=p["vy"], omega=p["omega"],
+        motion=[MOTIONS[m] for m in p["motion"]],
+        group=[snapshot.groups[g] if g >= 0 else "" for g in group],
+        id=[int(i) for i in p["id"]])

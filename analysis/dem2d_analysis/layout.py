@@ -1,11 +1,13 @@
 """Check a dem2d run directory against the output contract.
 
-The contract: ``config.ini``; ``energy.csv`` with the columns of
-:data:`dem2d_analysis.io.ENERGY_COLUMNS`; ``snapshots/snap_<10 digits>.h5``,
-each with root attributes step (int64, equal to the file name), time, config
-(the text of config.ini), version, seed (int64), a ``/particles`` group of
-equal-length 1-D datasets (float64 ones with a ``units`` string attribute,
-unique ids) and a ``/materials`` group.
+The contract: ``config.ini``; ``energy.csv`` whose header is the list of
+``energy_columns.csv`` (name, unit and meaning of each column, written by the
+engine from its table of columns), with finite values and increasing steps;
+``snapshots/snap_<10 digits>.h5``, each with root attributes step (int64,
+equal to the file name), time, config (the text of config.ini), version, seed
+(int64), a ``/particles`` group of equal-length 1-D datasets (float64 ones with
+a ``units`` string attribute, unique ids), a ``/materials`` group and a
+``/groups`` group naming the group indices.
 
 Command line: ``python -m dem2d_analysis.layout DIR`` prints each deviation
 and exits 1 if there is any, 0 otherwise.
@@ -17,7 +19,7 @@ import numpy as np
 
 from . import io
 
-PARTICLE_DTYPES = {"id": "i8", "material": "i4", "motion": "i4",
+PARTICLE_DTYPES = {"id": "i8", "material": "i4", "motion": "i4", "group": "i4",
                    **{k: "f8" for k in ("x", "y", "vx", "vy", "omega",
                                         "radius", "fx", "fy", "pe")}}
 MATERIAL_FLOATS = ("density", "gamma", "correction", "cutoff_factor",
@@ -30,14 +32,17 @@ def _check_energy(run_dir, bad):
     if not os.path.isfile(path):
         bad.append("energy.csv is missing")
         return
+    try:
+        columns = io.read_energy_columns(run_dir)
+    except ValueError as e:
+        bad.append(f"energy_columns.csv: {e}")
+        return
     with open(path) as f:
         header = f.readline().strip().split(",")
-    n = len(io.ENERGY_COLUMNS)
-    extra = header[n:]
-    if tuple(header[:n]) != io.ENERGY_COLUMNS or not all(
-            c.startswith(("wall_", "probe_")) for c in extra):
+    want = [c["name"] for c in columns]
+    if header != want:
         bad.append(f"energy.csv header is {','.join(header)}, "
-                   f"wanted {','.join(io.ENERGY_COLUMNS)} and wall_/probe_ columns")
+                   f"wanted the columns of energy_columns.csv: {','.join(want)}")
         return
     try:
         rows = io.read_energy(run_dir)
@@ -88,6 +93,12 @@ def _check_snapshot(path, config_text, bad):
             ids = h["particles/id"][()]
             if len(np.unique(ids)) != len(ids):
                 bad.append(f"{name}: ids are not unique")
+        if "groups" not in h or "name" not in h["groups"]:
+            bad.append(f"{name}: /groups/name is missing")
+        elif n and "group" in h["particles"]:
+            g = h["particles/group"][()]
+            if g.min() < -1 or g.max() >= h["groups/name"].shape[0]:
+                bad.append(f"{name}: /particles/group outside -1..{h['groups/name'].shape[0] - 1}")
         want = {k: "f8" for k in MATERIAL_FLOATS}
         m = _check_group(name, h, "materials", want, False, bad)
         if "materials" in h:

@@ -18,25 +18,52 @@ def summarize(run_dir):
         steps           last logged step
         time            simulated time at the last logged step [s]
         log_rows        number of logged steps
-        energy_drift    max |total - total[0]| / |potential[0]| over the log;
-                        relative to |total[0]| where potential[0] is zero,
-                        nan where both are zero
+        balance_error   max |balance - balance[0]| over the log [J]: the
+                        energy the integrator lost or made, the rest being
+                        booked (dissipated, removed, work of walls and probes)
+        exchanged       the most energy booked by the accounts at a logged
+                        step: the sum of the accounts that left the system
+                        (role out) and of the magnitudes of those put in
+                        (role in) [J], from energy_columns.csv
+        balance_drift   balance_error relative to ``exchanged`` when energy
+                        was exchanged, else to |potential[0]| (a conservative
+                        run; to |total[0]| where potential[0] is zero), nan
+                        when the scale is zero and the error is not
+        drift_scale     "exchanged" or "potential" or "total": what
+                        balance_drift is relative to
         momentum        (px, py) at the last logged step [kg m/s]
         mean_kinetic_per_particle
                         mean over the log of kinetic / n_particles [J]
-    Raises ValueError when energy.csv is missing or empty.
+    Raises ValueError when energy.csv or energy_columns.csv is missing or
+    empty.
     """
     e = io.read_energy(run_dir)
-    dev = float(np.max(np.abs(e["total"] - e["total"][0])))
-    scale = abs(float(e["potential"][0])) or abs(float(e["total"][0]))
-    drift = dev / scale if scale > 0 else (0.0 if dev == 0 else float("nan"))
+    roles = {c["name"]: c["role"] for c in io.read_energy_columns(run_dir)}
+    err = float(np.max(np.abs(e["balance"] - e["balance"][0])))
+    booked = np.zeros(len(e))
+    for name, role in roles.items():
+        if role == "out":
+            booked = booked + e[name]
+        elif role == "in":
+            booked = booked + np.abs(e[name])
+    exchanged = float(np.max(booked))
+    if exchanged > 0:
+        scale, what = exchanged, "exchanged"
+    elif float(e["potential"][0]) != 0:
+        scale, what = abs(float(e["potential"][0])), "potential"
+    else:
+        scale, what = abs(float(e["total"][0])), "total"
+    drift = err / scale if scale > 0 else (0.0 if err == 0 else float("nan"))
     n = e["n_particles"].astype(float)
     per = np.divide(e["kinetic"], n, out=np.zeros(len(e)), where=n > 0)
     return {"n_particles": int(e["n_particles"][-1]),
             "steps": int(e["step"][-1]),
             "time": float(e["time"][-1]),
             "log_rows": int(len(e)),
-            "energy_drift": drift,
+            "balance_error": err,
+            "exchanged": exchanged,
+            "balance_drift": drift,
+            "drift_scale": what,
             "momentum": (float(e["px"][-1]), float(e["py"][-1])),
             "mean_kinetic_per_particle": float(np.mean(per))}
 
@@ -44,10 +71,14 @@ def summarize(run_dir):
 def format_summary(s):
     """The summary dict as a few readable lines (str)."""
     px, py = s["momentum"]
+    scale = {"exchanged": f"of the {s['exchanged']:.6g} J dissipated and worked",
+             "potential": "of |U0| (nothing dissipated or worked)",
+             "total": "of |E0| (nothing dissipated or worked)"}[s["drift_scale"]]
     return "\n".join([
         f"particles: {s['n_particles']}, steps: {s['steps']}, "
         f"simulated time: {s['time']:.6g} s ({s['log_rows']} log rows)",
-        f"energy drift: max|E - E0| / |U0| = {s['energy_drift']:.3e}",
+        f"energy balance: max|B - B0| = {s['balance_error']:.3e} J, "
+        f"{s['balance_drift']:.3e} {scale}",
         f"final momentum: px = {px:.3e}, py = {py:.3e} kg m/s",
         f"mean kinetic energy per particle: "
         f"{s['mean_kinetic_per_particle']:.6g} J",

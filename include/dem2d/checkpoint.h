@@ -1,15 +1,13 @@
 /** @file checkpoint.h
  * Checkpoints: the complete state of a run in one HDF5 file,
  * DIR/checkpoints/ckpt_<step>.h5, from which `dem2d --resume DIR` goes on
- * bit for bit as if the run had never stopped.
+ * bit for bit as if the run had never stopped, and from which a new run can
+ * start ([particles] from).
  *
- * The state is everything a step reads: the particles in their memory order
- * (with the forces of the last evaluation, which the next half kick uses),
- * the positions of the last neighbour-list build (the lists are rebuilt from
- * them exactly as they were), both tables of contact history, the walls and
- * their servo state, the groups and their measurements, the random
- * generator, the step, time and time step, and the cumulative energy
- * accounts. Each file is written under a temporary name, fsynced and
+ * What the state is, the run says (sim_state: a list of named arrays,
+ * state.h); the checkpoint writes every array of the list as a dataset of
+ * that path and reads them back by name, knowing nothing of the modules
+ * that own them. Each file is written under a temporary name, fsynced and
  * renamed; every dataset carries a Fletcher-32 checksum and the file a
  * `complete` attribute written last, so a damaged or truncated checkpoint
  * is recognised and the one before it used. The two newest are kept.
@@ -17,7 +15,7 @@
 #ifndef DEM2D_CHECKPOINT_H
 #define DEM2D_CHECKPOINT_H
 
-#include "dem2d/sim.h"
+#include "dem2d/state.h"
 
 /** An open, verified checkpoint. */
 struct checkpoint {
@@ -27,23 +25,21 @@ struct checkpoint {
     long long h;    /**< the HDF5 file (hid_t) */
 };
 
-/** Write the state of s as DIR/checkpoints/ckpt_<step>.h5 and remove all
+/** Write the arrays of st as DIR/checkpoints/ckpt_<step>.h5 and remove all
  * but the two newest checkpoints. DEM2D_ERUN on a write error (the earlier
  * checkpoints are then untouched). */
-int checkpoint_write(const struct sim *s, const char *dir, const char *config_text);
+int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text);
 
 /** Open the newest checkpoint in DIR/checkpoints that reads back whole,
- * saying which damaged ones it skipped. DEM2D_EINPUT when there is none. */
+ * warning of the damaged ones it skipped. DEM2D_EINPUT when there is none
+ * (the caller says so). */
 int checkpoint_open(struct checkpoint *ck, const char *dir);
+/** Open one checkpoint file, verified whole; DEM2D_EINPUT, silently, when
+ * it is not one (damaged, incomplete or another kind of file). */
+int checkpoint_open_file(struct checkpoint *ck, const char *path);
 void checkpoint_close(struct checkpoint *ck);
 
-/** The particles, in the order they had in memory (used by sim_init in
- * place of the particle file and the generators). */
-int checkpoint_read_particles(const struct checkpoint *ck, struct particles *p);
-
-/** Everything else, into a system that sim_init built from the same
- * configuration and checkpoint_read_particles; then the neighbour lists
- * are rebuilt as they were at their last build. */
-int checkpoint_restore(const struct checkpoint *ck, struct sim *s);
+/** The checkpoint as a source of saved state (state.h). */
+struct state_source checkpoint_source(struct checkpoint *ck);
 
 #endif

@@ -15,21 +15,21 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "dem2d/state.h"
 
-struct contact_entry {
-    int64_t a, b;   /**< a < b; a == b marks an empty slot (never a real pair) */
-    double fs;      /**< shear force [N] */
-    double ks;      /**< shear stiffness of the contact [N/m] */
-    int seen;       /**< looked up in the following step */
-};
-
+/** An open-addressing table (linear probing), as a structure of arrays of
+ * cap slots; a slot with a == b is empty (never a real pair). */
 struct contact_table {
-    size_t cap, n;  /**< cap is a power of two */
-    struct contact_entry *e;
+    size_t cap, n;    /**< cap is a power of two */
+    int64_t *a, *b;   /**< the pair, a < b */
+    double *fs;       /**< shear force [N] */
+    double *ks;       /**< shear stiffness of the contact [N/m] */
+    unsigned char *seen;  /**< looked up in the following step */
 };
 
 struct contacts {
     struct contact_table old, cur;
+    int64_t cur_cap;  /**< cur.cap as the state describes it (set by contacts_state) */
 };
 
 int contacts_init(struct contacts *c);
@@ -47,5 +47,23 @@ int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks)
 double contacts_end(struct contacts *c);
 /** Number of contacts recorded in the last completed step. */
 size_t contacts_count(const struct contacts *c);
+
+/** Forget the contacts of removed bodies (ids[0 .. n)): they are not lost
+ * to friction when the next step misses them. Returns their shear spring
+ * energy fs^2 / (2 ks), which leaves with the bodies. */
+double contacts_forget(struct contacts *c, const int64_t *ids, size_t n);
+/** Put a contact of an earlier run into the table looked up next (a new
+ * run that starts from its state). */
+int contacts_seed(struct contacts *c, int64_t a, int64_t b, double fs, double ks);
+
+/** Describe the history for a checkpoint: the table looked up next
+ * (contacts/a, b, fs, ks: its slots, empty ones included, so that a
+ * restored table is the same slot for slot) and contacts/cur_cap, the size
+ * of the other table (which decides its slots when it next fills). */
+int contacts_state(struct contacts *c, struct state *st);
+/** Size the tables for a restore of the saved state (before contacts_state). */
+int contacts_restore_size(struct contacts *c, const struct state_source *src);
+/** After the restored arrays are read: recount the table. */
+void contacts_restored(struct contacts *c);
 
 #endif

@@ -22,15 +22,22 @@ struct force_totals {
     double shear;    /**< shear spring energy of frictional contacts [J] */
     double slip;     /**< energy dissipated by friction slip in this evaluation [J] */
     long n_pairs;    /**< pairs within the cutoff */
-    /* the first pair found overlapping beyond materials.max_overlap: */
-    long bad_i, bad_j;   /**< its particles (indices), -1 if none */
+    long n_contacts;       /**< contacts under a contact law and with walls */
+    double contact_force;  /**< the sum of their force magnitudes [N] */
+    /* the first pair with a free disk found overlapping beyond materials.max_overlap: */
+    long bad_i, bad_j;   /**< its particles (indices, valid until the next list build), -1 if none */
     double bad_overlap;  /**< its overlap / the smaller radius */
 };
 
-/** What to compute besides forces. */
+/** What to compute besides forces: the request bits. The force loop's
+ * kernels are instantiated for every combination of FORCES_KNOWN; a new
+ * request takes the next free bit, joins FORCES_KNOWN and the kernels'
+ * cases (forces.c), and a request the loop does not know is an error, never
+ * silently dropped. */
 #define FORCES_ENERGY 1u     /**< energies: pe and the Mie and spring totals */
 #define FORCES_STIFFNESS 2u  /**< stiffness sums for the time step */
 #define FORCES_ATTRACTIVE 4u /**< the attractive parts fxa, fya (for probes) */
+#define FORCES_KNOWN (FORCES_ENERGY | FORCES_STIFFNESS | FORCES_ATTRACTIVE)
 
 /** Per-thread force buffers for the parallel pair loop over a list in
  * size classes (coloured bands need none, struct neighbours). With T
@@ -54,7 +61,10 @@ void forces_ws_free(struct forces_ws *ws);
 void forces_clear(struct particles *p, unsigned what);
 
 /** Pair and edge-wall forces, added to the (cleared) arrays; contact
- * history read from and written to ct; dt scales the shear increments. */
+ * history read from and written to ct; dt scales the shear increments.
+ * Pairs of two fixed disks are not in the lists, and fixed disks feel no
+ * edge wall: neither side moves, so nothing would change but a constant
+ * energy. DEM2D_ERUN also for a request outside FORCES_KNOWN. */
 int forces_compute(struct particles *p, const struct neighbours *nb, const struct materials *mt,
                    const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
                    struct forces_ws *ws, struct force_totals *tot);

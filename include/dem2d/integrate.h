@@ -13,19 +13,16 @@
 #ifndef DEM2D_INTEGRATE_H
 #define DEM2D_INTEGRATE_H
 
+#include "dem2d/ledger.h"
 #include "dem2d/materials.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
 
-/** Energy dissipated so far [J]. */
-struct dissipation {
-    double local, viscous, contact, slip;
-};
-
 /** plain: nothing but pair forces act (no contact forces, torques, damping
- * or gravity), so the kick is v += F/m h alone. */
+ * or gravity), so the kick is v += F/m h alone. The energy each damping
+ * removes is added to its account of the ledger. */
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
-                    double half_dt, struct dissipation *d, int threads, int plain);
+                    double half_dt, struct ledger *l, int threads, int plain);
 /** Drift. Positions are not wrapped here: the neighbour lists do it when
  * they are rebuilt. */
 void integrate_drift(struct particles *p, double dt, int threads);
@@ -36,6 +33,11 @@ struct kinetic_totals {
     double gravity;  /**< potential energy in gravity, -m g . x, of free particles [J] */
 };
 void integrate_kinetic(const struct particles *p, const struct domain_params *dom, struct kinetic_totals *k);
+
+/** The mean magnitude of the force on a free particle now: pair and wall
+ * forces, contact damping and gravity (the local and viscous damping of the
+ * kicks left out); 0 without free particles. */
+double integrate_unbalanced(const struct particles *p, const struct domain_params *dom, int threads);
 
 /** The critical time step estimate (MODEL.md 7): safety * min over free
  * particles of sqrt(m / K) and sqrt(I / K_rot), K the sum of its contact

@@ -8,8 +8,15 @@
  * A pair across a periodic edge carries the code of the image shift to
  * apply to its second particle.
  *
+ * The lists are stale when the set of particles changed (its version),
+ * whatever the count, and when the skin no longer covers the motion.
+ * Pairs of two fixed disks are left out (neither moves), and so are pairs
+ * inside one prescribed group (a rigid probe does not act on itself).
+ *
  * At every build the particles are sorted by cell in memory (for cache
- * locality); particle indices change then, ids never do.
+ * locality); particle indices change then, ids never do. The lists hold
+ * indices: they record the store's `order` and `version`, which the users
+ * of the lists check in a debug build (particles.h).
  */
 #ifndef DEM2D_NEIGHBOURS_H
 #define DEM2D_NEIGHBOURS_H
@@ -20,6 +27,7 @@
 #include "dem2d/materials.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
+#include "dem2d/state.h"
 
 /** One half list in compressed rows: the neighbours of particle i are
  * the entries [start[i], start[i+1]), each the index of j in the low 28
@@ -60,9 +68,11 @@ struct neighbours {
     double *x0, *y0, *r0;        /**< state at the build */
     size_t n, cap;
     double max_cutoff_factor;
-    long n_builds;
+    int64_t n_builds;
     int n_threads;               /**< threads that build the lists */
     int any_rigid;               /**< some particle belongs to a prescribed group */
+    int any_fixed;               /**< some particle is fixed */
+    uint64_t version, order;     /**< the particle store's at the build */
     /* The lists are kept in blocks of consecutive rows, built on any of
      * the threads and never copied: block b holds the rows of particles
      * block_row[b] .. block_row[b + 1], its pairs in parts[2 b] (Mie) and
@@ -105,16 +115,24 @@ void neighbours_free(struct neighbours *nb);
  * pairs present of cutoff_factor * (largest radius of one + of the other). */
 double neighbours_range(const struct particles *p, const struct materials *mt);
 
-/** Does the list need a rebuild (or was none built)? */
+/** Does the list need a rebuild (none built, the set of particles
+ * changed, or a pair from outside could have come within reach)? */
 int neighbours_stale(const struct neighbours *nb, const struct particles *p);
 
-/** Are all positions inside the box along its periodic axes? (Between
- * builds they move on across the edges; a build wraps them.) */
-int neighbours_wrapped(const struct particles *p, const struct domain_params *dom);
-
-/** Wrap positions into the box, sort the particles by cell and build both lists. Pairs inside one
- * prescribed group are left out (a rigid probe does not act on itself). */
+/** Wrap positions into the box, sort the particles by cell and build both lists. */
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom);
+
+/** Describe the state of the last build for a checkpoint: the positions
+ * and radii it was made from (neighbours/x0, y0, r0) and neighbours/n_builds. */
+int neighbours_state(struct neighbours *nb, const struct particles *p, struct state *st);
+/** Make room for the saved state of the last build (before neighbours_state). */
+int neighbours_reserve(struct neighbours *nb, size_t n);
+/** After a restore of that state: build the lists exactly as they were.
+ * The particles are in the order of the last build, so a build from its
+ * positions sorts nothing and makes the same lists; the positions now are
+ * kept. DEM2D_ERUN if the order changed all the same. */
+int neighbours_restore(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
+                       const struct domain_params *dom);
 
 #endif

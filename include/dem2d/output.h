@@ -13,12 +13,15 @@
 
 /** What a backend knows of the run. */
 struct output_run {
-    const char *dir;          /**< the output directory, already created */
+    const char *dir;          /**< the output directory (created by output_open) */
     const char *config_text;  /**< the resolved configuration (INI) */
     long long seed;
     const char *version;
     const struct materials *mt;
-    const char *const *columns;  /**< names of the energy log columns */
+    const char *const *group_names;  /**< the [group.NAME]s, by group index */
+    size_t n_groups;
+    /* the energy log columns: name, unit, role (state, out, in, wall, probe), meaning */
+    const char *const *columns, *const *units, *const *roles, *const *meanings;
     size_t n_columns;
     long long resume_step;    /**< -1: a new run; else a resumed one, whose files keep what is up to this step */
 };
@@ -30,6 +33,7 @@ struct output_frame {
     const size_t *order;      /**< write particle order[k] k-th (by id), NULL: as stored */
     double xmin, xmax, ymin, ymax;  /**< the box: positions go out wrapped into it ... */
     int wrap_x, wrap_y;             /**< ... along its periodic axes */
+    double gravity_x, gravity_y;    /**< [m/s^2]: the written force includes m g */
 };
 
 /** One row of the energy log: a value per column of output_run. */
@@ -68,15 +72,18 @@ struct output {
     void *state[4];
 };
 
-/** Check, and with force clear, the output directory. An existing one that
- * holds results (energy.csv, config.ini, snapshots/) is refused without
- * force: DEM2D_EINPUT. Creates nothing. */
-int output_check_dir(const char *dir, int force);
-/** Create the directory, write config.ini atomically and open the backends.
- * With resume_step >= 0 the directory holds a run resumed at that step:
- * what its files hold after that step is removed and writing appends. */
-int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
-                const struct materials *mt, const char *const *columns, size_t n_columns, long long resume_step);
+/** Check the output directory. An existing one that holds results (any
+ * file or folder a run writes) is refused without force: DEM2D_EINPUT.
+ * With force and clear, everything an earlier run left there is removed
+ * (its log, config, probe rows, snapshots, checkpoints and temporary
+ * files), so that nothing of it can be taken for the new run's; other files
+ * are left alone. Creates nothing. */
+int output_check_dir(const char *dir, int force, int clear);
+/** Create run->dir, write config.ini atomically and open the backends.
+ * With run->resume_step >= 0 the directory holds a run resumed at that
+ * step: what its files hold after that step is removed and writing
+ * appends. The strings of run must outlive o. */
+int output_open(struct output *o, const struct output_run *run);
 int output_snapshot(struct output *o, const struct output_frame *f);
 int output_log(struct output *o, const struct output_log_row *row);
 int output_layers(struct output *o, const struct output_layers *rows);
@@ -86,37 +93,4 @@ int output_close(struct output *o);
 /** Write a file atomically: a temporary name beside it, fsync, rename,
  * fsync of the directory. Used by backends for small files. */
 int output_write_file_atomic(const char *dir, const char *name, const char *text);
-/** fsync a path (a file or a directory). */
-int output_fsync_path(const char *path);
-
-/** A string / scalar attribute on an HDF5 object (ids as long long, so
- * that this header needs no hdf5.h); 0 or -1. */
-int output_h5_attr_string(long long loc, const char *name, const char *value);
-int output_h5_attr_scalar(long long loc, const char *name, long long type, const void *value);
-
-/** Call before anything else of HDF5 (see output.c). */
-void output_h5_init(void);
-
-/** An HDF5 file created at tmp_path (an id, negative on failure), to be
- * finished by output_h5_finish_file: close, fsync, rename to final_path,
- * fsync dir. On failure the temporary file is removed and nothing bears the
- * final name, so a kill or a full disk never leaves a damaged file under it.
- * `what` names the file in messages ("snapshot", "checkpoint"). */
-long long output_h5_create_file(const char *tmp_path);
-int output_h5_finish_file(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                          const char *what);
-
-/** An HDF5 file kept in memory (the core driver, no backing store), named
- * after the file it stands for (names must differ while open; nothing is
- * written there): an id, negative on failure. Used for probes.h5, which is
- * appended to during the run and written out whole each time. */
-long long output_h5_create(const char *name);
-/** Open an HDF5 file on disk into memory (the core driver): changes stay in
- * memory until output_h5_write_image. */
-long long output_h5_open_memory(const char *path);
-/** Write an in-memory file's bytes to tmp_path with write(2), fsync,
- * rename to final_path and fsync dir, leaving it open. */
-int output_h5_write_image(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                          const char *what);
-
 #endif

@@ -55,6 +55,7 @@ struct run_params {
     long long rebuild_every;
     long long threads;
     double max_overlap;  /**< overlap / smaller radius that stops the run as a blow-up; 0: no check */
+    double stop_ratio;   /**< end the run when unbalanced / contact force is below it; 0: off */
 };
 
 struct domain_params {
@@ -73,7 +74,9 @@ struct output_params {
 };
 
 struct particles_params {
+    char *from;             /**< an earlier run: its directory, a checkpoint or a snapshot */
     char *file;
+    double edge_tolerance;  /**< fraction of a radius a read disk may reach past a wall edge */
 };
 
 /** The pair-law keys shared by [material.NAME] and [pair.A.B]. */
@@ -108,7 +111,7 @@ struct wall_params {
     double kn, ks, friction;
     int motion;
     double vx, vy;
-    double target_stress, gain, max_speed;
+    double target_stress, gain, max_speed, relaxation;  /**< gain 0: automatic */
 };
 
 enum group_motion { GROUP_FREE, GROUP_FIXED, GROUP_PRESCRIBED };
@@ -121,7 +124,8 @@ struct group_params {
 };
 
 enum generator_kind { GENERATOR_HEX, GENERATOR_RANDOM, GENERATOR_FILE };
-enum motion_kind { MOTION_FREE, MOTION_FIXED, MOTION_PRESCRIBED };
+/** How a particle moves; MOTION_DEAD marks one removed by particles_kill until it is compacted away. */
+enum motion_kind { MOTION_FREE, MOTION_FIXED, MOTION_PRESCRIBED, MOTION_DEAD };
 
 struct block_params {
     int generator;
@@ -159,7 +163,8 @@ struct params {
     size_t n_sections;
     struct param_section *sections;
     struct textbuf errors;   /**< every problem found, one per line */
-    size_t n_errors;
+    size_t n_errors;         /**< problems reported in errors */
+    size_t n_hidden;         /**< more problems found, counted but not shown */
 };
 
 /** Read, override with `--set SECTION.KEY=VALUE` strings, apply defaults,
@@ -171,6 +176,9 @@ void params_free(struct params *p);
 /** Record a problem "FILE:LINE: [section] key: message". */
 void params_error(struct params *p, const char *file, int line, const char *section,
                   const char *key, const char *fmt, ...);
+/** Count n more problems of one kind in file without showing them
+ * (a line "FILE: ... and N more WHAT not shown"). */
+void params_hidden(struct params *p, const char *file, size_t n, const char *what);
 
 const struct section_desc *params_section_desc(enum section_kind kind);
 size_t params_count(const struct params *p, enum section_kind kind);

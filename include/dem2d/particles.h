@@ -1,8 +1,29 @@
 /** @file particles.h
- * Particles as a structure of arrays, one array per field, grown together
- * by doubling, with stable int64 ids from a counter (never reused).
- * Mass m = density pi r^2 and inertia I = m r^2 / 2 (MODEL.md 1) are kept
- * beside the radius and refreshed by particles_update_mass.
+ * The particle store (a structure of arrays, one array per field, grown
+ * together by doubling) and the one lifecycle of a particle.
+ *
+ * Creation: every particle, whatever makes it (the CSV reader, the
+ * generators, an earlier run's state, later splits), comes from
+ * particles_append with a struct particle_spec. Mass m = density pi r^2
+ * and inertia I = m r^2 / 2 (MODEL.md 1) are derived there and nowhere
+ * else; forces and the optional fields start at zero; the id is the run
+ * counter's next value or a given one. Ids are unique for the whole run and
+ * a removed particle's id is never used again (next_id stays above every
+ * id the run has had).
+ *
+ * Removal: particles_kill marks a particle dead now (motion MOTION_DEAD);
+ * particles_compact removes the dead, keeping the order of the rest, before
+ * the next list build (SWIFT's "inhibit now, remove at the rebuild").
+ *
+ * Every change of the set of particles (append, kill, compaction) bumps
+ * `version`: the neighbour lists are stale whenever theirs differs, even
+ * when the count is the same.
+ *
+ * Indices: a list build sorts the arrays in memory (particles_permute) and
+ * compaction moves them; `order` counts both. Nothing outside this store
+ * keeps a particle's index across a list build or a compaction: keep its id
+ * instead. The neighbour lists, which hold indices until their next build,
+ * record `order`, and a debug build checks it wherever they are used.
  */
 #ifndef DEM2D_PARTICLES_H
 #define DEM2D_PARTICLES_H
@@ -10,10 +31,15 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "dem2d/materials.h"
+#include "dem2d/state.h"
 
 struct particles {
     size_t n, cap;
-    int64_t next_id;
+    int64_t next_id;                 /**< the counter: above every id the run has used */
+    uint64_t version;                /**< bumped by every append, kill and compaction */
+    uint64_t order;                  /**< bumped whenever indices change (permutation, compaction) */
+    size_t n_dead;                   /**< killed and not yet compacted */
+    size_t n_unnumbered;             /**< appended with PARTICLES_ID_LATER, not yet numbered */
     int64_t *id;
     double *x, *y, *vx, *vy, *omega, *radius;
     double *mass, *inertia;
@@ -38,22 +64,55 @@ struct particles {
 #define PARTICLES_FIELDS_CONTACT(X) X(fdx) X(fdy) X(torque) X(stiff_rot)
 #define PARTICLES_FIELDS_I32(X) X(material) X(motion) X(group) X(layer)
 
+#define PARTICLES_ATTRACTIVE 1u  /**< fxa, fya: a run with probes */
+#define PARTICLES_CONTACT 2u     /**< fdx, fdy, torque, stiff_rot: contacts or walls */
+
+/** The id of a new particle: the counter's next value. */
+#define PARTICLES_ID_NEXT (-1)
+/** The id of a new particle: given later by particles_number (the set-up
+ * numbers the disks without ids after every disk with one). */
+#define PARTICLES_ID_LATER (-2)
+
+/** Everything a creator chooses of a new particle; the rest is derived. */
+struct particle_spec {
+    double x, y, vx, vy, omega, radius;
+    int32_t material;
+    int32_t motion;    /**< MOTION_FREE, MOTION_FIXED or MOTION_PRESCRIBED */
+    int32_t group;     /**< -1: none */
+    int64_t id;        /**< >= 0: this id; PARTICLES_ID_NEXT or PARTICLES_ID_LATER */
+};
+
 int particles_init(struct particles *p, size_t cap);
 /** Make room for cap particles (n unchanged). */
 int particles_reserve(struct particles *p, size_t cap);
 void particles_free(struct particles *p);
-/** Append one particle; its id is the next counter value. Forces zero. */
-int particles_add(struct particles *p, double x, double y, double radius, int32_t material, int32_t motion,
-                  double vx, double vy, double omega);
-/** Recompute mass and inertia of particles [from, n) from radius and density. */
-void particles_update_mass(struct particles *p, const struct materials *mt, size_t from);
-#define PARTICLES_ATTRACTIVE 1u  /**< fxa, fya: a run with probes */
-#define PARTICLES_CONTACT 2u     /**< fdx, fdy, torque, stiff_rot: contacts or walls */
+
+/** Append one particle; its index is the old n. An id given must be >= 0
+ * (uniqueness among given ids is the creator's to check). */
+int particles_append(struct particles *p, const struct materials *mt, const struct particle_spec *s);
+/** Give the particles appended with PARTICLES_ID_LATER the counter's next
+ * values, in index order. */
+void particles_number(struct particles *p);
+/** Mark particle i dead: it is removed by the next particles_compact.
+ * Returns the kinetic energy it takes out of the run's kinetic energy
+ * (that of a free particle; 0 for the others), to be booked as removed. */
+double particles_kill(struct particles *p, size_t i);
+/** Remove the dead particles, keeping the order of the others. The ids
+ * removed go to *removed (n_removed of them, to free), NULL if none. */
+int particles_compact(struct particles *p, int64_t **removed, size_t *n_removed);
 
 /** Allocate optional fields (zeroed). */
 int particles_enable(struct particles *p, unsigned fields);
-
 /** Reorder every field: new position k holds old particle perm[k]. */
 int particles_permute(struct particles *p, const size_t *perm, int threads);
+/** order[k] = the index of the particle with the k-th smallest id. */
+int particles_order_by_id(const struct particles *p, size_t *order);
+
+/** Describe the store for a checkpoint: particles/<field> for every
+ * field, core and enabled optional, in memory order, and particles/next_id. */
+int particles_state(struct particles *p, struct state *st);
+/** Fill an empty store (optional fields already enabled) with the saved
+ * particles: their count from the length of particles/id. */
+int particles_restore(struct particles *p, const struct state_source *src);
 
 #endif

@@ -1,29 +1,46 @@
 /** @file setup.h
- * Building the initial system: the particle CSV reader and the generators
- * (hex lattice, random non-overlapping fill, random velocities). Problems
- * are reported through params_error as "FILE:LINE: column: problem".
+ * Building the initial system from a configuration, and every check of it
+ * that a run would otherwise meet only at its first step.
+ *
+ * The sources, in this order: [particles] from (the particles of an earlier
+ * run, with their contact histories when it is a checkpoint), [particles]
+ * file (a particle CSV), then each [particles.NAME] block (hex lattice,
+ * random fill, particle CSV). Every disk is made by particles_append.
+ * Disks with an id (a CSV id column, an earlier run) keep it; the others
+ * are numbered after every given id, in the order of the configuration.
+ * Then the whole set is checked: the ids are unique, each group's disks
+ * move as the group says (a CSV motion that contradicts its group is an
+ * error), every group has a disk, and no two disks that act on each other
+ * share a centre. Problems go to the configuration's error list as
+ * "FILE:LINE: ...", each with the source it concerns.
  */
 #ifndef DEM2D_SETUP_H
 #define DEM2D_SETUP_H
 
-#include <gsl/gsl_rng.h>
+#include "dem2d/contacts.h"
+#include "dem2d/materials.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
+#include "dem2d/walls.h"
 
-/** Read a particle CSV with header x,y,radius,material[,vx,vy,omega,motion,group,id].
- * Every bad row is reported; DEM2D_EINPUT if any. */
-int setup_read_csv(struct particles *pt, const struct materials *mt, const struct params *prm, const char *path,
-                   struct params *errs);
+/** Build the particles of prm into the empty store p (its optional fields
+ * enabled); contact histories of an earlier run go to ct, those with a
+ * wall only when this run has a wall of the same name. DEM2D_EINPUT with
+ * the problems in prm->errors. */
+int setup_particles(struct particles *p, struct contacts *ct, const struct materials *mt, const struct walls *ws,
+                    struct params *prm);
 
 /** Index of the [group.NAME] section of that name, -1 if none. */
 int setup_group_index(const struct params *prm, const char *name);
 
-/** Add the particles of one [particles.NAME] block. */
-int setup_generate(struct particles *pt, const struct materials *mt, const struct params *prm,
-                   const struct param_section *block, gsl_rng *rng, struct params *errs);
+/** A disk against the domain: along a periodic axis its centre is wrapped
+ * into [min, max); along a wall edge it must lie inside but for `tol`
+ * times its radius. Returns 0 when it reaches further, with *excess the
+ * distance past the edge [m]. */
+int setup_place(const struct domain_params *dom, double tol, double *x, double *y, double r, double *excess);
 
-/** Check a particle against the domain: a disk must lie wholly inside along
- * a wall; along a periodic axis its centre is wrapped into [min, max). */
-int setup_place(const struct domain_params *dom, double *x, double *y, double r);
+/** A periodic side must be at least twice the interaction range: an error
+ * in prm (DEM2D_EINPUT) otherwise. */
+int setup_check_range(struct params *prm, double range);
 
 #endif

@@ -1,43 +1,32 @@
 /** @file sim.h
  * The orchestrator: owns the system and the step loop, and calls the
  * modules in the order of a velocity-Verlet step:
- *   probe velocities -> kick(dt/2) -> drift(dt), walls drift -> cells ->
- *   pair, wall forces -> kick(dt/2) -> work of walls and probes -> servo ->
- *   time step -> log/snapshot
+ *   walls and probes begin the step -> kick(dt/2) -> drift(dt), walls drift
+ *   -> (dead particles compacted) -> lists -> pair and wall forces ->
+ *   kick(dt/2) -> work of walls and probes -> time step -> servo velocities
+ *   -> probe rows; then the blow-up check, the stop criterion and the
+ *   log, snapshot and checkpoint the configuration asks for.
+ * It knows no file format: checkpoints are written through a callback
+ * (struct sim_run_options), the run's state is described as named arrays
+ * (sim_state) and restored from any state source.
  */
 #ifndef DEM2D_SIM_H
 #define DEM2D_SIM_H
 
 #include <signal.h>
-#include <gsl/gsl_rng.h>
 #include "dem2d/cells.h"
 #include "dem2d/contacts.h"
 #include "dem2d/forces.h"
 #include "dem2d/integrate.h"
+#include "dem2d/ledger.h"
 #include "dem2d/materials.h"
 #include "dem2d/neighbours.h"
 #include "dem2d/output.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
+#include "dem2d/probes.h"
+#include "dem2d/state.h"
 #include "dem2d/walls.h"
-
-/** A [group.NAME] and, for a prescribed group, its measurements (MODEL.md 10). */
-struct group {
-    char *name;
-    int motion;               /**< enum group_motion */
-    double vx, vy;            /**< prescribed velocity [m/s] */
-    long long start_step, stop_step;  /**< stop_step < 0: never stops */
-    double fx, fy, fxa, fya;  /**< force of the rest of the system on it now: total, attractive [N] */
-    double work_total, work_attractive;  /**< work done against those forces so far [J] */
-    double vx_step, vy_step;  /**< the velocity of the present step */
-    size_t n_layers;
-    double *y_edges;          /**< n_layers + 1 */
-    double *lfx, *lfy, *lfxa, *lfya;  /**< per-layer forces now */
-    /* rows of layer forces not yet written */
-    size_t n_rows, cap_rows;
-    long long *row_step;
-    double *row_time, *row_fx, *row_fy, *row_fxa, *row_fya;  /**< n_rows (x n_layers) */
-};
 
 struct sim {
     struct params *prm;
@@ -48,55 +37,63 @@ struct sim {
     struct forces_ws ws;
     struct contacts contacts;
     struct walls walls;
-    size_t n_groups, n_probes;   /**< groups, and how many of them are prescribed */
-    struct group *groups;
-    gsl_rng *rng;
+    struct probes probes;
+    struct ledger ledger;         /**< the accounts */
+    struct ledger_columns columns;
+    struct ledger_state now;      /**< the state quantities of the last log row */
+    double *values;               /**< the last log row */
+    struct textbuf legend;        /**< the names of materials, groups and walls, NUL-separated (for states) */
+    size_t legend_len[3];         /**< their lengths in legend, in that order */
     long long step;
     double time;
-    double dt;                /**< the present time step [s] */
+    double dt;                    /**< the present time step [s] */
     int dt_auto;
-    double dt_critical;       /**< the latest critical-step estimate (safety included) [s] */
-    unsigned what;            /**< FORCES_* flags of the next force evaluation */
-    struct force_totals ft;
+    double dt_critical;           /**< the latest critical-step estimate (safety included) [s] */
+    struct force_totals ft;       /**< of the last force evaluation */
     struct kinetic_totals kt;
-    struct dissipation diss;
-    double work_walls, work_probes;
-    size_t n_columns;
-    char **columns;
-    double *values;
-    int resumed;              /**< restored from a checkpoint: step 0 is not written again */
+    int resumed;                  /**< restored from a saved state: step 0 is not written again */
 };
-
-struct checkpoint;
 
 /** How sim_run writes and when it stops. */
 struct sim_run_options {
     int quiet;
-    const char *config_text;            /**< the resolved configuration, for checkpoints */
     const volatile sig_atomic_t *stop;  /**< set (to the signal number) by SIGINT/SIGTERM; NULL: none */
+    int (*save)(struct sim *s, void *ctx);  /**< write a checkpoint of the state now */
+    void *save_ctx;
 };
 
 /** sim_run stopped on a signal, after writing a checkpoint. */
 #define SIM_STOPPED 3
 
-/** Build the system from a loaded configuration, its particles from the
- * particle file and blocks or, with ck, from a checkpoint (then
- * checkpoint_restore sets the rest). Problems with particle input are added
- * to prm->errors (DEM2D_EINPUT). */
-int sim_init(struct sim *s, struct params *prm, const struct checkpoint *ck);
-/** Compute forces (and, as s->what asks, energies and stiffnesses) at the
- * present state, rebuilding the neighbour lists when they are stale or
- * force_rebuild is set; shear increments use dt_shear (0 initially). */
-int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild);
-/** Compute the initial forces and choose or check the time step. */
+/** Build the system from a loaded configuration: its particles from the
+ * configuration's sources (setup.h) or, with `restored`, from a saved state
+ * (then sim_restore sets the rest). Problems with the input are added to
+ * prm->errors (DEM2D_EINPUT). */
+int sim_init(struct sim *s, struct params *prm, const struct state_source *restored);
+/** Everything but the particles from the saved state (after sim_init with
+ * it); then the neighbour lists are rebuilt as they were. */
+int sim_restore(struct sim *s, const struct state_source *saved);
+/** The initial forces, the time step, and the checks of the initial state
+ * (non-finite forces, overlaps beyond max_overlap): input errors. */
 int sim_prepare(struct sim *s, int quiet);
+/** Forces at the present state (with what FORCES_* asks besides), first
+ * compacting dead particles and rebuilding the lists when stale or asked;
+ * shear increments use dt_shear (0 initially). */
+int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild, unsigned what);
 /** One velocity-Verlet step. */
-int sim_step(struct sim *s);
-/** Run to the configured step, writing through o: DEM2D_OK, DEM2D_ERUN
- * (a write error or a blow-up, reported) or SIM_STOPPED. */
+int sim_step(struct sim *s, unsigned what);
+/** Run to the configured step (or to stop_ratio), writing through o:
+ * DEM2D_OK, DEM2D_ERUN (a write error or a blow-up, reported) or SIM_STOPPED. */
 int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro);
-/** The energy log row of the present state, in s->values. */
-void sim_log_values(struct sim *s);
+/** The energy log row of the present state, into s->now and s->values. */
+void sim_log(struct sim *s);
+/** Describe the whole run state (sim_state.c): what a step reads, and the
+ * legend of names a later run maps materials, groups and walls by
+ * (legend/materials, legend/groups, legend/walls: NUL-terminated names in
+ * index order). */
+int sim_state(struct sim *s, struct state *st);
+/** Build s->legend from the materials, groups and walls (sim_init). */
+int sim_legend(struct sim *s);
 void sim_free(struct sim *s);
 
 #endif

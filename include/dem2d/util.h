@@ -45,6 +45,9 @@ void util_format_double(char *out, size_t size, double x);
 /** x wrapped into the periodic interval [lo, hi); unchanged if already in it. */
 double util_wrap(double x, double lo, double hi);
 
+/** fsync a path (a file or a directory); 0 or -1. */
+int util_fsync_path(const char *path);
+
 /** Levenshtein distance, for did-you-mean suggestions. */
 size_t util_edit_distance(const char *a, const char *b);
 

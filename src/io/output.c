@@ -10,8 +10,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <hdf5.h>
-
 #include "dem2d_version.h"
 
 static int exists(const char *dir, const char *name)
@@ -40,48 +38,77 @@ static int remove_in(const char *dir, const char *name)
     return rc;
 }
 
-int output_check_dir(const char *dir, int force)
+/* What a run writes at the top of its directory (temporary names
+ * included), and in its folders (by the names' prefixes). */
+static const char *const run_files[] = {
+    "config.ini", ".config.ini.tmp", "energy.csv", "energy.csv.resume.tmp", "energy_columns.csv",
+    ".energy_columns.csv.tmp", "probes.h5", ".probes.h5.tmp",
+};
+static const struct {
+    const char *folder, *prefix[2];
+} run_folders[] = {{"snapshots", {"snap_", ".snap_"}}, {"checkpoints", {"ckpt_", ".ckpt_"}}};
+#define N_OF(a) (sizeof(a) / sizeof((a)[0]))
+
+/* Remove (clear) or look for (!clear: *found) the run's files in one
+ * folder of dir. */
+static int sweep_folder(const char *dir, size_t k, int clear, int *found)
+{
+    struct textbuf b = {0};
+    DIR *d;
+    struct dirent *e;
+    int rc = DEM2D_OK;
+    textbuf_printf(&b, "%s/%s", dir, run_folders[k].folder);
+    if (!b.s)
+        return DEM2D_ERUN;
+    if (!(d = opendir(b.s))) {
+        int gone = errno == ENOENT || errno == ENOTDIR;
+        if (!gone)
+            DEM2D_ERROR("%s: cannot open: %s", b.s, strerror(errno));
+        textbuf_free(&b);
+        return gone ? DEM2D_OK : DEM2D_ERUN;
+    }
+    *found = 1; /* the folder itself is a run's */
+    while ((e = readdir(d)) != NULL && rc == DEM2D_OK)
+        if (clear && (strncmp(e->d_name, run_folders[k].prefix[0], strlen(run_folders[k].prefix[0])) == 0 ||
+                      strncmp(e->d_name, run_folders[k].prefix[1], strlen(run_folders[k].prefix[1])) == 0))
+            rc = remove_in(b.s, e->d_name);
+    closedir(d);
+    textbuf_free(&b);
+    return rc;
+}
+
+int output_check_dir(const char *dir, int force, int clear)
 {
     struct stat st;
+    size_t k;
+    int found = 0;
     if (stat(dir, &st) != 0)
         return DEM2D_OK;
     if (!S_ISDIR(st.st_mode)) {
         DEM2D_ERROR("%s: exists and is not a directory", dir);
         return DEM2D_EINPUT;
     }
-    if (!exists(dir, "energy.csv") && !exists(dir, "config.ini") && !exists(dir, "snapshots") &&
-        !exists(dir, "probes.h5"))
+    for (k = 0; k < N_OF(run_files); k++)
+        found |= exists(dir, run_files[k]);
+    for (k = 0; k < N_OF(run_folders); k++)
+        if (sweep_folder(dir, k, 0, &found) != DEM2D_OK)
+            return DEM2D_ERUN;
+    if (!found)
         return DEM2D_OK;
     if (!force) {
         DEM2D_ERROR("%s: holds the results of an earlier run; use --force to replace them, "
                     "or -o to choose another directory", dir);
         return DEM2D_EINPUT;
     }
-    if (remove_in(dir, "energy.csv") || remove_in(dir, "config.ini"))
-        return DEM2D_ERUN;
-    if (exists(dir, "snapshots")) {
-        struct textbuf b = {0};
-        DIR *d;
-        struct dirent *e;
-        int rc = DEM2D_OK;
-        textbuf_printf(&b, "%s/snapshots", dir);
-        if (!b.s)
+    if (!clear)
+        return DEM2D_OK;
+    /* nothing of the old run may stay for a later --resume to take as the new one's */
+    for (k = 0; k < N_OF(run_folders); k++)
+        if (sweep_folder(dir, k, 1, &found) != DEM2D_OK)
             return DEM2D_ERUN;
-        d = opendir(b.s);
-        if (!d) {
-            DEM2D_ERROR("%s: cannot open: %s", b.s, strerror(errno));
-            textbuf_free(&b);
+    for (k = 0; k < N_OF(run_files); k++)
+        if (remove_in(dir, run_files[k]) != DEM2D_OK)
             return DEM2D_ERUN;
-        }
-        if (remove_in(dir, "probes.h5"))
-            rc = DEM2D_ERUN;
-        while ((e = readdir(d)) != NULL && rc == DEM2D_OK)
-            if (strncmp(e->d_name, "snap_", 5) == 0 || strncmp(e->d_name, ".snap_", 6) == 0)
-                rc = remove_in(b.s, e->d_name);
-        closedir(d);
-        textbuf_free(&b);
-        return rc;
-    }
     return DEM2D_OK;
 }
 
@@ -106,17 +133,6 @@ static int make_dirs(const char *dir)
         }
     }
     free(s);
-    return rc;
-}
-
-int output_fsync_path(const char *path)
-{
-    int fd = open(path, O_RDONLY), rc = 0;
-    if (fd < 0)
-        return -1;
-    if (fsync(fd) != 0 && errno != EINVAL)
-        rc = -1;
-    close(fd);
     return rc;
 }
 
@@ -145,7 +161,7 @@ int output_write_file_atomic(const char *dir, const char *name, const char *text
         unlink(tmp.s);
         goto done;
     }
-    output_fsync_path(dir);
+    util_fsync_path(dir);
     rc = DEM2D_OK;
 done:
     textbuf_free(&tmp);
@@ -153,156 +169,17 @@ done:
     return rc;
 }
 
-int output_h5_attr_string(long long loc, const char *name, const char *value)
-{
-    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a;
-    herr_t st = -1;
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8);
-    a = H5Acreate2((hid_t)loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    if (a >= 0) {
-        st = H5Awrite(a, t, &value);
-        H5Aclose(a);
-    }
-    H5Sclose(sp);
-    H5Tclose(t);
-    return st < 0 ? -1 : 0;
-}
-
-int output_h5_attr_scalar(long long loc, const char *name, long long type, const void *value)
-{
-    hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2((hid_t)loc, name, (hid_t)type, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = -1;
-    if (a >= 0) {
-        st = H5Awrite(a, (hid_t)type, value);
-        H5Aclose(a);
-    }
-    H5Sclose(sp);
-    return st < 0 ? -1 : 0;
-}
-
-void output_h5_init(void)
-{
-    /* A file whose close failed (a full disk) stays in the library's table,
-     * and its clean-up at exit would touch it again and crash: dem2d closes
-     * what it opened itself and leaves the rest to the end of the process. */
-    H5dont_atexit();
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-}
-
-/* A finished temporary file takes its final name: rename, then fsync of
- * the directory; on failure the temporary file goes. */
-static int publish(const char *tmp_path, const char *final_path, const char *dir, const char *what)
-{
-    if (rename(tmp_path, final_path) != 0) {
-        DEM2D_ERROR("%s: cannot rename the finished %s: %s", final_path, what, strerror(errno));
-        unlink(tmp_path);
-        return DEM2D_ERUN;
-    }
-    output_fsync_path(dir);
-    return DEM2D_OK;
-}
-
-long long output_h5_create_file(const char *tmp_path)
-{
-    return (long long)H5Fcreate(tmp_path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-}
-
-int output_h5_finish_file(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                          const char *what)
-{
-    errno = 0;
-    if (H5Fclose((hid_t)file) < 0 || output_fsync_path(tmp_path) != 0) {
-        DEM2D_ERROR("%s: writing the %s failed (disk full?): %s", final_path, what,
-                    errno ? strerror(errno) : "HDF5 write error");
-        unlink(tmp_path);
-        return DEM2D_ERUN;
-    }
-    return publish(tmp_path, final_path, dir, what);
-}
-
-/* An in-memory file, new (path NULL: named name) or read whole from path:
- * the core driver, growing by 1 MiB, with no backing store, so the library
- * writes nothing to disk. */
-static long long core_file(const char *name, const char *path)
-{
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), f = -1;
-    if (fapl < 0)
-        return -1;
-    if (H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
-        f = path ? H5Fopen(path, H5F_ACC_RDWR, fapl) : H5Fcreate(name, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
-    H5Pclose(fapl);
-    return (long long)f;
-}
-
-long long output_h5_create(const char *name)
-{
-    return core_file(name, NULL);
-}
-
-long long output_h5_open_memory(const char *path)
-{
-    return core_file(NULL, path);
-}
-
-int output_h5_write_image(long long file, const char *tmp_path, const char *final_path, const char *dir,
-                          const char *what)
-{
-    hid_t f = (hid_t)file;
-    ssize_t size;
-    char *buf = NULL;
-    size_t done = 0;
-    int fd = -1, err = 0;
-    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 || (size = H5Fget_file_image(f, NULL, 0)) <= 0 ||
-        !(buf = malloc((size_t)size)) || H5Fget_file_image(f, buf, (size_t)size) != size) {
-        DEM2D_ERROR("%s: building the %s in memory failed", final_path, what);
-        free(buf);
-        return DEM2D_ERUN;
-    }
-    if ((fd = open(tmp_path, O_WRONLY | O_CREAT | O_TRUNC, 0666)) < 0)
-        err = 1;
-    while (!err && done < (size_t)size) {
-        ssize_t w = write(fd, buf + done, (size_t)size - done);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0) {
-            if (w == 0)
-                errno = ENOSPC;
-            err = 1;
-            break;
-        }
-        done += (size_t)w;
-    }
-    if (!err && fsync(fd) != 0)
-        err = 1;
-    if (fd >= 0 && close(fd) != 0 && !err)
-        err = 1;
-    free(buf);
-    if (err) {
-        DEM2D_ERROR("%s: writing the %s failed (disk full?): %s", final_path, what, strerror(errno));
-        unlink(tmp_path);
-        return DEM2D_ERUN;
-    }
-    return publish(tmp_path, final_path, dir, what);
-}
-
-int output_open(struct output *o, const char *dir, const char *config_text, long long seed,
-                const struct materials *mt, const char *const *columns, size_t n_columns, long long resume_step)
+int output_open(struct output *o, const struct output_run *run)
 {
     size_t i;
     memset(o, 0, sizeof *o);
-    o->dir = util_strdup(dir);
-    if (!o->dir || make_dirs(dir) != DEM2D_OK)
+    o->run = *run;
+    o->dir = util_strdup(run->dir);
+    if (!o->dir || make_dirs(run->dir) != DEM2D_OK)
         return DEM2D_ERUN;
     o->run.dir = o->dir;
-    o->run.config_text = config_text;
-    o->run.seed = seed;
     o->run.version = DEM2D_VERSION;
-    o->run.mt = mt;
-    o->run.columns = columns;
-    o->run.n_columns = n_columns;
-    o->run.resume_step = resume_step;
-    if (output_write_file_atomic(dir, "config.ini", config_text) != DEM2D_OK)
+    if (output_write_file_atomic(run->dir, "config.ini", run->config_text) != DEM2D_OK)
         return DEM2D_ERUN;
     o->backend[o->n++] = &output_hdf5_backend;
     o->backend[o->n++] = &output_csv_backend;

@@ -1,6 +1,7 @@
 /** @file output_csv.c
  * The energy log DIR/energy.csv: a header row, then one row per logged
- * step with full precision (%.17g), flushed row by row. */
+ * step with full precision (%.17g), flushed row by row; and beside it
+ * DIR/energy_columns.csv, the unit and meaning of each column. */
 #include "dem2d/output.h"
 
 #include <errno.h>
@@ -85,10 +86,33 @@ done:
     return rc;
 }
 
+/* DIR/energy_columns.csv: name, unit, role and meaning of each column of
+ * the log, for readers that should not hard-code them (the layout check,
+ * the summary's balance). */
+static int write_columns(const struct output_run *run)
+{
+    struct textbuf t = {0};
+    size_t k;
+    int rc;
+    textbuf_printf(&t, "name,unit,role,meaning\n");
+    for (k = 0; k < run->n_columns; k++) {
+        const char *m;
+        textbuf_printf(&t, "%s,%s,%s,\"", run->columns[k], run->units[k], run->roles[k]);
+        for (m = run->meanings[k]; *m; m++)
+            textbuf_printf(&t, *m == '"' ? "\"\"" : "%c", *m);
+        textbuf_printf(&t, "\"\n");
+    }
+    rc = t.failed ? DEM2D_ERUN : output_write_file_atomic(run->dir, "energy_columns.csv", t.s);
+    textbuf_free(&t);
+    return rc;
+}
+
 static int csv_open(void *state, const struct output_run *run)
 {
     struct csv_state *s = state;
     struct textbuf b = {0};
+    if (write_columns(run) != DEM2D_OK)
+        return DEM2D_ERUN;
     textbuf_printf(&b, "%s/energy.csv", run->dir);
     if (!b.s)
         return DEM2D_ERUN;

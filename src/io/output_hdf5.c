@@ -13,7 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <hdf5.h>
+#include "dem2d/h5util.h"
 
 struct hdf5_state {
     char *snap_dir;
@@ -92,7 +92,7 @@ static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
     textbuf_printf(&path, "%s/probes.h5", run->dir);
     if (rc == DEM2D_OK && path.s && access(path.s, F_OK) == 0) {
         long long resume = run->resume_step;
-        s->probes = (hid_t)output_h5_open_memory(path.s);
+        s->probes = h5util_open_memory(path.s);
         if (s->probes < 0 ||
             H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
             DEM2D_ERROR("%s: cannot shorten the layered probe forces to step %lld", path.s, resume);
@@ -116,8 +116,6 @@ static int hdf5_open(void *state, const struct output_run *run)
         return DEM2D_ERUN;
     }
     s->snap_dir = b.s;
-    /* errors are reported by dem2d, not printed by the library */
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     return run->resume_step >= 0 ? hdf5_resume(s, run) : DEM2D_OK;
 }
 
@@ -133,40 +131,53 @@ static int dataset(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
     if (d >= 0) {
         st = H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
         if (st >= 0 && units)
-            st = output_h5_attr_string(d, "units", units);
+            st = h5util_attr_string(d, "units", units);
         H5Dclose(d);
     }
     H5Sclose(sp);
     return st < 0 ? -1 : 0;
 }
 
-static int write_materials(hid_t file, const struct materials *mt)
+/* Names as a dataset of fixed-length strings (NUL-padded). */
+static int write_names(hid_t g, const char *const *name, size_t n)
 {
-    hid_t g = H5Gcreate2(file, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), t;
     size_t i, width = 1;
-    char *names;
-    double *v;
-    int err = 0;
-    if (g < 0)
+    char *buf;
+    hid_t t;
+    int err;
+    for (i = 0; i < n; i++)
+        if (strlen(name[i]) + 1 > width)
+            width = strlen(name[i]) + 1;
+    if (!(buf = util_calloc(n ? n : 1, width)))
         return -1;
-    for (i = 0; i < mt->n; i++)
-        if (strlen(mt->m[i].name) + 1 > width)
-            width = strlen(mt->m[i].name) + 1;
-    names = util_calloc(mt->n, width);
-    v = util_calloc(mt->n, sizeof *v);
-    if (!names || !v) {
-        free(names);
-        free(v);
-        H5Gclose(g);
-        return -1;
-    }
-    for (i = 0; i < mt->n; i++)
-        memcpy(names + i * width, mt->m[i].name, strlen(mt->m[i].name));
+    for (i = 0; i < n; i++)
+        memcpy(buf + i * width, name[i], strlen(name[i]));
     t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, width);
     H5Tset_strpad(t, H5T_STR_NULLPAD);
-    err |= dataset(g, "name", t, t, mt->n, names, NULL);
+    err = dataset(g, "name", t, t, n, buf, NULL);
     H5Tclose(t);
+    free(buf);
+    return err;
+}
+
+static int write_materials(hid_t file, const struct materials *mt)
+{
+    hid_t g = H5Gcreate2(file, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const char **names = util_calloc(mt->n, sizeof *names);
+    size_t i;
+    double *v = util_calloc(mt->n, sizeof *v);
+    int err = 0;
+    if (g < 0 || !names || !v) {
+        free(names);
+        free(v);
+        if (g >= 0)
+            H5Gclose(g);
+        return -1;
+    }
+    for (i = 0; i < mt->n; i++)
+        names[i] = mt->m[i].name;
+    err |= write_names(g, names, mt->n);
 #define MAT_FIELD(field, label, units)                                        \
     for (i = 0; i < mt->n; i++)                                               \
         v[i] = mt->m[i].field;                                                \
@@ -179,6 +190,18 @@ static int write_materials(hid_t file, const struct materials *mt)
 #undef MAT_FIELD
     free(names);
     free(v);
+    H5Gclose(g);
+    return err;
+}
+
+/* /groups/name: what the particles' group indices mean. */
+static int write_groups(hid_t file, const struct output_run *run)
+{
+    hid_t g = H5Gcreate2(file, "groups", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int err;
+    if (g < 0)
+        return -1;
+    err = write_names(g, run->group_names, run->n_groups);
     H5Gclose(g);
     return err;
 }
@@ -198,7 +221,6 @@ static int write_particles(hid_t file, const struct output_frame *f)
         {"x", "m", offsetof(struct particles, x)},          {"y", "m", offsetof(struct particles, y)},
         {"vx", "m/s", offsetof(struct particles, vx)},      {"vy", "m/s", offsetof(struct particles, vy)},
         {"omega", "rad/s", offsetof(struct particles, omega)}, {"radius", "m", offsetof(struct particles, radius)},
-        {"fx", "N", offsetof(struct particles, fx)},        {"fy", "N", offsetof(struct particles, fy)},
         {"pe", "J", offsetof(struct particles, pe)},
     };
     if (g < 0 || !buf) {
@@ -226,6 +248,21 @@ static int write_particles(hid_t file, const struct output_frame *f)
         err |= dataset(g, fields[k].name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, buf, fields[k].units);
     }
     {
+        /* the force on each particle: pairs, walls and edges (elastic, shear
+         * and contact damping) and gravity; the local and viscous damping the
+         * kicks apply from the velocity are not in it */
+        const double *fd[2] = {p->fdx, p->fdy}, *fc[2] = {p->fx, p->fy}, grav[2] = {f->gravity_x, f->gravity_y};
+        static const char *const name[2] = {"fx", "fy"};
+        int c;
+        for (c = 0; c < 2; c++) {
+            for (k = 0; k < n; k++) {
+                size_t i = f->order ? f->order[k] : k;
+                buf[k] = fc[c][i] + (fd[c] ? fd[c][i] : 0.0) + p->mass[i] * grav[c];
+            }
+            err |= dataset(g, name[c], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, buf, "N");
+        }
+    }
+    {
         int32_t *b32 = (int32_t *)(void *)buf;
         for (k = 0; k < n; k++)
             b32[k] = p->material[f->order ? f->order[k] : k];
@@ -233,6 +270,9 @@ static int write_particles(hid_t file, const struct output_frame *f)
         for (k = 0; k < n; k++)
             b32[k] = p->motion[f->order ? f->order[k] : k];
         err |= dataset(g, "motion", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
+        for (k = 0; k < n; k++)
+            b32[k] = p->group[f->order ? f->order[k] : k];
+        err |= dataset(g, "group", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
     }
     free(buf);
     H5Gclose(g);
@@ -245,24 +285,26 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     struct textbuf tmp = {0}, fin = {0};
     hid_t file;
     int err = 0, rc = DEM2D_ERUN;
-    long long step = f->step, seed = run->seed;
+    long long step = f->step, seed = run->seed, next_id = (long long)f->p->next_id;
     textbuf_printf(&tmp, "%s/.snap_%010lld.h5.tmp", s->snap_dir, f->step);
     textbuf_printf(&fin, "%s/snap_%010lld.h5", s->snap_dir, f->step);
     if (!tmp.s || !fin.s)
         goto done;
     errno = 0;
-    file = (hid_t)output_h5_create_file(tmp.s);
+    file = h5util_create_file(tmp.s);
     if (file < 0) {
         DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
         goto done;
     }
-    err |= output_h5_attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
-    err |= output_h5_attr_scalar(file, "time", H5T_NATIVE_DOUBLE, &f->time);
-    err |= output_h5_attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
-    err |= output_h5_attr_string(file, "config", run->config_text);
-    err |= output_h5_attr_string(file, "version", run->version);
+    err |= h5util_attr_scalar(file, "step", H5T_NATIVE_LLONG, &step);
+    err |= h5util_attr_scalar(file, "time", H5T_NATIVE_DOUBLE, &f->time);
+    err |= h5util_attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
+    err |= h5util_attr_string(file, "config", run->config_text);
+    err |= h5util_attr_string(file, "version", run->version);
+    err |= h5util_attr_scalar(file, "next_id", H5T_NATIVE_LLONG, &next_id);
     err |= write_particles(file, f);
     err |= write_materials(file, run->mt);
+    err |= write_groups(file, run);
     if (err) {
         DEM2D_ERROR("%s: writing the snapshot failed (disk full?): %s", fin.s,
                     errno ? strerror(errno) : "HDF5 write error");
@@ -270,7 +312,7 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
         unlink(tmp.s);
         goto done;
     }
-    if (output_h5_finish_file(file, tmp.s, fin.s, s->snap_dir, "snapshot") != DEM2D_OK)
+    if (h5util_finish_file(file, tmp.s, fin.s, s->snap_dir, "snapshot") != DEM2D_OK)
         goto done;
     rc = DEM2D_OK;
 done:
@@ -291,7 +333,7 @@ static int extendible(hid_t g, const char *name, hid_t type, size_t width, const
     H5Sclose(sp);
     if (d < 0)
         return -1;
-    if (units && output_h5_attr_string(d, "units", units) < 0) {
+    if (units && h5util_attr_string(d, "units", units) < 0) {
         H5Dclose(d);
         return -1;
     }
@@ -335,7 +377,7 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
         textbuf_printf(&path, "%s/probes.h5", run->dir);
         if (!path.s)
             return DEM2D_ERUN;
-        s->probes = (hid_t)output_h5_create(path.s);
+        s->probes = h5util_create_memory(path.s);
         if (s->probes < 0) {
             DEM2D_ERROR("%s: cannot create in memory", path.s);
             textbuf_free(&path);
@@ -348,7 +390,7 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
         g = H5Gcreate2(s->probes, l->group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
         if (g < 0)
             return DEM2D_ERUN;
-        err |= output_h5_attr_scalar(g, "layers", H5T_NATIVE_LLONG, &n);
+        err |= h5util_attr_scalar(g, "layers", H5T_NATIVE_LLONG, &n);
         err |= dataset(g, "y_edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, l->n_layers + 1, l->y_edges, "m");
         err |= extendible(g, "step", H5T_STD_I64LE, 0, NULL) < 0;
         err |= extendible(g, "time", H5T_IEEE_F64LE, 0, "s") < 0;
@@ -381,7 +423,7 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
         int rc;
         textbuf_printf(&tmp, "%s/.probes.h5.tmp", run->dir);
         textbuf_printf(&fin, "%s/probes.h5", run->dir);
-        rc = tmp.s && fin.s ? output_h5_write_image(s->probes, tmp.s, fin.s, run->dir, "layered probe forces")
+        rc = tmp.s && fin.s ? h5util_write_image(s->probes, tmp.s, fin.s, run->dir, "layered probe forces")
                             : DEM2D_ERUN;
         textbuf_free(&tmp);
         textbuf_free(&fin);

@@ -37,6 +37,10 @@ static const struct param_key run_keys[] = {
      "requires); results do not depend on it beyond rounding"},
     {"threads", PARAM_INT, OFF(run_params, threads), "1", 0, 4096, PARAM_RESUME_SAFE, "1", NULL,
      "OpenMP threads for the force loop (0: all cores); the same count gives bit-identical results, and any count on one cell grid (radii within a factor of 4)"},
+    {"stop_ratio", PARAM_REAL, OFF(run_params, stop_ratio), NULL, 0, 1, PARAM_OPTIONAL | PARAM_MIN_OPEN, "1", NULL,
+     "end the run early, at the first step where the mean unbalanced force on the free disks is below this "
+     "fraction of the mean contact force (PFC's solve ratio, e.g. 1e-5 for a settled pack); steps stays the "
+     "limit; default: off"},
     {"max_overlap", PARAM_REAL, OFF(run_params, max_overlap), "1.9", 0, 2, 0, "1", NULL,
      "an overlap beyond this fraction of the smaller radius stops the run as a blow-up (time step too "
      "large, stiffness too low); a hot Mie fluid, with its soft overlap spring, reaches a radius now and "
@@ -77,9 +81,17 @@ static const struct param_key output_keys[] = {
 };
 
 static const struct param_key particles_keys[] = {
+    {"from", PARAM_STRING, OFF(particles_params, from), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "start from the particles of an earlier run: its directory (its newest complete checkpoint: positions, "
+     "velocities, spins, radii, ids, materials, groups, motions and the contact histories), one of its "
+     "checkpoints/ckpt_*.h5, or one of its snapshots/snap_*.h5 (the same without contact histories); relative "
+     "to the config file; this run's own physics, walls and groups apply (see docs/model.md)"},
     {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
      "particle CSV (header x,y,radius,material[,vx,vy,omega,motion,group,id]; ids, when given, are unique "
      "whole numbers), relative to the config file"},
+    {"edge_tolerance", PARAM_REAL, OFF(particles_params, edge_tolerance), "0.01", 0, 1, 0, "1", NULL,
+     "a disk read from a file or an earlier run may reach past a wall edge of the domain by up to this fraction "
+     "of its radius (a settled pack presses into its floor); one beyond it is an error that says by how much"},
 };
 
 #define LAW_KEYS(type, g_flags, o_flags, g_def, c_def, cf_def, sf_def, es_def, what)                  \
@@ -145,10 +157,15 @@ static const struct param_key wall_keys[] = {
     {"vy", PARAM_REAL, W_OFF(vy), "0", -BIG, BIG, 0, "m/s", NULL, "velocity (motion = velocity)"},
     {"target_stress", PARAM_REAL, W_OFF(target_stress), NULL, 0, BIG, PARAM_OPTIONAL, "Pa", NULL,
      "normal stress the servo holds: normal force on the wall / its length (unit thickness)"},
-    {"gain", PARAM_REAL, W_OFF(gain), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "m/(s Pa)", NULL,
-     "servo: wall speed = gain * (target_stress - measured stress), towards the side its normal points to"},
+    {"gain", PARAM_REAL, W_OFF(gain), "auto", 0, BIG, PARAM_MIN_OPEN | PARAM_AUTO, "m/(s Pa)", NULL,
+     "servo: wall speed = gain * (target_stress - measured stress), towards the side its normal points to; "
+     "auto: relaxation * length / (the normal stiffness of its contacts * dt), which holds the stress for any "
+     "contact stiffness (PFC's servo)"},
+    {"relaxation", PARAM_REAL, W_OFF(relaxation), "0.5", 0, 1, PARAM_MIN_OPEN, "1", NULL,
+     "servo with gain = auto: the fraction of the stress error one step's move removes if the disks stood still; "
+     "the wall moves at most this fraction of its contacts' overlap at the target in a step"},
     {"max_speed", PARAM_REAL, W_OFF(max_speed), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "m/s", NULL,
-     "servo: the largest wall speed"},
+     "servo: the largest wall speed (default: none); with gain = auto, the speed of a wall without a contact"},
 };
 
 #define G_OFF(field) OFF(group_params, field)
@@ -253,6 +270,12 @@ void params_error(struct params *p, const char *file, int line, const char *sect
         textbuf_printf(&p->errors, "%s: ", key);
     textbuf_printf(&p->errors, "%s\n", msg);
     p->n_errors++;
+}
+
+void params_hidden(struct params *p, const char *file, size_t n, const char *what)
+{
+    textbuf_printf(&p->errors, "%s: ... and %zu more %s not shown\n", file, n, what);
+    p->n_hidden += n;
 }
 
 /* ------------------------------------------------------------- sections */
@@ -678,6 +701,27 @@ static void suggest_key(const struct section_desc *d, const char *key, char *out
         snprintf(out + len, size - len, ")");
 }
 
+/* The nearest section of that kind the configuration has, as a hint. */
+static void suggest_existing(const struct params *p, enum section_kind kind, const char *name, char *out,
+                             size_t size)
+{
+    size_t i, best = (size_t)-1;
+    const char *best_s = NULL;
+    out[0] = '\0';
+    for (i = 0; i < p->n_sections; i++) {
+        size_t d;
+        if (p->sections[i].kind != kind)
+            continue;
+        d = util_edit_distance(name, p->sections[i].name);
+        if (d < best) {
+            best = d;
+            best_s = p->sections[i].name;
+        }
+    }
+    if (best_s && best <= 2 + strlen(name) / 4)
+        snprintf(out, size, " (did you mean [%s]?)", best_s);
+}
+
 static int handle(void *user, const char *section, const char *key, const char *value)
 {
     struct reader *r = user;
@@ -699,6 +743,14 @@ static int handle(void *user, const char *section, const char *key, const char *
                 params_error(p, r->file, r->from_set ? r->line : r->header_line, section, NULL, "unknown section%s",
                              hint);
             }
+            return 1;
+        }
+        if (r->from_set && sections[kind].n_names > 0) {
+            /* --set changes a key; a [kind.NAME] the file does not have is most likely a misspelt NAME */
+            suggest_existing(p, (enum section_kind)kind, section, hint, sizeof hint);
+            params_error(p, r->file, r->line, section, NULL,
+                         "unknown section: %s has no [%s]%s (--set changes keys of the sections a file has)", p->path,
+                         section, hint);
             return 1;
         }
         s = add_section(p, (enum section_kind)kind, section, sub, r->file, r->from_set ? 0 : r->header_line);
@@ -866,7 +918,8 @@ static const char *motion_needed(const struct param_section *s, const char *key)
 {
     if (s->kind == SECTION_WALL) {
         int m = ((const struct wall_params *)s->data)->motion;
-        if (!strcmp(key, "target_stress") || !strcmp(key, "gain") || !strcmp(key, "max_speed"))
+        if (!strcmp(key, "target_stress") || !strcmp(key, "gain") || !strcmp(key, "max_speed") ||
+            !strcmp(key, "relaxation"))
             return m == WALL_SERVO ? NULL : "servo";
         if (!strcmp(key, "vx") || !strcmp(key, "vy"))
             return m == WALL_VELOCITY ? NULL : "velocity";
@@ -938,9 +991,9 @@ static void validate(struct params *p)
 
     {
         struct param_section *ps = params_nth(p, SECTION_PARTICLES, 0);
-        if (!params_is_set(ps, "file") && params_count(p, SECTION_BLOCK) == 0)
+        if (!params_is_set(ps, "file") && !params_is_set(ps, "from") && params_count(p, SECTION_BLOCK) == 0)
             params_error(p, p->path, 0, NULL, NULL,
-                         "no particles: give [particles] file or a [particles.NAME] block");
+                         "no particles: give [particles] from or file, or a [particles.NAME] block");
     }
 
     for (i = 0; i < n_mat; i++) {
@@ -955,12 +1008,10 @@ static void validate(struct params *p)
     for (i = 0; i < params_count(p, SECTION_WALL); i++) {
         struct param_section *s = params_nth(p, SECTION_WALL, i);
         const struct wall_params *w = s->data;
-        static const char *const servo_keys[] = {"target_stress", "gain", "max_speed"};
         if (w->x1 == w->x2 && w->y1 == w->y2)
             params_error(p, p->path, s->line, s->name, NULL, "the two ends are the same point");
-        for (j = 0; j < 3; j++)
-            if (w->motion == WALL_SERVO && !params_is_set(s, servo_keys[j]))
-                params_error(p, p->path, s->line, s->name, servo_keys[j], "required by motion = servo");
+        if (w->motion == WALL_SERVO && !params_is_set(s, "target_stress"))
+            params_error(p, p->path, s->line, s->name, "target_stress", "required by motion = servo");
         check_motion_keys(p, s);
     }
     for (i = 0; i < params_count(p, SECTION_GROUP); i++) {
@@ -998,11 +1049,19 @@ static void validate(struct params *p)
         }
         if (params_is_set(s, "group")) {
             char name[300];
+            const struct param_section *gs;
             snprintf(name, sizeof name, "group.%s", b->group);
-            if (!find_section(p, name)) {
+            if (!(gs = find_section(p, name))) {
                 o = params_origin(s, "group");
                 params_error(p, o->file, o->line, s->name, "group", "unknown group '%s' (no [group.%s] section)",
                              b->group, b->group);
+            } else if (params_is_set(s, "motion") &&
+                       b->motion != ((const struct group_params *)gs->data)->motion) {
+                /* enum motion_kind and enum group_motion agree on free, fixed, prescribed */
+                static const char *const names[] = {"free", "fixed", "prescribed"};
+                o = params_origin(s, "motion");
+                params_error(p, o->file, o->line, s->name, "motion", "%s contradicts [%s] motion = %s",
+                             names[b->motion], gs->name, names[((const struct group_params *)gs->data)->motion]);
             }
         }
         if (b->generator == GENERATOR_RANDOM && params_is_set(s, "radius_min") && params_is_set(s, "radius_max") &&
@@ -1200,6 +1259,11 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                      !block_uses(((const struct block_params *)s->data)->generator, key->key)) ||
                     motion_needed(s, key->key))
                     continue;
+                if (s->kind == SECTION_BLOCK && strcmp(key->key, "motion") == 0 && params_is_set(s, "group")) {
+                    /* the group says how its disks move (a motion given must agree) */
+                    textbuf_printf(out, "; motion: that of [group.%s]\n", ((const struct block_params *)s->data)->group);
+                    continue;
+                }
                 /* after validation every number a generator takes has a value (the region, spacing) */
                 if (!s->origin[k].set && !key->def && !(s->kind == SECTION_BLOCK && key->type == PARAM_REAL)) {
                     key_comment(out, key);

@@ -1,6 +1,8 @@
 /** @file setup_csv.c
- * The particle CSV reader: strict, every bad row reported with its line. */
-#include "dem2d/setup.h"
+ * The particle CSV reader: strict, every bad row reported with its line.
+ * Its disks are made through the set-up (setup_add), which checks their ids
+ * and motions with the whole system. */
+#include "setup_internal.h"
 
 #include <errno.h>
 #include <math.h>
@@ -12,14 +14,6 @@ static const char *const column_names[COL_N] = {"x", "y", "radius", "material", 
                                                 "group", "id"};
 #define COLUMN_LIST "x, y, radius, material, vx, vy, omega, motion, group, id"
 
-int setup_group_index(const struct params *prm, const char *name)
-{
-    size_t k;
-    for (k = 0; k < params_count(prm, SECTION_GROUP); k++)
-        if (strcmp(params_nth(prm, SECTION_GROUP, k)->sub[0], name) == 0)
-            return (int)k;
-    return -1;
-}
 #define MAX_REPORTED 20
 
 static char *trim(char *s)
@@ -67,45 +61,6 @@ static int parse_id(const char *s, int64_t *id)
     return 1;
 }
 
-struct id_line {
-    int64_t id;
-    int line;
-};
-
-static int cmp_id_line(const void *a, const void *b)
-{
-    const struct id_line *x = a, *y = b;
-    if (x->id != y->id)
-        return (x->id > y->id) - (x->id < y->id);
-    return (x->line > y->line) - (x->line < y->line);
-}
-
-/* The id column: every id once. The particles get them (in file order) and
- * later ones (blocks) start above the largest. */
-static int apply_ids(struct particles *pt, size_t first, struct id_line *ids, size_t n, const char *path,
-                     struct params *errs)
-{
-    struct id_line *sorted = util_calloc(n ? n : 1, sizeof *sorted);
-    size_t k, n_dup = 0;
-    if (!sorted)
-        return DEM2D_ERUN;
-    if (n)
-        memcpy(sorted, ids, n * sizeof *ids);
-    qsort(sorted, n, sizeof *sorted, cmp_id_line);
-    for (k = 1; k < n; k++)
-        if (sorted[k].id == sorted[k - 1].id && n_dup++ < MAX_REPORTED)
-            params_error(errs, path, sorted[k].line, NULL, "id", "id %lld is also on line %d",
-                         (long long)sorted[k].id, sorted[k - 1].line);
-    if (!n_dup)
-        for (k = 0; k < n; k++) {
-            pt->id[first + k] = ids[k].id;
-            if (ids[k].id >= pt->next_id)
-                pt->next_id = ids[k].id + 1;
-        }
-    free(sorted);
-    return n_dup ? DEM2D_EINPUT : DEM2D_OK;
-}
-
 static int parse_number(const char *s, double *x)
 {
     char *end;
@@ -114,28 +69,13 @@ static int parse_number(const char *s, double *x)
     return end != s && *end == '\0' && isfinite(*x) && errno != ERANGE;
 }
 
-int setup_place(const struct domain_params *dom, double *x, double *y, double r)
+int setup_read_csv(struct setup *su, const char *path)
 {
-    if (dom->periodic_x)
-        *x = util_wrap(*x, dom->xmin, dom->xmax);
-    else if (*x - r < dom->xmin || *x + r > dom->xmax)
-        return 0;
-    if (dom->periodic_y)
-        *y = util_wrap(*y, dom->ymin, dom->ymax);
-    else if (*y - r < dom->ymin || *y + r > dom->ymax)
-        return 0;
-    return 1;
-}
-
-int setup_read_csv(struct particles *pt, const struct materials *mt, const struct params *prm, const char *path,
-                   struct params *errs)
-{
-    const struct domain_params *dom = params_domain(prm);
+    struct params *errs = su->prm;
     FILE *f = fopen(path, "r");
     char *line = NULL, *field[COL_N + 1];
-    size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0, first = pt->n, cap_ids = 0;
-    int col_of[COL_N], line_no = 0, rc = DEM2D_OK, have_header = 0;
-    struct id_line *ids = NULL;
+    size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0;
+    int col_of[COL_N], line_no = 0, rc = DEM2D_OK, have_header = 0, source;
     ssize_t got;
 
     for (k = 0; k < COL_N; k++)
@@ -144,12 +84,16 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
         params_error(errs, path, 0, NULL, NULL, "cannot open particle file: %s", strerror(errno));
         return DEM2D_EINPUT;
     }
+    if ((source = setup_source(su, path, NULL, 0)) < 0) {
+        fclose(f);
+        return DEM2D_ERUN;
+    }
     while ((got = getline(&line, &cap, f)) != -1) {
         char *t;
         line_no++;
         if ((size_t)got != strlen(line)) {
-            params_error(errs, path, line_no, NULL, NULL, "NUL byte in line");
-            n_bad++;
+            if (n_bad++ < MAX_REPORTED)
+                params_error(errs, path, line_no, NULL, NULL, "NUL byte in line");
             continue;
         }
         t = trim(line);
@@ -191,9 +135,14 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
         }
         {
             size_t nf = split(t, field, COL_N + 1);
-            double v[COL_N] = {0};
-            int material = -1, motion = MOTION_FREE, group = -1, ok = 1;
-            int64_t id = 0;
+            double v[COL_N] = {0}, excess;
+            struct particle_spec ps;
+            int ok = 1;
+            memset(&ps, 0, sizeof ps);
+            ps.material = -1;
+            ps.motion = MOTION_FREE;
+            ps.group = -1;
+            ps.id = PARTICLES_ID_LATER;
             if (nf != n_fields) {
                 if (n_bad++ < MAX_REPORTED)
                     params_error(errs, path, line_no, NULL, NULL, "%zu fields, the header has %zu", nf, n_fields);
@@ -205,19 +154,19 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                     continue;
                 s = field[col_of[k]];
                 if (k == COL_MATERIAL) {
-                    material = materials_find(mt, s);
-                    if (material < 0) {
+                    ps.material = materials_find(su->mt, s);
+                    if (ps.material < 0) {
                         if (n_bad++ < MAX_REPORTED)
                             params_error(errs, path, line_no, NULL, "material", "unknown material '%s'", s);
                         ok = 0;
                     }
                 } else if (k == COL_MOTION) {
                     if (strcmp(s, "free") == 0)
-                        motion = MOTION_FREE;
+                        ps.motion = MOTION_FREE;
                     else if (strcmp(s, "fixed") == 0)
-                        motion = MOTION_FIXED;
+                        ps.motion = MOTION_FIXED;
                     else if (strcmp(s, "prescribed") == 0)
-                        motion = MOTION_PRESCRIBED;
+                        ps.motion = MOTION_PRESCRIBED;
                     else {
                         if (n_bad++ < MAX_REPORTED)
                             params_error(errs, path, line_no, NULL, "motion",
@@ -225,15 +174,15 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                         ok = 0;
                     }
                 } else if (k == COL_GROUP) {
-                    group = *s ? setup_group_index(prm, s) : -1;
-                    if (*s && group < 0) {
+                    ps.group = *s ? setup_group_index(su->prm, s) : -1;
+                    if (*s && ps.group < 0) {
                         if (n_bad++ < MAX_REPORTED)
                             params_error(errs, path, line_no, NULL, "group",
                                          "unknown group '%s' (no [group.%s] section)", s, s);
                         ok = 0;
                     }
                 } else if (k == COL_ID) {
-                    if (!parse_id(s, &id)) {
+                    if (!parse_id(s, &ps.id)) {
                         if (n_bad++ < MAX_REPORTED)
                             params_error(errs, path, line_no, NULL, "id", "'%s' is not a whole number >= 0", s);
                         ok = 0;
@@ -251,34 +200,28 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
                     params_error(errs, path, line_no, NULL, "radius", "%s is not positive", field[col_of[COL_RADIUS]]);
                 continue;
             }
-            if (!setup_place(dom, &v[COL_X], &v[COL_Y], v[COL_RADIUS])) {
+            if (!setup_place(su->dom, su->tol, &v[COL_X], &v[COL_Y], v[COL_RADIUS], &excess)) {
                 if (n_bad++ < MAX_REPORTED)
                     params_error(errs, path, line_no, NULL, NULL,
-                                 "disk at (%s, %s) with radius %s reaches outside the domain through a wall",
-                                 field[col_of[COL_X]], field[col_of[COL_Y]], field[col_of[COL_RADIUS]]);
+                                 "disk at (%s, %s) with radius %s reaches %.3g m past a wall edge of the domain; "
+                                 "[particles] edge_tolerance = %g allows %.3g m",
+                                 field[col_of[COL_X]], field[col_of[COL_Y]], field[col_of[COL_RADIUS]], excess,
+                                 su->tol, su->tol * v[COL_RADIUS]);
                 continue;
             }
-            if (n_bad == 0 && particles_add(pt, v[COL_X], v[COL_Y], v[COL_RADIUS], material, motion, v[COL_VX],
-                                            v[COL_VY], v[COL_OMEGA]) != DEM2D_OK) {
+            n_rows++;
+            if (n_bad > 0)
+                continue; /* the rows are still checked, none is added */
+            ps.x = v[COL_X];
+            ps.y = v[COL_Y];
+            ps.radius = v[COL_RADIUS];
+            ps.vx = v[COL_VX];
+            ps.vy = v[COL_VY];
+            ps.omega = v[COL_OMEGA];
+            if (setup_add(su, &ps, source, line_no, col_of[COL_MOTION] >= 0) != DEM2D_OK) {
                 rc = DEM2D_ERUN;
                 break;
             }
-            if (n_bad == 0)
-                pt->group[pt->n - 1] = group;
-            if (col_of[COL_ID] >= 0) {
-                if (n_rows == cap_ids) {
-                    struct id_line *q = util_realloc(ids, cap_ids ? 2 * cap_ids : 256, sizeof *q);
-                    if (!q) {
-                        rc = DEM2D_ERUN;
-                        break;
-                    }
-                    ids = q;
-                    cap_ids = cap_ids ? 2 * cap_ids : 256;
-                }
-                ids[n_rows].id = id;
-                ids[n_rows].line = line_no;
-            }
-            n_rows++;
         }
     }
     if (rc == DEM2D_OK && ferror(f)) {
@@ -287,9 +230,6 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
     }
     free(line);
     fclose(f);
-    if (rc == DEM2D_OK && n_bad == 0 && n_rows > 0 && col_of[COL_ID] >= 0)
-        rc = apply_ids(pt, first, ids, n_rows, path, errs);
-    free(ids);
     if (rc != DEM2D_OK)
         return rc;
     if (!have_header) {
@@ -297,7 +237,7 @@ int setup_read_csv(struct particles *pt, const struct materials *mt, const struc
         return DEM2D_EINPUT;
     }
     if (n_bad > MAX_REPORTED)
-        params_error(errs, path, 0, NULL, NULL, "%zu more bad rows not shown", n_bad - MAX_REPORTED);
+        params_hidden(errs, path, n_bad - MAX_REPORTED, "bad rows");
     if (n_bad)
         return DEM2D_EINPUT;
     if (n_rows == 0) {

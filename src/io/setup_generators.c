@@ -1,8 +1,9 @@
 /** @file setup_generators.c
  * The [particles.NAME] generators: hex lattice, random non-overlapping fill,
  * particle CSV, and random initial velocities of a chosen mean kinetic
- * energy with zero block momentum, drawn from the run's seeded generator. */
-#include "dem2d/setup.h"
+ * energy with zero block momentum, drawn from the set-up's seeded generator.
+ * Their disks are made through the set-up (setup_add). */
+#include "setup_internal.h"
 
 #include <gsl/gsl_randist.h>
 #include <math.h>
@@ -17,9 +18,25 @@ static int wraps(int periodic, double lo, double hi, double dlo, double dhi)
     return periodic && lo == dlo && hi == dhi;
 }
 
-static int generate_hex(struct particles *pt, const struct domain_params *dom, const struct block_params *b,
-                        int material)
+/* A disk of block b at (x, y) with radius r, numbered after every given id. */
+static struct particle_spec block_disk(const struct block_params *b, int material, int group, double x, double y,
+                                       double r)
 {
+    struct particle_spec ps;
+    memset(&ps, 0, sizeof ps);
+    ps.x = x;
+    ps.y = y;
+    ps.radius = r;
+    ps.material = material;
+    ps.motion = b->motion;
+    ps.group = group;
+    ps.id = PARTICLES_ID_LATER;
+    return ps;
+}
+
+static int generate_hex(struct setup *su, const struct block_params *b, int material, int group, int source)
+{
+    const struct domain_params *dom = su->dom;
     double a = b->spacing, h = a * sqrt(3.0) / 2.0, r = b->radius, eps = 1e-12 * a;
     int wx = wraps(dom->periodic_x, b->xmin, b->xmax, dom->xmin, dom->xmax);
     int wy = wraps(dom->periodic_y, b->ymin, b->ymax, dom->ymin, dom->ymax);
@@ -30,12 +47,14 @@ static int generate_hex(struct particles *pt, const struct domain_params *dom, c
         if (wy ? y >= b->ymax - eps : y + r > b->ymax + eps)
             break;
         for (i = 0;; i++) {
-            double x = x0 + (double)i * a + ((j % 2) ? 0.5 * a : 0.0), px = x, py = y;
+            double x = x0 + (double)i * a + ((j % 2) ? 0.5 * a : 0.0), px = x, py = y, excess;
+            struct particle_spec ps;
             if (wx ? x >= b->xmax - eps : x + r > b->xmax + eps)
                 break;
-            if (!setup_place(dom, &px, &py, r))
+            if (!setup_place(dom, 0.0, &px, &py, r, &excess))
                 continue;
-            if (particles_add(pt, px, py, r, material, b->motion, 0, 0, 0) != DEM2D_OK)
+            ps = block_disk(b, material, group, px, py, r);
+            if (setup_add(su, &ps, source, 0, 0) != DEM2D_OK)
                 return DEM2D_ERUN;
         }
     }
@@ -91,9 +110,13 @@ static int overlaps(const struct fill_grid *g, const struct particles *pt, const
     return 0;
 }
 
-static int generate_random(struct particles *pt, const struct domain_params *dom, const struct block_params *b,
-                           int material, gsl_rng *rng, struct params *errs, const struct param_section *s)
+static int generate_random(struct setup *su, const struct block_params *b, int material, int group, int source,
+                           const struct param_section *s)
 {
+    const struct domain_params *dom = su->dom;
+    const struct particles *pt = su->p;
+    struct params *errs = su->prm;
+    gsl_rng *rng = su->rng;
     struct fill_grid g;
     double rmax = b->radius_max, lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
     size_t i, total = pt->n + (size_t)b->count;
@@ -137,10 +160,12 @@ static int generate_random(struct particles *pt, const struct domain_params *dom
             break;
         }
         for (attempt = 0; attempt < b->max_attempts && !done; attempt++) {
-            double x = x0 + (x1 - x0) * gsl_rng_uniform(rng), y = y0 + (y1 - y0) * gsl_rng_uniform(rng);
-            if (!setup_place(dom, &x, &y, r) || overlaps(&g, pt, dom, x, y, r))
+            double x = x0 + (x1 - x0) * gsl_rng_uniform(rng), y = y0 + (y1 - y0) * gsl_rng_uniform(rng), excess;
+            struct particle_spec ps;
+            if (!setup_place(dom, 0.0, &x, &y, r, &excess) || overlaps(&g, pt, dom, x, y, r))
                 continue;
-            if (particles_add(pt, x, y, r, material, b->motion, 0, 0, 0) != DEM2D_OK) {
+            ps = block_disk(b, material, group, x, y, r);
+            if (setup_add(su, &ps, source, 0, 0) != DEM2D_OK) {
                 rc = DEM2D_ERUN;
                 break;
             }
@@ -208,42 +233,33 @@ static int give_velocities(struct particles *pt, size_t from, const struct block
     return DEM2D_OK;
 }
 
-int setup_generate(struct particles *pt, const struct materials *mt, const struct params *prm,
-                   const struct param_section *s, gsl_rng *rng, struct params *errs)
+int setup_generate(struct setup *su, const struct param_section *s)
 {
     const struct block_params *b = s->data;
-    const struct domain_params *dom = params_domain(prm);
+    struct particles *pt = su->p;
     size_t from = pt->n;
-    int material = b->material ? materials_find(mt, b->material) : -1, rc;
+    int material = b->material ? materials_find(su->mt, b->material) : -1, rc;
+    int group = b->group ? setup_group_index(su->prm, b->group) : -1;
+    int source = setup_source(su, su->prm->path, s->name, s->line);
+    if (source < 0)
+        return DEM2D_ERUN;
     switch (b->generator) {
     case GENERATOR_FILE: {
-        struct textbuf path = {0};
-        textbuf_printf(&path, "%s%s", b->file[0] == '/' ? "" : prm->base_dir, b->file);
-        if (path.failed)
-            return DEM2D_ERUN;
-        rc = setup_read_csv(pt, mt, prm, path.s, errs);
-        textbuf_free(&path);
-        return rc;
+        const char *path = setup_path(su, b->file);
+        return path ? setup_read_csv(su, path) : DEM2D_ERUN;
     }
     case GENERATOR_HEX:
-        rc = generate_hex(pt, dom, b, material);
+        rc = generate_hex(su, b, material, group, source);
         break;
     default:
-        rc = generate_random(pt, dom, b, material, rng, errs, s);
+        rc = generate_random(su, b, material, group, source, s);
         break;
     }
     if (rc != DEM2D_OK)
         return rc;
     if (pt->n == from) {
-        params_error(errs, errs->path, s->line, s->name, NULL, "the block holds no disk (region too small?)");
+        params_error(su->prm, su->prm->path, s->line, s->name, NULL, "the block holds no disk (region too small?)");
         return DEM2D_EINPUT;
     }
-    if (b->group) {
-        size_t i;
-        int g = setup_group_index(prm, b->group);
-        for (i = from; i < pt->n; i++)
-            pt->group[i] = g;
-    }
-    particles_update_mass(pt, mt, from);
-    return give_velocities(pt, from, b, rng, errs, s);
+    return give_velocities(pt, from, b, su->rng, su->prm, s);
 }

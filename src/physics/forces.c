@@ -6,6 +6,7 @@
  * the edge normal, energy wall_stiffness * overlap^2 / 2 (spring energy). */
 #include "dem2d/forces.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -85,6 +86,8 @@ static void edge_walls(struct particles *p, const struct domain_params *dom, str
     for (i = 0; i < p->n; i++) {
         double r = p->radius[i], d[4] = {0, 0, 0, 0};
         int e;
+        if (p->motion[i] == MOTION_FIXED)
+            continue;
         if (!dom->periodic_x) {
             d[0] = dom->xmin - (p->x[i] - r);
             d[1] = p->x[i] + r - dom->xmax;
@@ -110,9 +113,14 @@ static void edge_walls(struct particles *p, const struct domain_params *dom, str
     }
 }
 
-/* Note the first pair that overlaps beyond the blow-up limit. */
-static void note_overlap(struct force_totals *tot, size_t i, size_t j, double overlap, double rmin)
+/* Note the first pair that overlaps beyond the blow-up limit. A pair of
+ * which neither disk is free (a probe pushed through fixed disks) is not the
+ * time step's doing: it is left out. */
+static void note_overlap(struct force_totals *tot, const struct particles *p, size_t i, size_t j, double overlap,
+                         double rmin)
 {
+    if (p->motion[i] != MOTION_FREE && p->motion[j] != MOTION_FREE)
+        return;
     if (tot->bad_i < 0) {
         tot->bad_i = (long)i;
         tot->bad_j = (long)j;
@@ -143,7 +151,7 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
         c = 2.0 * law->damping * sqrt(meff * kn);
     }
     if (mt->max_overlap > 0 && overlap > mt->max_overlap * fmin(ri, rj))
-        note_overlap(tot, i, j, overlap, fmin(ri, rj));
+        note_overlap(tot, p, i, j, overlap, fmin(ri, rj));
     pair_contact(overlap, vn, vt, kn, ks, law->friction, c, dt, ks > 0 ? contacts_get(ct, p->id[i], p->id[j]) : 0,
                  &res);
     if (ks > 0 && res.fs != 0 && contacts_put(ct, p->id[i], p->id[j], res.fs, ks) != DEM2D_OK)
@@ -169,6 +177,8 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     tot->spring += res.w_spring;
     tot->shear += res.w_shear;
     tot->slip += res.slip;
+    tot->n_contacts++;
+    tot->contact_force += hypot(res.fn + res.fd, res.fs);
     return DEM2D_OK;
 }
 
@@ -213,7 +223,7 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
                 double k = law->k_factor * g / sigma, d = sigma - r2 * rinv, rmin = ri < rad[j] ? ri : rad[j];
                 f = k * d * rinv;
                 if (d > lim * rmin && lim > 0)
-                    note_overlap(tot, i, j, d, rmin);
+                    note_overlap(tot, p, i, j, d, rmin);
                 if (what & FORCES_ENERGY) {
                     double w_mie = -g * sigma * (1.0 + law->shift), w_spring = 0.5 * k * d * d;
                     pei += 0.5 * (w_mie + w_spring);
@@ -265,13 +275,20 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
     tot->n_pairs += n_pairs;
 }
 
+/* mie_rows for every combination of the request bits (FORCES_KNOWN), with
+ * and without the one-law specialisation: a switch on the bits alone, in
+ * one of two switches, so that the specialisation shares no bit with the
+ * requests. */
 #define MIE_CASE(w, one)                                                                                      \
-    case (w) | ((one) ? 8u : 0u):                                                                             \
+    case (w):                                                                                                 \
         mie_rows(p, nb, l, mt, (w), (one), i0, i1, fx, fy, fxa, fya, pe, stiff, tot);                         \
         break;
 #define MIE_CASES(one)                                                                                        \
     MIE_CASE(0u, one) MIE_CASE(1u, one) MIE_CASE(2u, one) MIE_CASE(3u, one) MIE_CASE(4u, one) MIE_CASE(5u, one) \
         MIE_CASE(6u, one) MIE_CASE(7u, one)
+#if FORCES_KNOWN != 7u
+#error "a new request bit needs its cases in MIE_CASES"
+#endif
 
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
 #include <immintrin.h>
@@ -295,14 +312,15 @@ static inline __m512d rsqrt_pd(__m512d x)
  * cutoff are constants and the radii are not read. Built only with
  * -Dnative=true on a machine with AVX-512. */
 /* The first lane of `bad`, recomputed in scalar, for the blow-up report. */
-static void bad_lane(struct force_totals *tot, const struct neighbours *nb, const struct pair_list *l, size_t q,
-                     size_t i, __mmask8 bad, const double *x, const double *y, const double *rad)
+static void bad_lane(struct force_totals *tot, const struct particles *p, const struct neighbours *nb,
+                     const struct pair_list *l, size_t q, size_t i, __mmask8 bad, const double *x, const double *y,
+                     const double *rad)
 {
     uint32_t e = l->j[q + (size_t)__builtin_ctz(bad)];
     size_t j = e & NEIGHBOURS_INDEX_MASK, code = e >> NEIGHBOURS_INDEX_BITS;
     double dx = x[i] - x[j] - nb->shift_x[code], dy = y[i] - y[j] - nb->shift_y[code];
     double rmin = rad[i] < rad[j] ? rad[i] : rad[j];
-    note_overlap(tot, i, j, rad[i] + rad[j] - sqrt(dx * dx + dy * dy), rmin);
+    note_overlap(tot, p, i, j, rad[i] + rad[j] - sqrt(dx * dx + dy * dy), rmin);
 }
 
 static inline __attribute__((always_inline)) void
@@ -367,14 +385,14 @@ mie_rows_avx512_impl(const struct particles *p, const struct neighbours *nb, con
                 __mmask8 bad = _mm512_mask_cmp_pd_mask(over, s, s_lim, _CMP_GT_OQ);
                 f = _mm512_mask_mul_pd(f, over, kg_u, u);
                 if (bad)
-                    bad_lane(tot, nb, l, q, i, bad, x, y, rad);
+                    bad_lane(tot, p, nb, l, q, i, bad, x, y, rad);
             } else if (over) {
                 __m512d rj = _mm512_sub_pd(sigma, ri), d = _mm512_sub_pd(sigma, _mm512_mul_pd(r2, rinv));
                 __mmask8 bad = _mm512_mask_cmp_pd_mask(over, d, _mm512_mul_pd(lim_v, _mm512_min_pd(ri, rj)),
                                                        _CMP_GT_OQ);
                 f = _mm512_mask_mul_pd(f, over, _mm512_div_pd(kg, sigma), u);
                 if (bad)
-                    bad_lane(tot, nb, l, q, i, bad, x, y, rad);
+                    bad_lane(tot, p, nb, l, q, i, bad, x, y, rad);
             }
             f = _mm512_maskz_mov_pd(in, f);
             fxi = _mm512_fmadd_pd(f, dx, fxi);
@@ -421,18 +439,24 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
 {
     (void)uniform; /* only the AVX-512 kernel uses it */
 #ifdef DEM2D_HAVE_AVX512
-    /* one Mie law (one material, or grains with one attracting material) */
-    if ((what & 7u) == 0 && mt->one_mie >= 0) {
+    /* one Mie law (one material, or grains with one attracting material), nothing requested but forces */
+    if (what == 0 && mt->one_mie >= 0) {
         mie_rows_avx512(p, nb, l, &mt->law[mt->one_mie], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
         return;
     }
 #endif
-    switch ((what & 7u) | (mt->n == 1 ? 8u : 0u)) {
-        MIE_CASES(0)
-        MIE_CASES(1)
-    default:
-        break;
-    }
+    if (mt->n == 1)
+        switch (what) {
+            MIE_CASES(1)
+        default:
+            break;
+        }
+    else
+        switch (what) {
+            MIE_CASES(0)
+        default:
+            break;
+        }
 }
 
 /* Add the pair totals of parts [0, k) to tot, in their order (the first
@@ -501,7 +525,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
     double uniform = 0; /* a monodisperse system, for the AVX-512 kernel */
 #ifdef DEM2D_HAVE_AVX512
-    if ((what & 7u) == 0 && mt->one_mie >= 0)
+    if (what == 0 && mt->one_mie >= 0)
         uniform = uniform_radius(p, T);
 #endif
     if (nb->coloured) {
@@ -606,10 +630,14 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
 {
     size_t i;
     int b;
-    tot->mie = tot->spring = tot->shear = tot->slip = 0;
-    tot->n_pairs = 0;
+    memset(tot, 0, sizeof *tot);
     tot->bad_i = tot->bad_j = -1;
-    tot->bad_overlap = 0;
+    if (what & ~FORCES_KNOWN) {
+        DEM2D_ERROR("forces: request bits %#x are not known to the force loop", what & ~FORCES_KNOWN);
+        return DEM2D_ERUN;
+    }
+    /* the lists hold indices: they must be those of the store's present order and set */
+    assert(nb->order == p->order && nb->version == p->version);
     /* without the optional fields there is nothing to fill */
     if (!(p->optional & PARTICLES_ATTRACTIVE))
         what &= ~FORCES_ATTRACTIVE;

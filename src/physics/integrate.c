@@ -98,7 +98,7 @@ static void kick_plain(struct particles *p, double half_dt, size_t i0, size_t i1
 }
 
 void integrate_kick(struct particles *p, const struct materials *mt, const struct domain_params *dom,
-                    double half_dt, struct dissipation *d, int threads, int plain)
+                    double half_dt, struct ledger *l, int threads, int plain)
 {
     int T = threads < 1 ? 1 : threads > 64 ? 64 : threads, t, K;
     double e[64][3];
@@ -119,9 +119,9 @@ void integrate_kick(struct particles *p, const struct materials *mt, const struc
         kick_range(p, mt, dom, half_dt, p->n / (size_t)K * (size_t)t,
                    t == K - 1 ? p->n : p->n / (size_t)K * (size_t)(t + 1), e[t]);
     for (t = 0; t < K; t++) {
-        d->local += e[t][0];
-        d->viscous += e[t][1];
-        d->contact += e[t][2];
+        l->dissipated_local += e[t][0];
+        l->dissipated_viscous += e[t][1];
+        l->dissipated_contact += e[t][2];
     }
 }
 
@@ -150,6 +150,36 @@ void integrate_kinetic(const struct particles *p, const struct domain_params *do
         k->py += p->mass[i] * p->vy[i];
         k->gravity -= p->mass[i] * (dom->gravity_x * p->x[i] + dom->gravity_y * p->y[i]);
     }
+}
+
+double integrate_unbalanced(const struct particles *p, const struct domain_params *dom, int threads)
+{
+    /* partial sums over K fixed chunks added in chunk order, as the kick's:
+     * the same bits on any number of threads */
+    size_t n = p->n;
+    int K = n < 10000 ? 1 : 64, T = threads < 1 ? 1 : threads > 64 ? 64 : threads, t;
+    double part[64][2], sum = 0, count = 0;
+#pragma omp parallel for num_threads(T) schedule(static) if (K > 1)
+    for (t = 0; t < K; t++) {
+        size_t i, i0 = n / (size_t)K * (size_t)t, i1 = t == K - 1 ? n : n / (size_t)K * (size_t)(t + 1);
+        double s = 0, c = 0;
+        for (i = i0; i < i1; i++) {
+            double fx, fy;
+            if (p->motion[i] != MOTION_FREE)
+                continue;
+            fx = p->fx[i] + (p->fdx ? p->fdx[i] : 0.0) + p->mass[i] * dom->gravity_x;
+            fy = p->fy[i] + (p->fdy ? p->fdy[i] : 0.0) + p->mass[i] * dom->gravity_y;
+            s += sqrt(fx * fx + fy * fy);
+            c += 1;
+        }
+        part[t][0] = s;
+        part[t][1] = c;
+    }
+    for (t = 0; t < K; t++) {
+        sum += part[t][0];
+        count += part[t][1];
+    }
+    return count > 0 ? sum / count : 0.0;
 }
 
 double integrate_critical_dt(const struct particles *p, const struct materials *mt, double safety)

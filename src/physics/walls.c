@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dem2d/ledger.h"
 #include "dem2d/pair.h"
 
 static void geometry(struct wall *w)
@@ -45,7 +46,8 @@ int walls_init(struct walls *ws, const struct params *prm)
         w->vy = wp->motion == WALL_VELOCITY ? wp->vy : 0;
         w->target_stress = wp->target_stress;
         w->gain = wp->gain;
-        w->max_speed = wp->max_speed;
+        w->max_speed = params_is_set(s, "max_speed") ? wp->max_speed : 0.0;
+        w->relaxation = wp->relaxation;
         geometry(w);
     }
     return DEM2D_OK;
@@ -62,17 +64,22 @@ void walls_free(struct walls *ws)
 }
 
 int walls_forces(struct walls *ws, struct particles *p, const struct materials *mt, struct contacts *ct, double dt,
-                 double *w_spring, double *w_shear, double *slip)
+                 struct force_totals *tot)
 {
     size_t k, i;
     for (k = 0; k < ws->n; k++) {
         struct wall *w = &ws->w[k];
-        double fwx = 0, fwy = 0;
+        double fwx = 0, fwy = 0, k_sum = 0, k_one = 0;
+        int still = w->motion == WALL_FIXED;
         for (i = 0; i < p->n; i++) {
             double r = p->radius[i], ex = p->x[i] - w->x1, ey = p->y[i] - w->y1;
             double along = ex * w->ux + ey * w->uy, qx, qy, dist2, dist, nx, ny, tx, ty, vn, vt, kn, ks, mu, c;
             const struct material *m = &mt->m[p->material[i]];
             struct contact_result res;
+            kn = materials_series(w->kn, materials_disk_kn(m, r));
+            k_one = kn > k_one ? kn : k_one;
+            if (still && p->motion[i] == MOTION_FIXED)
+                continue;
             along = along < 0 ? 0 : along > w->length ? w->length : along;
             qx = ex - along * w->ux;
             qy = ey - along * w->uy;
@@ -87,7 +94,6 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
             vn = (p->vx[i] - w->vx) * nx + (p->vy[i] - w->vy) * ny;
             /* the contact point is on the wall: lever arm dist (PFC) */
             vt = (p->vx[i] - w->vx) * tx + (p->vy[i] - w->vy) * ty - p->omega[i] * dist;
-            kn = materials_series(w->kn, materials_disk_kn(m, r));
             ks = materials_series(w->ks, m->ks);
             mu = w->friction < m->friction ? w->friction : m->friction;
             c = 2.0 * m->normal_damping * sqrt(p->mass[i] * kn);
@@ -105,32 +111,97 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
             p->stiff_rot[i] += ks * r * r;
             fwx -= (res.fn + res.fd) * nx + res.fs * tx;
             fwy -= (res.fn + res.fd) * ny + res.fs * ty;
-            *w_spring += res.w_spring;
-            *w_shear += res.w_shear;
-            *slip += res.slip;
+            k_sum += kn;
+            tot->spring += res.w_spring;
+            tot->shear += res.w_shear;
+            tot->slip += res.slip;
+            tot->n_contacts++;
+            tot->contact_force += hypot(res.fn + res.fd, res.fs);
         }
         w->fx = fwx;
         w->fy = fwy;
+        /* the disks on the side the normal points to push the wall along -n */
+        w->stress = -(fwx * w->nx + fwy * w->ny) / w->length;
+        w->k_contacts = k_sum;
+        w->k_one = k_one;
     }
     return DEM2D_OK;
 }
 
-double walls_stress(const struct wall *w)
+void walls_begin_step(struct walls *ws)
 {
-    /* the disks on the side the normal points to push the wall along -n */
-    return -(w->fx * w->nx + w->fy * w->ny) / w->length;
+    size_t k;
+    for (k = 0; k < ws->n; k++) {
+        ws->w[k].fx0 = ws->w[k].fx;
+        ws->w[k].fy0 = ws->w[k].fy;
+    }
 }
 
-void walls_set_velocity(struct walls *ws)
+/* The trapezoid of the forces on the wall at the two ends of the step,
+ * dotted with its displacement (MODEL.md 10, eq. 18): the work it did on
+ * the disks. */
+double walls_add_work(struct walls *ws, double dt)
+{
+    size_t k;
+    double work = 0;
+    for (k = 0; k < ws->n; k++) {
+        struct wall *w = &ws->w[k];
+        double dw = -0.5 * dt * ((w->fx0 + w->fx) * w->vx + (w->fy0 + w->fy) * w->vy);
+        w->work += dw;
+        work += dw;
+    }
+    return work;
+}
+
+/* Warn once when the stress error of a servo wall keeps changing sign with
+ * more than a tenth of the target: 20 reversals within 100 steps. */
+static void watch_oscillation(struct wall *w, double err, long long step)
+{
+    int sign = err > 0 ? 1 : err < 0 ? -1 : 0;
+    if (w->osc_warned)
+        return;
+    if (w->osc_steps == 0)
+        w->osc_lo = w->osc_hi = w->stress;
+    w->osc_lo = w->stress < w->osc_lo ? w->stress : w->osc_lo;
+    w->osc_hi = w->stress > w->osc_hi ? w->stress : w->osc_hi;
+    if (sign && w->osc_sign && sign != w->osc_sign && fabs(err) > 0.1 * w->target_stress)
+        w->osc_flips++;
+    if (sign)
+        w->osc_sign = sign;
+    if (++w->osc_steps < 100)
+        return;
+    if (w->osc_flips >= 20) {
+        DEM2D_WARN("[wall.%s] the servo's stress oscillates between %.4g and %.4g Pa about its target %.4g Pa "
+                   "(%ld reversals in the 100 steps to step %lld): the gain is too high for the contacts' stiffness; "
+                   "leave gain unset (automatic) or lower it or relaxation",
+                   w->name, w->osc_lo, w->osc_hi, w->target_stress, w->osc_flips, step);
+        w->osc_warned = 1;
+    }
+    w->osc_steps = w->osc_flips = 0;
+}
+
+void walls_set_velocity(struct walls *ws, double dt, long long step)
 {
     size_t k;
     for (k = 0; k < ws->n; k++) {
         struct wall *w = &ws->w[k];
-        double v;
+        double err, v;
         if (w->motion != WALL_SERVO)
             continue;
-        v = w->gain * (w->target_stress - walls_stress(w));
-        v = v > w->max_speed ? w->max_speed : v < -w->max_speed ? -w->max_speed : v;
+        err = w->target_stress - w->stress;
+        watch_oscillation(w, err, step);
+        if (w->gain > 0)
+            v = w->gain * err;
+        else if (w->k_contacts == 0 && w->max_speed > 0)
+            v = err > 0 ? w->max_speed : err < 0 ? -w->max_speed : 0.0;
+        else {
+            double K = w->k_contacts > 0 ? w->k_contacts : w->k_one, e = err;
+            if (w->target_stress > 0)
+                e = e > w->target_stress ? w->target_stress : e < -w->target_stress ? -w->target_stress : e;
+            v = K > 0 && dt > 0 ? w->relaxation * w->length * e / (K * dt) : 0.0;
+        }
+        if (w->max_speed > 0)
+            v = v > w->max_speed ? w->max_speed : v < -w->max_speed ? -w->max_speed : v;
         w->vx = v * w->nx;
         w->vy = v * w->ny;
     }
@@ -148,4 +219,50 @@ void walls_drift(struct walls *ws, double dt)
         w->dx += w->vx * dt;
         w->dy += w->vy * dt;
     }
+}
+
+const char **walls_names(const struct walls *ws)
+{
+    const char **names = util_calloc(ws->n, sizeof *names);
+    size_t k;
+    if (!names)
+        return NULL;
+    for (k = 0; k < ws->n; k++)
+        names[k] = ws->w[k].name;
+    return names;
+}
+
+size_t walls_log(const struct walls *ws, double *v)
+{
+    size_t k, m = 0;
+    for (k = 0; k < ws->n; k++) {
+        const struct wall *w = &ws->w[k];
+#define DEM2D_VALUE(name, member, unit, meaning) v[m++] = w->member;
+        LEDGER_WALL_COLUMNS(DEM2D_VALUE)
+#undef DEM2D_VALUE
+    }
+    return m;
+}
+
+#define W(f) {#f, STATE_F64, offsetof(struct wall, f)}
+static const struct state_field wall_fields[] = {
+    W(x1), W(y1), W(x2), W(y2), W(ux), W(uy), W(length), W(nx), W(ny), W(vx), W(vy),
+    W(fx), W(fy), W(stress), W(k_contacts), W(k_one), W(dx), W(dy), W(work),
+};
+#undef W
+
+int walls_state(struct walls *ws, struct state *st)
+{
+    size_t k;
+    for (k = 0; k < ws->n; k++) {
+        struct textbuf prefix = {0};
+        int err;
+        textbuf_printf(&prefix, "walls/%s", ws->w[k].name);
+        err = prefix.failed ||
+              state_add_fields(st, prefix.s, &ws->w[k], wall_fields, sizeof wall_fields / sizeof wall_fields[0]);
+        textbuf_free(&prefix);
+        if (err)
+            return DEM2D_ERUN;
+    }
+    return DEM2D_OK;
 }

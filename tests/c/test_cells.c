@@ -80,10 +80,17 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
         double r = 0.02 * exp(log(ratio) * gsl_rng_uniform(rng));
         double x = d->xmin + (d->xmax - d->xmin) * gsl_rng_uniform(rng);
         double y = d->ymin + (d->ymax - d->ymin) * gsl_rng_uniform(rng);
-        int32_t m = n_mat == 4 ? r > 0.02 * sqrt(ratio) : (int32_t)(i % mt->n);
-        particles_add(p, x, y, r, m, MOTION_FREE, 0, 0, 0);
+        struct particle_spec ps;
+        memset(&ps, 0, sizeof ps);
+        ps.x = x;
+        ps.y = y;
+        ps.radius = r;
+        ps.material = n_mat == 4 ? r > 0.02 * sqrt(ratio) : (int32_t)(i % mt->n);
+        ps.motion = MOTION_FREE;
+        ps.group = -1;
+        ps.id = PARTICLES_ID_NEXT;
+        particles_append(p, mt, &ps);
     }
-    particles_update_mass(p, mt, 0);
 }
 
 /* All pairs with the minimum image: forces, energy shares, the total energy

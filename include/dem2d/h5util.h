@@ -1,0 +1,51 @@
+/** @file h5util.h
+ * The HDF5 helpers that the writers (snapshots, probes.h5), the checkpoint
+ * and the readers of earlier runs share: attributes, one-dimensional
+ * datasets, and files written under a temporary name and published
+ * atomically (close, fsync, rename, fsync of the directory), so that a
+ * killed run or a full disk never leaves a damaged file under a final name.
+ * Every function returns 0 (or a valid id) on success and reports nothing:
+ * the caller names the file in its message.
+ */
+#ifndef DEM2D_H5UTIL_H
+#define DEM2D_H5UTIL_H
+
+#include <stddef.h>
+#include <hdf5.h>
+
+/** Call before anything else of HDF5: no automatic error printing, and no
+ * clean-up at exit (a file whose close failed on a full disk stays in the
+ * library's table, and its clean-up at exit would touch it again). */
+void h5util_init(void);
+
+/** A UTF-8 string attribute / a scalar attribute of a native type; 0 or -1. */
+int h5util_attr_string(hid_t loc, const char *name, const char *value);
+int h5util_attr_scalar(hid_t loc, const char *name, hid_t type, const void *value);
+/** Read a scalar integer attribute; 0, or -1 when it is missing or unreadable. */
+int h5util_read_attr_ll(hid_t loc, const char *name, long long *v);
+/** Read a string attribute as a new string (to free), NULL when missing. */
+char *h5util_read_attr_string(hid_t loc, const char *name);
+
+/** The length of the 1-D dataset at path (groups included, "a/b/c"); -1
+ * when it is missing or not one-dimensional. */
+long long h5util_length(hid_t loc, const char *path);
+/** Read the 1-D dataset at path, which must hold exactly n elements of
+ * mem_type's class and size; 0, or -1 on any mismatch or read error (a bad
+ * checksum). */
+int h5util_read(hid_t loc, const char *path, hid_t mem_type, size_t n, void *data);
+
+/** A new file at tmp_path (an id, negative on failure), to be finished by
+ * h5util_finish_file: close, fsync, rename to final_path, fsync of dir. On
+ * failure the temporary file is removed. `what` names it in messages. */
+hid_t h5util_create_file(const char *tmp_path);
+int h5util_finish_file(hid_t file, const char *tmp_path, const char *final_path, const char *dir, const char *what);
+
+/** An HDF5 file kept in memory (the core driver, no backing store), named
+ * after the file it stands for: new, or read whole from path. */
+hid_t h5util_create_memory(const char *name);
+hid_t h5util_open_memory(const char *path);
+/** Write an in-memory file's bytes to tmp_path, fsync, rename to
+ * final_path and fsync dir, leaving it open; reports a failure. */
+int h5util_write_image(hid_t file, const char *tmp_path, const char *final_path, const char *dir, const char *what);
+
+#endif

@@ -1,0 +1,131 @@
+/** @file ledger.h
+ * One ledger of the run's accounts and one table of the columns of
+ * energy.csv.
+ *
+ * An account accumulates over the run (energy dissipated by each kind of
+ * damping, work done by walls and probes, energy that left with removed
+ * particles; later the thermostat's and growth's). Each is one line of
+ * LEDGER_ACCOUNTS below, and that line is all it takes: the line makes the
+ * member of struct ledger, its energy.csv column with unit and meaning, its
+ * term of the balance (by its role), its array in checkpoints, its row in
+ * docs/output.md (`dem2d --doc-columns`) and its line in the columns file
+ * the layout check reads (DIR/energy_columns.csv).
+ *
+ * The other columns are the state at the logged step (LEDGER_STATE), then
+ * the columns of each wall (LEDGER_WALL_COLUMNS, filled by walls_log) and
+ * of each prescribed group (LEDGER_PROBE_COLUMNS, filled by probes_log).
+ */
+#ifndef DEM2D_LEDGER_H
+#define DEM2D_LEDGER_H
+
+#include <stddef.h>
+#include <stdio.h>
+#include "dem2d/state.h"
+
+/** The role of an account in the balance: energy that left the system
+ * (+1), energy put in (-1). */
+#define LEDGER_OUT 1
+#define LEDGER_IN (-1)
+
+/* X(name, unit, role, meaning) */
+#define LEDGER_ACCOUNTS(X)                                                                                          \
+    X(dissipated_local, "J", LEDGER_OUT, "energy dissipated so far by local damping (MODEL.md 6)")                   \
+    X(dissipated_viscous, "J", LEDGER_OUT, "energy dissipated so far by viscous damping -c m v")                    \
+    X(dissipated_contact, "J", LEDGER_OUT, "energy dissipated so far by normal contact damping")                    \
+    X(dissipated_slip, "J", LEDGER_OUT,                                                                             \
+      "energy dissipated so far by friction slip, and the shear spring energy of contacts that opened")             \
+    X(work_walls, "J", LEDGER_IN, "work done so far on the system by moving walls")                                 \
+    X(work_probes, "J", LEDGER_IN, "work done so far on the system by prescribed groups")                           \
+    X(removed, "J", LEDGER_OUT,                                                                                      \
+      "energy that left the system with removed particles: their kinetic energy and the shear spring energy of "    \
+      "their contacts")
+
+/* X(name, unit, meaning): the state at a logged step, in column order */
+#define LEDGER_STATE(X)                                                                                             \
+    X(step, "1", "time step number")                                                                                \
+    X(time, "s", "simulated time, the sum of the steps' dt")                                                        \
+    X(kinetic, "J", "translational plus rotational kinetic energy of the free particles")                           \
+    X(potential, "J", "mie + spring + shear + gravity")                                                             \
+    X(total, "J", "kinetic + potential")                                                                            \
+    X(n_particles, "1", "number of particles")                                                                      \
+    X(mie, "J",                                                                                                     \
+      "Mie pair energy (MODEL.md 2), including the -g sigma baseline of overlapping pairs and the cutoff shift when " \
+      "it is on")                                                                                                   \
+    X(spring, "J",                                                                                                  \
+      "normal spring energy: Mie overlap springs (MODEL.md 3), linear contacts, walls and domain edges; pairs of two " \
+      "fixed disks are not computed")                                                                               \
+    X(px, "kg m/s", "total momentum of the free particles, x")                                                      \
+    X(py, "kg m/s", "total momentum of the free particles, y")                                                      \
+    X(shear, "J", "shear spring energy of the frictional contacts, fs^2 / (2 ks)")                                  \
+    X(gravity, "J", "-m g . x of the free particles")                                                               \
+    X(balance, "J",                                                                                                 \
+      "total + the energy that left (dissipated, removed) - the work put in (walls, probes): constant up to the "     \
+      "integrator's error")                                                                                         \
+    X(dt, "s", "the time step taken next (see dt = auto)")                                                          \
+    X(neighbour_builds, "1", "neighbour-list builds so far")                                                        \
+    X(unbalanced_force, "N", "mean magnitude of the force on a free particle (pairs, walls, gravity)")              \
+    X(contact_force, "N",                                                                                           \
+      "mean magnitude of the force of a contact (contact laws and walls; 0 without contacts); [run] stop_ratio "     \
+      "compares unbalanced_force / contact_force with its value")
+
+/* X(name, member, unit, meaning): the columns wall_NAME_<name> of each
+ * [wall.NAME], the values of struct wall's members */
+#define LEDGER_WALL_COLUMNS(X)                                                                                      \
+    X(fx, fx, "N", "the force the disks exert on the wall, x")                                                      \
+    X(fy, fy, "N", "the force the disks exert on the wall, y")                                                      \
+    X(dx, dx, "m", "its displacement since the start, x")                                                           \
+    X(dy, dy, "m", "its displacement since the start, y")                                                           \
+    X(stress, stress, "Pa", "normal stress on it, positive when the disks push on it")
+
+/* X(name, member, unit, meaning): the columns <name> of the prescribed
+ * group, or <name>_NAME for each when there are several, the values of
+ * struct group's members */
+#define LEDGER_PROBE_COLUMNS(X)                                                                                     \
+    X(probe_fx, fx, "N", "the force the rest of the system exerts on the group, x")                                 \
+    X(probe_fy, fy, "N", "the force the rest of the system exerts on the group, y")                                 \
+    X(probe_fx_attractive, fxa, "N", "its attractive (Mie branch) part, x")                                          \
+    X(probe_fy_attractive, fya, "N", "its attractive (Mie branch) part, y")                                          \
+    X(probe_work_attractive, work_attractive, "J", "the work done against the attractive part so far, eq. (18)")   \
+    X(probe_work_total, work_total, "J", "the work done against the whole force so far")
+
+struct ledger {
+#define DEM2D_LEDGER_MEMBER(name, unit, role, meaning) double name;
+    LEDGER_ACCOUNTS(DEM2D_LEDGER_MEMBER)
+#undef DEM2D_LEDGER_MEMBER
+};
+
+struct ledger_state {
+#define DEM2D_LEDGER_MEMBER(name, unit, meaning) double name;
+    LEDGER_STATE(DEM2D_LEDGER_MEMBER)
+#undef DEM2D_LEDGER_MEMBER
+};
+
+/** The columns of one run's energy.csv: the state, the accounts, then the
+ * named columns of each wall and prescribed group. */
+struct ledger_columns {
+    size_t n, cap;
+    char **name;
+    const char **unit, **meaning;
+    const char **role;  /**< "state", "out" or "in" (accounts), "wall", "probe" */
+};
+
+/** The columns for these walls and prescribed groups (their NAMEs); the
+ * group columns get _NAME appended when there is more than one. */
+int ledger_columns_init(struct ledger_columns *c, const char *const *walls, size_t n_walls,
+                        const char *const *probes, size_t n_probes);
+void ledger_columns_free(struct ledger_columns *c);
+/** The number of columns before the walls': state and accounts. */
+size_t ledger_n_base(void);
+
+/** balance = total + sum of the accounts times their role. */
+double ledger_balance(const struct ledger *l, double total);
+/** The state and account values of a row, in column order (ledger_n_base of them). */
+void ledger_values(const struct ledger_state *s, const struct ledger *l, double *v);
+
+/** Every account as ledger/<name> (checkpoints). */
+int ledger_state(struct ledger *l, struct state *st);
+
+/** The columns as Markdown tables (docs/output.md). */
+void ledger_write_markdown(FILE *f);
+
+#endif
