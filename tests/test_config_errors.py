@@ -1,6 +1,8 @@
 """Bad input is refused before anything runs: every class of bad configuration
 and bad particle-CSV row gives its exact message (FILE:LINE: [section] key:
-problem), exit status 2, and no output directory.
+problem), exit status 2, and no output directory, and `--check` finds
+exactly the same (it reads the particle files and checks the initial state
+as a run does before step 0).
 
 Each case is ``tests/data/bad/NAME.ini`` (with ``NAME.csv`` for the CSV
 cases); ``NAME.expect`` holds the stderr lines it must print."""
@@ -37,10 +39,11 @@ def test_there_are_cases():
     assert len(CASES) >= 30
 
 
+@pytest.mark.parametrize("mode", ["run", "check"])
 @pytest.mark.parametrize("name", CASES)
-def test_bad_file(name, run_dem2d, tmp_path):
+def test_bad_file(name, mode, run_dem2d, tmp_path):
     out = tmp_path / "out"
-    res = run_dem2d([f"{name}.ini", "-o", out], cwd=BAD)
+    res = run_dem2d([f"{name}.ini", "-o", out] + (["--check"] if mode == "check" else []), cwd=BAD)
     lines = res.stderr.splitlines()
     for want in (BAD / f"{name}.expect").read_text().splitlines():
         assert want in lines, f"missing line {want!r} in:\n{res.stderr}"
@@ -55,6 +58,8 @@ def test_bad_file(name, run_dem2d, tmp_path):
     ("run.dt", "--set:1: 'run.dt' is not SECTION.KEY=VALUE"),
     ("steps=3", "--set:1: 'steps=3' is not SECTION.KEY=VALUE"),
     ("domian.xmax=3", "--set:1: [domian] unknown section (did you mean [domain]?)"),
+    ("material.fliud.gamma=0.1", "--set:1: [material.fliud] unknown section: good.ini has no [material.fliud] "
+     "(did you mean [material.fluid]?) (--set changes keys of the sections a file has)"),
     ("domain.periodic_x=2", "--set:1: [domain] periodic_x: '2' is not a boolean (allowed: true, false)"),
 ])
 def test_bad_set(setting, message, run_dem2d, tmp_path):
@@ -111,3 +116,16 @@ def test_results_are_not_overwritten_without_force(run_dem2d, tmp_path):
     assert rows[-1].startswith("5,")
     snaps = sorted(p.name for p in (tmp_path / "out" / "snapshots").iterdir())
     assert snaps == ["snap_0000000000.h5", "snap_0000000005.h5"]  # the old snap of step 3 is gone
+
+
+def test_check_refuses_a_results_directory_as_a_run_would(run_dem2d, tmp_path):
+    """--check finds every error a run would find before step 0, the output
+    directory's included, and changes nothing."""
+    (tmp_path / "good.ini").write_text(GOOD)
+    assert run_dem2d(["good.ini", "-o", "out", "--quiet"], cwd=tmp_path).returncode == 0
+    before = sorted(p.name for p in (tmp_path / "out").rglob("*"))
+    res = run_dem2d(["good.ini", "-o", "out", "--check"], cwd=tmp_path)
+    assert res.returncode == 2 and "holds the results of an earlier run" in res.stderr
+    res = run_dem2d(["good.ini", "-o", "out", "--check", "--force"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert sorted(p.name for p in (tmp_path / "out").rglob("*")) == before   # --check removed nothing
