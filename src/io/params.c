@@ -89,7 +89,7 @@ static const struct param_key particles_keys[] = {
     {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
      "particle CSV (header x,y,radius,material[,vx,vy,omega,motion,group,id]; ids, when given, are unique "
      "whole numbers), relative to the config file"},
-    {"edge_tolerance", PARAM_REAL, OFF(particles_params, edge_tolerance), "0.01", 0, 1, 0, "1", NULL,
+    {"edge_tolerance", PARAM_REAL, OFF(particles_params, edge_tolerance), "0.1", 0, 1, 0, "1", NULL,
      "a disk read from a file or an earlier run may reach past a wall edge of the domain by up to this fraction "
      "of its radius (a settled pack presses into its floor); one beyond it is an error that says by how much"},
 };
