@@ -8,8 +8,8 @@
 - ids are unique across blocks: a file's given ids are kept and the
   generated disks are numbered after them;
 - a disk from a file touching a wall edge by less than [particles]
-  edge_tolerance of its radius is accepted (a settled pack presses into its
-  floor);
+  edge_tolerance (0.1) of its radius is accepted (a settled pack presses into
+  its floor and sides), and one beyond it is refused saying by how much;
 - pairs of two fixed disks are not computed: overlapping fixed floor disks
   add no spring energy and trip no blow-up check, and a probe pushed
   through fixed disks is no blow-up;
@@ -101,9 +101,9 @@ def test_ids_are_unique_across_blocks(run_dem2d, tmp_path):
     assert np.all(p["x"][2:] < 3) and n > 4
 
 
-@pytest.mark.parametrize("excess, ok", [(3e-8, True), (0.004, True), (0.006, False)])
+@pytest.mark.parametrize("excess, ok", [(3e-8, True), (0.04, True), (0.06, False)])
 def test_disk_touching_a_wall_edge_within_the_tolerance(excess, ok, run_dem2d, tmp_path):
-    """Radius 0.5, [particles] edge_tolerance 0.01: up to 0.005 m past the floor."""
+    """Radius 0.5, [particles] edge_tolerance 0.1: up to 0.05 m past the floor."""
     (tmp_path / "p.csv").write_text(f"x,y,radius,material\n5,{0.5 - excess!r},0.5,fluid\n")
     (tmp_path / "c.ini").write_text(BOX.format(steps=2, dt=0.01, limit=1.9, g=-9.81)
                                     + "[particles]\nfile = p.csv\n")
@@ -112,8 +112,8 @@ def test_disk_touching_a_wall_edge_within_the_tolerance(excess, ok, run_dem2d, t
         assert res.returncode == 0, res.stderr
     else:
         assert res.returncode == 2
-        assert (f"p.csv:2: disk at (5, {0.5 - excess!r}) with radius 0.5 reaches 0.006 m past a wall edge of the "
-                "domain; [particles] edge_tolerance = 0.01 allows 0.005 m") in res.stderr.splitlines(), res.stderr
+        assert (f"p.csv:2: disk at (5, {0.5 - excess!r}) with radius 0.5 reaches 0.06 m past a wall edge of the "
+                "domain; [particles] edge_tolerance = 0.1 allows 0.05 m") in res.stderr.splitlines(), res.stderr
 
 
 def fixed_floor(n=12, overlap=0.9):
