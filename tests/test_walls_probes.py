@@ -1,6 +1,9 @@
 """Walls, probes and the energy account (MODEL.md 5, 6, 10).
 
-- a servo wall holds its target stress on a granular sample within 1 %;
+- a servo wall holds its target stress on a granular sample within 1 %,
+  with the default (automatic) gain at any contact stiffness from 1e6 to
+  1e11 N/m, and the energy balance holds while it does; a gain too high for
+  the stiffness is warned about;
 - a pile at rest on a floor wall: the wall carries the pile's weight;
 - the energy balance of a damped, frictional run with a moving wall and a
   moving probe (kinetic + potential + dissipated - work of walls and probes)
@@ -47,6 +50,75 @@ def test_servo_wall_holds_the_target_stress(stress, run_dem2d, tmp_path):
     assert e["wall_top_dy"][-1] < -0.3          # it moved down onto the sample
     # the disks push the wall up, against its normal (which points down into the sample)
     np.testing.assert_allclose(e["wall_top_fy"][late] / 1.0, got, rtol=1e-12)
+
+
+# 48 grains of radius 0.05 m in a hexagonal packing (touching, no overlap) under
+# a lid laid on its top row: the sample needs no compaction, so what the lid
+# does in its first steps is the servo's doing alone. With every stiffness
+# scaled by the same factor and dt = auto, the servo's dynamics counted in
+# steps are the same at any kn: the same number of steps tests every kn.
+PACK = """[run]
+steps = 2000
+dt = auto
+[domain]
+xmin = 0
+xmax = 1
+ymin = 0
+ymax = 1.5
+wall_stiffness = {kn}
+[material.quartz]
+density = 2650
+attraction = false
+kn = {kn}
+ks = {ks}
+friction = 0.5
+local_damping = 0.7
+[wall.top]
+x1 = 1
+y1 = 0.44641016151377546
+x2 = 0
+y2 = 0.44641016151377546
+kn = {kn}
+motion = servo
+target_stress = 1e4
+{gain}
+[particles.sample]
+generator = hex
+material = quartz
+radius = 0.05
+ymax = 0.5
+[output]
+log_every = 10
+"""
+
+
+@pytest.mark.parametrize("kn", [1e6, 1e7, 1e8, 1e9, 1e10, 1e11])
+def test_servo_holds_its_stress_at_any_stiffness(kn, run_dem2d, tmp_path):
+    """The default gain: within 1 % of the target from step 1000 on (measured:
+    2e-5 from step 200, 3e-9 from step 500, at every kn), and the energy
+    balance within 1 % of the energy the lid put in and the damping took."""
+    (tmp_path / "pack.ini").write_text(PACK.format(kn=kn, ks=kn / 2, gain=""))
+    res = run_dem2d(["pack.ini", "-o", "out", "--quiet"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "oscillates" not in res.stderr
+    e = read_energy(tmp_path / "out")
+    late = e["step"] >= 1000
+    np.testing.assert_allclose(e["wall_top_stress"][late], 1e4, rtol=0.01)
+    booked = e["dissipated_local"] + e["dissipated_slip"] + e["dissipated_contact"] + np.abs(e["work_walls"])
+    assert booked[-1] > 0
+    assert np.max(np.abs(e["balance"] - e["balance"][0])) < 0.01 * booked.max()
+
+
+def test_a_servo_gain_too_high_is_warned_about(run_dem2d, tmp_path):
+    """The gain that a new user took from the shipped config (2e-5 m/(s Pa))
+    with quartz's kn = 3.8e10 N/m: the lid chatters between 0 and some
+    hundred kPa, and the run says so."""
+    (tmp_path / "pack.ini").write_text(PACK.format(kn=3.8e10, ks=1.9e10, gain="gain = 2e-5"))
+    res = run_dem2d(["pack.ini", "-o", "out"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "dem2d: warning: [wall.top] the servo's stress oscillates between 0 and" in res.stderr, res.stderr
+    e = read_energy(tmp_path / "out")
+    assert e["wall_top_stress"][e["step"] > 1000].max() > 10 * 1e4
 
 
 def test_floor_carries_the_weight_of_a_pile(run_dem2d, tmp_path):

@@ -153,8 +153,10 @@ double walls_add_work(struct walls *ws, double dt)
     return work;
 }
 
-/* Warn once when the stress error of a servo wall keeps changing sign with
- * more than a tenth of the target: 20 reversals within 100 steps. */
+/* Warn once when the stress of a servo wall keeps swinging across its
+ * target: within 100 steps, 4 reversals of the error with more than a tenth
+ * of the target on either side, and a swing wider than the target itself
+ * (a servo that settles crosses its target once or twice, by less). */
 static void watch_oscillation(struct wall *w, double err, long long step)
 {
     int sign = err > 0 ? 1 : err < 0 ? -1 : 0;
@@ -170,7 +172,7 @@ static void watch_oscillation(struct wall *w, double err, long long step)
         w->osc_sign = sign;
     if (++w->osc_steps < 100)
         return;
-    if (w->osc_flips >= 20) {
+    if (w->osc_flips >= 4 && w->osc_hi - w->osc_lo > w->target_stress) {
         DEM2D_WARN("[wall.%s] the servo's stress oscillates between %.4g and %.4g Pa about its target %.4g Pa "
                    "(%ld reversals in the 100 steps to step %lld): the gain is too high for the contacts' stiffness; "
                    "leave gain unset (automatic) or lower it or relaxation",
