@@ -65,10 +65,10 @@ test: build build-asan $(VENV)/.installed
 bench: build $(VENV)/.installed
 	$(PY) bench/bench.py
 
-# the generated reference of every configuration key (a test keeps them in sync)
+# the documents generated from the engine's tables: every configuration key,
+# and the columns of energy.csv in docs/output.md (a test keeps them in sync)
 docs: build
-	./$(BUILD)/dem2d --reference > configs/reference.ini
-	./$(BUILD)/dem2d --doc-config > docs/config.md
+	python3 docs/generate.py ./$(BUILD)/dem2d
 
 clean:
 	rm -rf $(BUILD) $(ASAN) $(STAMPS) runs

@@ -22,7 +22,7 @@
 static const char usage[] =
     "usage: dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--check] [--force] [--quiet]\n"
     "       dem2d --resume DIR [CONFIG.ini] [--set SECTION.KEY=VALUE ...] [--quiet]\n"
-    "       dem2d --help | --version | --reference | --doc-config\n"
+    "       dem2d --help | --version | --reference | --doc-config | --doc-columns\n"
     "\n"
     "  -o DIR         write results to DIR (overrides [output] dir)\n"
     "  --set S.K=V    override key K of section S, e.g. --set run.steps=1000,\n"
@@ -35,6 +35,7 @@ static const char usage[] =
     "                 only in run.steps, run.threads and the output intervals\n"
     "  --reference    print every section and key with its default (configs/reference.ini)\n"
     "  --doc-config   print the same as Markdown (docs/config.md)\n"
+    "  --doc-columns  print the columns of energy.csv as Markdown (docs/output.md)\n"
     "\n"
     "Exit status: 0 success, 1 failure while running, 2 bad usage or bad input,\n"
     "130 / 143 stopped by SIGINT / SIGTERM after writing a checkpoint.\n";
@@ -66,6 +67,9 @@ static int parse_args(int argc, char **argv, struct options *opt)
             exit(0);
         } else if (strcmp(a, "--doc-config") == 0) {
             params_write_markdown(stdout);
+            exit(0);
+        } else if (strcmp(a, "--doc-columns") == 0) {
+            ledger_write_markdown(stdout);
             exit(0);
         } else if (strcmp(a, "-o") == 0 || strcmp(a, "--set") == 0 || strcmp(a, "--resume") == 0) {
             if (i + 1 >= argc) {
