@@ -117,6 +117,12 @@ void particles_number(struct particles *p)
         }
 }
 
+void particles_ids_taken(struct particles *p, int64_t next_id)
+{
+    if (next_id > p->next_id)
+        p->next_id = next_id;
+}
+
 double particles_kill(struct particles *p, size_t i)
 {
     double e = 0;

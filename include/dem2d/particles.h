@@ -93,6 +93,9 @@ int particles_append(struct particles *p, const struct materials *mt, const stru
 /** Give the particles appended with PARTICLES_ID_LATER the counter's next
  * values, in index order. */
 void particles_number(struct particles *p);
+/** The ids below next_id are taken (an earlier run used them): the counter
+ * moves past them. */
+void particles_ids_taken(struct particles *p, int64_t next_id);
 /** Mark particle i dead: it is removed by the next particles_compact.
  * Returns the kinetic energy it takes out of the run's kinetic energy
  * (that of a free particle; 0 for the others), to be booked as removed. */

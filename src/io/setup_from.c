@@ -19,11 +19,17 @@
 #include "dem2d/checkpoint.h"
 #include "dem2d/h5util.h"
 
-/* What an earlier run hands over: its particles (core fields), the names
+/* What an earlier run hands over: its particles (a checkpoint's are read
+ * into a particle store of their own, a snapshot's into arrays), the names
  * its indices mean, and its contact histories. */
 struct earlier {
     const char *path;         /**< what was read, for messages */
-    struct particles p;
+    struct particles store;   /**< a checkpoint's particles */
+    size_t n;                 /**< the particles, as arrays (into store, or owned for a snapshot) */
+    int64_t *id;
+    double *x, *y, *vx, *vy, *omega, *radius;
+    int32_t *material, *motion, *group;
+    int owned;                /**< the arrays are this struct's own */
     int64_t next_id;          /**< -1: unknown */
     char **names[3];          /**< materials, groups, walls by index */
     size_t n_names[3];
@@ -36,7 +42,19 @@ static void earlier_free(struct earlier *e)
 {
     int k;
     size_t i;
-    particles_free(&e->p);
+    particles_free(&e->store);
+    if (e->owned) {
+        free(e->id);
+        free(e->x);
+        free(e->y);
+        free(e->vx);
+        free(e->vy);
+        free(e->omega);
+        free(e->radius);
+        free(e->material);
+        free(e->motion);
+        free(e->group);
+    }
     for (k = 0; k < 3; k++) {
         for (i = 0; i < e->n_names[k]; i++)
             free(e->names[k][i]);
@@ -85,8 +103,21 @@ static int read_checkpoint(struct setup *su, struct checkpoint *ck, struct earli
     struct state st = {0};
     char *buf[3] = {NULL, NULL, NULL};
     long long cap = src.length(src.ctx, "contacts/a");
-    int k, rc = particles_restore(&e->p, &src);
-    e->next_id = e->p.next_id;
+    int k, rc = particles_init(&e->store, 16);
+    if (rc == DEM2D_OK)
+        rc = particles_restore(&e->store, &src);
+    e->next_id = e->store.next_id;
+    e->n = e->store.n;
+    e->id = e->store.id;
+    e->x = e->store.x;
+    e->y = e->store.y;
+    e->vx = e->store.vx;
+    e->vy = e->store.vy;
+    e->omega = e->store.omega;
+    e->radius = e->store.radius;
+    e->material = e->store.material;
+    e->motion = e->store.motion;
+    e->group = e->store.group;
     for (k = 0; k < 3 && rc == DEM2D_OK; k++) {
         long long len = src.length(src.ctx, legend[k]);
         if (len < 0) {
@@ -173,29 +204,35 @@ static int read_strings(hid_t f, const char *path, char ***out, size_t *n)
 
 static int read_snapshot(struct setup *su, hid_t f, struct earlier *e)
 {
-    struct particles *p = &e->p;
     long long n = h5util_length(f, "particles/id"), next_id = -1;
-    size_t i;
+    size_t i, m;
     int err = 0, rc;
     if (n < 0 || H5Lexists(f, "materials", H5P_DEFAULT) <= 0) {
         from_error(su, "%s is neither a dem2d checkpoint nor a snapshot (no /particles/id or /materials)", e->path,
                    NULL);
         return DEM2D_EINPUT;
     }
-    if ((rc = particles_reserve(p, (size_t)n > 16 ? (size_t)n : 16)) != DEM2D_OK)
-        return rc;
-    p->n = (size_t)n;
-    err |= h5util_read(f, "particles/id", H5T_NATIVE_INT64, p->n, p->id);
-#define GET_D(field) err |= h5util_read(f, "particles/" #field, H5T_NATIVE_DOUBLE, p->n, p->field);
+    e->owned = 1;
+    e->n = (size_t)n;
+    m = e->n ? e->n : 1;
+    e->id = util_calloc(m, sizeof *e->id);
+#define ALLOC(f) e->f = util_calloc(m, sizeof *e->f);
+    ALLOC(x) ALLOC(y) ALLOC(vx) ALLOC(vy) ALLOC(omega) ALLOC(radius) ALLOC(material) ALLOC(motion) ALLOC(group)
+#undef ALLOC
+    if (!e->id || !e->x || !e->y || !e->vx || !e->vy || !e->omega || !e->radius || !e->material || !e->motion ||
+        !e->group)
+        return DEM2D_ERUN;
+    err |= h5util_read(f, "particles/id", H5T_NATIVE_INT64, e->n, e->id);
+#define GET_D(field) err |= h5util_read(f, "particles/" #field, H5T_NATIVE_DOUBLE, e->n, e->field);
     GET_D(x) GET_D(y) GET_D(vx) GET_D(vy) GET_D(omega) GET_D(radius)
 #undef GET_D
-    err |= h5util_read(f, "particles/material", H5T_NATIVE_INT32, p->n, p->material);
-    err |= h5util_read(f, "particles/motion", H5T_NATIVE_INT32, p->n, p->motion);
+    err |= h5util_read(f, "particles/material", H5T_NATIVE_INT32, e->n, e->material);
+    err |= h5util_read(f, "particles/motion", H5T_NATIVE_INT32, e->n, e->motion);
     if (h5util_length(f, "particles/group") >= 0)
-        err |= h5util_read(f, "particles/group", H5T_NATIVE_INT32, p->n, p->group);
+        err |= h5util_read(f, "particles/group", H5T_NATIVE_INT32, e->n, e->group);
     else
-        for (i = 0; i < p->n; i++)
-            p->group[i] = -1;
+        for (i = 0; i < e->n; i++)
+            e->group[i] = -1;
     if (err) {
         from_error(su, "%s: its /particles cannot be read whole (damaged, or not a dem2d snapshot)", e->path, NULL);
         return DEM2D_EINPUT;
@@ -233,19 +270,38 @@ static int map(const struct setup *su, const struct earlier *e, int kind, long k
     return -1;
 }
 
+struct id_index {
+    int64_t id;
+    size_t i;
+};
+
+static int cmp_id(const void *a, const void *b)
+{
+    const struct id_index *x = a, *y = b;
+    return (x->id > y->id) - (x->id < y->id);
+}
+
+/* Append the earlier run's particles in the order of their ids (as a
+ * snapshot lists them), then its contact histories. */
 static int hand_over(struct setup *su, struct earlier *e, int source)
 {
-    const struct particles *q = &e->p;
-    size_t k, *order = util_calloc(q->n, sizeof *order), n_out = 0;
+    const struct earlier *q = e;
+    size_t k, n_out = 0;
+    struct id_index *order = util_calloc(q->n ? q->n : 1, sizeof *order);
     unsigned char *warned = util_calloc(e->n_names[1] + 1, 1);
     int rc = DEM2D_OK;
-    if (!order || !warned || particles_order_by_id(q, order) != DEM2D_OK) {
+    if (!order || !warned) {
         free(order);
         free(warned);
         return DEM2D_ERUN;
     }
+    for (k = 0; k < q->n; k++) {
+        order[k].id = q->id[k];
+        order[k].i = k;
+    }
+    qsort(order, q->n, sizeof *order, cmp_id);
     for (k = 0; k < q->n && rc == DEM2D_OK; k++) {
-        size_t i = order[k];
+        size_t i = order[k].i;
         struct particle_spec ps;
         int material = map(su, e, 0, q->material[i]), group = q->group[i] < 0 ? -1 : map(su, e, 1, q->group[i]);
         double excess;
@@ -295,8 +351,8 @@ static int hand_over(struct setup *su, struct earlier *e, int source)
         params_hidden(su->prm, su->prm->path, n_out - 20, "disks past a wall edge");
     if (rc == DEM2D_OK && n_out)
         rc = DEM2D_EINPUT;
-    if (rc == DEM2D_OK && e->next_id > su->p->next_id)
-        su->p->next_id = e->next_id; /* ids the earlier run removed are never used again */
+    if (rc == DEM2D_OK)
+        particles_ids_taken(su->p, e->next_id); /* ids the earlier run removed are never used again */
     for (k = 0; k < e->n_contacts && rc == DEM2D_OK; k++) {
         int64_t a = e->a[k], b = e->b[k];
         if (a == b)
@@ -328,7 +384,7 @@ int setup_from(struct setup *su, const char *path)
         from_error(su, "%s: %s", path, strerror(errno));
         return DEM2D_EINPUT;
     }
-    if (particles_init(&e.p, 16) != DEM2D_OK || (source = setup_source(su, path, NULL, 0)) < 0)
+    if ((source = setup_source(su, path, NULL, 0)) < 0)
         return DEM2D_ERUN;
     if (S_ISDIR(st.st_mode) ? checkpoint_open(&ck, path) == DEM2D_OK : checkpoint_open_file(&ck, path) == DEM2D_OK) {
         e.path = ck.path;
