@@ -109,11 +109,19 @@ def stage(run_dem2d, d, name, source, steps=0):
 
 
 def test_stage_one_ends_settled(settled):
+    """stop_ratio ended it between two log steps: the last row and snapshot
+    are of that step, with its energies, and the logged unbalanced force is
+    the mean force of the snapshot's free disks (gravity included)."""
     d, last = settled
     e = io.read_energy(d / "settle")
-    assert 0 < e["step"][-1] < 60000 and e["step"][-1] == last.step
+    assert 0 < e["step"][-1] < 60000 and e["step"][-1] == last.step and e["step"][-1] % 1000 != 0
     assert e["unbalanced_force"][-1] < 1e-3 * e["contact_force"][-1]
     assert e["kinetic"][-1] < 1e-6 * abs(e["gravity"][-1])
+    p = last.particles
+    np.testing.assert_allclose(np.sum(p["pe"]), e["potential"][-1] - e["gravity"][-1], rtol=1e-10)
+    free = p["motion"] == 0
+    np.testing.assert_allclose(np.mean(np.hypot(p["fx"], p["fy"])[free]), e["unbalanced_force"][-1], rtol=1e-10)
+    assert (d / "settle" / "checkpoints" / f"ckpt_{last.step:010d}.h5").exists()
 
 
 def test_second_stage_starts_with_the_forces_the_first_ended_with(settled, run_dem2d):

@@ -70,14 +70,16 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
     for (k = 0; k < ws->n; k++) {
         struct wall *w = &ws->w[k];
         double fwx = 0, fwy = 0, k_sum = 0, k_one = 0;
-        int still = w->motion == WALL_FIXED;
+        int still = w->motion == WALL_FIXED, automatic = w->motion == WALL_SERVO && w->gain == 0;
         for (i = 0; i < p->n; i++) {
             double r = p->radius[i], ex = p->x[i] - w->x1, ey = p->y[i] - w->y1;
             double along = ex * w->ux + ey * w->uy, qx, qy, dist2, dist, nx, ny, tx, ty, vn, vt, kn, ks, mu, c;
             const struct material *m = &mt->m[p->material[i]];
             struct contact_result res;
-            kn = materials_series(w->kn, materials_disk_kn(m, r));
-            k_one = kn > k_one ? kn : k_one;
+            if (automatic) { /* the automatic gain without a contact: one contact with the stiffest disk */
+                kn = materials_series(w->kn, materials_disk_kn(m, r));
+                k_one = kn > k_one ? kn : k_one;
+            }
             if (still && p->motion[i] == MOTION_FIXED)
                 continue;
             along = along < 0 ? 0 : along > w->length ? w->length : along;
@@ -87,6 +89,7 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
             if (dist2 >= r * r || dist2 == 0)
                 continue;
             dist = sqrt(dist2);
+            kn = materials_series(w->kn, materials_disk_kn(m, r));
             nx = qx / dist;
             ny = qy / dist;
             tx = -ny;
