@@ -178,7 +178,7 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     tot->shear += res.w_shear;
     tot->slip += res.slip;
     tot->n_contacts++;
-    tot->contact_force += hypot(res.fn + res.fd, res.fs);
+    tot->contact_force += sqrt((res.fn + res.fd) * (res.fn + res.fd) + res.fs * res.fs);
     return DEM2D_OK;
 }
 

@@ -119,7 +119,7 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
             tot->shear += res.w_shear;
             tot->slip += res.slip;
             tot->n_contacts++;
-            tot->contact_force += hypot(res.fn + res.fd, res.fs);
+            tot->contact_force += sqrt((res.fn + res.fd) * (res.fn + res.fd) + res.fs * res.fs);
         }
         w->fx = fwx;
         w->fy = fwy;
