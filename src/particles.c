@@ -11,38 +11,32 @@
 #define FIELDS_CONTACT PARTICLES_FIELDS_CONTACT
 #define FIELDS_I32 PARTICLES_FIELDS_I32
 
+/* Every field the store has, in this order: the doubles (the optional ones
+ * when enabled), the ids, the int32 fields (particles_permute relies on the
+ * 8-byte fields coming first). XD and XI32 are applied to each name, XID to
+ * id. */
+#define FOR_EACH_FIELD(p, XD, XID, XI32)                                      \
+    FIELDS_D(XD)                                                              \
+    if ((p)->optional & PARTICLES_ATTRACTIVE) {                               \
+        FIELDS_ATTRACTIVE(XD)                                                 \
+    }                                                                         \
+    if ((p)->optional & PARTICLES_CONTACT) {                                  \
+        FIELDS_CONTACT(XD)                                                    \
+    }                                                                         \
+    XID(id)                                                                   \
+    FIELDS_I32(XI32)
+
 static int grow(struct particles *p, size_t cap)
 {
 #define GROW(f)                                                   \
     {                                                             \
-        double *q = util_realloc(p->f, cap, sizeof *p->f);        \
+        void *q = util_realloc(p->f, cap, sizeof *p->f);          \
         if (!q)                                                   \
             return DEM2D_ERUN;                                    \
         p->f = q;                                                 \
     }
-    FIELDS_D(GROW)
-    if (p->optional & PARTICLES_ATTRACTIVE) {
-        FIELDS_ATTRACTIVE(GROW)
-    }
-    if (p->optional & PARTICLES_CONTACT) {
-        FIELDS_CONTACT(GROW)
-    }
+    FOR_EACH_FIELD(p, GROW, GROW, GROW)
 #undef GROW
-    {
-        int64_t *q = util_realloc(p->id, cap, sizeof *q);
-        if (!q)
-            return DEM2D_ERUN;
-        p->id = q;
-    }
-#define GROW32(f)                                                 \
-    {                                                             \
-        int32_t *q = util_realloc(p->f, cap, sizeof *p->f);       \
-        if (!q)                                                   \
-            return DEM2D_ERUN;                                    \
-        p->f = q;                                                 \
-    }
-    FIELDS_I32(GROW32)
-#undef GROW32
     p->cap = cap;
     return DEM2D_OK;
 }
@@ -154,15 +148,7 @@ int particles_compact(struct particles *p, int64_t **removed, size_t *n_removed)
         }
         if (k != i) {
 #define MOVE(f) p->f[k] = p->f[i];
-            FIELDS_D(MOVE)
-            if (p->optional & PARTICLES_ATTRACTIVE) {
-                FIELDS_ATTRACTIVE(MOVE)
-            }
-            if (p->optional & PARTICLES_CONTACT) {
-                FIELDS_CONTACT(MOVE)
-            }
-            FIELDS_I32(MOVE)
-            MOVE(id)
+            FOR_EACH_FIELD(p, MOVE, MOVE, MOVE)
 #undef MOVE
         }
         k++;
@@ -205,17 +191,11 @@ int particles_permute(struct particles *p, const size_t *perm, int threads)
         p->f = b;                                                                  \
     }
 #define PERMUTE_D(f) PERMUTE(f, double)
+#define PERMUTE_ID(f) PERMUTE(f, int64_t)
 #define PERMUTE_I32(f) PERMUTE(f, int32_t)
-    FIELDS_D(PERMUTE_D)
-    if (p->optional & PARTICLES_ATTRACTIVE) {
-        FIELDS_ATTRACTIVE(PERMUTE_D)
-    }
-    if (p->optional & PARTICLES_CONTACT) {
-        FIELDS_CONTACT(PERMUTE_D)
-    }
-    PERMUTE(id, int64_t)
-    FIELDS_I32(PERMUTE_I32)
+    FOR_EACH_FIELD(p, PERMUTE_D, PERMUTE_ID, PERMUTE_I32)
 #undef PERMUTE_D
+#undef PERMUTE_ID
 #undef PERMUTE_I32
 #undef PERMUTE
     free(spare);
@@ -251,14 +231,32 @@ struct id_index {
 static int cmp_id(const void *a, const void *b)
 {
     const struct id_index *x = a, *y = b;
-    return (x->id > y->id) - (x->id < y->id);
+    if (x->id != y->id)
+        return (x->id > y->id) - (x->id < y->id);
+    return (x->index > y->index) - (x->index < y->index);
+}
+
+int particles_sort_ids(const int64_t *id, size_t n, size_t *order)
+{
+    size_t i;
+    struct id_index *by_id = util_calloc(n, sizeof *by_id);
+    if (!by_id)
+        return DEM2D_ERUN;
+    for (i = 0; i < n; i++) {
+        by_id[i].id = id[i];
+        by_id[i].index = i;
+    }
+    qsort(by_id, n, sizeof *by_id, cmp_id);
+    for (i = 0; i < n; i++)
+        order[i] = by_id[i].index;
+    free(by_id);
+    return DEM2D_OK;
 }
 
 int particles_order_by_id(const struct particles *p, size_t *order)
 {
     size_t i, n = p->n;
     int64_t id_min = n ? p->id[0] : 0, id_max = id_min;
-    struct id_index *by_id;
     for (i = 0; i < n; i++) {
         id_min = p->id[i] < id_min ? p->id[i] : id_min;
         id_max = p->id[i] > id_max ? p->id[i] : id_max;
@@ -270,34 +268,18 @@ int particles_order_by_id(const struct particles *p, size_t *order)
             order[p->id[i] - id_min] = i;
         return DEM2D_OK;
     }
-    if (!(by_id = util_calloc(n, sizeof *by_id)))
-        return DEM2D_ERUN;
-    for (i = 0; i < n; i++) {
-        by_id[i].id = p->id[i];
-        by_id[i].index = i;
-    }
-    qsort(by_id, n, sizeof *by_id, cmp_id);
-    for (i = 0; i < n; i++)
-        order[i] = by_id[i].index;
-    free(by_id);
-    return DEM2D_OK;
+    return particles_sort_ids(p->id, n, order);
 }
 
 int particles_state(struct particles *p, struct state *st)
 {
     int err = state_add(st, "particles", "next_id", STATE_I64, &p->next_id, 1) != DEM2D_OK;
-    err |= state_add(st, "particles", "id", STATE_I64, p->id, p->n) != DEM2D_OK;
 #define ADD_D(f) err |= state_add(st, "particles", #f, STATE_F64, p->f, p->n) != DEM2D_OK;
+#define ADD_ID(f) err |= state_add(st, "particles", #f, STATE_I64, p->f, p->n) != DEM2D_OK;
 #define ADD_I(f) err |= state_add(st, "particles", #f, STATE_I32, p->f, p->n) != DEM2D_OK;
-    FIELDS_D(ADD_D)
-    if (p->optional & PARTICLES_ATTRACTIVE) {
-        FIELDS_ATTRACTIVE(ADD_D)
-    }
-    if (p->optional & PARTICLES_CONTACT) {
-        FIELDS_CONTACT(ADD_D)
-    }
-    FIELDS_I32(ADD_I)
+    FOR_EACH_FIELD(p, ADD_D, ADD_ID, ADD_I)
 #undef ADD_D
+#undef ADD_ID
 #undef ADD_I
     return err ? DEM2D_ERUN : DEM2D_OK;
 }

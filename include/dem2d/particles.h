@@ -108,8 +108,11 @@ int particles_compact(struct particles *p, int64_t **removed, size_t *n_removed)
 int particles_enable(struct particles *p, unsigned fields);
 /** Reorder every field: new position k holds old particle perm[k]. */
 int particles_permute(struct particles *p, const size_t *perm, int threads);
-/** order[k] = the index of the particle with the k-th smallest id. */
+/** order[k] = the index of the particle with the k-th smallest id (ids unique). */
 int particles_order_by_id(const struct particles *p, size_t *order);
+/** order[k] = the index of the k-th smallest of ids id[0 .. n), equal ids
+ * by index: for lists of ids outside a store, and for finding repeats. */
+int particles_sort_ids(const int64_t *id, size_t n, size_t *order);
 
 /** Describe the store for a checkpoint: particles/<field> for every
  * field, core and enabled optional, in memory order, and particles/next_id. */

@@ -220,42 +220,25 @@ static int check_resources(struct setup *su)
 
 /* ------------------------------------------------------ checks of the set */
 
-struct id_index {
-    int64_t id;
-    size_t i;
-};
-
-static int cmp_id_index(const void *a, const void *b)
-{
-    const struct id_index *x = a, *y = b;
-    if (x->id != y->id)
-        return (x->id > y->id) - (x->id < y->id);
-    return (x->i > y->i) - (x->i < y->i);
-}
-
 /* Every id once. Only given ids can repeat (the counter's are new); each
  * repeat is reported at the later disk, naming the earlier one. */
 #define MAX_REPORTED 20
 static int check_ids(struct setup *su)
 {
     const struct particles *p = su->p;
-    size_t k, n = p->n, n_dup = 0;
-    struct id_index *by = util_calloc(n, sizeof *by);
-    if (!by)
+    size_t k, n = p->n, n_dup = 0, *by = util_calloc(n ? n : 1, sizeof *by);
+    if (!by || particles_sort_ids(p->id, n, by) != DEM2D_OK) {
+        free(by);
         return DEM2D_ERUN;
-    for (k = 0; k < n; k++) {
-        by[k].id = p->id[k];
-        by[k].i = k;
     }
-    qsort(by, n, sizeof *by, cmp_id_index);
     for (k = 1; k < n; k++)
-        if (by[k].id == by[k - 1].id && n_dup++ < MAX_REPORTED) {
+        if (p->id[by[k]] == p->id[by[k - 1]] && n_dup++ < MAX_REPORTED) {
             char where[512];
-            origin_text(su, by[k].i, by[k - 1].i, where, sizeof where);
-            setup_report(su, by[k].i, "id", "id %lld is also on %s", (long long)by[k].id, where);
+            origin_text(su, by[k], by[k - 1], where, sizeof where);
+            setup_report(su, by[k], "id", "id %lld is also on %s", (long long)p->id[by[k]], where);
         }
     if (n_dup > MAX_REPORTED)
-        params_error(su->prm, su->prm->path, 0, NULL, NULL, "%zu more repeated ids not shown", n_dup - MAX_REPORTED);
+        params_hidden(su->prm, su->prm->path, n_dup - MAX_REPORTED, "repeated ids");
     free(by);
     return n_dup ? DEM2D_EINPUT : DEM2D_OK;
 }
@@ -290,8 +273,7 @@ static int apply_groups(struct setup *su)
         p->motion[i] = want;
     }
     if (n_bad > MAX_REPORTED)
-        params_error(su->prm, su->prm->path, 0, NULL, NULL, "%zu more contradicting motions not shown",
-                     n_bad - MAX_REPORTED);
+        params_hidden(su->prm, su->prm->path, n_bad - MAX_REPORTED, "contradicting motions");
     for (k = 0; k < n_groups; k++)
         if (members[k] == 0) {
             const struct param_section *gs = params_nth(su->prm, SECTION_GROUP, k);
@@ -362,8 +344,7 @@ static int check_coincident(struct setup *su)
             }
     }
     if (n_bad > MAX_REPORTED)
-        params_error(su->prm, su->prm->path, 0, NULL, NULL, "%zu more disks on a shared centre not shown",
-                     n_bad - MAX_REPORTED);
+        params_hidden(su->prm, su->prm->path, n_bad - MAX_REPORTED, "disks on a shared centre");
     free(c);
     return n_bad ? DEM2D_EINPUT : DEM2D_OK;
 }

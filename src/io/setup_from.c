@@ -270,38 +270,21 @@ static int map(const struct setup *su, const struct earlier *e, int kind, long k
     return -1;
 }
 
-struct id_index {
-    int64_t id;
-    size_t i;
-};
-
-static int cmp_id(const void *a, const void *b)
-{
-    const struct id_index *x = a, *y = b;
-    return (x->id > y->id) - (x->id < y->id);
-}
-
 /* Append the earlier run's particles in the order of their ids (as a
  * snapshot lists them), then its contact histories. */
 static int hand_over(struct setup *su, struct earlier *e, int source)
 {
     const struct earlier *q = e;
-    size_t k, n_out = 0;
-    struct id_index *order = util_calloc(q->n ? q->n : 1, sizeof *order);
+    size_t k, n_out = 0, *order = util_calloc(q->n ? q->n : 1, sizeof *order);
     unsigned char *warned = util_calloc(e->n_names[1] + 1, 1);
     int rc = DEM2D_OK;
-    if (!order || !warned) {
+    if (!order || !warned || particles_sort_ids(q->id, q->n, order) != DEM2D_OK) {
         free(order);
         free(warned);
         return DEM2D_ERUN;
     }
-    for (k = 0; k < q->n; k++) {
-        order[k].id = q->id[k];
-        order[k].i = k;
-    }
-    qsort(order, q->n, sizeof *order, cmp_id);
     for (k = 0; k < q->n && rc == DEM2D_OK; k++) {
-        size_t i = order[k].i;
+        size_t i = order[k];
         struct particle_spec ps;
         int material = map(su, e, 0, q->material[i]), group = q->group[i] < 0 ? -1 : map(su, e, 1, q->group[i]);
         double excess;
