@@ -54,7 +54,8 @@ struct materials {
                                 radius is reported as a blow-up (0: not checked) */
 };
 
-int materials_init(struct materials *mt, const struct params *p);
+/** Problems of the pair table are added to p's errors (DEM2D_EINPUT). */
+int materials_init(struct materials *mt, struct params *p);
 /** Set what follows from the law table: max_cutoff_factor, one_mie. */
 void materials_derive(struct materials *mt);
 void materials_free(struct materials *mt);

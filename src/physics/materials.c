@@ -77,7 +77,7 @@ void materials_derive(struct materials *mt)
         mt->one_mie = -1;
 }
 
-int materials_init(struct materials *mt, const struct params *p)
+int materials_init(struct materials *mt, struct params *p)
 {
     size_t i, a, b, n = params_count(p, SECTION_MATERIAL);
     memset(mt, 0, sizeof *mt);
@@ -144,7 +144,9 @@ int materials_init(struct materials *mt, const struct params *p)
         set_kind(&mt->law[(size_t)ib * n + (size_t)ia], &mt->m[ib], &mt->m[ia], kind);
         mt->law[(size_t)ia * n + (size_t)ib].friction = mt->law[(size_t)ib * n + (size_t)ia].friction = friction;
         if (kind == PAIR_MIE && !(l.gamma * l.correction > 0)) {
-            DEM2D_ERROR("[%s] law: mie needs a gamma for the pair", s->name);
+            const struct param_origin *o = params_origin(s, params_is_set(s, "law") ? "law" : "gamma");
+            params_error(p, o->line ? o->file : s->file, o->line ? o->line : s->line, s->name, "law",
+                         "mie needs a gamma for the pair: set gamma here or in both materials");
             return DEM2D_EINPUT;
         }
     }
