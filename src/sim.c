@@ -156,39 +156,12 @@ int sim_step(struct sim *s, unsigned what)
     return probes_record(&s->probes, s->step, s->time);
 }
 
-/* A non-finite position, velocity or force, or an overlap (of a pair with
- * a free disk) beyond [run] max_overlap: say which particle, when, and the
- * likely cause. At step 0 (errs) it is a problem of the input. */
+/* A blow-up (forces_check) stops the run; at step 0 (errs) it is a problem
+ * of the input. */
 static int check_blowup(const struct sim *s, struct params *errs)
 {
-    const struct particles *p = &s->p;
-    size_t i, n = p->n;
-    double sum = 0;
-    char msg[1024] = "";
-    /* x * 0 is 0 for a finite x and NaN otherwise: one cheap pass, and the
-     * search for the particle only when something is not finite */
-#pragma omp parallel for num_threads(s->ws.n_threads) schedule(static) reduction(+ : sum) if (n > 10000)
-    for (i = 0; i < n; i++)
-        sum += (p->x[i] + p->y[i] + p->vx[i] + p->vy[i] + p->omega[i] + p->fx[i] + p->fy[i]) * 0.0;
-    for (i = 0; sum != 0 && i < n && !msg[0]; i++) {
-        const char *what = !isfinite(p->x[i]) || !isfinite(p->y[i])    ? "position"
-                           : !isfinite(p->vx[i]) || !isfinite(p->vy[i]) ? "velocity"
-                           : !isfinite(p->omega[i])                     ? "angular velocity"
-                           : !isfinite(p->fx[i]) || !isfinite(p->fy[i]) ? "force"
-                                                                        : NULL;
-        if (what)
-            snprintf(msg, sizeof msg,
-                     "particle %lld (radius %g m) has a non-finite %s; the time step (%g s) is likely too large "
-                     "for the stiffness, or two disks started on top of each other",
-                     (long long)p->id[i], p->radius[i], what, s->dt);
-    }
-    if (!msg[0] && s->ft.bad_i >= 0)
-        snprintf(msg, sizeof msg,
-                 "particles %lld and %lld overlap by %.3g of the smaller radius ([run] max_overlap = %g); the time "
-                 "step (%g s) is likely too large or the stiffness too low for the speeds and forces",
-                 (long long)p->id[s->ft.bad_i], (long long)p->id[s->ft.bad_j], s->ft.bad_overlap, s->mt.max_overlap,
-                 s->dt);
-    if (!msg[0])
+    char msg[1024];
+    if (!forces_check(&s->p, &s->ft, &s->mt, s->dt, s->ws.n_threads, msg, sizeof msg))
         return DEM2D_OK;
     if (errs) {
         params_error(errs, errs->path, 0, NULL, NULL, "the initial state: %s", msg);

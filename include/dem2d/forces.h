@@ -69,4 +69,11 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
                    const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
                    struct forces_ws *ws, struct force_totals *tot);
 
+/** A blow-up after the evaluation that gave ft: a non-finite position,
+ * velocity or force, or the overlap (of a pair with a free disk) beyond
+ * [run] max_overlap that the evaluation noted. Returns 1 with what, where
+ * and the likely cause in msg (for a time step dt), 0 if none. */
+int forces_check(const struct particles *p, const struct force_totals *ft, const struct materials *mt, double dt,
+                 int threads, char *msg, size_t size);
+
 #endif

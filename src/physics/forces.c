@@ -8,6 +8,7 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -664,4 +665,37 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
     if (!dom->periodic_x || !dom->periodic_y)
         edge_walls(p, dom, tot);
     return DEM2D_OK;
+}
+
+int forces_check(const struct particles *p, const struct force_totals *ft, const struct materials *mt, double dt,
+                 int threads, char *msg, size_t size)
+{
+    size_t i, n = p->n;
+    double sum = 0;
+    /* x * 0 is 0 for a finite x and NaN otherwise: one cheap pass, and the
+     * search for the particle only when something is not finite */
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : sum) if (n > 10000)
+    for (i = 0; i < n; i++)
+        sum += (p->x[i] + p->y[i] + p->vx[i] + p->vy[i] + p->omega[i] + p->fx[i] + p->fy[i]) * 0.0;
+    for (i = 0; sum != 0 && i < n; i++) {
+        const char *what = !isfinite(p->x[i]) || !isfinite(p->y[i])    ? "position"
+                           : !isfinite(p->vx[i]) || !isfinite(p->vy[i]) ? "velocity"
+                           : !isfinite(p->omega[i])                     ? "angular velocity"
+                           : !isfinite(p->fx[i]) || !isfinite(p->fy[i]) ? "force"
+                                                                        : NULL;
+        if (!what)
+            continue;
+        snprintf(msg, size,
+                 "particle %lld (radius %g m) has a non-finite %s; the time step (%g s) is likely too large for the "
+                 "stiffness, or two disks started on top of each other",
+                 (long long)p->id[i], p->radius[i], what, dt);
+        return 1;
+    }
+    if (ft->bad_i < 0)
+        return 0;
+    snprintf(msg, size,
+             "particles %lld and %lld overlap by %.3g of the smaller radius ([run] max_overlap = %g); the time step "
+             "(%g s) is likely too large or the stiffness too low for the speeds and forces",
+             (long long)p->id[ft->bad_i], (long long)p->id[ft->bad_j], ft->bad_overlap, mt->max_overlap, dt);
+    return 1;
 }
