@@ -20,7 +20,7 @@ sanitize="-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined"
 printf '#define DEM2D_VERSION "fuzz"\n' > "$out/dem2d_version.h"
 libs="$(pkg-config --cflags --libs gsl hdf5 inih) -lm"
 for t in $targets; do
-    clang $cflags $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" $(ls src/*.c | grep -v src/main.c) $libs ||
+    clang $cflags $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" $(find src -name "*.c" ! -name main.c | sort) $libs ||
         exit 1
     mkdir -p "$out/corpus_$t"
     cp "tests/fuzz/corpus_$t"/* "$out/corpus_$t"/
