@@ -326,6 +326,22 @@ def test_layout_accepts_a_good_run(tmp_path):
     assert layout.main([str(tmp_path)]) == 0
 
 
+def test_layout_accepts_a_resumed_runs_older_snapshots(tmp_path):
+    """Resumed with run.steps raised: config.ini has the new value, the
+    snapshots before the resume the old one; config.ini marks the key as one
+    a resume may change. Any other key that differs is still a deviation."""
+    make_run(tmp_path)
+    marked = CONFIG.replace("steps = 20", layout.RESUME_SAFE_NOTE + "\nsteps = 20")
+    (tmp_path / "config.ini").write_text(marked.replace("steps = 20", "steps = 40"))
+    for s in io.list_snapshots(tmp_path):
+        with h5py.File(s, "r+") as h:
+            h.attrs["config"] = marked
+    assert layout.check_run(tmp_path) == []
+    (tmp_path / "config.ini").write_text(marked.replace("steps = 20", "steps = 40").replace("seed = 7", "seed = 8"))
+    bad = layout.check_run(tmp_path)
+    assert len(bad) == 3 and all("differs from config.ini in run.seed" in b for b in bad), bad
+
+
 def _retype(h, key, dtype):
     data = h["particles"][key][()].astype(dtype)
     del h["particles"][key]
@@ -347,6 +363,8 @@ CORRUPTIONS = {
                     "/particles/material outside"),
     "config": (lambda h: h.attrs.__setitem__("config", "x"),
                "attribute config differs"),
+    "config key": (lambda h: h.attrs.__setitem__("config", CONFIG.replace("dt = 0.5", "dt = 0.25")),
+                   "attribute config differs from config.ini in run.dt"),
     "length": (lambda h: _retype(h, "fy", np.float64) or
                h["particles"].__delitem__("fy") or
                h["particles"].create_dataset("fy", data=np.zeros(2)),

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dem2d_analysis import io
+from dem2d_analysis import io, layout
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 BOX = """[run]
@@ -64,6 +64,8 @@ def test_force_leaves_no_checkpoint_a_resume_could_take(run_dem2d, tmp_path):
     e = io.read_energy(tmp_path / "dir")
     np.testing.assert_array_equal(e["step"], np.arange(0, 2501, 50))
     assert (tmp_path / "dir" / "energy.csv").read_bytes() == (tmp_path / "ref" / "energy.csv").read_bytes()
+    # a snapshot written before the resume keeps its configuration (run.steps 500), which a resume may change
+    assert layout.check_run(tmp_path / "dir") == []
     # the snapshot of step 2000 is the resumed run's own, as in one run of 2500 steps
     assert [io.snapshot_step(s) for s in io.list_snapshots(tmp_path / "dir")] == [0, 500, 2000, 2500]
     for step in (2000, 2500):

@@ -7,7 +7,10 @@ engine from its table of columns), with finite values and increasing steps;
 equal to the file name), time, config (the text of config.ini), version, seed
 (int64), a ``/particles`` group of equal-length 1-D datasets (float64 ones with
 a ``units`` string attribute, unique ids), a ``/materials`` group and a
-``/groups`` group naming the group indices.
+``/groups`` group naming the group indices. A snapshot's config may differ
+from config.ini only in the keys config.ini marks as ones ``--resume`` may
+change (a snapshot written before a resume keeps the configuration it was
+written under).
 
 Command line: ``python -m dem2d_analysis.layout DIR`` prints each deviation
 and exits 1 if there is any, 0 otherwise.
@@ -56,6 +59,41 @@ def _check_energy(run_dir, bad):
         bad.append("energy.csv: steps do not increase")
 
 
+#: The comment dem2d writes before each key of config.ini that --resume may change.
+RESUME_SAFE_NOTE = "; --resume may change it"
+
+
+def _config_entries(text):
+    """``{section.key: value}`` of a resolved configuration, and the keys its
+    comments mark as ones a resume may change."""
+    entries, safe, section, marked = {}, set(), "", False
+    for line in text.splitlines():
+        if line == RESUME_SAFE_NOTE:
+            marked = True
+        elif line.startswith("[") and line.endswith("]"):
+            section = line[1:-1]
+        elif line and not line.startswith((";", "#")) and " = " in line:
+            key, value = line.split(" = ", 1)
+            entries[f"{section}.{key}"] = value
+            if marked:
+                safe.add(f"{section}.{key}")
+            marked = False
+    return entries, safe
+
+
+def _config_differences(snapshot_text, config_text):
+    """The keys in which a snapshot's configuration differs from config.ini,
+    but for those a resumed run may change (a snapshot written before a
+    resume keeps the configuration it was written under)."""
+    if snapshot_text == config_text:
+        return []
+    old, _ = _config_entries(snapshot_text)
+    new, safe = _config_entries(config_text)
+    keys = sorted(set(old) | set(new))
+    return [k for k in keys if old.get(k) != new.get(k) and k not in safe] or (
+        [] if old or new else ["its text"])
+
+
 def _check_strings(name, key, value, bad):
     if not isinstance(value, (str, bytes, np.bytes_)):
         bad.append(f"{name}: attribute {key} is {type(value).__name__}, "
@@ -85,9 +123,11 @@ def _check_snapshot(path, config_text, bad):
         for a in ("config", "version"):
             if a in h.attrs:
                 _check_strings(name, a, h.attrs[a], bad)
-        if ("config" in h.attrs and config_text is not None
-                and io._as_str(h.attrs["config"]) != config_text):
-            bad.append(f"{name}: attribute config differs from config.ini")
+        if "config" in h.attrs and config_text is not None:
+            changed = _config_differences(io._as_str(h.attrs["config"]), config_text)
+            if changed:
+                bad.append(f"{name}: attribute config differs from config.ini in "
+                           f"{', '.join(changed)}")
         n = _check_group(name, h, "particles", PARTICLE_DTYPES, True, bad)
         if n is not None and "id" in h["particles"]:
             ids = h["particles/id"][()]

@@ -196,6 +196,9 @@ int params_set_output_dir(struct params *p, const char *dir);
 /** The fully resolved configuration as INI text with units and help as
  * comments: readable back by params_load. */
 int params_write_ini(const struct params *p, struct textbuf *out);
+/** The comment line before each key of params_write_ini's text that a
+ * resumed run may change (the keys marked PARAM_RESUME_SAFE). */
+#define PARAMS_RESUME_SAFE_NOTE "; --resume may change it"
 /** Compare two resolved configurations (params_write_ini texts) for a
  * resume: the keys that differ go to `safe` or `unsafe` as
  * "section.key (old -> new)" lines, by their PARAM_RESUME_SAFE flag. */

@@ -1234,6 +1234,10 @@ static void key_comment(struct textbuf *out, const struct param_key *k)
             s++;
     }
     textbuf_free(&text);
+    /* readers of config.ini (the layout check) learn from it which keys a
+     * resumed run's snapshots may differ in */
+    if (k->flags & PARAM_RESUME_SAFE)
+        textbuf_printf(out, "%s\n", PARAMS_RESUME_SAFE_NOTE);
 }
 
 static const int section_order[SECTION_N] = {SECTION_RUN,      SECTION_DOMAIN, SECTION_OUTPUT,
