@@ -4,6 +4,7 @@
  * contacts of removed bodies marks them seen instead). */
 #include "dem2d/contacts.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -234,10 +235,20 @@ int contacts_restore_size(struct contacts *c, const struct state_source *src)
     return DEM2D_OK;
 }
 
-void contacts_restored(struct contacts *c)
+int contacts_restored(struct contacts *c)
 {
-    size_t i;
+    size_t i, bad = 0;
     c->old.n = 0;
     for (i = 0; i < c->old.cap; i++)
-        c->old.n += c->old.a[i] != c->old.b[i];
+        if (c->old.a[i] != c->old.b[i]) {
+            c->old.n++;
+            bad += c->old.a[i] > c->old.b[i] || !(c->old.ks[i] > 0) || !isfinite(c->old.fs[i]);
+        }
+    if (bad || 2 * c->old.n > c->old.cap) {
+        DEM2D_ERROR("the saved contact table holds %zu contacts in %zu slots, %zu of them malformed (pairs out of "
+                    "order, a shear stiffness not positive, a force not finite): it is not one dem2d wrote",
+                    c->old.n, c->old.cap, bad);
+        return DEM2D_EINPUT;
+    }
+    return DEM2D_OK;
 }

@@ -778,8 +778,13 @@ int neighbours_restore(struct neighbours *nb, struct particles *p, struct cells 
         free(ids);
         return DEM2D_ERUN;
     }
+    for (i = 0; i < n && n_builds >= 1; i++)
+        if (!isfinite(nb->x0[i] + nb->y0[i]) || !(nb->r0[i] > 0) || !isfinite(nb->r0[i]))
+            n_builds = 0; /* the cell grid cannot bin such a position: not a state dem2d saved */
     if (n_builds < 1) {
-        DEM2D_ERROR("resume: the saved state has %lld list builds", (long long)n_builds);
+        DEM2D_ERROR("resume: the saved state of the last list build is not one dem2d wrote (%lld builds, or a "
+                    "position or radius that is not a finite positive number)",
+                    (long long)nb->n_builds);
         free(keep);
         free(ids);
         return DEM2D_EINPUT;

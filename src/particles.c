@@ -3,6 +3,7 @@
 #include "dem2d/particles.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -301,5 +302,49 @@ int particles_restore(struct particles *p, const struct state_source *src)
     state_free(&st);
     p->version++;
     p->order++;
+    return rc;
+}
+
+int particles_validate(const struct particles *p, size_t n_materials, size_t n_groups, const long long *group_layers,
+                       char *why, size_t size)
+{
+    size_t i, *order;
+    int rc = DEM2D_OK;
+    if (p->next_id < 0 || p->next_id > PARTICLES_ID_MAX + 1) {
+        snprintf(why, size, "the id counter %lld is outside 0 .. 2^62 + 1", (long long)p->next_id);
+        return DEM2D_EINPUT;
+    }
+    for (i = 0; i < p->n; i++) {
+        const char *bad = NULL;
+        if (p->id[i] < 0 || p->id[i] >= p->next_id)
+            bad = "an id outside 0 .. the id counter";
+        else if (p->material[i] < 0 || (size_t)p->material[i] >= n_materials)
+            bad = "a material index beyond the materials";
+        else if (p->motion[i] < MOTION_FREE || p->motion[i] > MOTION_PRESCRIBED)
+            bad = "an unknown motion";
+        else if (p->group[i] < -1 || (p->group[i] >= 0 && (size_t)p->group[i] >= n_groups))
+            bad = "a group index beyond the groups";
+        else if (p->layer[i] != -1 && (p->group[i] < 0 || !group_layers || p->layer[i] < 0 ||
+                                       p->layer[i] >= group_layers[p->group[i]]))
+            bad = "a layer its group does not have";
+        else if (!(p->radius[i] > 0) || !isfinite(p->radius[i]))
+            bad = "a radius that is not a positive number";
+        else if (!isfinite(p->x[i] + p->y[i] + p->vx[i] + p->vy[i] + p->omega[i]))
+            bad = "a position, velocity or spin that is not finite";
+        if (bad) {
+            snprintf(why, size, "particle %zu (id %lld) has %s", i, (long long)p->id[i], bad);
+            return DEM2D_EINPUT;
+        }
+    }
+    if (!(order = util_calloc(p->n ? p->n : 1, sizeof *order)) || particles_sort_ids(p->id, p->n, order) != DEM2D_OK) {
+        free(order);
+        return DEM2D_ERUN;
+    }
+    for (i = 1; i < p->n && rc == DEM2D_OK; i++)
+        if (p->id[order[i]] == p->id[order[i - 1]]) {
+            snprintf(why, size, "id %lld is there twice", (long long)p->id[order[i]]);
+            rc = DEM2D_EINPUT;
+        }
+    free(order);
     return rc;
 }

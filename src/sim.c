@@ -30,6 +30,21 @@ static unsigned needed_fields(const struct sim *s)
     return need;
 }
 
+/* The particles of a saved state, checked: a file is not trusted. */
+static int restore_particles(struct sim *s, const struct state_source *src)
+{
+    size_t k, n_groups = params_count(s->prm, SECTION_GROUP);
+    long long *layers = util_calloc(n_groups ? n_groups : 1, sizeof *layers);
+    char why[256];
+    int rc = layers ? particles_restore(&s->p, src) : DEM2D_ERUN;
+    for (k = 0; k < n_groups && rc == DEM2D_OK; k++)
+        layers[k] = ((const struct group_params *)params_nth(s->prm, SECTION_GROUP, k)->data)->layers;
+    if (rc == DEM2D_OK && (rc = particles_validate(&s->p, s->mt.n, n_groups, layers, why, sizeof why)) == DEM2D_EINPUT)
+        DEM2D_ERROR("the saved particles: %s", why);
+    free(layers);
+    return rc;
+}
+
 int sim_init(struct sim *s, struct params *prm, const struct state_source *restored)
 {
     const struct run_params *run = params_run(prm);
@@ -45,7 +60,7 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
         return rc;
     if ((rc = particles_enable(&s->p, needed_fields(s))) != DEM2D_OK)
         return rc;
-    rc = restored ? particles_restore(&s->p, restored) : setup_particles(&s->p, &s->contacts, &s->mt, &s->walls, prm);
+    rc = restored ? restore_particles(s, restored) : setup_particles(&s->p, &s->contacts, &s->mt, &s->walls, prm);
     if (rc != DEM2D_OK || (rc = probes_init(&s->probes, prm, &s->p, restored != NULL)) != DEM2D_OK ||
         (rc = sim_legend(s)) != DEM2D_OK)
         return rc;
@@ -299,13 +314,15 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
             return DEM2D_ERUN;
         }
         if (s->step < last && settled(s, run->stop_ratio)) {
-            /* the run ends at this step: its row, snapshot and checkpoint follow, with energies */
-            if (!logged && sim_compute_forces(s, 0.0, 0, FORCES_ENERGY | FORCES_ATTRACTIVE) != DEM2D_OK)
-                return DEM2D_ERUN;
+            /* the run ends here, or at the next step when this one computed
+             * no energies: the last step's row, snapshot and checkpoint are
+             * then of a step like any other (recomputing the forces would
+             * change the contact damping, which used the half step's velocity) */
+            last = logged ? s->step : s->step + 1;
             if (!ro->quiet)
                 fprintf(stderr, "dem2d: step %lld: the mean unbalanced force is below [run] stop_ratio = %g of the "
-                        "mean contact force; the run ends here\n", s->step, run->stop_ratio);
-            last = s->step;
+                        "mean contact force; the run ends %s\n", s->step, run->stop_ratio,
+                        logged ? "here" : "at the next step, with its energies");
         }
         /* the step loop's time ends here, before the end-of-run log row,
          * snapshot and checkpoint (as LAMMPS's loop time ends before what

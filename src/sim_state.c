@@ -55,7 +55,8 @@ int sim_restore(struct sim *s, const struct state_source *saved)
     state_free(&st);
     if (rc != DEM2D_OK)
         return rc;
-    contacts_restored(&s->contacts);
+    if ((rc = contacts_restored(&s->contacts)) != DEM2D_OK)
+        return rc;
     return neighbours_restore(&s->nb, &s->p, &s->cells, &s->mt, params_domain(s->prm));
 }
 

@@ -23,6 +23,8 @@ struct checkpoint {
     long long step;
     char *config;   /**< the resolved configuration it was written under */
     long long h;    /**< the HDF5 file (hid_t) */
+    int quiet;      /**< the state source does not print what is wrong, only keeps it in why */
+    char why[512];  /**< what the state source found wrong last */
 };
 
 /** Write the arrays of st as DIR/checkpoints/ckpt_<step>.h5 and remove all

@@ -63,7 +63,10 @@ int contacts_seed(struct contacts *c, int64_t a, int64_t b, double fs, double ks
 int contacts_state(struct contacts *c, struct state *st);
 /** Size the tables for a restore of the saved state (before contacts_state). */
 int contacts_restore_size(struct contacts *c, const struct state_source *src);
-/** After the restored arrays are read: recount the table. */
-void contacts_restored(struct contacts *c);
+/** After the restored arrays are read: recount the table and check it (a
+ * file is not trusted): pairs ordered, and at most half of the slots used,
+ * as the table keeps itself (a full table would make a lookup probe
+ * forever). DEM2D_EINPUT, reported, otherwise. */
+int contacts_restored(struct contacts *c);
 
 #endif

@@ -18,20 +18,27 @@
  * library's table, and its clean-up at exit would touch it again). */
 void h5util_init(void);
 
+/** Can n elements of size bytes be the data of a dataset of this file?
+ * (dem2d compresses nothing, so they cannot take more than the file does:
+ * a larger extent is a damaged or crafted file, never to be allocated.) */
+int h5util_fits(hid_t file, hssize_t n, size_t size);
+
 /** A UTF-8 string attribute / a scalar attribute of a native type; 0 or -1. */
 int h5util_attr_string(hid_t loc, const char *name, const char *value);
 int h5util_attr_scalar(hid_t loc, const char *name, hid_t type, const void *value);
-/** Read a scalar integer attribute; 0, or -1 when it is missing or unreadable. */
+/** Read a scalar integer attribute; 0, or -1 when it is missing, unreadable,
+ * not an integer or not a single value. */
 int h5util_read_attr_ll(hid_t loc, const char *name, long long *v);
-/** Read a string attribute as a new string (to free), NULL when missing. */
+/** Read a string attribute as a new string (to free), NULL when missing or
+ * not a single variable-length string. */
 char *h5util_read_attr_string(hid_t loc, const char *name);
 
 /** The length of the 1-D dataset at path (groups included, "a/b/c"); -1
  * when it is missing or not one-dimensional. */
 long long h5util_length(hid_t loc, const char *path);
 /** Read the 1-D dataset at path, which must hold exactly n elements of
- * mem_type's class and size; 0, or -1 on any mismatch or read error (a bad
- * checksum). */
+ * mem_type's class, size and (integers) sign; 0, or -1 on any mismatch or
+ * read error (a bad checksum). */
 int h5util_read(hid_t loc, const char *path, hid_t mem_type, size_t n, void *data);
 
 /** A new file at tmp_path (an id, negative on failure), to be finished by

@@ -114,6 +114,18 @@ int particles_order_by_id(const struct particles *p, size_t *order);
  * by index: for lists of ids outside a store, and for finding repeats. */
 int particles_sort_ids(const int64_t *id, size_t n, size_t *order);
 
+/** The largest id a particle may have (a CSV's limit too): 2^62. */
+#define PARTICLES_ID_MAX ((int64_t)1 << 62)
+
+/** Check a store filled from a file, which is not trusted: ids unique, in
+ * 0 .. PARTICLES_ID_MAX and below next_id; materials in [0, n_materials);
+ * motions free, fixed or prescribed; groups in [-1, n_groups); layers -1 or
+ * below their group's count (group_layers[g], NULL: none); radii positive;
+ * positions, velocities and spins finite. Returns DEM2D_OK, or DEM2D_EINPUT
+ * with what is wrong in why. */
+int particles_validate(const struct particles *p, size_t n_materials, size_t n_groups, const long long *group_layers,
+                       char *why, size_t size);
+
 /** Describe the store for a checkpoint: particles/<field> for every
  * field, core and enabled optional, in memory order, and particles/next_id. */
 int particles_state(struct particles *p, struct state *st);

@@ -11,6 +11,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -184,44 +185,51 @@ done:
 /* ------------------------------------------------------------ reading */
 
 /* Every dataset reads back (this checks each chunk's checksum). */
+struct verify_ctx {
+    hid_t file;
+    int bad;
+};
+
 static herr_t verify_one(hid_t obj, const char *name, const H5O_info_t *info, void *op_data)
 {
-    int *bad = op_data;
+    struct verify_ctx *v = op_data;
     hid_t d, sp, t;
     hssize_t n;
     size_t size;
-    void *buf;
+    void *buf = NULL;
     if (info->type != H5O_TYPE_DATASET)
         return 0;
     if ((d = H5Dopen2(obj, name, H5P_DEFAULT)) < 0) {
-        *bad = 1;
+        v->bad = 1;
         return 1;
     }
     sp = H5Dget_space(d);
     t = H5Dget_type(d);
     n = H5Sget_simple_extent_npoints(sp);
     size = H5Tget_size(t);
-    buf = n > 0 ? malloc((size_t)n * size) : NULL;
-    if (n < 0 || (n > 0 && (!buf || H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)))
-        *bad = 1;
+    /* an extent beyond what the file can hold is damage, not a size to allocate */
+    if (!h5util_fits(v->file, n, size))
+        v->bad = 1;
+    else if (n > 0 && (!(buf = malloc((size_t)n * size)) || H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0))
+        v->bad = 1;
     free(buf);
     H5Tclose(t);
     H5Sclose(sp);
     H5Dclose(d);
-    return *bad ? 1 : 0;
+    return v->bad ? 1 : 0;
 }
 
 static int verify(hid_t f)
 {
     long long complete = 0;
-    int bad = 0;
+    struct verify_ctx v;
     char *format = h5util_read_attr_string(f, "format");
-    if (!format || strcmp(format, FORMAT) != 0 || h5util_read_attr_ll(f, "complete", &complete) || complete != 1)
-        bad = 1;
+    v.file = f;
+    v.bad = !format || strcmp(format, FORMAT) != 0 || h5util_read_attr_ll(f, "complete", &complete) || complete != 1;
     free(format);
-    if (!bad && H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, verify_one, &bad) < 0)
-        bad = 1;
-    return bad;
+    if (!v.bad && H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, verify_one, &v) < 0)
+        v.bad = 1;
+    return v.bad;
 }
 
 /* Open and verify one file into ck; 1 if it is damaged or not a checkpoint. */
@@ -298,17 +306,20 @@ static long long source_length(void *ctx, const char *name)
 
 static int source_read(void *ctx, const struct state *live)
 {
-    const struct checkpoint *ck = ctx;
+    struct checkpoint *ck = ctx;
     size_t k;
     for (k = 0; k < live->n; k++) {
         const struct state_item *it = &live->item[k];
         if (h5util_read((hid_t)ck->h, it->name, mem_type(it->type), it->n, it->data) != 0) {
             long long have = h5util_length((hid_t)ck->h, it->name);
             if (have < 0)
-                DEM2D_ERROR("%s: %s is missing", ck->path, it->name);
+                snprintf(ck->why, sizeof ck->why, "%s is missing or not a one-dimensional array", it->name);
             else
-                DEM2D_ERROR("%s: %s does not match this run (%lld values saved, %zu here, or another type)",
-                            ck->path, it->name, have, it->n);
+                snprintf(ck->why, sizeof ck->why,
+                         "%s does not match this run (%lld values saved, %zu here, or another type)", it->name, have,
+                         it->n);
+            if (!ck->quiet)
+                DEM2D_ERROR("%s: %s", ck->path, ck->why);
             return DEM2D_EINPUT;
         }
     }

@@ -45,11 +45,34 @@ int h5util_attr_scalar(hid_t loc, const char *name, hid_t type, const void *valu
     return st < 0 ? -1 : 0;
 }
 
+/* The attribute, open, when it holds one value of that type class (a file
+ * is not trusted: an array would be read past the caller's variable). */
+static hid_t open_attr(hid_t loc, const char *name, H5T_class_t cls)
+{
+    hid_t a, sp, t;
+    int ok;
+    if (H5Aexists(loc, name) <= 0 || (a = H5Aopen(loc, name, H5P_DEFAULT)) < 0)
+        return -1;
+    sp = H5Aget_space(a);
+    t = H5Aget_type(a);
+    ok = sp >= 0 && t >= 0 && H5Sget_simple_extent_npoints(sp) == 1 && H5Tget_class(t) == cls &&
+         (cls != H5T_STRING || H5Tis_variable_str(t) > 0);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (t >= 0)
+        H5Tclose(t);
+    if (!ok) {
+        H5Aclose(a);
+        return -1;
+    }
+    return a;
+}
+
 int h5util_read_attr_ll(hid_t loc, const char *name, long long *v)
 {
-    hid_t a;
+    hid_t a = open_attr(loc, name, H5T_INTEGER);
     herr_t st;
-    if (H5Aexists(loc, name) <= 0 || (a = H5Aopen(loc, name, H5P_DEFAULT)) < 0)
+    if (a < 0)
         return -1;
     st = H5Aread(a, H5T_NATIVE_LLONG, v);
     H5Aclose(a);
@@ -60,7 +83,7 @@ char *h5util_read_attr_string(hid_t loc, const char *name)
 {
     hid_t a, t;
     char *v = NULL, *copy = NULL;
-    if (H5Aexists(loc, name) <= 0 || (a = H5Aopen(loc, name, H5P_DEFAULT)) < 0)
+    if ((a = open_attr(loc, name, H5T_STRING)) < 0)
         return NULL;
     t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, H5T_VARIABLE);
@@ -120,7 +143,8 @@ int h5util_read(hid_t loc, const char *path, hid_t mem_type, size_t n, void *dat
         /* the stored type must be the one asked for (byte order aside): no
          * silent conversion of a double into an integer or back */
         hid_t t = H5Dget_type(d);
-        err |= t < 0 || H5Tget_class(t) != H5Tget_class(mem_type) || H5Tget_size(t) != H5Tget_size(mem_type);
+        err |= t < 0 || H5Tget_class(t) != H5Tget_class(mem_type) || H5Tget_size(t) != H5Tget_size(mem_type) ||
+               (H5Tget_class(mem_type) == H5T_INTEGER && H5Tget_sign(t) != H5Tget_sign(mem_type));
         if (t >= 0)
             H5Tclose(t);
     }
@@ -225,4 +249,12 @@ int h5util_write_image(hid_t f, const char *tmp_path, const char *final_path, co
         return DEM2D_ERUN;
     }
     return publish(tmp_path, final_path, dir, what);
+}
+
+int h5util_fits(hid_t file, hssize_t n, size_t size)
+{
+    hsize_t bytes = 0;
+    if (n < 0 || size == 0 || H5Fget_filesize(file, &bytes) < 0)
+        return 0;
+    return (hsize_t)n <= bytes / size;
 }

@@ -130,6 +130,8 @@ static void origin_text(const struct setup *su, size_t i, size_t j, char *out, s
     const struct setup_source *s = &su->sources[su->source[j]];
     if (s->section)
         snprintf(out, size, "a disk of [%s]", s->section);
+    else if (su->line[j] <= 0) /* an earlier run's file: no lines */
+        snprintf(out, size, "a disk of %s", s->file);
     else if (su->source[i] == su->source[j])
         snprintf(out, size, "line %d", (int)su->line[j]);
     else
@@ -331,16 +333,22 @@ static int check_coincident(struct setup *su)
         size_t a, b;
         for (m = k + 1; m < n && c[m].x == c[k].x && c[m].y == c[k].y; m++)
             ;
-        for (a = k; a < m; a++)
-            for (b = k; b < a; b++) {
+        /* each disk is reported once, with the first earlier one it acts on;
+         * past the reported ones it is compared with the first of its centre
+         * alone, so that a million copies of one row cost no more than a sort */
+        for (a = k + 1; a < m; a++)
+            for (b = k; b < (n_bad < MAX_REPORTED ? a : k + 1); b++) {
                 size_t i = c[a].i, j = c[b].i;
                 char where[512];
-                if (!interact(su, i, j) || n_bad++ >= MAX_REPORTED)
+                if (!interact(su, i, j))
                     continue;
-                origin_text(su, i, j, where, sizeof where);
-                setup_report(su, i, NULL, "the disk at (%.17g, %.17g) has the same centre as the disk of %s: "
-                             "two disks that act on each other need a distance between them",
-                             p->x[i], p->y[i], where);
+                if (n_bad++ < MAX_REPORTED) {
+                    origin_text(su, i, j, where, sizeof where);
+                    setup_report(su, i, NULL, "the disk at (%.17g, %.17g) has the same centre as the disk of %s: "
+                                 "two disks that act on each other need a distance between them",
+                                 p->x[i], p->y[i], where);
+                }
+                break;
             }
     }
     if (n_bad > MAX_REPORTED)

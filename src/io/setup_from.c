@@ -12,6 +12,9 @@
 #include "setup_internal.h"
 
 #include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -67,12 +70,15 @@ static void earlier_free(struct earlier *e)
 }
 
 /* The error at the [particles] from key. */
-static void from_error(struct setup *su, const char *fmt, const char *a, const char *b)
+static void from_error(struct setup *su, const char *fmt, ...)
 {
     const struct param_section *ps = params_nth(su->prm, SECTION_PARTICLES, 0);
     const struct param_origin *o = params_origin(ps, "from");
     char msg[2048];
-    snprintf(msg, sizeof msg, fmt, a, b ? b : "");
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
     params_error(su->prm, o->file, o->line, ps->name, "from", "%s", msg);
 }
 
@@ -104,6 +110,7 @@ static int read_checkpoint(struct setup *su, struct checkpoint *ck, struct earli
     char *buf[3] = {NULL, NULL, NULL};
     long long cap = src.length(src.ctx, "contacts/a");
     int k, rc = particles_init(&e->store, 16);
+    ck->quiet = 1; /* what the source finds wrong is reported once, at the from key */
     if (rc == DEM2D_OK)
         rc = particles_restore(&e->store, &src);
     e->next_id = e->store.next_id;
@@ -121,7 +128,7 @@ static int read_checkpoint(struct setup *su, struct checkpoint *ck, struct earli
     for (k = 0; k < 3 && rc == DEM2D_OK; k++) {
         long long len = src.length(src.ctx, legend[k]);
         if (len < 0) {
-            from_error(su, "%s has no %s (a checkpoint of an older dem2d?)", ck->path, legend[k]);
+            snprintf(ck->why, sizeof ck->why, "%s is missing (a checkpoint of an older dem2d?)", legend[k]);
             rc = DEM2D_EINPUT;
         } else if (!(buf[k] = util_calloc((size_t)len + 1, 1)))
             rc = DEM2D_ERUN;
@@ -144,6 +151,8 @@ static int read_checkpoint(struct setup *su, struct checkpoint *ck, struct earli
     }
     if (rc == DEM2D_OK)
         rc = src.read(src.ctx, &st);
+    if (rc == DEM2D_EINPUT && ck->why[0])
+        from_error(su, "%s: %s", ck->path, ck->why); /* the source's own finding, not one reported above */
     for (k = 0; k < 3 && rc == DEM2D_OK; k++) {
         const struct state_item *it = state_find(&st, legend[k]);
         rc = split_names(buf[k], it->n, &e->names[k], &e->n_names[k]);
@@ -172,7 +181,7 @@ static int read_strings(hid_t f, const char *path, char ***out, size_t *n)
         return DEM2D_EINPUT;
     t = H5Dget_type(d);
     width = H5Tget_size(t);
-    if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) || width == 0) {
+    if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) || width == 0 || !h5util_fits(f, len, width)) {
         H5Tclose(t);
         H5Dclose(d);
         return DEM2D_EINPUT;
@@ -208,8 +217,11 @@ static int read_snapshot(struct setup *su, hid_t f, struct earlier *e)
     size_t i, m;
     int err = 0, rc;
     if (n < 0 || H5Lexists(f, "materials", H5P_DEFAULT) <= 0) {
-        from_error(su, "%s is neither a dem2d checkpoint nor a snapshot (no /particles/id or /materials)", e->path,
-                   NULL);
+        from_error(su, "%s is neither a dem2d checkpoint nor a snapshot (no /particles/id or /materials)", e->path);
+        return DEM2D_EINPUT;
+    }
+    if (!h5util_fits(f, n, sizeof(int64_t))) {
+        from_error(su, "%s: its /particles/id holds more values than the file can (a damaged file)", e->path);
         return DEM2D_EINPUT;
     }
     e->owned = 1;
@@ -234,15 +246,19 @@ static int read_snapshot(struct setup *su, hid_t f, struct earlier *e)
         for (i = 0; i < e->n; i++)
             e->group[i] = -1;
     if (err) {
-        from_error(su, "%s: its /particles cannot be read whole (damaged, or not a dem2d snapshot)", e->path, NULL);
+        from_error(su, "%s: its /particles cannot be read whole (damaged, or not a dem2d snapshot)", e->path);
         return DEM2D_EINPUT;
     }
-    e->next_id = h5util_read_attr_ll(f, "next_id", &next_id) == 0 ? (int64_t)next_id : -1;
+    if (H5Aexists(f, "next_id") > 0 && h5util_read_attr_ll(f, "next_id", &next_id) != 0) {
+        from_error(su, "%s: its attribute next_id is not one integer (a damaged file)", e->path);
+        return DEM2D_EINPUT;
+    }
+    e->next_id = (int64_t)next_id; /* -1 when it has none (older snapshots): unknown */
     if ((rc = read_strings(f, "materials/name", &e->names[0], &e->n_names[0])) != DEM2D_OK ||
         (H5Lexists(f, "groups", H5P_DEFAULT) > 0 &&
          (rc = read_strings(f, "groups/name", &e->names[1], &e->n_names[1])) != DEM2D_OK)) {
         if (rc == DEM2D_EINPUT)
-            from_error(su, "%s: its names of materials or groups cannot be read", e->path, NULL);
+            from_error(su, "%s: its names of materials or groups cannot be read", e->path);
         return rc;
     }
     return DEM2D_OK;
@@ -290,14 +306,30 @@ static int hand_over(struct setup *su, struct earlier *e, int source)
         double excess;
         memset(&ps, 0, sizeof ps);
         if (material < 0) {
-            from_error(su, material == -2 ? "%s: a particle has material index %s, beyond its materials"
-                                          : "%s: this configuration has no [material.%s] for the earlier run's disks",
-                       e->path, material == -2 ? "out of range" : e->names[0][q->material[i]]);
+            if (material == -2)
+                from_error(su, "%s: particle %lld has material index %d, beyond its materials", e->path,
+                           (long long)q->id[i], (int)q->material[i]);
+            else
+                from_error(su, "%s: this configuration has no [material.%s] for the earlier run's disks", e->path,
+                           e->names[0][q->material[i]]);
             rc = DEM2D_EINPUT;
             break;
         }
-        if (q->motion[i] < MOTION_FREE || q->motion[i] > MOTION_PRESCRIBED || q->id[i] < 0 || group == -2) {
-            from_error(su, "%s: a particle has a motion, id or group this dem2d does not know", e->path, NULL);
+        if (q->motion[i] < MOTION_FREE || q->motion[i] > MOTION_PRESCRIBED || q->id[i] < 0 ||
+            q->id[i] > PARTICLES_ID_MAX || group == -2 || !(q->radius[i] > 0) || !isfinite(q->radius[i]) ||
+            !isfinite(q->x[i] + q->y[i] + q->vx[i] + q->vy[i] + q->omega[i])) {
+            char what[128];
+            snprintf(what, sizeof what, "%lld", (long long)q->id[i]);
+            from_error(su, "%s: particle %s has a motion, id (0 .. 2^62), group, radius (> 0) or a position, velocity "
+                           "or spin (finite) that is not one dem2d writes",
+                       e->path, what);
+            rc = DEM2D_EINPUT;
+            break;
+        }
+        if (q->group[i] >= 0 && group < 0 && q->motion[i] == MOTION_PRESCRIBED) {
+            from_error(su, "%s: the earlier run's disks of group %s are prescribed, and this configuration has no "
+                           "[group.%s] to say how they move now",
+                       e->path, e->names[1][q->group[i]], e->names[1][q->group[i]]);
             rc = DEM2D_EINPUT;
             break;
         }
@@ -334,6 +366,12 @@ static int hand_over(struct setup *su, struct earlier *e, int source)
         params_hidden(su->prm, su->prm->path, n_out - 20, "disks past a wall edge");
     if (rc == DEM2D_OK && n_out)
         rc = DEM2D_EINPUT;
+    if (rc == DEM2D_OK && e->next_id > PARTICLES_ID_MAX + 1) {
+        char what[32];
+        snprintf(what, sizeof what, "%lld", (long long)e->next_id);
+        from_error(su, "%s: its id counter %s is beyond 2^62 + 1", e->path, what);
+        rc = DEM2D_EINPUT;
+    }
     if (rc == DEM2D_OK)
         particles_ids_taken(su->p, e->next_id); /* ids the earlier run removed are never used again */
     for (k = 0; k < e->n_contacts && rc == DEM2D_OK; k++) {
@@ -375,17 +413,23 @@ int setup_from(struct setup *su, const char *path)
     } else if (S_ISDIR(st.st_mode)) {
         from_error(su, "%s: no complete checkpoint in its checkpoints/ folder (name one of its snapshots to start "
                        "from that, without contact histories)",
-                   path, NULL);
+                   path);
         rc = DEM2D_EINPUT;
     } else {
         hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+        char *format = f >= 0 ? h5util_read_attr_string(f, "format") : NULL;
         if (f < 0) {
-            from_error(su, "%s: not an HDF5 file (a dem2d run directory, checkpoint or snapshot)", path, NULL);
+            from_error(su, "%s: not an HDF5 file (a dem2d run directory, checkpoint or snapshot)", path);
             rc = DEM2D_EINPUT;
-        } else {
+        } else if (format && strncmp(format, "dem2d checkpoint", 16) == 0) {
+            from_error(su, "%s: a dem2d checkpoint that is damaged, incomplete or of another version (%s)", path,
+                       format);
+            rc = DEM2D_EINPUT;
+        } else
             rc = read_snapshot(su, f, &e);
+        free(format);
+        if (f >= 0)
             H5Fclose(f);
-        }
     }
     if (rc == DEM2D_OK)
         rc = hand_over(su, &e, source);
