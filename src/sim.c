@@ -30,21 +30,6 @@ static unsigned needed_fields(const struct sim *s)
     return need;
 }
 
-/* The particles of a saved state, checked: a file is not trusted. */
-static int restore_particles(struct sim *s, const struct state_source *src)
-{
-    size_t k, n_groups = params_count(s->prm, SECTION_GROUP);
-    long long *layers = util_calloc(n_groups ? n_groups : 1, sizeof *layers);
-    char why[256];
-    int rc = layers ? particles_restore(&s->p, src) : DEM2D_ERUN;
-    for (k = 0; k < n_groups && rc == DEM2D_OK; k++)
-        layers[k] = ((const struct group_params *)params_nth(s->prm, SECTION_GROUP, k)->data)->layers;
-    if (rc == DEM2D_OK && (rc = particles_validate(&s->p, s->mt.n, n_groups, layers, why, sizeof why)) == DEM2D_EINPUT)
-        DEM2D_ERROR("the saved particles: %s", why);
-    free(layers);
-    return rc;
-}
-
 int sim_init(struct sim *s, struct params *prm, const struct state_source *restored)
 {
     const struct run_params *run = params_run(prm);
@@ -60,7 +45,7 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
         return rc;
     if ((rc = particles_enable(&s->p, needed_fields(s))) != DEM2D_OK)
         return rc;
-    rc = restored ? restore_particles(s, restored) : setup_particles(&s->p, &s->contacts, &s->mt, &s->walls, prm);
+    rc = restored ? sim_restore_particles(s, restored) : setup_particles(&s->p, &s->contacts, &s->mt, &s->walls, prm);
     if (rc != DEM2D_OK || (rc = probes_init(&s->probes, prm, &s->p, restored != NULL)) != DEM2D_OK ||
         (rc = sim_legend(s)) != DEM2D_OK)
         return rc;

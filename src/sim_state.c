@@ -5,6 +5,7 @@
 #include "dem2d/sim.h"
 
 #include <stddef.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* the step is saved as a 64-bit integer */
@@ -41,6 +42,21 @@ static int describe(struct sim *s, struct state *st, int with_particles)
 int sim_state(struct sim *s, struct state *st)
 {
     return describe(s, st, 1);
+}
+
+/* The particles of a saved state, checked: a file is not trusted. */
+int sim_restore_particles(struct sim *s, const struct state_source *src)
+{
+    size_t k, n_groups = params_count(s->prm, SECTION_GROUP);
+    long long *layers = util_calloc(n_groups ? n_groups : 1, sizeof *layers);
+    char why[256];
+    int rc = layers ? particles_restore(&s->p, src) : DEM2D_ERUN;
+    for (k = 0; k < n_groups && rc == DEM2D_OK; k++)
+        layers[k] = ((const struct group_params *)params_nth(s->prm, SECTION_GROUP, k)->data)->layers;
+    if (rc == DEM2D_OK && (rc = particles_validate(&s->p, s->mt.n, n_groups, layers, why, sizeof why)) == DEM2D_EINPUT)
+        DEM2D_ERROR("the saved particles: %s", why);
+    free(layers);
+    return rc;
 }
 
 int sim_restore(struct sim *s, const struct state_source *saved)

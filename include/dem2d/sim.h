@@ -70,6 +70,9 @@ struct sim_run_options {
  * (then sim_restore sets the rest). Problems with the input are added to
  * prm->errors (DEM2D_EINPUT). */
 int sim_init(struct sim *s, struct params *prm, const struct state_source *restored);
+/** The particles of a saved state into the empty store (sim_init), checked
+ * with particles_validate: a file is not trusted (sim_state.c). */
+int sim_restore_particles(struct sim *s, const struct state_source *src);
 /** Everything but the particles from the saved state (after sim_init with
  * it); then the neighbour lists are rebuilt as they were. */
 int sim_restore(struct sim *s, const struct state_source *saved);
