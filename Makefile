@@ -14,6 +14,8 @@ STAMPS := .make
 DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv valgrind
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 HEADLINE := configs/melt.ini
+# the tests of hostile inputs and failures, run a second time under ASan/UBSan/LSan
+HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_state.py
 HEADLINE_DIR := runs/melt
 
 .PHONY: all build build-asan run test bench deps docs clean
@@ -61,6 +63,8 @@ test: build build-asan $(VENV)/.installed
 	meson test -C $(BUILD) --print-errorlogs
 	meson test -C $(ASAN) --print-errorlogs
 	$(PY) -m pytest
+	@# the hostile-input and failure tests again on the sanitizer build (leaks included)
+	DEM2D=$(ASAN)/dem2d DEM2D_SANITIZED=1 $(PY) -m pytest -q $(HOSTILE_TESTS)
 
 bench: build $(VENV)/.installed
 	$(PY) bench/bench.py

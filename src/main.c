@@ -4,10 +4,14 @@
  * Prologue (arguments, configuration, system), loop (sim_run), epilogue.
  * Exit status: 0 success, 1 failure while running, 2 bad usage or input,
  * 128 + the signal after a clean stop on SIGINT (130) or SIGTERM (143). */
+#include <errno.h>
+#include <limits.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
@@ -157,7 +161,7 @@ static int check_resume_config(const struct checkpoint *ck, const struct params 
 }
 
 static int finish(int rc, struct options *opt, struct params *p, struct sim *s, struct output *o,
-                  struct textbuf *ini)
+                  struct textbuf *ini, struct output_lock *lock)
 {
     if (p->errors.len)
         fputs(p->errors.s, stderr);
@@ -174,6 +178,7 @@ static int finish(int rc, struct options *opt, struct params *p, struct sim *s, 
     params_free(p);
     textbuf_free(ini);
     free(opt->sets);
+    output_unlock(lock);
     return rc;
 }
 
@@ -189,20 +194,86 @@ static void memory_setup(void)
 #endif
 }
 
-/* Where and under which configuration sim_run's checkpoints go. */
+/* Where and under which configuration sim_run's checkpoints go, and the
+ * output whose log they must not get ahead of. */
 struct saver {
     const char *dir, *config;
+    struct output *out;
 };
+
+/* The step of the last log row before a checkpoint, saved with it: a
+ * resume checks that energy.csv reaches it. */
+#define LOG_STEP_ITEM "output/log_step"
 
 static int save_checkpoint(struct sim *s, void *ctx)
 {
     const struct saver *sv = ctx;
     struct state st = {0};
-    int rc = sim_state(s, &st);
+    long long log_step = -1;
+    /* the log on disk first, so that no checkpoint is ahead of it */
+    int rc = output_sync(sv->out, &log_step);
+    if (rc == DEM2D_OK)
+        rc = sim_state(s, &st);
+    if (rc == DEM2D_OK)
+        rc = state_add(&st, NULL, LOG_STEP_ITEM, STATE_I64, &log_step, 1);
     if (rc == DEM2D_OK)
         rc = checkpoint_write(&st, sv->dir, s->step, sv->config);
     state_free(&st);
     return rc;
+}
+
+/* --resume: the newest intact checkpoint that the log on disk reaches
+ * (after a power loss the log may end before the newest one's rows; the
+ * one before it then resumes without a gap in the log). */
+static int open_resumable(struct checkpoint *ck, const char *dir, long long *log_step)
+{
+    long long below = LLONG_MAX;
+    for (;;) {
+        struct state_source src;
+        struct output_log_scan sc;
+        int64_t v = -1;
+        int rc = checkpoint_open_below(ck, dir, below);
+        if (rc != DEM2D_OK) {
+            if (rc == DEM2D_EINPUT && below == LLONG_MAX)
+                DEM2D_ERROR("%s/checkpoints: no complete checkpoint to resume from (the run writes them every "
+                            "[output] checkpoint_every steps and at its end)",
+                            dir);
+            else if (rc == DEM2D_EINPUT)
+                DEM2D_ERROR("%s: no checkpoint left that energy.csv reaches; not resuming", dir);
+            return rc;
+        }
+        src = checkpoint_source(ck);
+        ck->quiet = 1;
+        if (state_read_i64(&src, LOG_STEP_ITEM, &v) != DEM2D_OK) {
+            DEM2D_ERROR("%s: %s", ck->path, ck->why);
+            return DEM2D_EINPUT;
+        }
+        ck->quiet = 0;
+        if ((rc = output_log_scan(dir, NULL, ck->step, &sc)) != DEM2D_OK)
+            return rc;
+        if (sc.last_step >= v) {
+            *log_step = v;
+            return DEM2D_OK;
+        }
+        DEM2D_WARN("%s: energy.csv ends at step %lld, before step %lld that the run had logged when it wrote "
+                   "this checkpoint (the log cut back by a power loss?); trying the checkpoint before it",
+                   ck->path, sc.last_step, (long long)v);
+        below = ck->step;
+        checkpoint_close(ck);
+    }
+}
+
+/* Before the resume reads anything: DIR is a run's directory, and no
+ * other process writes it. */
+static int lock_resume(struct output_lock *lock, const char *dir)
+{
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        DEM2D_ERROR("%s: %s; --resume takes the directory of a run", dir,
+                    errno == ENOENT ? "no such directory" : "not a directory");
+        return DEM2D_EINPUT;
+    }
+    return output_lock(lock, dir);
 }
 
 int main(int argc, char **argv)
@@ -217,12 +288,17 @@ int main(int argc, char **argv)
     struct state_source src;
     struct sim_run_options ro;
     struct saver saver;
+    struct output_lock lock = {-1};
     const char **groups = NULL;
+    long long log_step = -1;
     size_t k;
     int rc;
 
     memory_setup();
     h5util_init();
+    /* a reader of stderr that goes away (| head) must not kill the run:
+     * writes to the pipe fail instead, and progress lines are not checked */
+    signal(SIGPIPE, SIG_IGN);
     memset(&prm, 0, sizeof prm);
     memset(&sim, 0, sizeof sim);
     memset(&out, 0, sizeof out);
@@ -233,11 +309,10 @@ int main(int argc, char **argv)
         return rc;
     }
     if (opt.resume) {
-        if ((rc = checkpoint_open(&ck, opt.resume)) != DEM2D_OK) {
-            if (rc == DEM2D_EINPUT)
-                DEM2D_ERROR("%s/checkpoints: no complete checkpoint to resume from (the run writes them every "
-                            "[output] checkpoint_every steps and at its end)",
-                            opt.resume);
+        if ((rc = lock_resume(&lock, opt.resume)) != DEM2D_OK ||
+            (rc = open_resumable(&ck, opt.resume, &log_step)) != DEM2D_OK) {
+            checkpoint_close(&ck);
+            output_unlock(&lock);
             free(opt.sets);
             return rc;
         }
@@ -261,19 +336,23 @@ int main(int argc, char **argv)
             rc = sim_restore(&sim, &src);
     } else if (rc == DEM2D_OK && (rc = sim_init(&sim, &prm, NULL)) == DEM2D_OK)
         rc = sim_prepare(&sim, opt.quiet || opt.check);
+    /* a new run's directory: refused if it holds results (without
+     * --force) or another run writes there, then locked and cleared */
     if (rc == DEM2D_OK && !opt.resume)
-        rc = output_check_dir(params_output(&prm)->dir, opt.force, !opt.check);
+        rc = output_check_dir(params_output(&prm)->dir, opt.force, 0);
+    if (rc == DEM2D_OK && !opt.resume && !opt.check && (rc = output_lock(&lock, params_output(&prm)->dir)) == DEM2D_OK)
+        rc = output_check_dir(params_output(&prm)->dir, opt.force, 1);
     if (rc == DEM2D_OK && opt.check)
         fputs(ini.s, stdout);
     if (rc == DEM2D_OK && !opt.check && install_signals() != DEM2D_OK)
         rc = DEM2D_ERUN;
     if (rc != DEM2D_OK || opt.check) {
         checkpoint_close(&ck);
-        return finish(rc, &opt, &prm, &sim, &out, &ini);
+        return finish(rc, &opt, &prm, &sim, &out, &ini, &lock);
     }
     if (!(groups = util_calloc(sim.probes.n, sizeof *groups))) {
         checkpoint_close(&ck);
-        return finish(DEM2D_ERUN, &opt, &prm, &sim, &out, &ini);
+        return finish(DEM2D_ERUN, &opt, &prm, &sim, &out, &ini, &lock);
     }
     for (k = 0; k < sim.probes.n; k++)
         groups[k] = sim.probes.g[k].name;
@@ -290,10 +369,16 @@ int main(int argc, char **argv)
     run.meanings = sim.columns.meaning;
     run.n_columns = sim.columns.n;
     run.resume_step = opt.resume ? ck.step : -1;
+    run.resume_log_step = log_step;
     rc = output_open(&out, &run);
     checkpoint_close(&ck);
+    if (rc == DEM2D_EINPUT) { /* the resume's files are not resumable; nothing was changed */
+        free((void *)groups);
+        return finish(rc, &opt, &prm, &sim, &out, &ini, &lock);
+    }
     saver.dir = params_output(&prm)->dir;
     saver.config = ini.s;
+    saver.out = &out;
     ro.quiet = opt.quiet;
     ro.stop = &stop_signal;
     ro.save = save_checkpoint;
@@ -306,14 +391,14 @@ int main(int argc, char **argv)
                 "dem2d: stopped by %s at step %lld after writing a checkpoint and a snapshot; go on with\n"
                 "  dem2d --resume %s\n",
                 sig == SIGINT ? "SIGINT" : "SIGTERM", sim.step, params_output(&prm)->dir);
-        finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini);
+        finish(DEM2D_OK, &opt, &prm, &sim, &out, &ini, &lock);
         free((void *)groups);
         return 128 + sig;
     }
     if (rc != DEM2D_OK)
         DEM2D_ERROR("the run stopped at step %lld; snapshots and log rows written before it are complete",
                     sim.step);
-    rc = finish(rc, &opt, &prm, &sim, &out, &ini);
+    rc = finish(rc, &opt, &prm, &sim, &out, &ini, &lock);
     free((void *)groups);
     return rc;
 }

@@ -204,6 +204,7 @@ static int log_row(struct sim *s, struct output *o)
 {
     struct output_log_row r;
     sim_log(s);
+    r.step = s->step;
     r.values = s->values;
     return output_log(o, &r);
 }

@@ -1,6 +1,10 @@
 """Shared fixtures for the end-to-end tests of dem2d.
 
-The binary is ``$DEM2D`` if set, else ``<repo>/build/dem2d``. A missing binary
+The binary is ``$DEM2D`` if set, else ``<repo>/build/dem2d``. ``make test``
+runs the hostile-input tests a second time on the sanitizer build
+(``DEM2D=build-asan/dem2d DEM2D_SANITIZED=1``); tests that cannot run under
+AddressSanitizer (an address-space limit, timings) skip themselves there
+with ``@needs_plain_build``. A missing binary
 fails the tests that need it (it never skips them): build it first with
 ``meson setup build && meson compile -C build``.
 """
@@ -11,6 +15,13 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
+
+
+SANITIZED = bool(os.environ.get("DEM2D_SANITIZED"))
+
+#: for tests that cannot run under AddressSanitizer (RLIMIT_AS: ASan maps
+#: terabytes of shadow memory), run on the plain build only
+needs_plain_build = pytest.mark.skipif(SANITIZED, reason="RLIMIT_AS and ASan do not mix")
 
 
 def dem2d_path():

@@ -245,4 +245,4 @@ def test_resume_refuses_a_changed_physical_key(run_dem2d, tmp_path):
     res = run_dem2d(["--resume", "part", "--set", "run.steps=100"], cwd=tmp_path)
     assert res.returncode == 2 and "before the checkpoint's step 200" in res.stderr
     res = run_dem2d(["--resume", "nowhere"], cwd=tmp_path)
-    assert res.returncode == 2 and "no complete checkpoint" in res.stderr
+    assert res.returncode == 2 and "nowhere: no such directory" in res.stderr

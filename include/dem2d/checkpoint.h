@@ -36,6 +36,8 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
  * warning of the damaged ones it skipped. DEM2D_EINPUT when there is none
  * (the caller says so). */
 int checkpoint_open(struct checkpoint *ck, const char *dir);
+/** The same among the checkpoints before step below. */
+int checkpoint_open_below(struct checkpoint *ck, const char *dir, long long below);
 /** Open one checkpoint file, verified whole; DEM2D_EINPUT, silently, when
  * it is not one (damaged, incomplete or another kind of file). */
 int checkpoint_open_file(struct checkpoint *ck, const char *path);

@@ -24,6 +24,7 @@ struct output_run {
     const char *const *columns, *const *units, *const *roles, *const *meanings;
     size_t n_columns;
     long long resume_step;    /**< -1: a new run; else a resumed one, whose files keep what is up to this step */
+    long long resume_log_step; /**< a resumed run: the step of the last log row before its checkpoint (-1: none) */
 };
 
 struct output_frame {
@@ -38,6 +39,7 @@ struct output_frame {
 
 /** One row of the energy log: a value per column of output_run. */
 struct output_log_row {
+    long long step;
     const double *values;
 };
 
@@ -54,10 +56,15 @@ struct output_layers {
 struct output_backend {
     const char *name;
     size_t state_size;
+    /** A resumed run: check that its files can be resumed, changing nothing
+     * (called for every backend before any backend opens). */
+    int (*check)(void *state, const struct output_run *run);
     int (*open)(void *state, const struct output_run *run);
     int (*write_snapshot)(void *state, const struct output_run *run, const struct output_frame *f);
     int (*write_log)(void *state, const struct output_run *run, const struct output_log_row *row);
     int (*write_layers)(void *state, const struct output_run *run, const struct output_layers *rows);
+    /** Make everything written so far durable (fsync). */
+    int (*sync)(void *state);
     int (*close)(void *state);
 };
 
@@ -70,6 +77,7 @@ struct output {
     size_t n;
     const struct output_backend *backend[4];
     void *state[4];
+    long long last_log_step;  /**< the step of the last log row written (-1: none) */
 };
 
 /** Check the output directory. An existing one that holds results (any
@@ -79,16 +87,52 @@ struct output {
  * files), so that nothing of it can be taken for the new run's; other files
  * are left alone. Creates nothing. */
 int output_check_dir(const char *dir, int force, int clear);
+/** One writer per run directory: an exclusive lock on DIR/.dem2d.lock
+ * (flock; a POSIX lock where the file system has no flock), taken before
+ * anything in DIR is read for a resume or removed by --force, and held
+ * until the run ends (the process's exit releases it, a kill included).
+ * The file holds the holder's pid and host, for the message of a run
+ * refused. On a file system that locks nothing (no flock, no POSIX
+ * locks) a warning says that nothing keeps a second writer out, and the
+ * run goes on. */
+struct output_lock {
+    int fd;
+};
+/** Create dir (and its parents) and lock it: DEM2D_EINPUT, with a message
+ * naming the holder, when another process holds it. */
+int output_lock(struct output_lock *l, const char *dir);
+void output_unlock(struct output_lock *l);
+/** Whether another process holds dir's lock (with a message if so); for
+ * --check, which locks nothing. */
+int output_in_use(const char *dir);
+
 /** Create run->dir, write config.ini atomically and open the backends.
  * With run->resume_step >= 0 the directory holds a run resumed at that
- * step: what its files hold after that step is removed and writing
- * appends. The strings of run must outlive o. */
+ * step: every backend first checks that its files can be resumed
+ * (DEM2D_EINPUT, with nothing changed, when not), then what the files hold
+ * after that step is removed and writing appends. The strings of run must
+ * outlive o. */
 int output_open(struct output *o, const struct output_run *run);
 int output_snapshot(struct output *o, const struct output_frame *f);
 int output_log(struct output *o, const struct output_log_row *row);
 int output_layers(struct output *o, const struct output_layers *rows);
+/** Make every file written so far durable, before a checkpoint is
+ * published; *log_step: the step of the last log row (-1: none). */
+int output_sync(struct output *o, long long *log_step);
 /** Close every backend; safe on a zeroed or half-opened struct. */
 int output_close(struct output *o);
+
+/** What DIR/energy.csv holds: its header and complete rows, in rising
+ * steps up to a step, and what follows them (a row cut short, NUL bytes,
+ * later steps) not counted. */
+struct output_log_scan {
+    long long rows, last_step;  /**< last_step -1: no row */
+    long long bytes;            /**< of the header and those rows */
+};
+/** Scan DIR/energy.csv up to step upto; its header must be want_header
+ * (with the newline) unless NULL. DEM2D_EINPUT, with a message, when the
+ * file is missing or has no such header. */
+int output_log_scan(const char *dir, const char *want_header, long long upto, struct output_log_scan *sc);
 
 /** Write a file atomically: a temporary name beside it, fsync, rename,
  * fsync of the directory. Used by backends for small files. */

@@ -11,6 +11,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -260,6 +261,11 @@ int checkpoint_open_file(struct checkpoint *ck, const char *path)
 
 int checkpoint_open(struct checkpoint *ck, const char *dir)
 {
+    return checkpoint_open_below(ck, dir, LLONG_MAX);
+}
+
+int checkpoint_open_below(struct checkpoint *ck, const char *dir, long long below)
+{
     struct textbuf cdir = {0};
     struct ckpt_file *l = NULL;
     size_t n = 0, i;
@@ -274,6 +280,8 @@ int checkpoint_open(struct checkpoint *ck, const char *dir)
     }
     for (i = 0; i < n && rc != DEM2D_OK; i++) {
         struct textbuf path = {0};
+        if (l[i].step >= below)
+            continue;
         textbuf_printf(&path, "%s/%s", cdir.s, l[i].name);
         if (!path.s)
             break;

@@ -7,21 +7,11 @@
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "dem2d_version.h"
-
-static int exists(const char *dir, const char *name)
-{
-    struct textbuf b = {0};
-    struct stat st;
-    int r;
-    textbuf_printf(&b, "%s/%s", dir, name);
-    r = b.s && stat(b.s, &st) == 0;
-    textbuf_free(&b);
-    return r;
-}
 
 static int remove_in(const char *dir, const char *name)
 {
@@ -38,11 +28,11 @@ static int remove_in(const char *dir, const char *name)
     return rc;
 }
 
-/* What a run writes at the top of its directory (temporary names
- * included), and in its folders (by the names' prefixes). */
+/* What a run writes at the top of its directory, and in its folders (by
+ * the names' prefixes). The temporary files beside them are named
+ * ".NAME.<pid>.tmp" (unique per process); older versions' too. */
 static const char *const run_files[] = {
-    "config.ini", ".config.ini.tmp", "energy.csv", "energy.csv.resume.tmp", "energy_columns.csv",
-    ".energy_columns.csv.tmp", "probes.h5", ".probes.h5.tmp",
+    "config.ini", "energy.csv", "energy_columns.csv", "probes.h5", "energy.csv.resume.tmp",
 };
 static const struct {
     const char *folder, *prefix[2];
@@ -77,6 +67,46 @@ static int sweep_folder(const char *dir, size_t k, int clear, int *found)
     return rc;
 }
 
+static int make_dirs(const char *dir);
+
+/* A temporary file of a run at the top of its directory: ".NAME.*.tmp"
+ * for a NAME of run_files. */
+static int is_run_temporary(const char *name)
+{
+    size_t k, len = strlen(name);
+    if (name[0] != '.' || len < 5 || strcmp(name + len - 4, ".tmp") != 0)
+        return 0;
+    for (k = 0; k < N_OF(run_files); k++) {
+        size_t n = strlen(run_files[k]);
+        if (strncmp(name + 1, run_files[k], n) == 0 && name[1 + n] == '.')
+            return 1;
+    }
+    return 0;
+}
+
+/* The run's files at the top of dir: look for them (*found) or remove them. */
+static int sweep_top(const char *dir, int clear, int *found)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    size_t k;
+    int rc = DEM2D_OK;
+    if (!d) {
+        DEM2D_ERROR("%s: cannot open: %s", dir, strerror(errno));
+        return DEM2D_ERUN;
+    }
+    while ((e = readdir(d)) != NULL && rc == DEM2D_OK) {
+        int ours = is_run_temporary(e->d_name);
+        for (k = 0; k < N_OF(run_files) && !ours; k++)
+            ours = strcmp(e->d_name, run_files[k]) == 0;
+        if (ours && clear)
+            rc = remove_in(dir, e->d_name);
+        *found |= ours;
+    }
+    closedir(d);
+    return rc;
+}
+
 int output_check_dir(const char *dir, int force, int clear)
 {
     struct stat st;
@@ -88,8 +118,10 @@ int output_check_dir(const char *dir, int force, int clear)
         DEM2D_ERROR("%s: exists and is not a directory", dir);
         return DEM2D_EINPUT;
     }
-    for (k = 0; k < N_OF(run_files); k++)
-        found |= exists(dir, run_files[k]);
+    if (!clear && output_in_use(dir))
+        return DEM2D_EINPUT;
+    if (sweep_top(dir, 0, &found) != DEM2D_OK)
+        return DEM2D_ERUN;
     for (k = 0; k < N_OF(run_folders); k++)
         if (sweep_folder(dir, k, 0, &found) != DEM2D_OK)
             return DEM2D_ERUN;
@@ -106,17 +138,126 @@ int output_check_dir(const char *dir, int force, int clear)
     for (k = 0; k < N_OF(run_folders); k++)
         if (sweep_folder(dir, k, 1, &found) != DEM2D_OK)
             return DEM2D_ERUN;
-    for (k = 0; k < N_OF(run_files); k++)
-        if (remove_in(dir, run_files[k]) != DEM2D_OK)
-            return DEM2D_ERUN;
+    return sweep_top(dir, 1, &found);
+}
+
+/* ------------------------------------------------------------ the lock */
+
+#define LOCK_NAME ".dem2d.lock"
+
+/* The holder's line of the lock file ("pid PID on HOST since ..."), or "". */
+static void lock_holder(int fd, char *out, size_t size)
+{
+    ssize_t n = pread(fd, out, size - 1, 0);
+    char *nl;
+    out[n > 0 ? n : 0] = '\0';
+    if ((nl = strchr(out, '\n')) != NULL)
+        *nl = '\0';
+}
+
+static void refuse_busy(const char *dir, int fd)
+{
+    char who[256];
+    lock_holder(fd, who, sizeof who);
+    DEM2D_ERROR("%s: another dem2d is writing there (%s); one run at a time writes a directory: wait for it "
+                "to end, stop it (kill -TERM, then --resume), or choose another directory with -o",
+                dir, who[0] ? who : "its pid is not written yet");
+}
+
+/* flock, or on file systems without it (ENOLCK, ENOSYS, EOPNOTSUPP:
+ * Lustre without -o flock, some FUSE and SMB mounts) a POSIX lock; 0
+ * locked, 1 held by another process, -1 no lock possible (errno). */
+static int try_lock(int fd, int exclusive)
+{
+    struct flock fl;
+    if (flock(fd, (exclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) == 0)
+        return 0;
+    if (errno == EWOULDBLOCK)
+        return 1;
+    if (errno != ENOLCK && errno != ENOSYS && errno != EOPNOTSUPP && errno != EINVAL)
+        return -1;
+    memset(&fl, 0, sizeof fl);
+    fl.l_type = exclusive ? F_WRLCK : F_RDLCK;
+    fl.l_whence = SEEK_SET;
+    if (fcntl(fd, F_SETLK, &fl) == 0)
+        return 0;
+    return errno == EACCES || errno == EAGAIN ? 1 : -1;
+}
+
+int output_in_use(const char *dir)
+{
+    struct textbuf b = {0};
+    int fd, r;
+    textbuf_printf(&b, "%s/" LOCK_NAME, dir);
+    fd = b.s ? open(b.s, O_RDONLY | O_CLOEXEC) : -1;
+    textbuf_free(&b);
+    if (fd < 0)
+        return 0;
+    r = try_lock(fd, 0);
+    if (r == 1)
+        refuse_busy(dir, fd);
+    close(fd);
+    return r == 1;
+}
+
+int output_lock(struct output_lock *l, const char *dir)
+{
+    struct textbuf b = {0};
+    char host[128] = "";
+    int r;
+    l->fd = -1;
+    if (make_dirs(dir) != DEM2D_OK)
+        return DEM2D_ERUN;
+    textbuf_printf(&b, "%s/" LOCK_NAME, dir);
+    if (!b.s)
+        return DEM2D_ERUN;
+    l->fd = open(b.s, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (l->fd < 0) {
+        DEM2D_ERROR("%s: cannot create the lock file: %s", b.s, strerror(errno));
+        textbuf_free(&b);
+        return DEM2D_ERUN;
+    }
+    r = try_lock(l->fd, 1);
+    if (r == 1)
+        refuse_busy(dir, l->fd);
+    else if (r < 0)
+        DEM2D_WARN("%s: the file system locks no files (%s): nothing keeps a second dem2d from writing into %s "
+                   "at the same time",
+                   b.s, strerror(errno), dir);
+    textbuf_free(&b);
+    if (r == 1) {
+        output_unlock(l);
+        return DEM2D_EINPUT;
+    }
+    gethostname(host, sizeof host - 1);
+    {
+        char line[256];
+        int n = snprintf(line, sizeof line, "pid %ld on %s\n", (long)getpid(), host);
+        /* who holds it, for the message of a run refused; the lock is what counts */
+        if (ftruncate(l->fd, 0) != 0 || pwrite(l->fd, line, (size_t)n, 0) != n)
+            DEM2D_WARN("%s/" LOCK_NAME ": cannot write the pid into the lock file: %s", dir, strerror(errno));
+    }
     return DEM2D_OK;
+}
+
+void output_unlock(struct output_lock *l)
+{
+    /* the file stays: removing it would let a third process lock a new
+     * file while a second still waits on the old one */
+    if (l->fd >= 0)
+        close(l->fd);
+    l->fd = -1;
 }
 
 static int make_dirs(const char *dir)
 {
-    char *s = util_strdup(dir), *c;
+    char *s, *c;
     int rc = DEM2D_OK;
-    if (!s)
+    if (!dir[0]) {
+        DEM2D_ERROR("the output directory is an empty name");
+        return DEM2D_EINPUT;
+    }
+    if (!(s = util_strdup(dir)))
         return DEM2D_ERUN;
     for (c = s + 1;; c++) {
         if (*c == '/' || *c == '\0') {
@@ -141,7 +282,7 @@ int output_write_file_atomic(const char *dir, const char *name, const char *text
     struct textbuf tmp = {0}, fin = {0};
     FILE *f;
     int rc = DEM2D_ERUN;
-    textbuf_printf(&tmp, "%s/.%s.tmp", dir, name);
+    textbuf_printf(&tmp, "%s/.%s.%ld.tmp", dir, name, (long)getpid());
     textbuf_printf(&fin, "%s/%s", dir, name);
     if (!tmp.s || !fin.s)
         goto done;
@@ -174,25 +315,37 @@ int output_open(struct output *o, const struct output_run *run)
     size_t i;
     memset(o, 0, sizeof *o);
     o->run = *run;
+    o->last_log_step = run->resume_step >= 0 ? run->resume_log_step : -1;
     o->dir = util_strdup(run->dir);
     if (!o->dir || make_dirs(run->dir) != DEM2D_OK)
         return DEM2D_ERUN;
     o->run.dir = o->dir;
     o->run.version = DEM2D_VERSION;
-    if (output_write_file_atomic(run->dir, "config.ini", run->config_text) != DEM2D_OK)
-        return DEM2D_ERUN;
     o->backend[o->n++] = &output_hdf5_backend;
     o->backend[o->n++] = &output_csv_backend;
-    for (i = 0; i < o->n; i++) {
-        o->state[i] = util_calloc(1, o->backend[i]->state_size);
-        if (!o->state[i])
+    for (i = 0; i < o->n; i++)
+        if (!(o->state[i] = util_calloc(1, o->backend[i]->state_size)))
             return DEM2D_ERUN;
+    /* a resume changes nothing before everything it needs is there */
+    for (i = 0; i < o->n && run->resume_step >= 0; i++)
+        if (o->backend[i]->check) {
+            int rc = o->backend[i]->check(o->state[i], &o->run);
+            if (rc != DEM2D_OK)
+                return rc;
+        }
+    if (output_write_file_atomic(run->dir, "config.ini", run->config_text) != DEM2D_OK)
+        return DEM2D_ERUN;
+    for (i = 0; i < o->n; i++)
         if (o->backend[i]->open && o->backend[i]->open(o->state[i], &o->run) != DEM2D_OK) {
-            free(o->state[i]);
-            o->state[i] = NULL;
+            /* what it opened so far is closed; the later ones never opened */
+            if (o->backend[i]->close)
+                o->backend[i]->close(o->state[i]);
+            for (; i < o->n; i++) {
+                free(o->state[i]);
+                o->state[i] = NULL;
+            }
             return DEM2D_ERUN;
         }
-    }
     return DEM2D_OK;
 }
 
@@ -211,6 +364,17 @@ int output_log(struct output *o, const struct output_log_row *row)
     for (i = 0; i < o->n; i++)
         if (o->backend[i]->write_log && o->backend[i]->write_log(o->state[i], &o->run, row) != DEM2D_OK)
             return DEM2D_ERUN;
+    o->last_log_step = row->step;
+    return DEM2D_OK;
+}
+
+int output_sync(struct output *o, long long *log_step)
+{
+    size_t i;
+    for (i = 0; i < o->n; i++)
+        if (o->state[i] && o->backend[i]->sync && o->backend[i]->sync(o->state[i]) != DEM2D_OK)
+            return DEM2D_ERUN;
+    *log_step = o->last_log_step;
     return DEM2D_OK;
 }
 

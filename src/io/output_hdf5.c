@@ -62,8 +62,40 @@ static herr_t truncate_group(hid_t loc, const char *name, const H5L_info_t *info
     return err ? -1 : 0;
 }
 
+/* A resumed run: its layered-probe rows read back (into memory, where
+ * those after the resume step go), before anything changes on disk. */
+static int hdf5_check(void *state, const struct output_run *run)
+{
+    struct hdf5_state *s = state;
+    struct textbuf path = {0};
+    int rc = DEM2D_OK;
+    struct stat st;
+    textbuf_printf(&path, "%s/snapshots", run->dir);
+    if (path.s && stat(path.s, &st) == 0 && !S_ISDIR(st.st_mode)) {
+        DEM2D_ERROR("%s: is not a directory; not resuming", path.s);
+        textbuf_free(&path);
+        return DEM2D_EINPUT;
+    }
+    path.len = 0;
+    textbuf_printf(&path, "%s/probes.h5", run->dir);
+    if (!path.s)
+        return DEM2D_ERUN;
+    if (access(path.s, F_OK) == 0) {
+        long long resume = run->resume_step;
+        s->probes = h5util_open_memory(path.s);
+        if (s->probes < 0 ||
+            H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
+            DEM2D_ERROR("%s: cannot read the layered probe forces back to step %lld; not resuming", path.s,
+                        resume);
+            rc = DEM2D_EINPUT;
+        }
+    }
+    textbuf_free(&path);
+    return rc;
+}
+
 /* A resumed run: the snapshots after the resume step go (the run writes
- * them again), and so do the layered-probe rows after it. */
+ * them again). */
 static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
 {
     DIR *d = opendir(s->snap_dir);
@@ -88,17 +120,6 @@ static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
         }
     }
     closedir(d);
-    path.len = 0;
-    textbuf_printf(&path, "%s/probes.h5", run->dir);
-    if (rc == DEM2D_OK && path.s && access(path.s, F_OK) == 0) {
-        long long resume = run->resume_step;
-        s->probes = h5util_open_memory(path.s);
-        if (s->probes < 0 ||
-            H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
-            DEM2D_ERROR("%s: cannot shorten the layered probe forces to step %lld", path.s, resume);
-            rc = DEM2D_ERUN;
-        }
-    }
     textbuf_free(&path);
     return rc;
 }
@@ -446,5 +467,5 @@ static int hdf5_close(void *state)
 }
 
 const struct output_backend output_hdf5_backend = {
-    "hdf5", sizeof(struct hdf5_state), hdf5_open, hdf5_snapshot, NULL, hdf5_layers, hdf5_close,
+    "hdf5", sizeof(struct hdf5_state), hdf5_check, hdf5_open, hdf5_snapshot, NULL, hdf5_layers, NULL, hdf5_close,
 };
