@@ -2,7 +2,7 @@
 # Fuzz the configuration reader and the particle CSV reader with libFuzzer
 # under AddressSanitizer and UndefinedBehaviorSanitizer.
 #
-#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s each, targets config csv, run side by side)
+#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s each, targets config csv log, run side by side)
 #
 # Needs clang with libFuzzer and OpenMP (Debian: clang libomp-dev). Each target starts from its seed
 # corpus (tests/fuzz/corpus_TARGET, copied from configs/ and tests/data/bad/)
@@ -12,7 +12,7 @@ set -u
 cd "$(dirname "$0")/../.."
 secs=${1:-60}
 [ $# -gt 0 ] && shift
-targets=${*:-config csv}
+targets=${*:-config csv log}
 out=build-fuzz
 mkdir -p "$out"
 cflags="-std=c99 -D_POSIX_C_SOURCE=200809L -g -O1 -fno-omit-frame-pointer -fopenmp -Iinclude -I$out"
