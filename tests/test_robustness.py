@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from conftest import needs_plain_build
 from dem2d_analysis import io
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
@@ -89,6 +90,7 @@ def test_too_many_particles_is_refused_before_the_run(run_dem2d, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@needs_plain_build
 def test_more_memory_than_the_limit_is_refused(dem2d, tmp_path):
     """Under a 1.5 GiB address-space limit, a block of about 4 million disks
     (estimated at several GiB) is refused with the estimate."""
