@@ -4,6 +4,7 @@
 #define _DEFAULT_SOURCE
 #include "dem2d/util.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -116,6 +117,22 @@ void textbuf_free(struct textbuf *b)
     free(b->s);
     b->s = NULL;
     b->len = b->cap = 0;
+}
+
+enum util_number util_parse_double(const char *s, double *x)
+{
+    char *end;
+    errno = 0;
+    *x = strtod(s, &end);
+    if (end == s || *end != '\0')
+        return UTIL_NUMBER_BAD;
+    if (!isfinite(*x))
+        return UTIL_NUMBER_INFINITE;
+    /* strtod sets ERANGE on overflow (caught above) and on underflow, to a
+     * subnormal or to 0; an exact 0 ("0", "-0e5") sets nothing */
+    if ((*x != 0 && fabs(*x) < DBL_MIN) || (*x == 0 && errno == ERANGE))
+        return UTIL_NUMBER_SUBNORMAL;
+    return UTIL_NUMBER_OK;
 }
 
 void util_format_double(char *out, size_t size, double x)

@@ -167,18 +167,34 @@ struct params {
     size_t n_hidden;         /**< more problems found, counted but not shown */
 };
 
+/** Text values are at most PARAMS_MAX_TEXT characters long (a path:
+ * PATH_MAX - 1). */
+#define PARAMS_MAX_TEXT 4095
+/** Errors shown; more are counted in n_hidden. */
+#define PARAMS_MAX_SHOWN 200
+
 /** Read, override with `--set SECTION.KEY=VALUE` strings, apply defaults,
  * check every key and the cross-field rules. DEM2D_EINPUT with every
  * problem collected in p->errors; DEM2D_ERUN on memory failure. */
 int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets);
 void params_free(struct params *p);
 
-/** Record a problem "FILE:LINE: [section] key: message". */
+/** Record a problem "FILE:LINE: [section] key: message". Past
+ * PARAMS_MAX_SHOWN problems, they are only counted (n_hidden). */
 void params_error(struct params *p, const char *file, int line, const char *section,
                   const char *key, const char *fmt, ...);
 /** Count n more problems of one kind in file without showing them
  * (a line "FILE: ... and N more WHAT not shown"). */
 void params_hidden(struct params *p, const char *file, size_t n, const char *what);
+
+/** s as a message may show it: control bytes as \xNN, cut with "..." to fit
+ * size bytes (at least 8); returns out. For every text taken from input. */
+const char *params_quote(char *out, size_t size, const char *s);
+/** What keeps s from being a text value that the resolved configuration
+ * can hold and read back unchanged (a control character, a space at either
+ * end, a ';' or '#' that would start a comment, bytes that are not UTF-8, a
+ * length over PARAMS_MAX_TEXT), as a phrase; NULL when there is nothing. */
+const char *params_text_problem(const char *s, char *buf, size_t size);
 
 const struct section_desc *params_section_desc(enum section_kind kind);
 size_t params_count(const struct params *p, enum section_kind kind);
@@ -190,7 +206,8 @@ const struct output_params *params_output(const struct params *p);
 int params_is_set(const struct param_section *s, const char *key);
 const struct param_origin *params_origin(const struct param_section *s, const char *key);
 
-/** Replace the output directory (the -o option). */
+/** Replace the output directory (the -o option); DEM2D_EINPUT with an
+ * error in p when dir is empty or a text value cannot hold it. */
 int params_set_output_dir(struct params *p, const char *dir);
 
 /** The fully resolved configuration as INI text with units and help as

@@ -39,6 +39,17 @@ struct textbuf {
 void textbuf_printf(struct textbuf *b, const char *fmt, ...);
 void textbuf_free(struct textbuf *b);
 
+/** What util_parse_double found. */
+enum util_number {
+    UTIL_NUMBER_OK,         /**< a finite double: zero or normal */
+    UTIL_NUMBER_BAD,        /**< not a number, or text after it */
+    UTIL_NUMBER_INFINITE,   /**< inf, nan, or beyond the largest double */
+    UTIL_NUMBER_SUBNORMAL   /**< not zero, but below the smallest normal double (DBL_MIN): a
+                                 subnormal, or 0 after underflow; *x holds what strtod made of it */
+};
+/** The whole of s as a double (strtod, nothing after it). */
+enum util_number util_parse_double(const char *s, double *x);
+
 /** Shortest "%.{15,16,17}g" form of x that reads back to the same double. */
 void util_format_double(char *out, size_t size, double x);
 

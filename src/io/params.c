@@ -257,9 +257,17 @@ void params_error(struct params *p, const char *file, int line, const char *sect
 {
     char msg[1024];
     va_list ap;
+    int n;
+    if (p->n_errors >= PARAMS_MAX_SHOWN) {
+        /* a binary or runaway input: the first ones say what is wrong */
+        p->n_hidden++;
+        return;
+    }
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    n = vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    if (n < 0)
+        snprintf(msg, sizeof msg, "(a problem whose message cannot be formatted)");
     if (line > 0)
         textbuf_printf(&p->errors, "%s:%d: ", file, line);
     else
@@ -276,6 +284,104 @@ void params_hidden(struct params *p, const char *file, size_t n, const char *wha
 {
     textbuf_printf(&p->errors, "%s: ... and %zu more %s not shown\n", file, n, what);
     p->n_hidden += n;
+}
+
+const char *params_quote(char *out, size_t size, const char *s)
+{
+    size_t n = 0;
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        size_t need = c < 0x20 || c == 0x7f ? 4 : 1;
+        if (n + need + 4 > size) {
+            /* cut before a UTF-8 continuation byte's sequence ends, then mark the cut */
+            while (n > 0 && ((unsigned char)out[n - 1] & 0xC0) == 0x80)
+                n--;
+            if (n > 0 && ((unsigned char)out[n - 1] & 0xC0) == 0xC0)
+                n--;
+            memcpy(out + n, "...", 3);
+            n += 3;
+            break;
+        }
+        if (need == 4)
+            n += (size_t)sprintf(out + n, "\\x%02x", c);
+        else
+            out[n++] = (char)c;
+    }
+    out[n] = '\0';
+    return out;
+}
+
+/* Length of the UTF-8 sequence at s (1 to 4), 0 if it is not one. */
+static size_t utf8_length(const unsigned char *s)
+{
+    size_t n, k;
+    if (s[0] < 0x80)
+        return 1;
+    if (s[0] >= 0xC2 && s[0] <= 0xDF)
+        n = 2;
+    else if (s[0] >= 0xE0 && s[0] <= 0xEF)
+        n = 3;
+    else if (s[0] >= 0xF0 && s[0] <= 0xF4)
+        n = 4;
+    else
+        return 0;
+    for (k = 1; k < n; k++)
+        if ((s[k] & 0xC0) != 0x80)
+            return 0;
+    /* no overlong forms, surrogates or code points past U+10FFFF */
+    if ((s[0] == 0xE0 && s[1] < 0xA0) || (s[0] == 0xED && s[1] > 0x9F) || (s[0] == 0xF0 && s[1] < 0x90) ||
+        (s[0] == 0xF4 && s[1] > 0x8F))
+        return 0;
+    return n;
+}
+
+/* The resolved configuration (config.ini) is read back by this reader and
+ * by Python's configparser with inline comments (';' and '#'): both strip
+ * the spaces around a value and cut it at a ';' or '#' after a space, and
+ * neither has an escape. A value they would change is refused instead. */
+const char *params_text_problem(const char *s, char *buf, size_t size)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    size_t len = strlen(s), i;
+    static const char *const names[] = {"a NUL", "a newline", "a carriage return", "a tab"};
+    if (len > PARAMS_MAX_TEXT) {
+        snprintf(buf, size, "is %zu characters long; a text value has at most %d", len, PARAMS_MAX_TEXT);
+        return buf;
+    }
+    for (i = 0; i < len; i++) {
+        if (u[i] < 0x20 || u[i] == 0x7f) {
+            int k = u[i] == 0 ? 0 : u[i] == '\n' ? 1 : u[i] == '\r' ? 2 : u[i] == '\t' ? 3 : -1;
+            if (k >= 0)
+                snprintf(buf, size, "holds %s (character %zu): config.ini keeps a value on one line", names[k],
+                         i + 1);
+            else
+                snprintf(buf, size, "holds the control character 0x%02x (character %zu)", u[i], i + 1);
+            return buf;
+        }
+        if (u[i] >= 0x80) {
+            size_t n = utf8_length(u + i);
+            if (n == 0) {
+                snprintf(buf, size, "holds the byte 0x%02x (character %zu), which is not UTF-8 text", u[i], i + 1);
+                return buf;
+            }
+            i += n - 1;
+        }
+    }
+    if (len > 0 && (s[0] == ' ' || s[len - 1] == ' ')) {
+        snprintf(buf, size, "%s with a space, which config.ini would drop", s[0] == ' ' ? "begins" : "ends");
+        return buf;
+    }
+    if (s[0] == ';' || s[0] == '#') {
+        snprintf(buf, size, "begins with '%c', which config.ini would read as a comment", s[0]);
+        return buf;
+    }
+    for (i = 1; i < len; i++)
+        if ((s[i] == ';' || s[i] == '#') && s[i - 1] == ' ') {
+            snprintf(buf, size, "holds ' %c' (character %zu), which config.ini would read as the start of a comment",
+                     s[i], i);
+            return buf;
+        }
+    return NULL;
 }
 
 /* ------------------------------------------------------------- sections */
@@ -555,29 +661,39 @@ static int set_value(struct params *p, struct param_section *s, const struct par
     switch (k->type) {
     case PARAM_INT:
     case PARAM_REAL: {
-        char *end;
         double x;
+        char shown[96];
+        enum util_number got;
         if ((k->flags & PARAM_AUTO) && strcmp(value, "auto") == 0) {
             *(double *)field = 0.0;
             break;
         }
-        errno = 0;
-        x = strtod(value, &end);
-        if (end == value || *end != '\0') {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a number (allowed: %s)", value, allowed);
+        got = util_parse_double(value, &x);
+        params_quote(shown, sizeof shown, value);
+        if (got == UTIL_NUMBER_BAD) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a number (allowed: %s)", shown, allowed);
             return DEM2D_OK;
         }
-        if (!isfinite(x) || errno == ERANGE) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a finite number (allowed: %s)", value,
+        if (got == UTIL_NUMBER_INFINITE) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a finite number (allowed: %s)", shown,
                          allowed);
             return DEM2D_OK;
         }
+        if (got == UTIL_NUMBER_SUBNORMAL) {
+            /* no physical value of any key is that small in SI units; as a
+             * subnormal it has lost precision, and products with it are 0 */
+            params_error(p, file, line, s->name, k->key,
+                         "'%s' is below the smallest normal double 2.2250738585072014e-308 (give 0 or a "
+                         "larger value; allowed: %s)",
+                         shown, allowed);
+            return DEM2D_OK;
+        }
         if (k->type == PARAM_INT && x != floor(x)) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not an integer (allowed: %s)", value, allowed);
+            params_error(p, file, line, s->name, k->key, "'%s' is not an integer (allowed: %s)", shown, allowed);
             return DEM2D_OK;
         }
         if (x < k->min || x > k->max || ((k->flags & PARAM_MIN_OPEN) && x == k->min)) {
-            params_error(p, file, line, s->name, k->key, "%s is out of range (allowed: %s)", value, allowed);
+            params_error(p, file, line, s->name, k->key, "%s is out of range (allowed: %s)", shown, allowed);
             return DEM2D_OK;
         }
         if (k->type == PARAM_INT)
@@ -588,8 +704,10 @@ static int set_value(struct params *p, struct param_section *s, const struct par
     }
     case PARAM_BOOL: {
         int b = parse_bool(value);
+        char shown[96];
         if (b < 0) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a boolean (allowed: %s)", value, allowed);
+            params_error(p, file, line, s->name, k->key, "'%s' is not a boolean (allowed: %s)",
+                         params_quote(shown, sizeof shown, value), allowed);
             return DEM2D_OK;
         }
         *(int *)field = b;
@@ -597,17 +715,23 @@ static int set_value(struct params *p, struct param_section *s, const struct par
     }
     case PARAM_CHOICE: {
         int c = parse_choice(k->choices, value);
+        char shown[96];
         if (c < 0) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a known choice (allowed: %s)", value,
-                         allowed);
+            params_error(p, file, line, s->name, k->key, "'%s' is not a known choice (allowed: %s)",
+                         params_quote(shown, sizeof shown, value), allowed);
             return DEM2D_OK;
         }
         *(int *)field = c;
         break;
     }
     case PARAM_STRING: {
-        char *copy = util_strdup(value);
-        if (!copy)
+        char why[160], shown[96];
+        char *copy;
+        if (params_text_problem(value, why, sizeof why)) {
+            params_error(p, file, line, s->name, k->key, "'%s' %s", params_quote(shown, sizeof shown, value), why);
+            return DEM2D_OK;
+        }
+        if (!(copy = util_strdup(value)))
             return DEM2D_ERUN;
         free(*(char **)field);
         *(char **)field = copy;
@@ -1164,9 +1288,19 @@ int params_set_output_dir(struct params *p, const char *dir)
 {
     struct param_section *s = params_nth(p, SECTION_OUTPUT, 0);
     struct output_params *o = s->data;
-    char *copy = util_strdup(dir);
+    char why[160], shown[96];
+    char *copy;
     size_t k;
-    if (!copy)
+    if (dir[0] == '\0') {
+        params_error(p, "-o", 0, NULL, NULL, "an empty output directory (give a path, e.g. -o results)");
+        return DEM2D_EINPUT;
+    }
+    if (params_text_problem(dir, why, sizeof why)) {
+        params_error(p, "-o", 0, NULL, NULL, "the output directory '%s' %s", params_quote(shown, sizeof shown, dir),
+                     why);
+        return DEM2D_EINPUT;
+    }
+    if (!(copy = util_strdup(dir)))
         return DEM2D_ERUN;
     free(o->dir);
     o->dir = copy;
