@@ -1,16 +1,31 @@
 """Hostile input (issue 12): a configuration or a command line that is
-extreme or crafted is refused with exit 2, a message naming FILE:LINE (or
-the option), and no output directory. By the items of the issue:
+extreme, crafted or not text at all is refused with exit 2, a message naming
+FILE:LINE (or the option), and no output directory, in bounded time and
+memory; what is accepted reads back as it was resolved. By the items of the
+issue:
 
-3. A subnormal number is named as one (it once read "not a finite number").
-4. Text values that config.ini could not hold and read back (a comment
-   start after a space, a newline, a space at an end, ...) are refused
-   naming the character.
+3. Configurations that are not text or never end (/dev/zero, a binary
+   file, a directory, an endless pipe, a huge file), a key before the first
+   section, a section name longer than inih keeps, a subnormal number.
+4. Every key of `dem2d --reference` set to hostile or extreme values either
+   is refused or gives a resolved configuration that reads back to the same
+   text; text values that config.ini could not hold are refused naming the
+   character; lines and paths longer than inih's 200-byte line work.
 6. An empty output directory is refused.
+
+Big inputs are generated on the fly.
 """
+import concurrent.futures
+import os
+import re
+import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
+
+from dem2d_analysis import io
 
 
 BOX = """[run]
@@ -49,6 +64,36 @@ def assert_refused(res, out, *lines):
 GOOD = BOX.format(lo=0, hi=10) + "\n[particles]\nfile = p.csv\n"
 
 
+def run_fed(dem2d, args, cwd, feed, timeout=30, preexec_fn=None):
+    """Run dem2d with its stdin fed by feed(pipe) in a thread, until dem2d
+    stops reading (a broken pipe ends the feeding); stdout is dropped."""
+    proc = subprocess.Popen([str(dem2d), *args], cwd=cwd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, preexec_fn=preexec_fn)
+
+    def feeder():
+        try:
+            feed(proc.stdin)
+            proc.stdin.close()
+        except (BrokenPipeError, ValueError, OSError):
+            pass
+
+    threading.Thread(target=feeder, daemon=True).start()
+    watchdog = threading.Timer(timeout, proc.kill)
+    watchdog.start()
+    err = proc.stderr.read()
+    proc.wait()
+    watchdog.cancel()
+    assert proc.returncode != -9, f"killed after {timeout} s"
+    return subprocess.CompletedProcess(proc.args, proc.returncode, "", err.decode("utf-8", "replace"))
+
+
+def endless(chunk):
+    def feed(pipe):
+        while True:
+            pipe.write(chunk)
+    return feed
+
+
 @pytest.mark.parametrize("name, value, message", [
     ("run.dt", "1e-320", "--set:1: [run] dt: '1e-320' is below the smallest normal double 2.2250738585072014e-308 "
      "(give 0 or a larger value; allowed: a number > 0, in s, or auto)"),
@@ -63,7 +108,209 @@ def test_subnormal_numbers_are_named(run_dem2d, tmp_path, name, value, message):
     assert_refused(res, tmp_path / "out", message)
 
 
+def refused_in_time(run_dem2d, tmp_path, args, message):
+    start = time.monotonic()
+    res = run_dem2d([*args, "-o", "out"], cwd=tmp_path, timeout=20)
+    assert time.monotonic() - start < 10
+    assert_refused(res, tmp_path / "out", message)
+    assert len(res.stderr.splitlines()) <= 202   # at most 200 problems shown, then the count
+
+
+@pytest.mark.parametrize("what, message", [
+    ("/dev/zero", "/dev/zero:1: a NUL byte: this is not a text file (reading stopped)"),
+    (".", ".: is a directory, not a configuration file"),
+    ("nul.ini", "nul.ini:3: a NUL byte: this is not a text file (reading stopped)"),
+    ("ctl.ini", "ctl.ini:3: the control character 0x01 (character 5): a configuration is text"),
+    ("first.ini", "first.ini:1: steps: a key before the first [section] header"),
+    ("sec.ini", "sec.ini:12: a section name of 59 characters (at most 49)"),
+    ("huge.ini", "huge.ini:8388516: the file is larger than 16 MiB, which no configuration is (reading stopped)"),
+    ("bin.ini", "bin.ini:1: "),
+])
+def test_configurations_that_are_not_text_are_refused_at_their_line(run_dem2d, tmp_path, what, message):
+    (tmp_path / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n")
+    (tmp_path / "nul.ini").write_text(GOOD.replace("dt = 0.01", "dt = 0.01\0"))
+    (tmp_path / "ctl.ini").write_text(GOOD.replace("dt = 0.01", "dt =\x01 0.01"))
+    (tmp_path / "first.ini").write_text("steps = 3\n" + GOOD)
+    (tmp_path / "sec.ini").write_text(GOOD.replace("[material.fluid]", "[material." + "f" * 50 + "]"))
+    if what == "huge.ini":
+        with open(tmp_path / "huge.ini", "w") as f:
+            f.write(GOOD + ";\n" * (8 << 20) + "[run]\n")
+    (tmp_path / "bin.ini").write_bytes(np.random.default_rng(12).integers(0, 256, 1 << 16, dtype=np.uint8).tobytes())
+    refused_in_time(run_dem2d, tmp_path, [what], message)
+
+
+def test_an_endless_configuration_stops_at_16_mib(dem2d, tmp_path):
+    """A configuration from a pipe is fine (dem2d <(generate)); one that never
+    ends stops at 16 MiB."""
+    (tmp_path / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n")
+    res = run_fed(dem2d, ["/dev/stdin", "-o", "out", "--check"], tmp_path,
+                  lambda pipe: pipe.write(GOOD.replace("p.csv", str(tmp_path / "p.csv")).encode()))
+    assert res.returncode == 0, res.stderr
+    res = run_fed(dem2d, ["/dev/stdin", "-o", "out"], tmp_path, endless(b"; a comment\n" * 1000))
+    assert_refused(res, tmp_path / "out", "/dev/stdin:1398102: the file is larger than 16 MiB")
+
+
 # ------------------------------------------------------------ 4. read back
+
+BASE = """[run]
+steps = 2
+dt = 0.001
+
+[domain]
+xmin = 0
+xmax = 10
+ymin = 0
+ymax = 10
+wall_stiffness = 1e5
+
+[output]
+dir = out
+
+[particles]
+file = p.csv
+
+[material.fluid]
+density = 1000
+gamma = 0.039
+
+[material.grain]
+density = 2650
+attraction = false
+kn = 1e5
+
+[pair.fluid.grain]
+law = repulsive
+
+[wall.servo]
+x1 = 0
+y1 = 9
+x2 = 10
+y2 = 9
+kn = 1e5
+motion = servo
+target_stress = 10
+
+[wall.mover]
+x1 = 10
+y1 = 1
+x2 = 0
+y2 = 1
+kn = 1e5
+motion = velocity
+
+[group.g]
+motion = prescribed
+
+[particles.hex]
+generator = hex
+material = fluid
+radius = 0.2
+xmin = 1
+xmax = 3
+ymin = 2
+ymax = 4
+group = g
+
+[particles.rnd]
+generator = random
+material = grain
+radius_min = 0.1
+radius_max = 0.2
+count = 3
+xmin = 5
+xmax = 8
+ymin = 5
+ymax = 8
+
+[particles.csv]
+generator = file
+file = q.csv
+"""
+
+
+TARGETS = {"material.NAME": lambda k: "material.fluid", "pair.NAME1.NAME2": lambda k: "pair.fluid.grain",
+           "group.NAME": lambda k: "group.g",
+           "wall.NAME": lambda k: "wall.mover" if k in ("vx", "vy") else "wall.servo",
+           "particles.NAME": lambda k: ("particles.csv" if k == "file" else
+                                        "particles.rnd" if k in ("radius_min", "radius_max", "count", "max_attempts")
+                                        else "particles.hex")}
+
+
+TEXTS = ["p ;1.csv", "p #1.csv", "p\t;1.csv", ";p.csv", "#p.csv", " p.csv", "p.csv ", "p\n.csv", "p\r.csv",
+         "p\t.csv", "p\x01.csv", "p\x7f.csv", "p\udcff.csv", "\u00fc.csv", "p=1.csv", "[p].csv", "p\".csv",
+         "p;1.csv", "p:1.csv", "d/" * 100 + "q.csv"]
+
+
+NAMES = ["fluid ;x", "fl\nuid", "fluid ", "\u00fc"]
+
+
+NUMBERS = {"number": ["1e-300", "-2.2250738585072014e-308", "-0", "1e-320", "123456789.123456789"],
+           "integer": ["9223372036854775807", "-0", "4294967295", "1e15"],
+           "boolean": ["yes", "off", "1"]}
+
+
+def reference_keys(dem2d):
+    """(section pattern, key, type, choices) of every key, from --doc-config."""
+    text = subprocess.run([str(dem2d), "--doc-config"], capture_output=True, text=True, check=True).stdout
+    keys, section = [], None
+    for line in text.splitlines():
+        m = re.match(r"## `\[(.+)\]`", line)
+        if m:
+            section = m[1]
+        m = re.match(r"\| `(\w+)` \| (\w+) \| [^|]* \| [^|]* \| ([^|]*) \|", line)
+        if m and section:
+            keys.append((section, m[1], m[2], [c.strip() for c in m[3].split(",")] if m[2] == "choice" else []))
+    return keys
+
+
+def test_every_key_refuses_or_reads_back_what_it_takes(dem2d, tmp_path):
+    """For every key and hostile or extreme values: exit 2, or a resolved
+    configuration (--check) that, saved and checked again, prints the same
+    text byte for byte. Files named like the hostile texts exist, so a path
+    is refused for its name, not for being missing."""
+    keys = reference_keys(dem2d)
+    assert len(keys) > 70 and {s for s, *_ in keys} >= {"run", "domain", "output", "particles", "material.NAME",
+                                                        "pair.NAME1.NAME2", "particles.NAME", "wall.NAME",
+                                                        "group.NAME"}
+    d = tmp_path / "cfg"
+    d.mkdir()
+    (d / "c.ini").write_text(BASE)
+    (d / "p.csv").write_text("x,y,radius,material\n6,3,0.2,fluid\n")
+    (d / "q.csv").write_text("x,y,radius,material\n8,3,0.2,grain\n")
+    (d / ("d/" * 100)).mkdir(parents=True)
+    for t in TEXTS:
+        (d / t).write_text("x,y,radius,material\n6,6,0.2,fluid\n")
+    cases = []
+    for section, key, kind, choices in keys:
+        concrete = TARGETS.get(section, lambda k: section)(key)
+        values = (NAMES if key in ("material", "group") else TEXTS) if kind == "text" else \
+            choices if kind == "choice" else NUMBERS[kind]
+        cases += [(concrete, key, v) for v in values]
+
+    def one(case):
+        concrete, key, value = case
+        arg = os.fsencode(f"{concrete}.{key}={value}")
+        first = subprocess.run([str(dem2d), "c.ini", "--check", "--set", arg], cwd=d, capture_output=True,
+                               timeout=60)
+        if first.returncode == 2:
+            return None
+        if first.returncode != 0:
+            return f"{case}: exit {first.returncode}: {first.stderr.decode(errors='replace')}"
+        saved = d / f"saved_{abs(hash(case))}.ini"
+        saved.write_bytes(first.stdout)
+        again = subprocess.run([str(dem2d), saved.name, "--check"], cwd=d, capture_output=True, timeout=60)
+        saved.unlink()
+        if again.returncode != 0 or again.stdout != first.stdout:
+            return f"{case}: does not read back: exit {again.returncode}, {again.stderr.decode(errors='replace')}"
+        return "ok"
+
+    with concurrent.futures.ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(one, cases))
+    bad = [r for r in results if r not in (None, "ok")]
+    assert not bad, "\n".join(bad[:10])
+    accepted = sum(r == "ok" for r in results)
+    assert accepted > len(cases) // 4, accepted   # the test reads back a good share, not only refusals
+
 
 @pytest.mark.parametrize("args, message", [
     (["-o", "a ;b"], "-o: the output directory 'a ;b' holds ' ;' (character 2), which config.ini would read as the "
@@ -84,6 +331,25 @@ def test_values_config_ini_cannot_hold_are_refused(run_dem2d, tmp_path, args, me
     res = run_dem2d(["c.ini", *args], cwd=tmp_path, timeout=20)
     assert_refused(res, tmp_path / "output", message)
     assert not (tmp_path / "a ;b").exists() and not (tmp_path / "out ").exists()
+
+
+def test_long_paths_run_and_resume(run_dem2d, tmp_path):
+    """A particle file 300 characters deep and an output directory as long:
+    the lines are longer than inih's 200 bytes; the run resumes from its
+    config.ini."""
+    deep = tmp_path / ("folder_" + "x" * 90) / ("folder_" + "y" * 90) / ("folder_" + "z" * 90)
+    deep.mkdir(parents=True)
+    (deep / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n6.2,5,0.5,fluid\n")
+    assert len(str(deep / "p.csv")) > 300
+    out = deep / ("run_" + "r" * 100)
+    (tmp_path / "c.ini").write_text(GOOD.replace("file = p.csv", f"file = {deep / 'p.csv'}")
+                                    + f"\n[output]\ncheckpoint_every = 2\ndir = {out}\n")
+    res = run_dem2d(["c.ini", "--quiet", "--set", "run.steps=2"], cwd=tmp_path, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert f"file = {deep / 'p.csv'}" in (out / "config.ini").read_text().splitlines()
+    res = run_dem2d(["--resume", out, "--quiet", "--set", "run.steps=4"], cwd=tmp_path, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert int(io.read_energy(out)["step"][-1]) == 4
 
 
 # ------------------------------------------------------ 6. empty output

@@ -167,8 +167,11 @@ struct params {
     size_t n_hidden;         /**< more problems found, counted but not shown */
 };
 
-/** Text values are at most PARAMS_MAX_TEXT characters long (a path:
- * PATH_MAX - 1). */
+/** Limits of what the reader takes: a configuration file of at most
+ * PARAMS_MAX_BYTES, lines of at most PARAMS_MAX_LINE characters, text values
+ * of at most PARAMS_MAX_TEXT characters (a path: PATH_MAX - 1). */
+#define PARAMS_MAX_BYTES (16L << 20)
+#define PARAMS_MAX_LINE 65536
 #define PARAMS_MAX_TEXT 4095
 /** Errors shown; more are counted in n_hidden. */
 #define PARAMS_MAX_SHOWN 200

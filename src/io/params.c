@@ -8,6 +8,7 @@
  */
 #include "dem2d/params.h"
 
+#include <assert.h>
 #include <ctype.h>
 #include <errno.h>
 #include <float.h>
@@ -17,6 +18,7 @@
 #include <string.h>
 
 #include <ini.h>
+#include <sys/stat.h>
 
 #define OFF(type, field) offsetof(struct type, field)
 #define BIG 1e300
@@ -753,6 +755,15 @@ struct reader {
     int failed;       /* memory failure */
     char **bad_sections;
     size_t n_bad;
+    /* the file's lines, read here in bounded memory (inih takes lines of
+     * fewer than 200 bytes, the longest it was built for) */
+    char *buf;        /* the line being handed to inih, up to PARAMS_MAX_LINE bytes */
+    size_t cap;
+    long total;       /* bytes read so far */
+    int stopped;      /* the file is not a configuration (binary, too large): read no further */
+    int skip_section; /* the last header was bad: its keys are not reported one by one */
+    const char *value;  /* the full value of the key line handed to inih (the handler takes it) */
+    int whole;        /* 1: inih got that line whole (and found the same value) */
 };
 
 static int already_reported(struct reader *r, const char *section)
@@ -853,19 +864,31 @@ static int handle(void *user, const char *section, const char *key, const char *
     struct param_section *s;
     const struct param_key *k;
     size_t ki;
-    char sub[2][256], hint[512];
+    char sub[2][256], hint[512], shown[2][96];
     int kind;
 
     if (r->failed)
         return 1;
+    if (!r->from_set) {
+        if (r->skip_section)
+            return 1;
+        /* the reader parsed the line too; for a line inih got whole both must agree */
+        assert(r->value && (!r->whole || strcmp(value, r->value) == 0));
+        value = r->value;
+        if (section[0] == '\0') {
+            params_error(p, r->file, r->line, NULL, params_quote(shown[0], sizeof shown[0], key),
+                         "a key before the first [section] header");
+            return 1;
+        }
+    }
     s = find_section(p, section);
     if (!s) {
         kind = classify_section(section, sub);
         if (kind < 0) {
             if (!already_reported(r, section)) {
                 suggest_section(section, hint, sizeof hint);
-                params_error(p, r->file, r->from_set ? r->line : r->header_line, section, NULL, "unknown section%s",
-                             hint);
+                params_error(p, r->file, r->from_set ? r->line : r->header_line,
+                             params_quote(shown[0], sizeof shown[0], section), NULL, "unknown section%s", hint);
             }
             return 1;
         }
@@ -873,8 +896,8 @@ static int handle(void *user, const char *section, const char *key, const char *
             /* --set changes a key; a [kind.NAME] the file does not have is most likely a misspelt NAME */
             suggest_existing(p, (enum section_kind)kind, section, hint, sizeof hint);
             params_error(p, r->file, r->line, section, NULL,
-                         "unknown section: %s has no [%s]%s (--set changes keys of the sections a file has)", p->path,
-                         section, hint);
+                         "unknown section: %s has no [%s]%s (--set changes keys of the sections a file has)",
+                         params_quote(shown[1], sizeof shown[1], p->path), section, hint);
             return 1;
         }
         s = add_section(p, (enum section_kind)kind, section, sub, r->file, r->from_set ? 0 : r->header_line);
@@ -889,7 +912,8 @@ static int handle(void *user, const char *section, const char *key, const char *
     k = find_key(&sections[s->kind], key, &ki);
     if (!k) {
         suggest_key(&sections[s->kind], key, hint, sizeof hint);
-        params_error(p, r->file, r->line, section, key, "unknown key%s", hint);
+        params_error(p, r->file, r->line, section, params_quote(shown[0], sizeof shown[0], key), "unknown key%s",
+                     hint);
         return 1;
     }
     if (s->origin[ki].set && !r->from_set && s->origin[ki].file == r->file) {
@@ -907,56 +931,166 @@ static int handle(void *user, const char *section, const char *key, const char *
     return 1;
 }
 
+/* The next physical line into r->buf (without its '\n'), in bounded memory:
+ * 0 at the end of the file or where reading stopped. A NUL byte (a binary
+ * file), a line longer than PARAMS_MAX_LINE or a file larger than
+ * PARAMS_MAX_BYTES (a stream that never ends) stops the reading with an
+ * error at that line. */
+static int next_line(struct reader *r)
+{
+    size_t len = 0;
+    int c, any = 0;
+    if (r->stopped)
+        return 0;
+    if (!r->buf) {
+        r->cap = PARAMS_MAX_LINE + 1;
+        if (!(r->buf = util_calloc(r->cap, 1))) {
+            r->failed = r->stopped = 1;
+            return 0;
+        }
+    }
+    while ((c = getc(r->f)) != EOF) {
+        any = 1;
+        if (++r->total > PARAMS_MAX_BYTES) {
+            params_error(r->p, r->file, r->line + 1, NULL, NULL,
+                         "the file is larger than %ld MiB, which no configuration is (reading stopped)",
+                         PARAMS_MAX_BYTES >> 20);
+            r->stopped = 1;
+            return 0;
+        }
+        if (c == '\n')
+            break;
+        if (c == '\0') {
+            params_error(r->p, r->file, r->line + 1, NULL, NULL,
+                         "a NUL byte: this is not a text file (reading stopped)");
+            r->stopped = 1;
+            return 0;
+        }
+        if (len == PARAMS_MAX_LINE) {
+            params_error(r->p, r->file, r->line + 1, NULL, NULL, "line longer than %d characters (reading stopped)",
+                         PARAMS_MAX_LINE);
+            r->stopped = 1;
+            return 0;
+        }
+        r->buf[len++] = (char)c;
+    }
+    r->buf[len] = '\0';
+    return any;
+}
+
+/* Where inih ends a name or a value: at one of chars, or at an inline
+ * comment (';' after a space), as its ini_find_chars_or_comment does. */
+static char *find_chars_or_comment(char *s, const char *chars)
+{
+    int was_space = 0;
+    while (*s && (!chars || !strchr(chars, *s)) && !(was_space && *s == ';')) {
+        was_space = isspace((unsigned char)*s);
+        s++;
+    }
+    return s;
+}
+
+static char *rstrip(char *s, char *end)
+{
+    while (end > s && isspace((unsigned char)end[-1]))
+        *--end = '\0';
+    return s;
+}
+
 /* Hand inih one line at a time, count it, and check the line's shape so that
- * every syntax error is reported with its line, not only the first. */
+ * every syntax error is reported with its line, not only the first. The
+ * lines are read here (next_line); a key line is also split here as inih
+ * splits it, and the handler takes the value from here, so that a value
+ * may be longer than the line inih holds. inih gets the line itself when
+ * it fits, else "key=" (and still tracks the sections). */
 static char *read_line(char *str, int num, void *stream)
 {
     struct reader *r = stream;
-    char *got = fgets(str, num, r->f);
+    char *t, *end, *v, *u;
     size_t len;
-    const char *t;
-    if (!got)
+
+    r->value = NULL;
+    r->whole = 0;
+    if (!next_line(r))
         return NULL;
     r->line++;
-    len = strlen(str);
-    if (len > 0 && str[len - 1] != '\n' && !feof(r->f)) {
-        int c;
-        params_error(r->p, r->file, r->line, NULL, NULL, "line longer than %d characters", num - 2);
-        while ((c = fgetc(r->f)) != EOF && c != '\n')
-            ;
-        str[0] = '\0';
-        return str;
-    }
-    for (t = str; *t == ' ' || *t == '\t'; t++)
-        ;
+    len = strlen(r->buf);
+    for (u = r->buf; *u; u++)
+        if (((unsigned char)*u < 0x20 && *u != '\t' && !(*u == '\r' && u[1] == '\0')) || *u == 0x7f) {
+            params_error(r->p, r->file, r->line, NULL, NULL,
+                         "the control character 0x%02x (character %d): a configuration is text",
+                         (unsigned char)*u, (int)(u - r->buf) + 1);
+            str[0] = '\0';
+            return str;
+        }
+    t = r->buf;
     if (r->line == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF)
         t += 3;
-    if (*t == '\0' || *t == '\n' || *t == '\r' || *t == ';' || *t == '#')
-        return str;
-    if (t != str && !(*t == '[')) {
-        /* inih would take an indented line as the continuation of the
-         * previous value; dem2d has no multi-line values. */
-        params_error(r->p, r->file, r->line, NULL, NULL, "indented line: values cannot continue on a new line");
+    if (*t == ' ' || *t == '\t') {
+        for (; *t == ' ' || *t == '\t'; t++)
+            ;
+        if (*t != '\0' && *t != '\r' && *t != ';' && *t != '#' && *t != '[') {
+            /* inih would take an indented line as the continuation of the
+             * previous value; dem2d has no multi-line values. */
+            params_error(r->p, r->file, r->line, NULL, NULL, "indented line: values cannot continue on a new line");
+            str[0] = '\0';
+            return str;
+        }
+    }
+    if (*t == '\0' || *t == '\r' || *t == ';' || *t == '#') {
         str[0] = '\0';
         return str;
     }
     if (*t == '[') {
         r->header_line = r->line;
-        if (!strchr(t, ']')) {
+        r->skip_section = 1;
+        end = find_chars_or_comment(t + 1, "]");
+        if (*end != ']')
             params_error(r->p, r->file, r->line, NULL, NULL, "section header without ']'");
-            str[0] = '\0';
+        else if (end - (t + 1) > 49) /* inih keeps 49 characters of a section name */
+            params_error(r->p, r->file, r->line, NULL, NULL, "a section name of %d characters (at most 49)",
+                         (int)(end - (t + 1)));
+        else {
+            r->skip_section = 0;
+            snprintf(str, (size_t)num, "[%.*s]\n", (int)(end - (t + 1)), t + 1);
+            return str;
         }
+        /* inih goes on in a section of this name, whose keys are not reported */
+        snprintf(str, (size_t)num, "[!]\n");
         return str;
     }
-    if (!strchr(t, '=')) {
-        params_error(r->p, r->file, r->line, NULL, NULL, "expected 'key = value' or '[section]'");
+    end = find_chars_or_comment(t, "=:");
+    if (*end != '=') {
+        params_error(r->p, r->file, r->line, NULL, NULL,
+                     *end == ':' ? "expected 'key = value' (':' is not a separator)"
+                                 : "expected 'key = value' or '[section]'");
         str[0] = '\0';
         return str;
     }
-    if (strchr(t, ':') && strchr(t, ':') < strchr(t, '=')) {
-        /* inih also splits at ':'; dem2d allows only '=' */
-        params_error(r->p, r->file, r->line, NULL, NULL, "expected 'key = value' (':' is not a separator)");
-        str[0] = '\0';
+    v = end + 1;
+    u = find_chars_or_comment(v, NULL);
+    *u = '\0';
+    while (isspace((unsigned char)*v))
+        v++;
+    rstrip(v, u);
+    r->value = v;
+    if (len + 2 <= (size_t)num) {
+        /* the line as it was read (next_line cut the '\n'; the value's
+         * comment and spaces were cut in place) */
+        snprintf(str, (size_t)num, "%.*s=%s\n", (int)(end - r->buf), r->buf, v);
+        r->whole = 1;
+    } else {
+        *end = '\0';
+        rstrip(t, end);
+        if (strlen(t) + 3 > (size_t)num) {
+            char shown[96];
+            params_error(r->p, r->file, r->line, NULL, NULL, "unknown key '%s' (no key is that long)",
+                         params_quote(shown, sizeof shown, t));
+            str[0] = '\0';
+            r->value = NULL;
+            return str;
+        }
+        snprintf(str, (size_t)num, "%s=\n", t);
     }
     return str;
 }
@@ -1233,6 +1367,7 @@ void params_free(struct params *p)
 int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets)
 {
     struct reader r;
+    struct stat st;
     char sub[2][256];
     static const enum section_kind singletons[] = {SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT,
                                                    SECTION_PARTICLES};
@@ -1260,10 +1395,21 @@ int params_load(struct params *p, const char *path, char *const *sets, size_t n_
         params_error(p, path, 0, NULL, NULL, "cannot open: %s", strerror(errno));
         return DEM2D_EINPUT;
     }
+    /* any file that reads as text will do (a pipe: dem2d <(generate)), but
+     * a directory is not one */
+    if (fstat(fileno(r.f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        params_error(p, path, 0, NULL, NULL, "is a directory, not a configuration file");
+        fclose(r.f);
+        return DEM2D_EINPUT;
+    }
+    errno = 0;
     rc = ini_parse_stream(read_line, &r, handle, &r);
-    if (ferror(r.f))
+    if (ferror(r.f)) {
         params_error(p, path, 0, NULL, NULL, "read error: %s", strerror(errno));
+        r.stopped = 1;
+    }
     fclose(r.f);
+    free(r.buf);
     if (rc > 0 && p->n_errors == 0)
         params_error(p, path, rc, NULL, NULL, "syntax error");
     r.from_set = 1;
@@ -1275,6 +1421,8 @@ int params_load(struct params *p, const char *path, char *const *sets, size_t n_
     free(r.bad_sections);
     if (r.failed || p->errors.failed)
         return DEM2D_ERUN;
+    if (r.stopped)
+        return DEM2D_EINPUT; /* not a configuration: what it lacks says nothing */
     check_required(p);
     /* cross-field rules only on values that parsed, to avoid follow-on errors */
     if (p->n_errors == 0)
@@ -1391,7 +1539,7 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                 continue;
             textbuf_printf(out, "\n[%s]\n", s->name);
             for (k = 0; k < d->n_keys; k++) {
-                char v[1100];
+                char v[256];
                 const struct param_key *key = &d->keys[k];
                 if ((s->kind == SECTION_BLOCK &&
                      !block_uses(((const struct block_params *)s->data)->generator, key->key)) ||
@@ -1409,6 +1557,12 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                     continue;
                 }
                 key_comment(out, key);
+                if (key->type == PARAM_STRING) {
+                    /* text values in full (a path is up to PARAMS_MAX_TEXT long) */
+                    const char *text = *(char *const *)((const char *)s->data + key->offset);
+                    textbuf_printf(out, "%s = %s\n", key->key, text ? text : "");
+                    continue;
+                }
                 format_value(s, key, v, sizeof v);
                 textbuf_printf(out, "%s = %s\n", key->key, v);
             }
@@ -1473,42 +1627,43 @@ struct ini_entry {
     char *section, *key, *value;
 };
 
-/* The (section, key, value) lines of a params_write_ini text. */
+/* A copy of the n bytes at s; NULL on memory failure. */
+static char *copy_n(const char *s, size_t n)
+{
+    char *d = util_calloc(n + 1, 1);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+/* The (section, key, value) lines of a params_write_ini text, lines of any length. */
 static int ini_entries(const char *text, struct ini_entry **out, size_t *n)
 {
-    const char *s = text;
-    char section[4096] = "";
-    size_t cap = 0;
+    const char *s = text, *section = "";
+    size_t section_len = 0, cap = 0;
     *out = NULL;
     *n = 0;
     while (*s) {
-        const char *e = strchr(s, '\n');
+        const char *e = strchr(s, '\n'), *eq;
         size_t len = e ? (size_t)(e - s) : strlen(s);
-        char line[4096];
-        if (len < sizeof line) {
-            char *eq;
-            memcpy(line, s, len);
-            line[len] = '\0';
-            if (line[0] == '[' && len > 2 && line[len - 1] == ']') {
-                line[len - 1] = '\0';
-                snprintf(section, sizeof section, "%s", line + 1);
-            } else if (line[0] != ';' && line[0] != '#' && (eq = strstr(line, " = "))) {
-                struct ini_entry *q;
-                *eq = '\0';
-                if (*n == cap) {
-                    q = util_realloc(*out, cap ? 2 * cap : 64, sizeof *q);
-                    if (!q)
-                        return DEM2D_ERUN;
-                    *out = q;
-                    cap = cap ? 2 * cap : 64;
-                }
-                q = &(*out)[(*n)++];
-                q->section = util_strdup(section);
-                q->key = util_strdup(line);
-                q->value = util_strdup(eq + 3);
-                if (!q->section || !q->key || !q->value)
+        if (s[0] == '[' && len > 2 && s[len - 1] == ']') {
+            section = s + 1;
+            section_len = len - 2;
+        } else if (s[0] != ';' && s[0] != '#' && (eq = strstr(s, " = ")) && eq < s + len) {
+            struct ini_entry *q;
+            if (*n == cap) {
+                q = util_realloc(*out, cap ? 2 * cap : 64, sizeof *q);
+                if (!q)
                     return DEM2D_ERUN;
+                *out = q;
+                cap = cap ? 2 * cap : 64;
             }
+            q = &(*out)[(*n)++];
+            q->section = copy_n(section, section_len);
+            q->key = copy_n(s, (size_t)(eq - s));
+            q->value = copy_n(eq + 3, len - (size_t)(eq + 3 - s));
+            if (!q->section || !q->key || !q->value)
+                return DEM2D_ERUN;
         }
         s += len + (e ? 1 : 0);
     }
