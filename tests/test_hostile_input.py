@@ -11,6 +11,9 @@ issue:
    is refused or gives a resolved configuration that reads back to the same
    text; text values that config.ini could not hold are refused naming the
    character; lines and paths longer than inih's 200-byte line work.
+5. The resolved configuration holds absolute paths: RUN/config.ini runs
+   again from another folder with the same result; a run whose config.ini
+   has a relative path (older dem2d) still resumes.
 6. An empty output directory is refused.
 
 Big inputs are generated on the fly.
@@ -350,6 +353,50 @@ def test_long_paths_run_and_resume(run_dem2d, tmp_path):
     res = run_dem2d(["--resume", out, "--quiet", "--set", "run.steps=4"], cwd=tmp_path, timeout=60)
     assert res.returncode == 0, res.stderr
     assert int(io.read_energy(out)["step"][-1]) == 4
+
+
+# ------------------------------------------------- 5. absolute paths
+
+def test_a_runs_config_runs_again_from_another_folder(run_dem2d, tmp_path):
+    """[particles] file is relative to the config file; config.ini holds its
+    absolute path (the realpath), so RUN/config.ini runs from anywhere."""
+    (tmp_path / "case").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "case" / "c.ini").write_text(GOOD + "[particles.more]\ngenerator = file\nfile = more.csv\n")
+    (tmp_path / "case" / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n6.1,5,0.5,fluid\n")
+    (tmp_path / "case" / "more.csv").write_text("x,y,radius,material\n5,7,0.5,fluid\n")
+    res = run_dem2d(["case/c.ini", "-o", "run1", "--quiet"], cwd=tmp_path, timeout=60)
+    assert res.returncode == 0, res.stderr
+    lines = (tmp_path / "run1" / "config.ini").read_text().splitlines()
+    assert f"file = {(tmp_path / 'case' / 'p.csv').resolve()}" in lines
+    assert f"file = {(tmp_path / 'case' / 'more.csv').resolve()}" in lines
+    res = run_dem2d(["../run1/config.ini", "-o", "../run2", "--quiet"], cwd=tmp_path / "elsewhere", timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "run2" / "config.ini").read_text() == "\n".join(lines).replace("dir = run1", "dir = ../run2") + "\n"
+    a = io.read_snapshot(io.list_snapshots(tmp_path / "run1")[-1]).particles
+    b = io.read_snapshot(io.list_snapshots(tmp_path / "run2")[-1]).particles
+    for field in ("id", "x", "y", "vx", "vy"):
+        np.testing.assert_array_equal(a[field], b[field])
+
+
+def test_a_run_with_a_relative_path_in_its_config_still_resumes(run_dem2d, tmp_path):
+    """Runs before this change wrote [particles] file as given; a resumed
+    run reads its particles from the checkpoint, so the path may differ."""
+    import h5py
+    (tmp_path / "c.ini").write_text(GOOD + "[output]\ncheckpoint_every = 2\n")
+    (tmp_path / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n6.1,5,0.5,fluid\n")
+    res = run_dem2d(["c.ini", "-o", "run", "--quiet", "--set", "run.steps=2"], cwd=tmp_path, timeout=60)
+    assert res.returncode == 0, res.stderr
+    absolute = f"file = {(tmp_path / 'p.csv').resolve()}"
+    text = (tmp_path / "run" / "config.ini").read_text()
+    assert absolute in text.splitlines()
+    (tmp_path / "run" / "config.ini").write_text(text.replace(absolute, "file = p.csv"))
+    for ck in (tmp_path / "run" / "checkpoints").glob("*.h5"):
+        with h5py.File(ck, "r+") as f:
+            f.attrs["config"] = f.attrs["config"].replace(absolute, "file = p.csv")
+    res = run_dem2d(["--resume", "run", "--set", "run.steps=4"], cwd=tmp_path, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert any(line.startswith("  particles.file (p.csv -> /") for line in res.stderr.splitlines()), res.stderr
 
 
 # ------------------------------------------------------ 6. empty output

@@ -18,6 +18,8 @@ enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE 
 #define PARAM_MIN_OPEN 4u   /**< the minimum itself is not allowed */
 #define PARAM_AUTO 8u       /**< the word "auto" is allowed and stored as 0 */
 #define PARAM_RESUME_SAFE 16u /**< may differ when a run is resumed (run length, output intervals) */
+#define PARAM_PATH 32u      /**< a path relative to the config file's folder; the resolved
+                                 configuration holds it absolute (params_write_ini) */
 
 struct param_key {
     const char *key;
@@ -153,6 +155,8 @@ struct param_section {
     char *sub[2];       /**< the NAME parts */
     void *data;         /**< struct run_params, ... */
     struct param_origin *origin;  /**< one per key of the kind */
+    char **resolved;    /**< one per key: the absolute path a path key names (what the resolved
+                             configuration writes), NULL for the other keys and unset paths */
     const char *file;
     int line;           /**< line of the header, 0 if not in the file */
 };

@@ -6,6 +6,8 @@
  * counts the lines it hands to inih; the handler runs right after inih has
  * read the line it reports, so the count is that key's line.
  */
+/* realpath(): POSIX, but glibc declares it only for X/Open */
+#define _XOPEN_SOURCE 700
 #include "dem2d/params.h"
 
 #include <assert.h>
@@ -19,6 +21,7 @@
 
 #include <ini.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #define OFF(type, field) offsetof(struct type, field)
 #define BIG 1e300
@@ -82,15 +85,22 @@ static const struct param_key output_keys[] = {
      "snapshot format"},
 };
 
+/* the help of a PARAM_PATH key; a resumed run reads its particles from the
+ * checkpoint, so the key may differ then (a run's config.ini from before
+ * the paths were absolute resumes) */
+#define PATH_NOTE                                                                                          \
+    "; the resolved configuration (config.ini, --check) holds its absolute path, the file's realpath when it " \
+    "exists, so that it runs again from any folder; a resumed run does not read it"
+
 static const struct param_key particles_keys[] = {
-    {"from", PARAM_STRING, OFF(particles_params, from), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+    {"from", PARAM_STRING, OFF(particles_params, from), NULL, 0, 0, PARAM_OPTIONAL | PARAM_PATH | PARAM_RESUME_SAFE, "", NULL,
      "start from the particles of an earlier run: its directory (its newest complete checkpoint: positions, "
      "velocities, spins, radii, ids, materials, groups, motions and the contact histories), one of its "
      "checkpoints/ckpt_*.h5, or one of its snapshots/snap_*.h5 (the same without contact histories); relative "
-     "to the config file; this run's own physics, walls and groups apply (see docs/model.md)"},
-    {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "to the config file" PATH_NOTE "; this run's own physics, walls and groups apply (see docs/model.md)"},
+    {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL | PARAM_PATH | PARAM_RESUME_SAFE, "", NULL,
      "particle CSV (header x,y,radius,material[,vx,vy,omega,motion,group,id]; ids, when given, are unique "
-     "whole numbers), relative to the config file"},
+     "whole numbers), relative to the config file" PATH_NOTE},
     {"edge_tolerance", PARAM_REAL, OFF(particles_params, edge_tolerance), "0.1", 0, 1, 0, "1", NULL,
      "a disk read from a file or an earlier run may reach past a wall edge of the domain by up to this fraction "
      "of its radius (a settled pack presses into its floor); one beyond it is an error that says by how much"},
@@ -190,8 +200,8 @@ static const struct param_key block_keys[] = {
      "hex|random|file", "hex lattice, random non-overlapping fill, or a particle CSV"},
     {"material", PARAM_STRING, OFF(block_params, material), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
      "material name (hex, random)"},
-    {"file", PARAM_STRING, OFF(block_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
-     "particle CSV, relative to the config file (file)"},
+    {"file", PARAM_STRING, OFF(block_params, file), NULL, 0, 0, PARAM_OPTIONAL | PARAM_PATH | PARAM_RESUME_SAFE, "", NULL,
+     "particle CSV, relative to the config file (file)" PATH_NOTE},
     {"xmin", PARAM_REAL, OFF(block_params, xmin), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
      "region left edge (default: the domain's)"},
     {"xmax", PARAM_REAL, OFF(block_params, xmax), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
@@ -461,6 +471,10 @@ static void section_free(struct param_section *s)
         for (k = 0; k < sections[s->kind].n_keys; k++)
             if (sections[s->kind].keys[k].type == PARAM_STRING)
                 free(*(char **)((char *)s->data + sections[s->kind].keys[k].offset));
+    if (s->resolved)
+        for (k = 0; k < sections[s->kind].n_keys; k++)
+            free(s->resolved[k]);
+    free(s->resolved);
     free(s->data);
     free(s->origin);
     free(s->name);
@@ -1352,6 +1366,82 @@ static void validate(struct params *p)
     }
 }
 
+/* The absolute form of a path key's value v: the realpath of the file it
+ * names (relative to the config file's folder) when there is one, else that
+ * path made absolute from the working directory as it stands. The same
+ * value resolves the same way again, which --resume relies on (its
+ * configuration is compared with the checkpoint's as text). NULL on memory
+ * failure. */
+static char *absolute_path(const char *base_dir, const char *v)
+{
+    struct textbuf t = {0};
+    char *real, *cwd = NULL;
+    size_t size = 256;
+    textbuf_printf(&t, "%s%s", v[0] == '/' ? "" : base_dir, v);
+    if (t.failed)
+        return NULL;
+    if ((real = realpath(t.s, NULL)) != NULL) {
+        char *copy = util_strdup(real);
+        free(real);
+        textbuf_free(&t);
+        return copy;
+    }
+    if (t.s[0] == '/')
+        return t.s;
+    for (;;) {
+        char *q = util_realloc(cwd, size, 1);
+        if (!q) {
+            free(cwd);
+            textbuf_free(&t);
+            return NULL;
+        }
+        cwd = q;
+        if (getcwd(cwd, size))
+            break;
+        if (errno != ERANGE) {
+            /* no working directory to name: the path stays as it is */
+            free(cwd);
+            return t.s;
+        }
+        size *= 2;
+    }
+    {
+        struct textbuf a = {0};
+        textbuf_printf(&a, "%s%s%s", cwd, cwd[strlen(cwd) - 1] == '/' ? "" : "/", t.s);
+        free(cwd);
+        textbuf_free(&t);
+        return a.failed ? NULL : a.s;
+    }
+}
+
+/* Each path key given gets its absolute form, which the resolved
+ * configuration writes; one it could not read back is an error. */
+static int resolve_paths(struct params *p)
+{
+    size_t i, k;
+    for (i = 0; i < p->n_sections; i++) {
+        struct param_section *s = &p->sections[i];
+        const struct section_desc *d = &sections[s->kind];
+        for (k = 0; k < d->n_keys; k++) {
+            const char *v;
+            char why[160], shown[96];
+            if (!(d->keys[k].flags & PARAM_PATH) || !s->origin[k].set ||
+                !(v = *(char *const *)((const char *)s->data + d->keys[k].offset)))
+                continue;
+            if (!s->resolved && !(s->resolved = util_calloc(d->n_keys, sizeof *s->resolved)))
+                return DEM2D_ERUN;
+            free(s->resolved[k]);
+            if (!(s->resolved[k] = absolute_path(p->base_dir, v)))
+                return DEM2D_ERUN;
+            if (params_text_problem(s->resolved[k], why, sizeof why))
+                params_error(p, s->origin[k].file, s->origin[k].line, s->name, d->keys[k].key,
+                             "its absolute path '%s' %s; rename or move it",
+                             params_quote(shown, sizeof shown, s->resolved[k]), why);
+        }
+    }
+    return DEM2D_OK;
+}
+
 void params_free(struct params *p)
 {
     size_t i;
@@ -1427,6 +1517,8 @@ int params_load(struct params *p, const char *path, char *const *sets, size_t n_
     /* cross-field rules only on values that parsed, to avoid follow-on errors */
     if (p->n_errors == 0)
         validate(p);
+    if (p->n_errors == 0 && resolve_paths(p) != DEM2D_OK)
+        return DEM2D_ERUN;
     if (p->errors.failed)
         return DEM2D_ERUN;
     return p->n_errors ? DEM2D_EINPUT : DEM2D_OK;
@@ -1559,7 +1651,8 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                 key_comment(out, key);
                 if (key->type == PARAM_STRING) {
                     /* text values in full (a path is up to PARAMS_MAX_TEXT long) */
-                    const char *text = *(char *const *)((const char *)s->data + key->offset);
+                    const char *text = s->resolved && s->resolved[k] ? s->resolved[k]
+                                                                     : *(char *const *)((const char *)s->data + key->offset);
                     textbuf_printf(out, "%s = %s\n", key->key, text ? text : "");
                     continue;
                 }
