@@ -1,12 +1,13 @@
-"""Hostile input (issue 12): a configuration or a command line that is
-extreme, crafted or not text at all is refused with exit 2, a message naming
-FILE:LINE (or the option), and no output directory, in bounded time and
-memory; what is accepted reads back as it was resolved. By the items of the
-issue:
+"""Hostile input (issue 12): a configuration, a particle CSV or a command
+line that is extreme, crafted or not text at all is refused with exit 2, a
+message naming FILE:LINE (or the option), and no output directory, in
+bounded time and memory; what is accepted runs again as it was resolved.
+By the items of the issue:
 
-3. Configurations that are not text or never end (/dev/zero, a binary
-   file, a directory, an endless pipe, a huge file), a key before the first
-   section, a section name longer than inih keeps, a subnormal number.
+3. Files that are not text or never end (/dev/zero, a binary file, a
+   directory, an endless pipe, a 1 MiB row, a huge file), a key before the
+   first section, a section name longer than inih keeps, a subnormal
+   number, a CSV with a byte order mark, messages of long or binary fields.
 4. Every key of `dem2d --reference` set to hostile or extreme values either
    is refused or gives a resolved configuration that reads back to the same
    text; text values that config.ini could not hold are refused naming the
@@ -16,14 +17,17 @@ issue:
    has a relative path (older dem2d) still resumes.
 6. An empty output directory is refused.
 
-Big inputs are generated on the fly.
+Big inputs are generated on the fly. The address-space limits apply to the
+plain build only (AddressSanitizer cannot run under RLIMIT_AS).
 """
 import concurrent.futures
 import os
 import re
+import resource
 import subprocess
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -51,6 +55,12 @@ density = 2650
 attraction = false
 kn = 1e5
 """
+
+
+@pytest.fixture(scope="module")
+def asan(dem2d):
+    """Whether the binary under test is built with AddressSanitizer."""
+    return b"__asan_init" in Path(dem2d).read_bytes()
 
 
 def assert_refused(res, out, *lines):
@@ -142,6 +152,17 @@ def test_configurations_that_are_not_text_are_refused_at_their_line(run_dem2d, t
     refused_in_time(run_dem2d, tmp_path, [what], message)
 
 
+@pytest.mark.parametrize("what, message", [
+    ("/dev/zero", "/dev/zero:1: a NUL byte: this is not a text file (reading stopped)"),
+    ("/", "/: is a directory, not a particle file"),
+    ("long.csv", "long.csv:2: line longer than 1 MiB, which no row is (reading stopped)"),
+])
+def test_particle_files_that_are_not_text_are_refused_at_their_line(run_dem2d, tmp_path, what, message):
+    (tmp_path / "c.ini").write_text(GOOD)
+    (tmp_path / "long.csv").write_text("x,y,radius,material\n5,5,0.5," + " " * (1 << 20) + "fluid\n")
+    refused_in_time(run_dem2d, tmp_path, ["c.ini", "--set", f"particles.file={what}"], message)
+
+
 def test_an_endless_configuration_stops_at_16_mib(dem2d, tmp_path):
     """A configuration from a pipe is fine (dem2d <(generate)); one that never
     ends stops at 16 MiB."""
@@ -151,6 +172,62 @@ def test_an_endless_configuration_stops_at_16_mib(dem2d, tmp_path):
     assert res.returncode == 0, res.stderr
     res = run_fed(dem2d, ["/dev/stdin", "-o", "out"], tmp_path, endless(b"; a comment\n" * 1000))
     assert_refused(res, tmp_path / "out", "/dev/stdin:1398102: the file is larger than 16 MiB")
+
+
+def test_endless_particle_streams_stop_in_bounded_time(dem2d, tmp_path):
+    """A particle file that streams bad rows stops after 100000 of them; a
+    row that never ends at 1 MiB."""
+    (tmp_path / "c.ini").write_text(GOOD)
+
+    def bad_rows(pipe):
+        pipe.write(b"x,y,radius,material\n")
+        endless(b"5,5,-1,fluid\n" * 1000)(pipe)
+    res = run_fed(dem2d, ["c.ini", "-o", "out", "--set", "particles.file=/dev/stdin"], tmp_path, bad_rows)
+    assert_refused(res, tmp_path / "out", "/dev/stdin:2: radius: -1 is not positive",
+                   "/dev/stdin:100002: 100000 bad rows (reading stopped)",
+                   "/dev/stdin: ... and 99980 more bad rows not shown")
+    res = run_fed(dem2d, ["c.ini", "-o", "out", "--set", "particles.file=/dev/stdin"], tmp_path,
+                  lambda pipe: (pipe.write(b"x,y,radius,material\n5,5,0.5,"), endless(b" " * 65536)(pipe)))
+    assert_refused(res, tmp_path / "out", "/dev/stdin:2: line longer than 1 MiB, which no row is (reading stopped)")
+
+
+def test_an_endless_stream_of_rows_stops_at_the_memory_limit(dem2d, tmp_path, asan):
+    if asan:
+        pytest.skip("AddressSanitizer cannot run under RLIMIT_AS")
+    (tmp_path / "c.ini").write_text(BOX.format(lo=0, hi=1e9) + "[particles]\nfile = /dev/stdin\n")
+
+    def feed(pipe):
+        pipe.write(b"x,y,radius,material\n")
+        i = 0
+        while True:
+            pipe.write("".join(f"{i + k + 1},5,0.5,fluid\n" for k in range(10000)).encode())
+            i += 10000
+
+    def limited():
+        resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))
+
+    res = run_fed(dem2d, ["c.ini", "-o", "out"], tmp_path, feed, timeout=60, preexec_fn=limited)
+    assert_refused(res, tmp_path / "out", "more rows than the memory available (1 GiB) holds as particles "
+                   "(reading stopped)")
+
+
+def test_a_csv_with_a_byte_order_mark_is_read(run_dem2d, tmp_path):
+    (tmp_path / "c.ini").write_text(GOOD)
+    (tmp_path / "p.csv").write_bytes("\ufeffx,y,radius,material\n5,5,0.5,fluid\n".encode())
+    res = run_dem2d(["c.ini", "--check"], cwd=tmp_path, timeout=20)
+    assert res.returncode == 0, res.stderr
+
+
+def test_messages_cut_long_input_short(run_dem2d, tmp_path):
+    """A field of almost 1 MiB in a message is cut (the message formatter
+    once met a 2^31-character row), and control bytes are shown escaped."""
+    (tmp_path / "c.ini").write_text(GOOD)
+    (tmp_path / "p.csv").write_text("x,y,radius,material\n5,5,0.5," + "f" * 1_000_000 + "\n"
+                                    "6,6,0.5,flu\x02id\n")
+    res = run_dem2d(["c.ini", "-o", "out"], cwd=tmp_path, timeout=20)
+    assert_refused(res, tmp_path / "out", "p.csv:2: material: unknown material 'fffff", "...'",
+                   r"p.csv:3: material: unknown material 'flu\x02id'")
+    assert max(len(line) for line in res.stderr.splitlines()) < 200
 
 
 # ------------------------------------------------------------ 4. read back

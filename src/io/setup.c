@@ -157,9 +157,7 @@ static double block_estimate(struct setup *su, const struct param_section *ps)
     return path && stat(path, &st) == 0 ? (double)st.st_size / 16.0 : 0.0;
 }
 
-/* Memory this machine can give the run [bytes]: what the kernel reports
- * available, or the address-space limit if lower. */
-static double memory_available(void)
+double setup_memory_available(void)
 {
     double avail = INFINITY;
     struct rlimit rl;
@@ -202,8 +200,8 @@ static int check_resources(struct setup *su)
     for (k = 0; k < p->n; k++)
         rmax = p->radius[k] > rmax ? p->radius[k] : rmax;
     reach = 2.0 * rmax * su->mt->max_cutoff_factor * 1.3;
-    bytes = n * (200.0 + 2.0 * 4.0 * 0.5 * DEM2D_PI * reach * reach * (area > 0 ? n / area : 0.0));
-    avail = memory_available();
+    bytes = n * (SETUP_BYTES_PER_DISK + 2.0 * 4.0 * 0.5 * DEM2D_PI * reach * reach * (area > 0 ? n / area : 0.0));
+    avail = setup_memory_available();
     if (n > (double)NEIGHBOURS_MAX_PARTICLES || bytes > avail) {
         const struct param_section *ps = nb ? params_nth(prm, SECTION_BLOCK, 0) : params_nth(prm, SECTION_RUN, 0);
         char extra[128] = "";

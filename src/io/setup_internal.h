@@ -45,6 +45,12 @@ int setup_add(struct setup *su, const struct particle_spec *s, int source, int l
 /** Report a problem of particle i at its source: "FILE:LINE: [section] key: message". */
 void setup_report(struct setup *su, size_t i, const char *key, const char *fmt, ...);
 
+/** Memory this machine can give the run [bytes]: what the kernel reports
+ * available, or the address-space limit if lower. */
+double setup_memory_available(void);
+/** A disk's fields and set-up records, about [bytes]. */
+#define SETUP_BYTES_PER_DISK 200.0
+
 /** The particle CSV at path (a source of its own). */
 int setup_read_csv(struct setup *su, const char *path);
 /** One [particles.NAME] block. */
