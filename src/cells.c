@@ -44,6 +44,9 @@ int cells_build(struct cells *c, const struct particles *p, const struct domain_
     nyd = floor(c->ly / range);
     nxd = nxd < 1 ? 1 : nxd;
     nyd = nyd < 1 ? 1 : nyd;
+    /* a box too wide for its range (the set-up refuses it) must not halve forever */
+    nxd = isfinite(nxd) ? nxd : (double)max_cells;
+    nyd = isfinite(nyd) ? nyd : (double)max_cells;
     /* a sparse system needs no more cells than a few per particle */
     while (nxd * nyd > (double)max_cells) {
         nxd = nxd > 1 ? floor(nxd / 2) : 1;

@@ -4,6 +4,9 @@ message naming FILE:LINE (or the option), and no output directory, in
 bounded time and memory; what is accepted runs again as it was resolved.
 By the items of the issue:
 
+1. Disks off any physical scale (radius 1e300 or 1e-300 m, density 1e300,
+   a stiffness whose contact of two overflows, a box of 1e300 m over disks
+   of 1e-150 m) are refused at the set-up, naming the CSV row or block.
 3. Files that are not text or never end (/dev/zero, a binary file, a
    directory, an endless pipe, a 1 MiB row, a huge file), a key before the
    first section, a section name longer than inih keeps, a subnormal
@@ -63,6 +66,12 @@ def asan(dem2d):
     return b"__asan_init" in Path(dem2d).read_bytes()
 
 
+def write_case(d, csv_rows, lo=0, hi=10, extra=""):
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "p.csv").write_text("x,y,radius,material\n" + csv_rows)
+    (d / "c.ini").write_text(BOX.format(lo=lo, hi=hi) + extra + "\n[particles]\nfile = p.csv\n")
+
+
 def assert_refused(res, out, *lines):
     got = res.stderr.splitlines()
     for want in lines:
@@ -70,6 +79,50 @@ def assert_refused(res, out, *lines):
     assert res.returncode == 2, res.stderr
     assert got[-1].startswith("dem2d: ") and "nothing was run" in got[-1], res.stderr
     assert not out.exists(), "an output directory was created for bad input"
+
+
+# ------------------------------------------------------------ 1. scales
+
+HUGE = dict(lo=-1e300, hi=1e300)
+
+
+@pytest.mark.parametrize("mode", ["run", "check"])
+@pytest.mark.parametrize("rows, box, extra, message", [
+    ("0,0,1e300,fluid\n", HUGE, "", "p.csv:2: the disk of radius 1e+300 m (material fluid) has a mass of inf kg"),
+    ("5,5,1e-300,fluid\n", {}, "", "p.csv:2: the disk of radius 1e-300 m (material fluid) has a mass of 0 kg"),
+    ("0,0,1000,fluid\n", HUGE, "[material.fluid]\n", "has a moment of inertia of inf kg m^2"),
+    ("5,5,0.5,grain\n", {}, "", "has a normal stiffness of 1e+200 N/m (kn), beyond what a contact of two computes"),
+    ("5,5,0.5,fluid\n", {}, "", "has a normal stiffness of 1.68e+302 N/m (stiffness_factor * 42 gamma"),
+    ("0,0,1e-150,fluid\n3,3,1e-150,fluid\n", HUGE, "",
+     "p.csv:2: the domain (2e+300 x 2e+300 m) over the diameter of this disk (2e-150 m) is more cells than a double"),
+])
+def test_disks_off_scale_are_refused_at_their_row(run_dem2d, tmp_path, mode, rows, box, extra, message):
+    write_case(tmp_path, rows, **box)
+    sets = {"inertia": ["--set", "material.fluid.density=1e300"],
+            "1e+200": ["--set", "material.grain.kn=1e200"],
+            "1.68e+302": ["--set", "material.fluid.gamma=1e300"],
+            "cells": ["--set", "material.fluid.density=1e300"]}
+    args = next((v for k, v in sets.items() if k in message), [])
+    res = run_dem2d(["c.ini", "-o", "out", *args] + (["--check"] if mode == "check" else []), cwd=tmp_path,
+                    timeout=20)
+    assert_refused(res, tmp_path / "out", message)
+
+
+def test_a_block_off_scale_is_named_by_its_section(run_dem2d, tmp_path):
+    write_case(tmp_path, "5,5,0.5,fluid\n", extra="[particles.dust]\ngenerator = random\nmaterial = fluid\n"
+               "radius_min = 1e-200\nradius_max = 1e-200\ncount = 2\n")
+    res = run_dem2d(["c.ini", "-o", "out"], cwd=tmp_path, timeout=20)
+    assert_refused(res, tmp_path / "out", "c.ini:20: [particles.dust] the disk of radius 1e-200 m (material fluid) "
+                   "has a mass of 0 kg")
+
+
+def test_physical_extremes_still_run(run_dem2d, tmp_path):
+    """A 1 um disk and a 1 km disk, a stiff grain, a box a million disks
+    wide: on scale, so they run."""
+    write_case(tmp_path, "5,5,1e-6,grain\n5e5,5e5,1000,grain\n", hi=1e6)
+    res = run_dem2d(["c.ini", "-o", "out", "--quiet", "--set", "material.grain.kn=1e12"], cwd=tmp_path,
+                    timeout=20)
+    assert res.returncode == 0, res.stderr
 
 
 # ------------------------------------------------------- 3. not text, no end

@@ -10,9 +10,11 @@
  * are numbered after every given id, in the order of the configuration.
  * Then the whole set is checked: the ids are unique, each group's disks
  * move as the group says (a CSV motion that contradicts its group is an
- * error), every group has a disk, and no two disks that act on each other
- * share a centre. Problems go to the configuration's error list as
- * "FILE:LINE: ...", each with the source it concerns.
+ * error), every group has a disk, what the run derives from each disk (its
+ * mass, moment of inertia, contact stiffnesses, critical time step, the
+ * cells of the box) is finite and non-zero, and no two disks that act on
+ * each other share a centre. Problems go to the configuration's error list
+ * as "FILE:LINE: ...", each with the source it concerns.
  */
 #ifndef DEM2D_SETUP_H
 #define DEM2D_SETUP_H

@@ -3,6 +3,7 @@
  * numbering of disks without ids, and the checks of the whole set. */
 #include "setup_internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -297,6 +298,78 @@ static int interact(const struct setup *su, size_t i, size_t j)
     return materials_law(su->mt, p->material[i], p->material[j])->kind != PAIR_NONE;
 }
 
+/* ----------------------------------------------- scales the run can compute */
+
+/* A positive double whose square (a product of two such, as a contact of
+ * two stiffnesses in series takes) is finite and normal. */
+static int squarable(double x)
+{
+    return x >= 1.4916681462400413e-154 && x <= 1.3407807929942596e+154;
+}
+
+static int normal_positive(double x)
+{
+    return isfinite(x) && x >= DBL_MIN;
+}
+
+/* What the run derives from each disk, every one finite and non-zero: its
+ * mass and moment of inertia, its contact stiffness (kn, or the Mie
+ * spring's) and shear stiffness as a contact of two such disks takes them,
+ * and the critical time step sqrt(m / k) of each (MODEL.md 7); and the cell
+ * list's box over the smallest diameter, a count of cells. An input off
+ * this scale (a radius of 1e300 m or 1e-300 m, a density of 1e300 kg/m^3)
+ * would give infinities or zeros, then NaN, at the first step. */
+static int check_scales(struct setup *su)
+{
+    const struct particles *p = su->p;
+    const struct domain_params *d = su->dom;
+    size_t i, n_bad = 0, i_min = 0;
+    for (i = 0; i < p->n; i++) {
+        const struct material *m = &su->mt->m[p->material[i]];
+        double r = p->radius[i], k = materials_disk_kn(m, r), kr = m->ks * r * r;
+        char what[256] = "";
+        if (r < p->radius[i_min])
+            i_min = i;
+        if (!normal_positive(p->mass[i]))
+            snprintf(what, sizeof what, "a mass of %g kg (density %g kg/m^3 * pi r^2)", p->mass[i], m->density);
+        else if (m->rotation && !normal_positive(p->inertia[i]))
+            snprintf(what, sizeof what, "a moment of inertia of %g kg m^2 (m r^2 / 2)", p->inertia[i]);
+        else if (k != 0 && !squarable(k))
+            snprintf(what, sizeof what, "a normal stiffness of %g N/m (%s), beyond what a contact of two computes",
+                     k, m->kn > 0 ? "kn" : "stiffness_factor * 42 gamma * correction / (2 r)");
+        else if (m->ks != 0 && !squarable(m->ks))
+            snprintf(what, sizeof what, "a shear stiffness of %g N/m (ks), beyond what a contact of two computes",
+                     m->ks);
+        else if (k != 0 && !normal_positive(p->mass[i] / k))
+            snprintf(what, sizeof what, "a critical time step sqrt(m / k) of sqrt(%g kg / %g N/m)", p->mass[i], k);
+        else if (m->rotation && kr != 0 && !normal_positive(p->inertia[i] / kr))
+            snprintf(what, sizeof what, "a critical time step of its spin sqrt(I / (ks r^2)) of sqrt(%g / %g) s",
+                     p->inertia[i], kr);
+        else
+            continue;
+        if (n_bad++ < MAX_REPORTED)
+            setup_report(su, i, NULL,
+                         "the disk of radius %g m (material %s) has %s: the run cannot compute it (a radius, density "
+                         "or stiffness far off any physical scale)",
+                         r, m->name, what);
+    }
+    if (n_bad > MAX_REPORTED)
+        params_hidden(su->prm, su->prm->path, n_bad - MAX_REPORTED, "disks off scale");
+    if (n_bad)
+        return DEM2D_EINPUT;
+    /* the cells are at least a diameter wide (cells.h), so the smallest
+     * disk bounds their count per side */
+    if (p->n > 0 && (!isfinite((d->xmax - d->xmin) / (2 * p->radius[i_min])) ||
+                     !isfinite((d->ymax - d->ymin) / (2 * p->radius[i_min])))) {
+        setup_report(su, i_min, NULL,
+                     "the domain (%g x %g m) over the diameter of this disk (%g m) is more cells than a double "
+                     "counts: shrink the domain or enlarge the disks",
+                     d->xmax - d->xmin, d->ymax - d->ymin, 2 * p->radius[i_min]);
+        return DEM2D_EINPUT;
+    }
+    return DEM2D_OK;
+}
+
 struct centre {
     double x, y;
     size_t i;
@@ -404,6 +477,8 @@ int setup_particles(struct particles *p, struct contacts *ct, const struct mater
         rc = check_resources(&su);
     for (k = 0; k < params_count(prm, SECTION_BLOCK) && rc == DEM2D_OK; k++)
         rc = setup_generate(&su, params_nth(prm, SECTION_BLOCK, k));
+    if (rc == DEM2D_OK)
+        rc = check_scales(&su);
     if (rc == DEM2D_OK) {
         particles_number(p);
         rc = check_ids(&su);
