@@ -7,6 +7,9 @@ By the items of the issue:
 1. Disks off any physical scale (radius 1e300 or 1e-300 m, density 1e300,
    a stiffness whose contact of two overflows, a box of 1e300 m over disks
    of 1e-150 m) are refused at the set-up, naming the CSV row or block.
+2. Near-coincident disks that act on each other (centres closer than 1e-6
+   of the smaller radius) are refused at the set-up, naming the first two,
+   in O(N): a million of them under a 1 GB address-space limit.
 3. Files that are not text or never end (/dev/zero, a binary file, a
    directory, an endless pipe, a 1 MiB row, a huge file), a key before the
    first section, a section name longer than inih keeps, a subnormal
@@ -16,8 +19,7 @@ By the items of the issue:
    text; text values that config.ini could not hold are refused naming the
    character; lines and paths longer than inih's 200-byte line work.
 5. The resolved configuration holds absolute paths: RUN/config.ini runs
-   again from another folder with the same result; a run whose config.ini
-   has a relative path (older dem2d) still resumes.
+   again from another folder with the same result.
 6. An empty output directory is refused.
 
 Big inputs are generated on the fly. The address-space limits apply to the
@@ -36,7 +38,6 @@ import numpy as np
 import pytest
 
 from dem2d_analysis import io
-
 
 BOX = """[run]
 steps = 3
@@ -122,6 +123,58 @@ def test_physical_extremes_still_run(run_dem2d, tmp_path):
     write_case(tmp_path, "5,5,1e-6,grain\n5e5,5e5,1000,grain\n", hi=1e6)
     res = run_dem2d(["c.ini", "-o", "out", "--quiet", "--set", "material.grain.kn=1e12"], cwd=tmp_path,
                     timeout=20)
+    assert res.returncode == 0, res.stderr
+
+
+# ------------------------------------------------------ 2. near-coincident
+
+def test_a_million_near_coincident_rows_are_refused_fast_in_bounded_memory(dem2d, tmp_path, asan):
+    """10^6 disks 1e-12 m apart (each within 1e-6 radii of the next) were
+    4 GB of neighbour list before "out of memory"; the set-up's grid check
+    names the first pair, under 1 GB of address space, in seconds."""
+    with open(tmp_path / "p.csv", "w") as f:
+        f.write("x,y,radius,material\n")
+        f.writelines(f"{5 + i * 1e-12!r},5,0.5,fluid\n" for i in range(1_000_000))
+    (tmp_path / "c.ini").write_text(BOX.format(lo=0, hi=10000) + "[particles]\nfile = p.csv\n")
+
+    def limited():
+        resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))
+
+    start = time.monotonic()
+    res = subprocess.run([str(dem2d), "c.ini", "-o", "out"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=60, preexec_fn=None if asan else limited)
+    assert time.monotonic() - start < (20 if asan else 5)
+    assert_refused(res, tmp_path / "out", "p.csv:3: the disk at (5.0000000000010001, 5) is 1e-12 m from the centre "
+                   "of the disk of line 2, less than 1e-06 of the smaller radius (0.5 m): two disks that act on each "
+                   "other need a distance between them that sets the direction of their force")
+    assert res.stderr.splitlines()[-1] == "dem2d: 1 error in the input; nothing was run"
+
+
+@pytest.mark.parametrize("rows, periodic, message", [
+    # a small disk near the centre of a large one: the pair's smaller radius sets the distance
+    ("5,5,1,fluid\n2,2,0.01,fluid\n5.000000005,5,0.01,fluid\n", False,
+     "p.csv:4: the disk at (5.0000000050000004, 5) is 5e-09 m from the centre of the disk of line 2, less than "
+     "1e-06 of the smaller radius (0.01 m)"),
+    # across a periodic edge
+    ("1e-9,5,0.5,fluid\n19.9999999999,5,0.5,fluid\n", True, "p.csv:3: the disk at (19.999999999900002, 5) is 1.1e-09 m "
+     "from the centre of the disk of line 2"),
+])
+def test_near_coincident_pairs_are_found_across_sizes_and_edges(run_dem2d, tmp_path, rows, periodic, message):
+    write_case(tmp_path, rows, hi=20)
+    sets = ["--set", "domain.periodic_x=true"] if periodic else []
+    res = run_dem2d(["c.ini", "-o", "out", "--check", *sets], cwd=tmp_path, timeout=20)
+    assert_refused(res, tmp_path / "out", message)
+
+
+def test_disks_just_beyond_the_threshold_or_not_interacting_are_accepted(run_dem2d, tmp_path):
+    """2e-6 radii apart is far for the check (max_overlap 0 lets the
+    overlap be); two fixed disks on one centre do not act on each other."""
+    write_case(tmp_path, "5,5,0.5,fluid\n5.000001,5,0.5,fluid\n")
+    res = run_dem2d(["c.ini", "--check", "--set", "run.max_overlap=0"], cwd=tmp_path, timeout=20)
+    assert res.returncode == 0, res.stderr
+    (tmp_path / "p.csv").write_text("x,y,radius,material,motion\n5,5,0.5,fluid,fixed\n5,5,0.5,fluid,fixed\n"
+                                    "2,2,0.5,fluid,free\n")
+    res = run_dem2d(["c.ini", "--check"], cwd=tmp_path, timeout=20)
     assert res.returncode == 0, res.stderr
 
 
@@ -360,7 +413,8 @@ generator = file
 file = q.csv
 """
 
-
+# which section of BASE each key of a [kind.NAME] pattern is tried on: the
+# one that uses it (a key the section does not use is refused, which says nothing)
 TARGETS = {"material.NAME": lambda k: "material.fluid", "pair.NAME1.NAME2": lambda k: "pair.fluid.grain",
            "group.NAME": lambda k: "group.g",
            "wall.NAME": lambda k: "wall.mover" if k in ("vx", "vy") else "wall.servo",
@@ -368,15 +422,11 @@ TARGETS = {"material.NAME": lambda k: "material.fluid", "pair.NAME1.NAME2": lamb
                                         "particles.rnd" if k in ("radius_min", "radius_max", "count", "max_attempts")
                                         else "particles.hex")}
 
-
 TEXTS = ["p ;1.csv", "p #1.csv", "p\t;1.csv", ";p.csv", "#p.csv", " p.csv", "p.csv ", "p\n.csv", "p\r.csv",
          "p\t.csv", "p\x01.csv", "p\x7f.csv", "p\udcff.csv", "\u00fc.csv", "p=1.csv", "[p].csv", "p\".csv",
          "p;1.csv", "p:1.csv", "d/" * 100 + "q.csv"]
-
-
+# names of materials and groups: a few, all refused (no such section)
 NAMES = ["fluid ;x", "fl\nuid", "fluid ", "\u00fc"]
-
-
 NUMBERS = {"number": ["1e-300", "-2.2250738585072014e-308", "-0", "1e-320", "123456789.123456789"],
            "integer": ["9223372036854775807", "-0", "4294967295", "1e15"],
            "boolean": ["yes", "off", "1"]}

@@ -5,8 +5,8 @@ files with h5py, then uses them with --resume or [particles] from.
 
 Also: when [run] stop_ratio ends a run between two log steps, it ends at
 the next step, whose checkpoint is that of a run told to stop there (no
-forces recomputed after the step), and a million copies of one CSV row cost
-no more than a sort.
+forces recomputed after the step), and many copies of one CSV row end at
+the first pair.
 """
 import shutil
 import subprocess
@@ -249,11 +249,12 @@ def test_stop_ratio_ends_with_the_state_of_a_run_told_to_stop_there(run_dem2d, t
 
 
 def test_many_copies_of_one_row_are_counted_in_linear_time(run_dem2d, tmp_path):
-    """5000 free disks on one centre: 4999 errors, 20 shown (the pair loop
-    stops pairing once 20 are reported: 60 000 rows took 4.6 s before)."""
+    """5000 free disks on one centre: the first pair is the error (the grid
+    check stops there, issue 12; 60 000 rows took 4.6 s before)."""
     (tmp_path / "p.csv").write_text("x,y,radius,material\n" + "0.5,1,0.03,quartz\n" * 5000)
     (tmp_path / "c.ini").write_text(FROM.format(source="x").replace("from = x", "file = p.csv")
                                     .replace("[group.probe]\nmotion = prescribed\nvy = -0.1\n", ""))
     res = run_dem2d(["c.ini", "-o", "new", "--check"], cwd=tmp_path, timeout=60)
     assert res.returncode == 2
-    assert res.stderr.splitlines()[-1] == "dem2d: 4999 errors in the input (4979 not shown); nothing was run"
+    assert "p.csv:3: the disk at (0.5, 1) has the same centre as the disk of line 2" in res.stderr
+    assert res.stderr.splitlines()[-1] == "dem2d: 1 error in the input; nothing was run"

@@ -13,8 +13,11 @@
  * error), every group has a disk, what the run derives from each disk (its
  * mass, moment of inertia, contact stiffnesses, critical time step, the
  * cells of the box) is finite and non-zero, and no two disks that act on
- * each other share a centre. Problems go to the configuration's error list
- * as "FILE:LINE: ...", each with the source it concerns.
+ * each other are near-coincident: centres closer than 1e-6 of the smaller
+ * radius (SETUP_NEAR), where the direction of their force is rounding,
+ * checked in O(N), the first pair reported. Problems go to the
+ * configuration's error list as "FILE:LINE: ...", each with the source it
+ * concerns.
  */
 #ifndef DEM2D_SETUP_H
 #define DEM2D_SETUP_H

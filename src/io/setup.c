@@ -6,6 +6,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -370,62 +371,184 @@ static int check_scales(struct setup *su)
     return DEM2D_OK;
 }
 
-struct centre {
-    double x, y;
-    size_t i;
+/* ------------------------------------------------------- near-coincident */
+
+/* Two disks that act on each other must have a direction between them:
+ * on one centre the Mie force is not finite and a contact has no normal,
+ * and a little apart the contact spring is at its full compression, pushing
+ * along a direction that rounding sets. Disks are near-coincident when
+ * their centres are closer than SETUP_NEAR times the smaller radius. The
+ * check is O(N) in time and memory: a hash grid per size level (radii
+ * within a factor of two), cells of 2 SETUP_NEAR times the level's
+ * smallest radius, which every near pair of the level shares or neighbours;
+ * each disk looks in the 3 x 3 cells around it on every level present and
+ * then joins its own level's cell. Disks in a cell that are not near each
+ * other are at least half a cell apart, so a cell holds at most 9 of them
+ * (more only with pairs that do not act on each other, and it keeps
+ * CELL_CAP), and the first near pair found ends the check. */
+#define LEVELS 32
+#define CELL_CAP 16
+#define NONE UINT32_MAX
+
+struct grid_slot {
+    int64_t cx, cy;
+    uint32_t head;      /* the first disk of the cell, NONE: the slot is free */
+    uint8_t level, count;
 };
 
-static int cmp_centre(const void *a, const void *b)
+struct near_grid {
+    struct grid_slot *slot;
+    size_t mask;        /* slots - 1 */
+    uint32_t *next;     /* per disk: the next disk of its cell */
+    double sx[LEVELS], sy[LEVELS];   /* cell sides; along a periodic axis a whole fraction of it */
+    double lx, ly;
+    int64_t nx[LEVELS], ny[LEVELS];  /* cells along a periodic axis (0: do not wrap) */
+};
+
+static size_t slot_of(const struct near_grid *g, int level, int64_t cx, int64_t cy)
 {
-    const struct centre *u = a, *v = b;
-    if (u->x != v->x)
-        return (u->x > v->x) - (u->x < v->x);
-    if (u->y != v->y)
-        return (u->y > v->y) - (u->y < v->y);
-    return (u->i > v->i) - (u->i < v->i);
+    uint64_t h = (uint64_t)cx * 0x9E3779B97F4A7C15u ^ (uint64_t)cy * 0xC2B2AE3D27D4EB4Fu ^ (uint64_t)level;
+    size_t k = (size_t)(h ^ (h >> 29)) & g->mask;
+    while (g->slot[k].head != NONE &&
+           !(g->slot[k].level == level && g->slot[k].cx == cx && g->slot[k].cy == cy))
+        k = (k + 1) & g->mask;
+    return k;
 }
 
-/* Two disks that act on each other on one centre have no direction between
- * them: the Mie force is not finite there and a contact has no normal. */
+/* The cell index of a coordinate, kept far from the limits of int64. */
+static int64_t cell_index(double offset, double side)
+{
+    double q = floor(offset / side);
+    return q < -4e18 ? (int64_t)-4e18 : q > 4e18 ? (int64_t)4e18 : (int64_t)q;
+}
+
+/* A cell index along an axis of n cells that wraps (0: it does not). */
+static int64_t wrap_cell(int64_t c, int64_t n)
+{
+    return n == 0 ? c : c < 0 ? c + n : c >= n ? c - n : c;
+}
+
+static void cell_of(const struct near_grid *g, const struct domain_params *d, int m, double x, double y, int64_t *cx,
+                    int64_t *cy)
+{
+    *cx = cell_index(x - d->xmin, g->sx[m]);
+    *cy = cell_index(y - d->ymin, g->sy[m]);
+    /* a position rounding to the box's end is in the last cell */
+    if (g->nx[m] && *cx >= g->nx[m])
+        *cx = g->nx[m] - 1;
+    if (g->ny[m] && *cy >= g->ny[m])
+        *cy = g->ny[m] - 1;
+}
+
 static int check_coincident(struct setup *su)
 {
     const struct particles *p = su->p;
-    size_t n = p->n, k, m, n_bad = 0;
-    struct centre *c = util_calloc(n, sizeof *c);
-    if (!c)
+    const struct domain_params *d = su->dom;
+    size_t n = p->n, i, slots = 64;
+    struct near_grid g;
+    unsigned char *level;
+    uint32_t present = 0;
+    double rmin = INFINITY;
+    int m, rc = DEM2D_OK;
+
+    if (n < 2)
+        return DEM2D_OK;
+    memset(&g, 0, sizeof g);
+    while (slots < n + n / 2)
+        slots *= 2;
+    g.slot = util_calloc(slots, sizeof *g.slot);
+    g.next = util_calloc(n, sizeof *g.next);
+    level = util_calloc(n, 1);
+    if (!g.slot || !g.next || !level) {
+        free(g.slot);
+        free(g.next);
+        free(level);
         return DEM2D_ERUN;
-    for (k = 0; k < n; k++) {
-        c[k].x = p->x[k];
-        c[k].y = p->y[k];
-        c[k].i = k;
     }
-    qsort(c, n, sizeof *c, cmp_centre);
-    for (k = 0; k < n; k = m) {
-        size_t a, b;
-        for (m = k + 1; m < n && c[m].x == c[k].x && c[m].y == c[k].y; m++)
-            ;
-        /* each disk is reported once, with the first earlier one it acts on;
-         * past the reported ones it is compared with the first of its centre
-         * alone, so that a million copies of one row cost no more than a sort */
-        for (a = k + 1; a < m; a++)
-            for (b = k; b < (n_bad < MAX_REPORTED ? a : k + 1); b++) {
-                size_t i = c[a].i, j = c[b].i;
-                char where[512];
-                if (!interact(su, i, j))
-                    continue;
-                if (n_bad++ < MAX_REPORTED) {
-                    origin_text(su, i, j, where, sizeof where);
-                    setup_report(su, i, NULL, "the disk at (%.17g, %.17g) has the same centre as the disk of %s: "
-                                 "two disks that act on each other need a distance between them",
-                                 p->x[i], p->y[i], where);
+    g.mask = slots - 1;
+    for (i = 0; i < slots; i++)
+        g.slot[i].head = NONE;
+    for (i = 0; i < n; i++)
+        rmin = p->radius[i] < rmin ? p->radius[i] : rmin;
+    for (i = 0; i < n; i++) {
+        level[i] = (unsigned char)fmin(LEVELS - 1, floor(log2(p->radius[i] / rmin)));
+        present |= (uint32_t)1 << level[i];
+    }
+    g.lx = d->xmax - d->xmin;
+    g.ly = d->ymax - d->ymin;
+    for (m = 0; m < LEVELS; m++) {
+        double side = 2.0 * SETUP_NEAR * ldexp(rmin, m);
+        /* along a periodic axis (positions wrapped into [min, max)) whole
+         * cells span the box, so that the cell past the last is the first */
+        g.nx[m] = d->periodic_x && g.lx / side < 1e15 ? (int64_t)fmax(1.0, floor(g.lx / side)) : 0;
+        g.ny[m] = d->periodic_y && g.ly / side < 1e15 ? (int64_t)fmax(1.0, floor(g.ly / side)) : 0;
+        g.sx[m] = g.nx[m] ? g.lx / (double)g.nx[m] : side;
+        g.sy[m] = g.ny[m] ? g.ly / (double)g.ny[m] : side;
+    }
+    for (i = 0; i < n && rc == DEM2D_OK; i++) {
+        size_t k;
+        for (m = 0; m < LEVELS && rc == DEM2D_OK; m++) {
+            int64_t cx, cy;
+            int dx, dy;
+            if (!((present >> m) & 1))
+                continue;
+            cell_of(&g, d, m, p->x[i], p->y[i], &cx, &cy);
+            for (dy = -1; dy <= 1 && rc == DEM2D_OK; dy++)
+                for (dx = -1; dx <= 1 && rc == DEM2D_OK; dx++) {
+                    uint32_t j;
+                    k = slot_of(&g, m, wrap_cell(cx + dx, g.nx[m]), wrap_cell(cy + dy, g.ny[m]));
+                    for (j = g.slot[k].head; j != NONE; j = g.next[j]) {
+                        double ex = p->x[i] - p->x[j], ey = p->y[i] - p->y[j], dist, rs;
+                        char where[512];
+                        if (d->periodic_x)
+                            ex -= g.lx * nearbyint(ex / g.lx);
+                        if (d->periodic_y)
+                            ey -= g.ly * nearbyint(ey / g.ly);
+                        dist = hypot(ex, ey);
+                        rs = fmin(p->radius[i], p->radius[j]);
+                        if (!(dist < SETUP_NEAR * rs) || !interact(su, i, j))
+                            continue;
+                        origin_text(su, i, j, where, sizeof where);
+                        if (dist == 0)
+                            setup_report(su, i, NULL,
+                                         "the disk at (%.17g, %.17g) has the same centre as the disk of %s: two "
+                                         "disks that act on each other need a distance between them",
+                                         p->x[i], p->y[i], where);
+                        else
+                            setup_report(su, i, NULL,
+                                         "the disk at (%.17g, %.17g) is %.3g m from the centre of the disk of %s, "
+                                         "less than %g of the smaller radius (%g m): two disks that act on each "
+                                         "other need a distance between them that sets the direction of their force",
+                                         p->x[i], p->y[i], dist, where, SETUP_NEAR, rs);
+                        rc = DEM2D_EINPUT;
+                        break;
+                    }
                 }
-                break;
+        }
+        if (rc != DEM2D_OK)
+            break;
+        {
+            int64_t cx, cy;
+            m = level[i];
+            cell_of(&g, d, m, p->x[i], p->y[i], &cx, &cy);
+            k = slot_of(&g, m, cx, cy);
+            if (g.slot[k].head == NONE) {
+                g.slot[k].cx = cx;
+                g.slot[k].cy = cy;
+                g.slot[k].level = (uint8_t)m;
+                g.slot[k].count = 0;
             }
+        }
+        if (g.slot[k].count < CELL_CAP) {
+            g.next[i] = g.slot[k].head;
+            g.slot[k].head = (uint32_t)i;
+            g.slot[k].count++;
+        }
     }
-    if (n_bad > MAX_REPORTED)
-        params_hidden(su->prm, su->prm->path, n_bad - MAX_REPORTED, "disks on a shared centre");
-    free(c);
-    return n_bad ? DEM2D_EINPUT : DEM2D_OK;
+    free(g.slot);
+    free(g.next);
+    free(level);
+    return rc;
 }
 
 /* --------------------------------------------------------------- build */

@@ -48,6 +48,10 @@ void setup_report(struct setup *su, size_t i, const char *key, const char *fmt, 
 /** Memory this machine can give the run [bytes]: what the kernel reports
  * available, or the address-space limit if lower. */
 double setup_memory_available(void);
+/** Two disks that act on each other are near-coincident, an error, when
+ * their centres are closer than this fraction of the smaller radius
+ * (setup.c, check_coincident). */
+#define SETUP_NEAR 1e-6
 /** A disk's fields and set-up records, about [bytes]. */
 #define SETUP_BYTES_PER_DISK 200.0
 
