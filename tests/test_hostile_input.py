@@ -427,8 +427,9 @@ TEXTS = ["p ;1.csv", "p #1.csv", "p\t;1.csv", ";p.csv", "#p.csv", " p.csv", "p.c
          "p;1.csv", "p:1.csv", "d/" * 100 + "q.csv"]
 # names of materials and groups: a few, all refused (no such section)
 NAMES = ["fluid ;x", "fl\nuid", "fluid ", "\u00fc"]
-NUMBERS = {"number": ["1e-300", "-2.2250738585072014e-308", "-0", "1e-320", "123456789.123456789"],
-           "integer": ["9223372036854775807", "-0", "4294967295", "1e15"],
+NUMBERS = {"number": ["1e-300", "-2.2250738585072014e-308", "-0", "1e-320", "123456789.123456789",
+                      "1.7976931348623157e308"],
+           "integer": ["9223372036854775807", "-9223372036854775808", "-0", "4294967295", "1e15"],
            "boolean": ["yes", "off", "1"]}
 
 
@@ -514,6 +515,15 @@ def test_values_config_ini_cannot_hold_are_refused(run_dem2d, tmp_path, args, me
     res = run_dem2d(["c.ini", *args], cwd=tmp_path, timeout=20)
     assert_refused(res, tmp_path / "output", message)
     assert not (tmp_path / "a ;b").exists() and not (tmp_path / "out ").exists()
+
+
+def test_a_long_key_in_set_is_an_unknown_key(run_dem2d, tmp_path):
+    """A key of 300 characters once overflowed apply_set's key buffer."""
+    (tmp_path / "c.ini").write_text(GOOD)
+    (tmp_path / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n")
+    res = run_dem2d(["c.ini", "-o", "out", "--set", "run." + "k" * 300 + "=1"], cwd=tmp_path, timeout=20)
+    assert_refused(res, tmp_path / "out", "--set:1: [run] " + "k" * 60)
+    assert "...: unknown key (allowed: steps dt" in res.stderr
 
 
 def test_long_paths_run_and_resume(run_dem2d, tmp_path):

@@ -1113,26 +1113,28 @@ static int apply_set(struct reader *r, const char *arg, int index)
 {
     const char *eq = strchr(arg, '=');
     const char *dot;
-    char section[512], key[256];
+    char section[512], key[512], shown[96];   /* the key is the part of section after its last '.' */
     struct params *p = r->p;
     size_t n;
     r->line = index;
     if (!eq) {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
+        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
+                     params_quote(shown, sizeof shown, arg));
         return 0;
     }
     n = (size_t)(eq - arg);
     while (n > 0 && arg[n - 1] == ' ')
         n--;
     if (n >= sizeof section) {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is too long", arg);
+        params_error(p, "--set", index, NULL, NULL, "'%s' is too long", params_quote(shown, sizeof shown, arg));
         return 0;
     }
     memcpy(section, arg, n);
     section[n] = '\0';
     dot = strrchr(section, '.');
     if (!dot || dot == section || dot[1] == '\0') {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
+        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
+                     params_quote(shown, sizeof shown, arg));
         return 0;
     }
     strcpy(key, dot + 1);
