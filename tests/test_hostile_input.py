@@ -117,6 +117,14 @@ def test_a_block_off_scale_is_named_by_its_section(run_dem2d, tmp_path):
                    "has a mass of 0 kg")
 
 
+def test_a_disk_whose_kinetic_energy_overflows_is_refused(run_dem2d, tmp_path):
+    write_case(tmp_path, "")
+    (tmp_path / "p.csv").write_text("x,y,radius,material,vx\n5,5,0.5,fluid,1e300\n")
+    res = run_dem2d(["c.ini", "-o", "out"], cwd=tmp_path, timeout=20)
+    assert_refused(res, tmp_path / "out", "p.csv:2: the disk of radius 0.5 m (material fluid) has a kinetic energy "
+                   "that is not finite (velocity (1e+300, 0) m/s, spin 0 1/s)")
+
+
 def test_physical_extremes_still_run(run_dem2d, tmp_path):
     """A 1 um disk and a 1 km disk, a stiff grain, a box a million disks
     wide: on scale, so they run."""

@@ -316,7 +316,8 @@ static int normal_positive(double x)
 /* What the run derives from each disk, every one finite and non-zero: its
  * mass and moment of inertia, its contact stiffness (kn, or the Mie
  * spring's) and shear stiffness as a contact of two such disks takes them,
- * and the critical time step sqrt(m / k) of each (MODEL.md 7); and the cell
+ * the critical time step sqrt(m / k) of each (MODEL.md 7) and its kinetic
+ * energy; and the cell
  * list's box over the smallest diameter, a count of cells. An input off
  * this scale (a radius of 1e300 m or 1e-300 m, a density of 1e300 kg/m^3)
  * would give infinities or zeros, then NaN, at the first step. */
@@ -346,6 +347,10 @@ static int check_scales(struct setup *su)
         else if (m->rotation && kr != 0 && !normal_positive(p->inertia[i] / kr))
             snprintf(what, sizeof what, "a critical time step of its spin sqrt(I / (ks r^2)) of sqrt(%g / %g) s",
                      p->inertia[i], kr);
+        else if (!isfinite(0.5 * p->mass[i] * (p->vx[i] * p->vx[i] + p->vy[i] * p->vy[i]) +
+                           0.5 * p->inertia[i] * p->omega[i] * p->omega[i]))
+            snprintf(what, sizeof what, "a kinetic energy that is not finite (velocity (%g, %g) m/s, spin %g 1/s)",
+                     p->vx[i], p->vy[i], p->omega[i]);
         else
             continue;
         if (n_bad++ < MAX_REPORTED)
