@@ -355,17 +355,17 @@ const char *params_text_problem(const char *s, char *buf, size_t size)
 {
     const unsigned char *u = (const unsigned char *)s;
     size_t len = strlen(s), i;
-    static const char *const names[] = {"a NUL", "a newline", "a carriage return", "a tab"};
     if (len > PARAMS_MAX_TEXT) {
         snprintf(buf, size, "is %zu characters long; a text value has at most %d", len, PARAMS_MAX_TEXT);
         return buf;
     }
     for (i = 0; i < len; i++) {
         if (u[i] < 0x20 || u[i] == 0x7f) {
-            int k = u[i] == 0 ? 0 : u[i] == '\n' ? 1 : u[i] == '\r' ? 2 : u[i] == '\t' ? 3 : -1;
-            if (k >= 0)
-                snprintf(buf, size, "holds %s (character %zu): config.ini keeps a value on one line", names[k],
-                         i + 1);
+            if (u[i] == '\n' || u[i] == '\r')
+                snprintf(buf, size, "holds a %s (character %zu): config.ini keeps a value on one line",
+                         u[i] == '\n' ? "newline" : "carriage return", i + 1);
+            else if (u[i] == '\t')
+                snprintf(buf, size, "holds a tab (character %zu): a text value has no control characters", i + 1);
             else
                 snprintf(buf, size, "holds the control character 0x%02x (character %zu)", u[i], i + 1);
             return buf;
