@@ -18,6 +18,8 @@ enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE 
 #define PARAM_MIN_OPEN 4u   /**< the minimum itself is not allowed */
 #define PARAM_AUTO 8u       /**< the word "auto" is allowed and stored as 0 */
 #define PARAM_RESUME_SAFE 16u /**< may differ when a run is resumed (run length, output intervals) */
+#define PARAM_PATH 32u      /**< a path relative to the config file's folder; the resolved
+                                 configuration holds it absolute (params_write_ini) */
 
 struct param_key {
     const char *key;
@@ -153,6 +155,8 @@ struct param_section {
     char *sub[2];       /**< the NAME parts */
     void *data;         /**< struct run_params, ... */
     struct param_origin *origin;  /**< one per key of the kind */
+    char **resolved;    /**< one per key: the absolute path a path key names (what the resolved
+                             configuration writes), NULL for the other keys and unset paths */
     const char *file;
     int line;           /**< line of the header, 0 if not in the file */
 };
@@ -167,18 +171,37 @@ struct params {
     size_t n_hidden;         /**< more problems found, counted but not shown */
 };
 
+/** Limits of what the reader takes: a configuration file of at most
+ * PARAMS_MAX_BYTES, lines of at most PARAMS_MAX_LINE characters, text values
+ * of at most PARAMS_MAX_TEXT characters (a path: PATH_MAX - 1). */
+#define PARAMS_MAX_BYTES (16L << 20)
+#define PARAMS_MAX_LINE 65536
+#define PARAMS_MAX_TEXT 4095
+/** Errors shown; more are counted in n_hidden. */
+#define PARAMS_MAX_SHOWN 200
+
 /** Read, override with `--set SECTION.KEY=VALUE` strings, apply defaults,
  * check every key and the cross-field rules. DEM2D_EINPUT with every
  * problem collected in p->errors; DEM2D_ERUN on memory failure. */
 int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets);
 void params_free(struct params *p);
 
-/** Record a problem "FILE:LINE: [section] key: message". */
+/** Record a problem "FILE:LINE: [section] key: message". Past
+ * PARAMS_MAX_SHOWN problems, they are only counted (n_hidden). */
 void params_error(struct params *p, const char *file, int line, const char *section,
                   const char *key, const char *fmt, ...);
 /** Count n more problems of one kind in file without showing them
  * (a line "FILE: ... and N more WHAT not shown"). */
 void params_hidden(struct params *p, const char *file, size_t n, const char *what);
+
+/** s as a message may show it: control bytes as \xNN, cut with "..." to fit
+ * size bytes (at least 8); returns out. For every text taken from input. */
+const char *params_quote(char *out, size_t size, const char *s);
+/** What keeps s from being a text value that the resolved configuration
+ * can hold and read back unchanged (a control character, a space at either
+ * end, a ';' or '#' that would start a comment, bytes that are not UTF-8, a
+ * length over PARAMS_MAX_TEXT), as a phrase; NULL when there is nothing. */
+const char *params_text_problem(const char *s, char *buf, size_t size);
 
 const struct section_desc *params_section_desc(enum section_kind kind);
 size_t params_count(const struct params *p, enum section_kind kind);
@@ -190,7 +213,8 @@ const struct output_params *params_output(const struct params *p);
 int params_is_set(const struct param_section *s, const char *key);
 const struct param_origin *params_origin(const struct param_section *s, const char *key);
 
-/** Replace the output directory (the -o option). */
+/** Replace the output directory (the -o option); DEM2D_EINPUT with an
+ * error in p when dir is empty or a text value cannot hold it. */
 int params_set_output_dir(struct params *p, const char *dir);
 
 /** The fully resolved configuration as INI text with units and help as

@@ -6,8 +6,11 @@
  * counts the lines it hands to inih; the handler runs right after inih has
  * read the line it reports, so the count is that key's line.
  */
+/* realpath(): POSIX, but glibc declares it only for X/Open */
+#define _XOPEN_SOURCE 700
 #include "dem2d/params.h"
 
+#include <assert.h>
 #include <ctype.h>
 #include <errno.h>
 #include <float.h>
@@ -17,6 +20,8 @@
 #include <string.h>
 
 #include <ini.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define OFF(type, field) offsetof(struct type, field)
 #define BIG 1e300
@@ -80,15 +85,22 @@ static const struct param_key output_keys[] = {
      "snapshot format"},
 };
 
+/* the help of a PARAM_PATH key; a resumed run reads its particles from the
+ * checkpoint, so the key may differ then (a run's config.ini from before
+ * the paths were absolute resumes) */
+#define PATH_NOTE                                                                                          \
+    "; the resolved configuration (config.ini, --check) holds its absolute path, the file's realpath when it " \
+    "exists, so that it runs again from any folder; a resumed run does not read it"
+
 static const struct param_key particles_keys[] = {
-    {"from", PARAM_STRING, OFF(particles_params, from), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+    {"from", PARAM_STRING, OFF(particles_params, from), NULL, 0, 0, PARAM_OPTIONAL | PARAM_PATH | PARAM_RESUME_SAFE, "", NULL,
      "start from the particles of an earlier run: its directory (its newest complete checkpoint: positions, "
      "velocities, spins, radii, ids, materials, groups, motions and the contact histories), one of its "
      "checkpoints/ckpt_*.h5, or one of its snapshots/snap_*.h5 (the same without contact histories); relative "
-     "to the config file; this run's own physics, walls and groups apply (see docs/model.md)"},
-    {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "to the config file" PATH_NOTE "; this run's own physics, walls and groups apply (see docs/model.md)"},
+    {"file", PARAM_STRING, OFF(particles_params, file), NULL, 0, 0, PARAM_OPTIONAL | PARAM_PATH | PARAM_RESUME_SAFE, "", NULL,
      "particle CSV (header x,y,radius,material[,vx,vy,omega,motion,group,id]; ids, when given, are unique "
-     "whole numbers), relative to the config file"},
+     "whole numbers), relative to the config file" PATH_NOTE},
     {"edge_tolerance", PARAM_REAL, OFF(particles_params, edge_tolerance), "0.1", 0, 1, 0, "1", NULL,
      "a disk read from a file or an earlier run may reach past a wall edge of the domain by up to this fraction "
      "of its radius (a settled pack presses into its floor); one beyond it is an error that says by how much"},
@@ -188,8 +200,8 @@ static const struct param_key block_keys[] = {
      "hex|random|file", "hex lattice, random non-overlapping fill, or a particle CSV"},
     {"material", PARAM_STRING, OFF(block_params, material), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
      "material name (hex, random)"},
-    {"file", PARAM_STRING, OFF(block_params, file), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
-     "particle CSV, relative to the config file (file)"},
+    {"file", PARAM_STRING, OFF(block_params, file), NULL, 0, 0, PARAM_OPTIONAL | PARAM_PATH | PARAM_RESUME_SAFE, "", NULL,
+     "particle CSV, relative to the config file (file)" PATH_NOTE},
     {"xmin", PARAM_REAL, OFF(block_params, xmin), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
      "region left edge (default: the domain's)"},
     {"xmax", PARAM_REAL, OFF(block_params, xmax), NULL, -BIG, BIG, PARAM_OPTIONAL, "m", NULL,
@@ -257,9 +269,17 @@ void params_error(struct params *p, const char *file, int line, const char *sect
 {
     char msg[1024];
     va_list ap;
+    int n;
+    if (p->n_errors >= PARAMS_MAX_SHOWN) {
+        /* a binary or runaway input: the first ones say what is wrong */
+        p->n_hidden++;
+        return;
+    }
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    n = vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    if (n < 0)
+        snprintf(msg, sizeof msg, "(a problem whose message cannot be formatted)");
     if (line > 0)
         textbuf_printf(&p->errors, "%s:%d: ", file, line);
     else
@@ -276,6 +296,104 @@ void params_hidden(struct params *p, const char *file, size_t n, const char *wha
 {
     textbuf_printf(&p->errors, "%s: ... and %zu more %s not shown\n", file, n, what);
     p->n_hidden += n;
+}
+
+const char *params_quote(char *out, size_t size, const char *s)
+{
+    size_t n = 0;
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        size_t need = c < 0x20 || c == 0x7f ? 4 : 1;
+        if (n + need + 4 > size) {
+            /* cut before a UTF-8 continuation byte's sequence ends, then mark the cut */
+            while (n > 0 && ((unsigned char)out[n - 1] & 0xC0) == 0x80)
+                n--;
+            if (n > 0 && ((unsigned char)out[n - 1] & 0xC0) == 0xC0)
+                n--;
+            memcpy(out + n, "...", 3);
+            n += 3;
+            break;
+        }
+        if (need == 4)
+            n += (size_t)sprintf(out + n, "\\x%02x", c);
+        else
+            out[n++] = (char)c;
+    }
+    out[n] = '\0';
+    return out;
+}
+
+/* Length of the UTF-8 sequence at s (1 to 4), 0 if it is not one. */
+static size_t utf8_length(const unsigned char *s)
+{
+    size_t n, k;
+    if (s[0] < 0x80)
+        return 1;
+    if (s[0] >= 0xC2 && s[0] <= 0xDF)
+        n = 2;
+    else if (s[0] >= 0xE0 && s[0] <= 0xEF)
+        n = 3;
+    else if (s[0] >= 0xF0 && s[0] <= 0xF4)
+        n = 4;
+    else
+        return 0;
+    for (k = 1; k < n; k++)
+        if ((s[k] & 0xC0) != 0x80)
+            return 0;
+    /* no overlong forms, surrogates or code points past U+10FFFF */
+    if ((s[0] == 0xE0 && s[1] < 0xA0) || (s[0] == 0xED && s[1] > 0x9F) || (s[0] == 0xF0 && s[1] < 0x90) ||
+        (s[0] == 0xF4 && s[1] > 0x8F))
+        return 0;
+    return n;
+}
+
+/* The resolved configuration (config.ini) is read back by this reader and
+ * by Python's configparser with inline comments (';' and '#'): both strip
+ * the spaces around a value and cut it at a ';' or '#' after a space, and
+ * neither has an escape. A value they would change is refused instead. */
+const char *params_text_problem(const char *s, char *buf, size_t size)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    size_t len = strlen(s), i;
+    if (len > PARAMS_MAX_TEXT) {
+        snprintf(buf, size, "is %zu characters long; a text value has at most %d", len, PARAMS_MAX_TEXT);
+        return buf;
+    }
+    for (i = 0; i < len; i++) {
+        if (u[i] < 0x20 || u[i] == 0x7f) {
+            if (u[i] == '\n' || u[i] == '\r')
+                snprintf(buf, size, "holds a %s (character %zu): config.ini keeps a value on one line",
+                         u[i] == '\n' ? "newline" : "carriage return", i + 1);
+            else if (u[i] == '\t')
+                snprintf(buf, size, "holds a tab (character %zu): a text value has no control characters", i + 1);
+            else
+                snprintf(buf, size, "holds the control character 0x%02x (character %zu)", u[i], i + 1);
+            return buf;
+        }
+        if (u[i] >= 0x80) {
+            size_t n = utf8_length(u + i);
+            if (n == 0) {
+                snprintf(buf, size, "holds the byte 0x%02x (character %zu), which is not UTF-8 text", u[i], i + 1);
+                return buf;
+            }
+            i += n - 1;
+        }
+    }
+    if (len > 0 && (s[0] == ' ' || s[len - 1] == ' ')) {
+        snprintf(buf, size, "%s with a space, which config.ini would drop", s[0] == ' ' ? "begins" : "ends");
+        return buf;
+    }
+    if (s[0] == ';' || s[0] == '#') {
+        snprintf(buf, size, "begins with '%c', which config.ini would read as a comment", s[0]);
+        return buf;
+    }
+    for (i = 1; i < len; i++)
+        if ((s[i] == ';' || s[i] == '#') && s[i - 1] == ' ') {
+            snprintf(buf, size, "holds ' %c' (character %zu), which config.ini would read as the start of a comment",
+                     s[i], i);
+            return buf;
+        }
+    return NULL;
 }
 
 /* ------------------------------------------------------------- sections */
@@ -353,6 +471,10 @@ static void section_free(struct param_section *s)
         for (k = 0; k < sections[s->kind].n_keys; k++)
             if (sections[s->kind].keys[k].type == PARAM_STRING)
                 free(*(char **)((char *)s->data + sections[s->kind].keys[k].offset));
+    if (s->resolved)
+        for (k = 0; k < sections[s->kind].n_keys; k++)
+            free(s->resolved[k]);
+    free(s->resolved);
     free(s->data);
     free(s->origin);
     free(s->name);
@@ -555,29 +677,39 @@ static int set_value(struct params *p, struct param_section *s, const struct par
     switch (k->type) {
     case PARAM_INT:
     case PARAM_REAL: {
-        char *end;
         double x;
+        char shown[96];
+        enum util_number got;
         if ((k->flags & PARAM_AUTO) && strcmp(value, "auto") == 0) {
             *(double *)field = 0.0;
             break;
         }
-        errno = 0;
-        x = strtod(value, &end);
-        if (end == value || *end != '\0') {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a number (allowed: %s)", value, allowed);
+        got = util_parse_double(value, &x);
+        params_quote(shown, sizeof shown, value);
+        if (got == UTIL_NUMBER_BAD) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a number (allowed: %s)", shown, allowed);
             return DEM2D_OK;
         }
-        if (!isfinite(x) || errno == ERANGE) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a finite number (allowed: %s)", value,
+        if (got == UTIL_NUMBER_INFINITE) {
+            params_error(p, file, line, s->name, k->key, "'%s' is not a finite number (allowed: %s)", shown,
                          allowed);
             return DEM2D_OK;
         }
+        if (got == UTIL_NUMBER_SUBNORMAL) {
+            /* no physical value of any key is that small in SI units; as a
+             * subnormal it has lost precision, and products with it are 0 */
+            params_error(p, file, line, s->name, k->key,
+                         "'%s' is below the smallest normal double 2.2250738585072014e-308 (give 0 or a "
+                         "larger value; allowed: %s)",
+                         shown, allowed);
+            return DEM2D_OK;
+        }
         if (k->type == PARAM_INT && x != floor(x)) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not an integer (allowed: %s)", value, allowed);
+            params_error(p, file, line, s->name, k->key, "'%s' is not an integer (allowed: %s)", shown, allowed);
             return DEM2D_OK;
         }
         if (x < k->min || x > k->max || ((k->flags & PARAM_MIN_OPEN) && x == k->min)) {
-            params_error(p, file, line, s->name, k->key, "%s is out of range (allowed: %s)", value, allowed);
+            params_error(p, file, line, s->name, k->key, "%s is out of range (allowed: %s)", shown, allowed);
             return DEM2D_OK;
         }
         if (k->type == PARAM_INT)
@@ -588,8 +720,10 @@ static int set_value(struct params *p, struct param_section *s, const struct par
     }
     case PARAM_BOOL: {
         int b = parse_bool(value);
+        char shown[96];
         if (b < 0) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a boolean (allowed: %s)", value, allowed);
+            params_error(p, file, line, s->name, k->key, "'%s' is not a boolean (allowed: %s)",
+                         params_quote(shown, sizeof shown, value), allowed);
             return DEM2D_OK;
         }
         *(int *)field = b;
@@ -597,17 +731,23 @@ static int set_value(struct params *p, struct param_section *s, const struct par
     }
     case PARAM_CHOICE: {
         int c = parse_choice(k->choices, value);
+        char shown[96];
         if (c < 0) {
-            params_error(p, file, line, s->name, k->key, "'%s' is not a known choice (allowed: %s)", value,
-                         allowed);
+            params_error(p, file, line, s->name, k->key, "'%s' is not a known choice (allowed: %s)",
+                         params_quote(shown, sizeof shown, value), allowed);
             return DEM2D_OK;
         }
         *(int *)field = c;
         break;
     }
     case PARAM_STRING: {
-        char *copy = util_strdup(value);
-        if (!copy)
+        char why[160], shown[96];
+        char *copy;
+        if (params_text_problem(value, why, sizeof why)) {
+            params_error(p, file, line, s->name, k->key, "'%s' %s", params_quote(shown, sizeof shown, value), why);
+            return DEM2D_OK;
+        }
+        if (!(copy = util_strdup(value)))
             return DEM2D_ERUN;
         free(*(char **)field);
         *(char **)field = copy;
@@ -629,6 +769,15 @@ struct reader {
     int failed;       /* memory failure */
     char **bad_sections;
     size_t n_bad;
+    /* the file's lines, read here in bounded memory (inih takes lines of
+     * fewer than 200 bytes, the longest it was built for) */
+    char *buf;        /* the line being handed to inih, up to PARAMS_MAX_LINE bytes */
+    size_t cap;
+    long total;       /* bytes read so far */
+    int stopped;      /* the file is not a configuration (binary, too large): read no further */
+    int skip_section; /* the last header was bad: its keys are not reported one by one */
+    const char *value;  /* the full value of the key line handed to inih (the handler takes it) */
+    int whole;        /* 1: inih got that line whole (and found the same value) */
 };
 
 static int already_reported(struct reader *r, const char *section)
@@ -729,19 +878,31 @@ static int handle(void *user, const char *section, const char *key, const char *
     struct param_section *s;
     const struct param_key *k;
     size_t ki;
-    char sub[2][256], hint[512];
+    char sub[2][256], hint[512], shown[2][96];
     int kind;
 
     if (r->failed)
         return 1;
+    if (!r->from_set) {
+        if (r->skip_section)
+            return 1;
+        /* the reader parsed the line too; for a line inih got whole both must agree */
+        assert(r->value && (!r->whole || strcmp(value, r->value) == 0));
+        value = r->value;
+        if (section[0] == '\0') {
+            params_error(p, r->file, r->line, NULL, params_quote(shown[0], sizeof shown[0], key),
+                         "a key before the first [section] header");
+            return 1;
+        }
+    }
     s = find_section(p, section);
     if (!s) {
         kind = classify_section(section, sub);
         if (kind < 0) {
             if (!already_reported(r, section)) {
                 suggest_section(section, hint, sizeof hint);
-                params_error(p, r->file, r->from_set ? r->line : r->header_line, section, NULL, "unknown section%s",
-                             hint);
+                params_error(p, r->file, r->from_set ? r->line : r->header_line,
+                             params_quote(shown[0], sizeof shown[0], section), NULL, "unknown section%s", hint);
             }
             return 1;
         }
@@ -749,8 +910,8 @@ static int handle(void *user, const char *section, const char *key, const char *
             /* --set changes a key; a [kind.NAME] the file does not have is most likely a misspelt NAME */
             suggest_existing(p, (enum section_kind)kind, section, hint, sizeof hint);
             params_error(p, r->file, r->line, section, NULL,
-                         "unknown section: %s has no [%s]%s (--set changes keys of the sections a file has)", p->path,
-                         section, hint);
+                         "unknown section: %s has no [%s]%s (--set changes keys of the sections a file has)",
+                         params_quote(shown[1], sizeof shown[1], p->path), section, hint);
             return 1;
         }
         s = add_section(p, (enum section_kind)kind, section, sub, r->file, r->from_set ? 0 : r->header_line);
@@ -765,7 +926,8 @@ static int handle(void *user, const char *section, const char *key, const char *
     k = find_key(&sections[s->kind], key, &ki);
     if (!k) {
         suggest_key(&sections[s->kind], key, hint, sizeof hint);
-        params_error(p, r->file, r->line, section, key, "unknown key%s", hint);
+        params_error(p, r->file, r->line, section, params_quote(shown[0], sizeof shown[0], key), "unknown key%s",
+                     hint);
         return 1;
     }
     if (s->origin[ki].set && !r->from_set && s->origin[ki].file == r->file) {
@@ -783,56 +945,166 @@ static int handle(void *user, const char *section, const char *key, const char *
     return 1;
 }
 
+/* The next physical line into r->buf (without its '\n'), in bounded memory:
+ * 0 at the end of the file or where reading stopped. A NUL byte (a binary
+ * file), a line longer than PARAMS_MAX_LINE or a file larger than
+ * PARAMS_MAX_BYTES (a stream that never ends) stops the reading with an
+ * error at that line. */
+static int next_line(struct reader *r)
+{
+    size_t len = 0;
+    int c, any = 0;
+    if (r->stopped)
+        return 0;
+    if (!r->buf) {
+        r->cap = PARAMS_MAX_LINE + 1;
+        if (!(r->buf = util_calloc(r->cap, 1))) {
+            r->failed = r->stopped = 1;
+            return 0;
+        }
+    }
+    while ((c = getc(r->f)) != EOF) {
+        any = 1;
+        if (++r->total > PARAMS_MAX_BYTES) {
+            params_error(r->p, r->file, r->line + 1, NULL, NULL,
+                         "the file is larger than %ld MiB, which no configuration is (reading stopped)",
+                         PARAMS_MAX_BYTES >> 20);
+            r->stopped = 1;
+            return 0;
+        }
+        if (c == '\n')
+            break;
+        if (c == '\0') {
+            params_error(r->p, r->file, r->line + 1, NULL, NULL,
+                         "a NUL byte: this is not a text file (reading stopped)");
+            r->stopped = 1;
+            return 0;
+        }
+        if (len == PARAMS_MAX_LINE) {
+            params_error(r->p, r->file, r->line + 1, NULL, NULL, "line longer than %d characters (reading stopped)",
+                         PARAMS_MAX_LINE);
+            r->stopped = 1;
+            return 0;
+        }
+        r->buf[len++] = (char)c;
+    }
+    r->buf[len] = '\0';
+    return any;
+}
+
+/* Where inih ends a name or a value: at one of chars, or at an inline
+ * comment (';' after a space), as its ini_find_chars_or_comment does. */
+static char *find_chars_or_comment(char *s, const char *chars)
+{
+    int was_space = 0;
+    while (*s && (!chars || !strchr(chars, *s)) && !(was_space && *s == ';')) {
+        was_space = isspace((unsigned char)*s);
+        s++;
+    }
+    return s;
+}
+
+static char *rstrip(char *s, char *end)
+{
+    while (end > s && isspace((unsigned char)end[-1]))
+        *--end = '\0';
+    return s;
+}
+
 /* Hand inih one line at a time, count it, and check the line's shape so that
- * every syntax error is reported with its line, not only the first. */
+ * every syntax error is reported with its line, not only the first. The
+ * lines are read here (next_line); a key line is also split here as inih
+ * splits it, and the handler takes the value from here, so that a value
+ * may be longer than the line inih holds. inih gets the line itself when
+ * it fits, else "key=" (and still tracks the sections). */
 static char *read_line(char *str, int num, void *stream)
 {
     struct reader *r = stream;
-    char *got = fgets(str, num, r->f);
+    char *t, *end, *v, *u;
     size_t len;
-    const char *t;
-    if (!got)
+
+    r->value = NULL;
+    r->whole = 0;
+    if (!next_line(r))
         return NULL;
     r->line++;
-    len = strlen(str);
-    if (len > 0 && str[len - 1] != '\n' && !feof(r->f)) {
-        int c;
-        params_error(r->p, r->file, r->line, NULL, NULL, "line longer than %d characters", num - 2);
-        while ((c = fgetc(r->f)) != EOF && c != '\n')
-            ;
-        str[0] = '\0';
-        return str;
-    }
-    for (t = str; *t == ' ' || *t == '\t'; t++)
-        ;
+    len = strlen(r->buf);
+    for (u = r->buf; *u; u++)
+        if (((unsigned char)*u < 0x20 && *u != '\t' && !(*u == '\r' && u[1] == '\0')) || *u == 0x7f) {
+            params_error(r->p, r->file, r->line, NULL, NULL,
+                         "the control character 0x%02x (character %d): a configuration is text",
+                         (unsigned char)*u, (int)(u - r->buf) + 1);
+            str[0] = '\0';
+            return str;
+        }
+    t = r->buf;
     if (r->line == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB && (unsigned char)t[2] == 0xBF)
         t += 3;
-    if (*t == '\0' || *t == '\n' || *t == '\r' || *t == ';' || *t == '#')
-        return str;
-    if (t != str && !(*t == '[')) {
-        /* inih would take an indented line as the continuation of the
-         * previous value; dem2d has no multi-line values. */
-        params_error(r->p, r->file, r->line, NULL, NULL, "indented line: values cannot continue on a new line");
+    if (*t == ' ' || *t == '\t') {
+        for (; *t == ' ' || *t == '\t'; t++)
+            ;
+        if (*t != '\0' && *t != '\r' && *t != ';' && *t != '#' && *t != '[') {
+            /* inih would take an indented line as the continuation of the
+             * previous value; dem2d has no multi-line values. */
+            params_error(r->p, r->file, r->line, NULL, NULL, "indented line: values cannot continue on a new line");
+            str[0] = '\0';
+            return str;
+        }
+    }
+    if (*t == '\0' || *t == '\r' || *t == ';' || *t == '#') {
         str[0] = '\0';
         return str;
     }
     if (*t == '[') {
         r->header_line = r->line;
-        if (!strchr(t, ']')) {
+        r->skip_section = 1;
+        end = find_chars_or_comment(t + 1, "]");
+        if (*end != ']')
             params_error(r->p, r->file, r->line, NULL, NULL, "section header without ']'");
-            str[0] = '\0';
+        else if (end - (t + 1) > 49) /* inih keeps 49 characters of a section name */
+            params_error(r->p, r->file, r->line, NULL, NULL, "a section name of %d characters (at most 49)",
+                         (int)(end - (t + 1)));
+        else {
+            r->skip_section = 0;
+            snprintf(str, (size_t)num, "[%.*s]\n", (int)(end - (t + 1)), t + 1);
+            return str;
         }
+        /* inih goes on in a section of this name, whose keys are not reported */
+        snprintf(str, (size_t)num, "[!]\n");
         return str;
     }
-    if (!strchr(t, '=')) {
-        params_error(r->p, r->file, r->line, NULL, NULL, "expected 'key = value' or '[section]'");
+    end = find_chars_or_comment(t, "=:");
+    if (*end != '=') {
+        params_error(r->p, r->file, r->line, NULL, NULL,
+                     *end == ':' ? "expected 'key = value' (':' is not a separator)"
+                                 : "expected 'key = value' or '[section]'");
         str[0] = '\0';
         return str;
     }
-    if (strchr(t, ':') && strchr(t, ':') < strchr(t, '=')) {
-        /* inih also splits at ':'; dem2d allows only '=' */
-        params_error(r->p, r->file, r->line, NULL, NULL, "expected 'key = value' (':' is not a separator)");
-        str[0] = '\0';
+    v = end + 1;
+    u = find_chars_or_comment(v, NULL);
+    *u = '\0';
+    while (isspace((unsigned char)*v))
+        v++;
+    rstrip(v, u);
+    r->value = v;
+    if (len + 2 <= (size_t)num) {
+        /* the line as it was read (next_line cut the '\n'; the value's
+         * comment and spaces were cut in place) */
+        snprintf(str, (size_t)num, "%.*s=%s\n", (int)(end - r->buf), r->buf, v);
+        r->whole = 1;
+    } else {
+        *end = '\0';
+        rstrip(t, end);
+        if (strlen(t) + 3 > (size_t)num) {
+            char shown[96];
+            params_error(r->p, r->file, r->line, NULL, NULL, "unknown key '%s' (no key is that long)",
+                         params_quote(shown, sizeof shown, t));
+            str[0] = '\0';
+            r->value = NULL;
+            return str;
+        }
+        snprintf(str, (size_t)num, "%s=\n", t);
     }
     return str;
 }
@@ -841,26 +1113,28 @@ static int apply_set(struct reader *r, const char *arg, int index)
 {
     const char *eq = strchr(arg, '=');
     const char *dot;
-    char section[512], key[256];
+    char section[512], key[512], shown[96];   /* the key is the part of section after its last '.' */
     struct params *p = r->p;
     size_t n;
     r->line = index;
     if (!eq) {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
+        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
+                     params_quote(shown, sizeof shown, arg));
         return 0;
     }
     n = (size_t)(eq - arg);
     while (n > 0 && arg[n - 1] == ' ')
         n--;
     if (n >= sizeof section) {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is too long", arg);
+        params_error(p, "--set", index, NULL, NULL, "'%s' is too long", params_quote(shown, sizeof shown, arg));
         return 0;
     }
     memcpy(section, arg, n);
     section[n] = '\0';
     dot = strrchr(section, '.');
     if (!dot || dot == section || dot[1] == '\0') {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE", arg);
+        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
+                     params_quote(shown, sizeof shown, arg));
         return 0;
     }
     strcpy(key, dot + 1);
@@ -1094,6 +1368,82 @@ static void validate(struct params *p)
     }
 }
 
+/* The absolute form of a path key's value v: the realpath of the file it
+ * names (relative to the config file's folder) when there is one, else that
+ * path made absolute from the working directory as it stands. The same
+ * value resolves the same way again, which --resume relies on (its
+ * configuration is compared with the checkpoint's as text). NULL on memory
+ * failure. */
+static char *absolute_path(const char *base_dir, const char *v)
+{
+    struct textbuf t = {0};
+    char *real, *cwd = NULL;
+    size_t size = 256;
+    textbuf_printf(&t, "%s%s", v[0] == '/' ? "" : base_dir, v);
+    if (t.failed)
+        return NULL;
+    if ((real = realpath(t.s, NULL)) != NULL) {
+        char *copy = util_strdup(real);
+        free(real);
+        textbuf_free(&t);
+        return copy;
+    }
+    if (t.s[0] == '/')
+        return t.s;
+    for (;;) {
+        char *q = util_realloc(cwd, size, 1);
+        if (!q) {
+            free(cwd);
+            textbuf_free(&t);
+            return NULL;
+        }
+        cwd = q;
+        if (getcwd(cwd, size))
+            break;
+        if (errno != ERANGE) {
+            /* no working directory to name: the path stays as it is */
+            free(cwd);
+            return t.s;
+        }
+        size *= 2;
+    }
+    {
+        struct textbuf a = {0};
+        textbuf_printf(&a, "%s%s%s", cwd, cwd[strlen(cwd) - 1] == '/' ? "" : "/", t.s);
+        free(cwd);
+        textbuf_free(&t);
+        return a.failed ? NULL : a.s;
+    }
+}
+
+/* Each path key given gets its absolute form, which the resolved
+ * configuration writes; one it could not read back is an error. */
+static int resolve_paths(struct params *p)
+{
+    size_t i, k;
+    for (i = 0; i < p->n_sections; i++) {
+        struct param_section *s = &p->sections[i];
+        const struct section_desc *d = &sections[s->kind];
+        for (k = 0; k < d->n_keys; k++) {
+            const char *v;
+            char why[160], shown[96];
+            if (!(d->keys[k].flags & PARAM_PATH) || !s->origin[k].set ||
+                !(v = *(char *const *)((const char *)s->data + d->keys[k].offset)))
+                continue;
+            if (!s->resolved && !(s->resolved = util_calloc(d->n_keys, sizeof *s->resolved)))
+                return DEM2D_ERUN;
+            free(s->resolved[k]);
+            if (!(s->resolved[k] = absolute_path(p->base_dir, v)))
+                return DEM2D_ERUN;
+            if (params_text_problem(s->resolved[k], why, sizeof why))
+                params_error(p, s->origin[k].file, s->origin[k].line, s->name, d->keys[k].key,
+                             "its absolute path '%s' %s; rename or move it",
+                             params_quote(shown, sizeof shown, s->resolved[k]), why);
+        }
+    }
+    return DEM2D_OK;
+}
+
 void params_free(struct params *p)
 {
     size_t i;
@@ -1109,6 +1459,7 @@ void params_free(struct params *p)
 int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets)
 {
     struct reader r;
+    struct stat st;
     char sub[2][256];
     static const enum section_kind singletons[] = {SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT,
                                                    SECTION_PARTICLES};
@@ -1136,10 +1487,21 @@ int params_load(struct params *p, const char *path, char *const *sets, size_t n_
         params_error(p, path, 0, NULL, NULL, "cannot open: %s", strerror(errno));
         return DEM2D_EINPUT;
     }
+    /* any file that reads as text will do (a pipe: dem2d <(generate)), but
+     * a directory is not one */
+    if (fstat(fileno(r.f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        params_error(p, path, 0, NULL, NULL, "is a directory, not a configuration file");
+        fclose(r.f);
+        return DEM2D_EINPUT;
+    }
+    errno = 0;
     rc = ini_parse_stream(read_line, &r, handle, &r);
-    if (ferror(r.f))
+    if (ferror(r.f)) {
         params_error(p, path, 0, NULL, NULL, "read error: %s", strerror(errno));
+        r.stopped = 1;
+    }
     fclose(r.f);
+    free(r.buf);
     if (rc > 0 && p->n_errors == 0)
         params_error(p, path, rc, NULL, NULL, "syntax error");
     r.from_set = 1;
@@ -1151,10 +1513,14 @@ int params_load(struct params *p, const char *path, char *const *sets, size_t n_
     free(r.bad_sections);
     if (r.failed || p->errors.failed)
         return DEM2D_ERUN;
+    if (r.stopped)
+        return DEM2D_EINPUT; /* not a configuration: what it lacks says nothing */
     check_required(p);
     /* cross-field rules only on values that parsed, to avoid follow-on errors */
     if (p->n_errors == 0)
         validate(p);
+    if (p->n_errors == 0 && resolve_paths(p) != DEM2D_OK)
+        return DEM2D_ERUN;
     if (p->errors.failed)
         return DEM2D_ERUN;
     return p->n_errors ? DEM2D_EINPUT : DEM2D_OK;
@@ -1164,9 +1530,19 @@ int params_set_output_dir(struct params *p, const char *dir)
 {
     struct param_section *s = params_nth(p, SECTION_OUTPUT, 0);
     struct output_params *o = s->data;
-    char *copy = util_strdup(dir);
+    char why[160], shown[96];
+    char *copy;
     size_t k;
-    if (!copy)
+    if (dir[0] == '\0') {
+        params_error(p, "-o", 0, NULL, NULL, "an empty output directory (give a path, e.g. -o results)");
+        return DEM2D_EINPUT;
+    }
+    if (params_text_problem(dir, why, sizeof why)) {
+        params_error(p, "-o", 0, NULL, NULL, "the output directory '%s' %s", params_quote(shown, sizeof shown, dir),
+                     why);
+        return DEM2D_EINPUT;
+    }
+    if (!(copy = util_strdup(dir)))
         return DEM2D_ERUN;
     free(o->dir);
     o->dir = copy;
@@ -1257,7 +1633,7 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                 continue;
             textbuf_printf(out, "\n[%s]\n", s->name);
             for (k = 0; k < d->n_keys; k++) {
-                char v[1100];
+                char v[256];
                 const struct param_key *key = &d->keys[k];
                 if ((s->kind == SECTION_BLOCK &&
                      !block_uses(((const struct block_params *)s->data)->generator, key->key)) ||
@@ -1275,6 +1651,13 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                     continue;
                 }
                 key_comment(out, key);
+                if (key->type == PARAM_STRING) {
+                    /* text values in full (a path is up to PARAMS_MAX_TEXT long) */
+                    const char *text = s->resolved && s->resolved[k] ? s->resolved[k]
+                                                                     : *(char *const *)((const char *)s->data + key->offset);
+                    textbuf_printf(out, "%s = %s\n", key->key, text ? text : "");
+                    continue;
+                }
                 format_value(s, key, v, sizeof v);
                 textbuf_printf(out, "%s = %s\n", key->key, v);
             }
@@ -1339,42 +1722,43 @@ struct ini_entry {
     char *section, *key, *value;
 };
 
-/* The (section, key, value) lines of a params_write_ini text. */
+/* A copy of the n bytes at s; NULL on memory failure. */
+static char *copy_n(const char *s, size_t n)
+{
+    char *d = util_calloc(n + 1, 1);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+/* The (section, key, value) lines of a params_write_ini text, lines of any length. */
 static int ini_entries(const char *text, struct ini_entry **out, size_t *n)
 {
-    const char *s = text;
-    char section[4096] = "";
-    size_t cap = 0;
+    const char *s = text, *section = "";
+    size_t section_len = 0, cap = 0;
     *out = NULL;
     *n = 0;
     while (*s) {
-        const char *e = strchr(s, '\n');
+        const char *e = strchr(s, '\n'), *eq;
         size_t len = e ? (size_t)(e - s) : strlen(s);
-        char line[4096];
-        if (len < sizeof line) {
-            char *eq;
-            memcpy(line, s, len);
-            line[len] = '\0';
-            if (line[0] == '[' && len > 2 && line[len - 1] == ']') {
-                line[len - 1] = '\0';
-                snprintf(section, sizeof section, "%s", line + 1);
-            } else if (line[0] != ';' && line[0] != '#' && (eq = strstr(line, " = "))) {
-                struct ini_entry *q;
-                *eq = '\0';
-                if (*n == cap) {
-                    q = util_realloc(*out, cap ? 2 * cap : 64, sizeof *q);
-                    if (!q)
-                        return DEM2D_ERUN;
-                    *out = q;
-                    cap = cap ? 2 * cap : 64;
-                }
-                q = &(*out)[(*n)++];
-                q->section = util_strdup(section);
-                q->key = util_strdup(line);
-                q->value = util_strdup(eq + 3);
-                if (!q->section || !q->key || !q->value)
+        if (s[0] == '[' && len > 2 && s[len - 1] == ']') {
+            section = s + 1;
+            section_len = len - 2;
+        } else if (s[0] != ';' && s[0] != '#' && (eq = strstr(s, " = ")) && eq < s + len) {
+            struct ini_entry *q;
+            if (*n == cap) {
+                q = util_realloc(*out, cap ? 2 * cap : 64, sizeof *q);
+                if (!q)
                     return DEM2D_ERUN;
+                *out = q;
+                cap = cap ? 2 * cap : 64;
             }
+            q = &(*out)[(*n)++];
+            q->section = copy_n(section, section_len);
+            q->key = copy_n(s, (size_t)(eq - s));
+            q->value = copy_n(eq + 3, len - (size_t)(eq + 3 - s));
+            if (!q->section || !q->key || !q->value)
+                return DEM2D_ERUN;
         }
         s += len + (e ? 1 : 0);
     }
