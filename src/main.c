@@ -36,7 +36,7 @@ static const char usage[] =
     "  --quiet        print nothing but errors\n"
     "  --resume DIR   go on from the newest checkpoint in DIR to [run] steps, appending to its\n"
     "                 results; the configuration is DIR/config.ini (or CONFIG.ini) and may differ\n"
-    "                 only in run.steps, run.threads and the output intervals\n"
+    "                 only in run.steps, run.threads, the output intervals and input file paths\n"
     "  --reference    print every section and key with its default (configs/reference.ini)\n"
     "  --doc-config   print the same as Markdown (docs/config.md)\n"
     "  --doc-columns  print the columns of energy.csv as Markdown (docs/output.md)\n"
@@ -138,14 +138,14 @@ static int install_signals(void)
 }
 
 /* --resume: the configuration must match the checkpoint's but for the keys
- * marked safe (run length, threads, output intervals). */
+ * marked safe (run length, threads, output intervals, input file paths). */
 static int check_resume_config(const struct checkpoint *ck, const struct params *prm, const char *ini, int quiet)
 {
     struct textbuf safe = {0}, unsafe = {0};
     int rc = params_resume_diff(ck->config, ini, &safe, &unsafe);
     if (rc == DEM2D_OK && unsafe.len) {
         DEM2D_ERROR("%s: cannot resume: the configuration differs from the checkpoint's in\n%s"
-                    "(only run.steps, run.threads, output.dir and the output intervals may change)",
+                    "(only run.steps, run.threads, output.dir, the output intervals and the input files' paths may change)",
                     ck->path, unsafe.s);
         rc = DEM2D_EINPUT;
     } else if (rc == DEM2D_OK && safe.len && !quiet)
