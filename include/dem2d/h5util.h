@@ -4,6 +4,20 @@
  * datasets, and files written under a temporary name and published
  * atomically (close, fsync, rename, fsync of the directory), so that a
  * killed run or a full disk never leaves a damaged file under a final name.
+ *
+ * Every file dem2d writes with these helpers starts with a sum block: the
+ * first H5UTIL_SUM_BYTES bytes (an HDF5 user block, which HDF5 readers
+ * skip) hold the text
+ *
+ *     dem2d sum 1
+ *     length <bytes of the whole file>
+ *     crc32c <8 hex digits: the CRC-32C of bytes 512 .. the end>
+ *
+ * NUL-padded. It is written after the HDF5 library has closed the file and
+ * before the rename; a reader verifies the length and the sum (and that the
+ * block is exactly as written) before HDF5 reads a byte, so that one flipped
+ * bit anywhere, in data or in HDF5's own metadata, is found.
+ *
  * Every function returns 0 (or a valid id) on success and reports nothing:
  * the caller names the file in its message.
  */
@@ -12,6 +26,10 @@
 
 #include <stddef.h>
 #include <hdf5.h>
+
+/** The sum block: its size (the HDF5 user block) and its first line. */
+#define H5UTIL_SUM_BYTES 512
+#define H5UTIL_SUM_MAGIC "dem2d sum 1"
 
 /** Call before anything else of HDF5: no automatic error printing, and no
  * clean-up at exit (a file whose close failed on a full disk stays in the
@@ -22,6 +40,20 @@ void h5util_init(void);
  * (dem2d compresses nothing, so they cannot take more than the file does:
  * a larger extent is a damaged or crafted file, never to be allocated.) */
 int h5util_fits(hid_t file, hssize_t n, size_t size);
+
+/** Every dataset of the file against the file's length, before anything is
+ * allocated for one: its extent, its chunks (each allocated whole on
+ * reading) and, stored whole, its storage. 0, or -1 with the dataset and
+ * what is wrong in why. */
+int h5util_check_sizes(hid_t file, char *why, size_t size);
+
+/** The sum block of the file at path against its bytes (open(2) and reads
+ * in blocks of 1 MiB, no HDF5): 0, or -1 with what is wrong in why
+ * (missing, damaged, the length, the checksum, or a read error). */
+int h5util_verify(const char *path, char *why, size_t size);
+/** h5util_verify, then the file opened read-only; negative (why says why)
+ * on failure. */
+hid_t h5util_open_verified(const char *path, char *why, size_t size);
 
 /** A UTF-8 string attribute / a scalar attribute of a native type; 0 or -1. */
 int h5util_attr_string(hid_t loc, const char *name, const char *value);
@@ -38,21 +70,24 @@ char *h5util_read_attr_string(hid_t loc, const char *name);
 long long h5util_length(hid_t loc, const char *path);
 /** Read the 1-D dataset at path, which must hold exactly n elements of
  * mem_type's class, size and (integers) sign; 0, or -1 on any mismatch or
- * read error (a bad checksum). */
+ * read error (a bad checksum). data NULL: only the check, nothing read. */
 int h5util_read(hid_t loc, const char *path, hid_t mem_type, size_t n, void *data);
 
-/** A new file at tmp_path (an id, negative on failure), to be finished by
- * h5util_finish_file: close, fsync, rename to final_path, fsync of dir. On
- * failure the temporary file is removed. `what` names it in messages. */
+/** A new file at tmp_path (an id, negative on failure) with room for the
+ * sum block, to be finished by h5util_finish_file: close, the sum block
+ * written, fsync, rename to final_path, fsync of dir. On failure the
+ * temporary file is removed. `what` names it in messages. */
 hid_t h5util_create_file(const char *tmp_path);
 int h5util_finish_file(hid_t file, const char *tmp_path, const char *final_path, const char *dir, const char *what);
 
 /** An HDF5 file kept in memory (the core driver, no backing store), named
- * after the file it stands for: new, or read whole from path. */
+ * after the file it stands for: new, or read whole from path once its sum
+ * block is verified (negative, why saying why, when it is not). */
 hid_t h5util_create_memory(const char *name);
-hid_t h5util_open_memory(const char *path);
-/** Write an in-memory file's bytes to tmp_path, fsync, rename to
- * final_path and fsync dir, leaving it open; reports a failure. */
+hid_t h5util_open_memory(const char *path, char *why, size_t size);
+/** Write an in-memory file's bytes, its sum block filled in, to tmp_path,
+ * fsync, rename to final_path and fsync dir, leaving it open; reports a
+ * failure. */
 int h5util_write_image(hid_t file, const char *tmp_path, const char *final_path, const char *dir, const char *what);
 
 #endif

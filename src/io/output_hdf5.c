@@ -1,8 +1,10 @@
 /** @file output_hdf5.c
  * Snapshots as one HDF5 file per step, DIR/snapshots/snap_<step>.h5 with
  * the step zero-padded to ten digits. Each is written under a temporary
- * name, fsynced and renamed, so a killed run or a full disk never leaves a
- * damaged file under a snapshot name, and earlier snapshots stay valid. */
+ * name (.snap_<step>.h5.<pid>.tmp), given its sum block (h5util.h),
+ * fsynced and renamed, so a killed run or a full disk never leaves a
+ * damaged file under a snapshot name, earlier snapshots stay valid, and a
+ * reader can tell a damaged one. */
 #include "dem2d/output.h"
 
 #include <dirent.h>
@@ -92,9 +94,13 @@ static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
     textbuf_printf(&path, "%s/probes.h5", run->dir);
     if (rc == DEM2D_OK && path.s && access(path.s, F_OK) == 0) {
         long long resume = run->resume_step;
-        s->probes = h5util_open_memory(path.s);
-        if (s->probes < 0 ||
-            H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
+        char why[512];
+        s->probes = h5util_open_memory(path.s, why, sizeof why);
+        if (s->probes < 0) {
+            DEM2D_ERROR("%s: cannot resume the layered probe forces: %s", path.s, why);
+            s->probes = 0;
+            rc = DEM2D_ERUN;
+        } else if (H5Literate(s->probes, H5_INDEX_NAME, H5_ITER_NATIVE, NULL, truncate_group, &resume) < 0) {
             DEM2D_ERROR("%s: cannot shorten the layered probe forces to step %lld", path.s, resume);
             rc = DEM2D_ERUN;
         }
@@ -286,7 +292,8 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     hid_t file;
     int err = 0, rc = DEM2D_ERUN;
     long long step = f->step, seed = run->seed, next_id = (long long)f->p->next_id;
-    textbuf_printf(&tmp, "%s/.snap_%010lld.h5.tmp", s->snap_dir, f->step);
+    /* the process id in the temporary name: two processes never share one */
+    textbuf_printf(&tmp, "%s/.snap_%010lld.h5.%ld.tmp", s->snap_dir, f->step, (long)getpid());
     textbuf_printf(&fin, "%s/snap_%010lld.h5", s->snap_dir, f->step);
     if (!tmp.s || !fin.s)
         goto done;
@@ -421,7 +428,7 @@ static int hdf5_layers(void *state, const struct output_run *run, const struct o
          * kill or a full disk leaves the previous complete one */
         struct textbuf tmp = {0}, fin = {0};
         int rc;
-        textbuf_printf(&tmp, "%s/.probes.h5.tmp", run->dir);
+        textbuf_printf(&tmp, "%s/.probes.h5.%ld.tmp", run->dir, (long)getpid());
         textbuf_printf(&fin, "%s/probes.h5", run->dir);
         rc = tmp.s && fin.s ? h5util_write_image(s->probes, tmp.s, fin.s, run->dir, "layered probe forces")
                             : DEM2D_ERUN;
