@@ -229,6 +229,21 @@ int contacts_restore_size(struct contacts *c, const struct state_source *src)
         DEM2D_ERROR("the saved contact tables have sizes %lld and %lld, not powers of two", cap, (long long)cur_cap);
         return DEM2D_EINPUT;
     }
+    /* checked before the tables are allocated: the saved one's four arrays of
+     * one length, and the other (not saved: only its size) within a factor
+     * 64 of the saved one. The two alternate step by step, each grown to
+     * hold the contacts of its steps, which differ little from one step to
+     * the next: in a run their sizes stay within a factor of a few. */
+    if (src->length(src->ctx, "contacts/b") != cap || src->length(src->ctx, "contacts/fs") != cap ||
+        src->length(src->ctx, "contacts/ks") != cap) {
+        DEM2D_ERROR("the saved contact table's arrays a, b, fs and ks are not all of %lld slots", cap);
+        return DEM2D_EINPUT;
+    }
+    if (cur_cap / 64 > (cap < 64 ? 64 : cap)) {
+        DEM2D_ERROR("the saved contact tables have sizes %lld and %lld, too far apart for a table dem2d wrote", cap,
+                    (long long)cur_cap);
+        return DEM2D_EINPUT;
+    }
     contacts_free(c);
     if (table_init(&c->old, (size_t)cap) != DEM2D_OK || table_init(&c->cur, (size_t)cur_cap) != DEM2D_OK)
         return DEM2D_ERUN;

@@ -294,7 +294,14 @@ int particles_restore(struct particles *p, const struct state_source *src)
         DEM2D_ERROR("the saved state has no particles/id");
         return DEM2D_EINPUT;
     }
-    if ((rc = particles_reserve(p, (size_t)n > 16 ? (size_t)n : 16)) != DEM2D_OK)
+    /* every field saved with n values, checked before anything is allocated
+     * for them: the description of n particles, its pointers not yet used */
+    p->n = (size_t)n;
+    if ((rc = particles_state(p, &st)) == DEM2D_OK)
+        rc = src->check(src->ctx, &st);
+    state_free(&st);
+    p->n = 0;
+    if (rc != DEM2D_OK || (rc = particles_reserve(p, (size_t)n > 16 ? (size_t)n : 16)) != DEM2D_OK)
         return rc;
     p->n = (size_t)n;
     if ((rc = particles_state(p, &st)) == DEM2D_OK)

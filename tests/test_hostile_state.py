@@ -1,7 +1,9 @@
 """A checkpoint or snapshot is a file like any other: one that was damaged
 or crafted is refused with exit 2 and a message naming it, never a crash, a
 hang or a run on wrong values. Each case alters one thing of a real run's
-files with h5py, then uses them with --resume or [particles] from.
+files with h5py and recomputes the file's sum block (tests/sumblock.py: the
+checksum matches, the check behind it must find what was changed), then
+uses them with --resume or [particles] from.
 
 Also: when [run] stop_ratio ends a run between two log steps, it ends at
 the next step, whose checkpoint is that of a run told to stop there (no
@@ -15,6 +17,7 @@ import h5py
 import numpy as np
 import pytest
 
+import sumblock
 from dem2d_analysis import io
 
 RUN = """[run]
@@ -105,7 +108,7 @@ def resume(run_dem2d, tmp_path):
 
 
 def set_attr(path, name, value):
-    with h5py.File(path, "r+") as h:
+    with sumblock.edit(path) as h:
         del h.attrs[name]
         h.attrs[name] = value
 
@@ -141,7 +144,7 @@ def test_an_attribute_that_is_an_array_is_refused(where, earlier, run_dem2d, tmp
 def test_a_dataset_larger_than_its_file_is_damage(earlier, run_dem2d, tmp_path):
     """2^61 doubles in a 200 kB file (before: a size that wrapped to 0, heap overflow)."""
     run = copy_run(earlier, tmp_path)
-    with h5py.File(ckpt(run), "r+") as h:
+    with sumblock.edit(ckpt(run)) as h:
         h.create_dataset("zzz", shape=(2**61,), dtype="f8", chunks=(1024,))
     res = resume(run_dem2d, tmp_path)
     assert res.returncode == 2 and "is damaged or incomplete" in res.stderr, res.stderr
@@ -152,7 +155,7 @@ def test_a_dataset_larger_than_its_file_is_damage(earlier, run_dem2d, tmp_path):
 def test_a_full_contact_table_is_refused_not_probed_forever(earlier, run_dem2d, tmp_path):
     """Two slots, both used (before: --resume spun at 100 % CPU, deaf to SIGTERM)."""
     run = copy_run(earlier, tmp_path)
-    with h5py.File(ckpt(run), "r+") as h:
+    with sumblock.edit(ckpt(run)) as h:
         replace(h, "contacts/a", np.array([1000, 1001], dtype=np.int64))
         replace(h, "contacts/b", np.array([2000, 2001], dtype=np.int64))
         replace(h, "contacts/fs", np.array([1.0, 1.0]))
@@ -171,7 +174,7 @@ def test_a_full_contact_table_is_refused_not_probed_forever(earlier, run_dem2d, 
 def test_particles_from_a_snapshot_are_checked(field, value, message, earlier, run_dem2d, tmp_path):
     """(before: a negative radius ran with wrong physics; a huge id overflowed the counter)"""
     run = copy_run(earlier, tmp_path)
-    with h5py.File(snap(run), "r+") as h:
+    with sumblock.edit(snap(run)) as h:
         h[f"particles/{field}"][0] = value
     res = start_from(run_dem2d, tmp_path, snap(run))
     assert res.returncode == 2 and message in res.stderr, res.stderr
@@ -188,7 +191,7 @@ def test_an_id_counter_beyond_the_limit_is_refused(earlier, run_dem2d, tmp_path)
                                           ("particles/layer", 3), ("neighbours/x0", np.nan)])
 def test_particles_of_a_checkpoint_are_checked_on_resume(field, value, earlier, run_dem2d, tmp_path):
     run = copy_run(earlier, tmp_path)
-    with h5py.File(ckpt(run), "r+") as h:
+    with sumblock.edit(ckpt(run)) as h:
         h[field][0] = value
     res = resume(run_dem2d, tmp_path)
     assert res.returncode == 2 and ("the saved particles:" in res.stderr or "list build" in res.stderr), res.stderr
@@ -196,7 +199,7 @@ def test_particles_of_a_checkpoint_are_checked_on_resume(field, value, earlier, 
 
 def test_an_id_of_unsigned_type_is_not_taken_for_one(earlier, run_dem2d, tmp_path):
     run = copy_run(earlier, tmp_path)
-    with h5py.File(snap(run), "r+") as h:
+    with sumblock.edit(snap(run)) as h:
         replace(h, "particles/id", h["particles/id"][()].astype(np.uint64))
     res = start_from(run_dem2d, tmp_path, snap(run))
     assert res.returncode == 2 and "cannot be read whole" in res.stderr, res.stderr
@@ -205,7 +208,7 @@ def test_an_id_of_unsigned_type_is_not_taken_for_one(earlier, run_dem2d, tmp_pat
 def test_a_missing_array_of_a_checkpoint_is_named_at_the_from_key(earlier, run_dem2d, tmp_path):
     """The reason is one counted error at [particles] from, not a bare message."""
     run = copy_run(earlier, tmp_path)
-    with h5py.File(ckpt(run), "r+") as h:
+    with sumblock.edit(ckpt(run)) as h:
         replace(h, "particles/x", np.zeros((2, 2)))
     res = start_from(run_dem2d, tmp_path, "run")
     lines = res.stderr.splitlines()

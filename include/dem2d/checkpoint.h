@@ -7,10 +7,22 @@
  * What the state is, the run says (sim_state: a list of named arrays,
  * state.h); the checkpoint writes every array of the list as a dataset of
  * that path and reads them back by name, knowing nothing of the modules
- * that own them. Each file is written under a temporary name, fsynced and
- * renamed; every dataset carries a Fletcher-32 checksum and the file a
- * `complete` attribute written last, so a damaged or truncated checkpoint
- * is recognised and the one before it used. The two newest are kept.
+ * that own them.
+ *
+ * A checkpoint is verified whole, or not used (format "dem2d checkpoint
+ * 3"). Each file is written under a temporary name of its own
+ * (.ckpt_<step>.h5.<pid>.tmp), closed, given its sum block (the file's
+ * length and the CRC-32C of all its bytes after the block, in the HDF5 user
+ * block: h5util.h), fsynced and renamed. Reading checks, before HDF5 reads a
+ * byte, the length and the checksum; then the format, the `complete`
+ * attribute written last, every dataset's extent and chunks against the
+ * file's length (before anything is allocated), every dataset read back
+ * (each chunk also carries a Fletcher-32 sum) and the step against the file
+ * name. A file that fails any of these, or has no sum block (damaged, or
+ * written by a dem2d older than format 3), is passed over with a warning
+ * naming it and what is wrong, and the one before it is used. The two
+ * newest are kept; a checkpoint of a later step than the one just written
+ * (one a resume passed over) is removed.
  */
 #ifndef DEM2D_CHECKPOINT_H
 #define DEM2D_CHECKPOINT_H
@@ -32,12 +44,13 @@ struct checkpoint {
  * checkpoints are then untouched). */
 int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text);
 
-/** Open the newest checkpoint in DIR/checkpoints that reads back whole,
- * warning of the damaged ones it skipped. DEM2D_EINPUT when there is none
- * (the caller says so). */
+/** Open the newest checkpoint in DIR/checkpoints that is verified whole,
+ * warning of each damaged one it skipped and what is wrong with it.
+ * DEM2D_EINPUT when there is none (the caller says so). */
 int checkpoint_open(struct checkpoint *ck, const char *dir);
 /** Open one checkpoint file, verified whole; DEM2D_EINPUT, silently, when
- * it is not one (damaged, incomplete or another kind of file). */
+ * it is not one (damaged, incomplete or another kind of file), with what is
+ * wrong in ck->why. */
 int checkpoint_open_file(struct checkpoint *ck, const char *path);
 void checkpoint_close(struct checkpoint *ck);
 

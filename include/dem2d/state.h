@@ -50,11 +50,15 @@ void state_free(struct state *st);
  * (-1 when it is absent), and the filling of every item of a live
  * description from the saved arrays of the same names. read returns
  * DEM2D_OK, or DEM2D_EINPUT after naming the array that is missing or
- * does not match (type or length). */
+ * does not match (type or length). check is read without the reading:
+ * every item saved with its type and length, said the same way; a restore
+ * calls it on the description of the sizes it found, before it allocates
+ * anything for them (the data pointers are then not used). */
 struct state_source {
     void *ctx;
     long long (*length)(void *ctx, const char *name);
     int (*read)(void *ctx, const struct state *live);
+    int (*check)(void *ctx, const struct state *live);
 };
 
 /** One saved scalar of type STATE_I64 (the sizes a restore needs before it

@@ -1,11 +1,15 @@
 /** @file checkpoint.c
  * The state of a run in HDF5 (see checkpoint.h for what it holds and why).
  *
- * Layout of ckpt_<step>.h5: root attributes format, version, step,
- * config and, written last, complete; then one 1-D dataset per array of
- * the run's state description, at the array's path ("particles/x",
- * "walls/top/vx", ...), chunked with a Fletcher-32 checksum. Lengths and
- * types are checked on reading.
+ * Layout of ckpt_<step>.h5: the sum block (h5util.h: the file's length and
+ * the CRC-32C of its bytes, in the HDF5 user block); root attributes
+ * format, version, step, config and, written last, complete; then one 1-D
+ * dataset per array of the run's state description, at the array's path
+ * ("particles/x", "walls/top/vx", ...), chunked with a Fletcher-32
+ * checksum. Reading goes: the sum, then the format and completeness, the
+ * sizes of every dataset against the file's length, every dataset read
+ * back, the step against the file name; lengths and types of each array
+ * are checked again as it is restored.
  */
 #include "dem2d/checkpoint.h"
 
@@ -21,7 +25,7 @@
 #include "dem2d/util.h"
 #include "dem2d_version.h"
 
-#define FORMAT "dem2d checkpoint 2"
+#define FORMAT "dem2d checkpoint 3"
 #define KEEP 2
 
 static hid_t mem_type(enum state_type t)
@@ -127,7 +131,8 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
     int err = 0, rc = DEM2D_ERUN;
     long long complete = 1;
     textbuf_printf(&cdir, "%s/checkpoints", dir);
-    textbuf_printf(&tmp, "%s/checkpoints/.ckpt_%010lld.h5.tmp", dir, step);
+    /* the process id in the temporary name: two processes never share one */
+    textbuf_printf(&tmp, "%s/checkpoints/.ckpt_%010lld.h5.%ld.tmp", dir, step, (long)getpid());
     textbuf_printf(&fin, "%s/checkpoints/ckpt_%010lld.h5", dir, step);
     if (!cdir.s || !tmp.s || !fin.s)
         goto done;
@@ -160,12 +165,17 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
         goto done;
     }
     {
-        /* keep the newest KEEP: the one just written and the one before it */
+        /* keep the newest KEEP: the one just written and the one before it.
+         * Any of a later step is one a resume passed over as damaged (it
+         * resumes from the newest that verifies): it goes, not the intact
+         * one before this. */
         struct ckpt_file *l;
-        size_t n, i;
+        size_t n, i, kept = 0;
         if (list_checkpoints(cdir.s, &l, &n) == DEM2D_OK) {
-            for (i = KEEP; i < n; i++) {
+            for (i = 0; i < n; i++) {
                 struct textbuf old = {0};
+                if (l[i].step <= step && kept++ < KEEP)
+                    continue;
                 textbuf_printf(&old, "%s/%s", cdir.s, l[i].name);
                 if (old.s)
                     unlink(old.s);
@@ -184,9 +194,11 @@ done:
 
 /* ------------------------------------------------------------ reading */
 
-/* Every dataset reads back (this checks each chunk's checksum). */
+/* Every dataset reads back (this checks each chunk's Fletcher-32 sum; the
+ * sizes were checked before, h5util_check_sizes). */
 struct verify_ctx {
-    hid_t file;
+    char *why;
+    size_t size;
     int bad;
 };
 
@@ -200,6 +212,7 @@ static herr_t verify_one(hid_t obj, const char *name, const H5O_info_t *info, vo
     if (info->type != H5O_TYPE_DATASET)
         return 0;
     if ((d = H5Dopen2(obj, name, H5P_DEFAULT)) < 0) {
+        snprintf(v->why, v->size, "%s cannot be opened", name);
         v->bad = 1;
         return 1;
     }
@@ -207,11 +220,10 @@ static herr_t verify_one(hid_t obj, const char *name, const H5O_info_t *info, vo
     t = H5Dget_type(d);
     n = H5Sget_simple_extent_npoints(sp);
     size = H5Tget_size(t);
-    /* an extent beyond what the file can hold is damage, not a size to allocate */
-    if (!h5util_fits(v->file, n, size))
+    if (n > 0 && (!(buf = util_calloc((size_t)n, size)) || H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)) {
+        snprintf(v->why, v->size, "%s cannot be read whole (a chunk's Fletcher-32 sum does not match)", name);
         v->bad = 1;
-    else if (n > 0 && (!(buf = malloc((size_t)n * size)) || H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0))
-        v->bad = 1;
+    }
     free(buf);
     H5Tclose(t);
     H5Sclose(sp);
@@ -219,33 +231,57 @@ static herr_t verify_one(hid_t obj, const char *name, const H5O_info_t *info, vo
     return v->bad ? 1 : 0;
 }
 
-static int verify(hid_t f)
+/* A verified file (h5util_open_verified) as a checkpoint of this format:
+ * 0, or 1 with what is wrong in why. */
+static int verify(hid_t f, char *why, size_t size)
 {
     long long complete = 0;
     struct verify_ctx v;
     char *format = h5util_read_attr_string(f, "format");
-    v.file = f;
-    v.bad = !format || strcmp(format, FORMAT) != 0 || h5util_read_attr_ll(f, "complete", &complete) || complete != 1;
+    v.why = why;
+    v.size = size;
+    v.bad = 1;
+    if (!format)
+        snprintf(why, size, "it has no format attribute: not a dem2d checkpoint");
+    else if (strcmp(format, FORMAT) != 0)
+        snprintf(why, size, "it is a \"%.64s\", this dem2d reads \"%s\"", format, FORMAT);
+    else if (h5util_read_attr_ll(f, "complete", &complete) != 0 || complete != 1)
+        snprintf(why, size, "it is incomplete (no attribute complete = 1)");
+    else if (h5util_check_sizes(f, why, size) == 0)
+        v.bad = 0;
     free(format);
-    if (!v.bad && H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, verify_one, &v) < 0)
+    if (!v.bad && H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, verify_one, &v) < 0 && !v.bad) {
+        snprintf(why, size, "its groups cannot be read whole");
         v.bad = 1;
+    }
     return v.bad;
 }
 
-/* Open and verify one file into ck; 1 if it is damaged or not a checkpoint. */
-static int open_one(struct checkpoint *ck, const char *path)
+/* Open and verify one file into ck: 0, or 1 with what is wrong in ck->why
+ * when it is damaged or not a checkpoint. named_step: the step its file
+ * name says (-1: any). */
+static int open_one(struct checkpoint *ck, const char *path, long long named_step)
 {
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f < 0 || verify(f)) {
+    char why[sizeof ck->why] = "";
+    hid_t f = h5util_open_verified(path, why, sizeof why);
+    if (f < 0 || verify(f, why, sizeof why)) {
         if (f >= 0)
             H5Fclose(f);
+        memcpy(ck->why, why, sizeof why);
         return 1;
     }
     ck->h = f;
     ck->path = util_strdup(path);
     ck->config = h5util_read_attr_string(f, "config");
-    if (!ck->path || !ck->config || h5util_read_attr_ll(f, "step", &ck->step)) {
+    if (!ck->path || !ck->config)
+        snprintf(why, sizeof why, "its attribute config is not one string");
+    else if (h5util_read_attr_ll(f, "step", &ck->step) != 0)
+        snprintf(why, sizeof why, "its attribute step is not one integer");
+    else if (named_step >= 0 && ck->step != named_step)
+        snprintf(why, sizeof why, "its attribute step is %lld, its name says %lld", ck->step, named_step);
+    if (why[0]) {
         checkpoint_close(ck);
+        memcpy(ck->why, why, sizeof why);
         return 1;
     }
     return 0;
@@ -255,7 +291,7 @@ int checkpoint_open_file(struct checkpoint *ck, const char *path)
 {
     memset(ck, 0, sizeof *ck);
     ck->h = -1;
-    return open_one(ck, path) ? DEM2D_EINPUT : DEM2D_OK;
+    return open_one(ck, path, -1) ? DEM2D_EINPUT : DEM2D_OK;
 }
 
 int checkpoint_open(struct checkpoint *ck, const char *dir)
@@ -277,8 +313,9 @@ int checkpoint_open(struct checkpoint *ck, const char *dir)
         textbuf_printf(&path, "%s/%s", cdir.s, l[i].name);
         if (!path.s)
             break;
-        if (open_one(ck, path.s))
-            DEM2D_WARN("%s is damaged or incomplete; trying the checkpoint before it", path.s);
+        if (open_one(ck, path.s, l[i].step))
+            DEM2D_WARN("%s is damaged or incomplete: %s; %s", path.s, ck->why,
+                       i + 1 < n ? "trying the checkpoint before it" : "there is none before it");
         else
             rc = DEM2D_OK;
         textbuf_free(&path);
@@ -304,13 +341,14 @@ static long long source_length(void *ctx, const char *name)
     return h5util_length((hid_t)ck->h, name);
 }
 
-static int source_read(void *ctx, const struct state *live)
+/* Each item of live against the saved array of its name, read into it
+ * (read) or only checked. */
+static int source_items(struct checkpoint *ck, const struct state *live, int read)
 {
-    struct checkpoint *ck = ctx;
     size_t k;
     for (k = 0; k < live->n; k++) {
         const struct state_item *it = &live->item[k];
-        if (h5util_read((hid_t)ck->h, it->name, mem_type(it->type), it->n, it->data) != 0) {
+        if (h5util_read((hid_t)ck->h, it->name, mem_type(it->type), it->n, read ? it->data : NULL) != 0) {
             long long have = h5util_length((hid_t)ck->h, it->name);
             if (have < 0)
                 snprintf(ck->why, sizeof ck->why, "%s is missing or not a one-dimensional array", it->name);
@@ -326,11 +364,22 @@ static int source_read(void *ctx, const struct state *live)
     return DEM2D_OK;
 }
 
+static int source_read(void *ctx, const struct state *live)
+{
+    return source_items(ctx, live, 1);
+}
+
+static int source_check(void *ctx, const struct state *live)
+{
+    return source_items(ctx, live, 0);
+}
+
 struct state_source checkpoint_source(struct checkpoint *ck)
 {
     struct state_source src;
     src.ctx = ck;
     src.length = source_length;
     src.read = source_read;
+    src.check = source_check;
     return src;
 }

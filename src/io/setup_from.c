@@ -8,7 +8,13 @@
  * are matched by name: a material this configuration lacks is an error, a
  * group it lacks leaves its disks in no group (with a warning), and a wall
  * contact is kept only where this run has a wall of the same name. Every
- * disk is made by particles_append with its id. */
+ * disk is made by particles_append with its id.
+ *
+ * A file is verified whole (its sum block, h5util.h) before HDF5 reads it,
+ * and its sizes checked against its length and against each other before
+ * anything is allocated: a damaged snapshot or checkpoint named here is
+ * refused; from a run directory, a damaged newest checkpoint is passed over
+ * for the one before it (checkpoint_open). */
 #include "setup_internal.h"
 
 #include <errno.h>
@@ -135,6 +141,12 @@ static int read_checkpoint(struct setup *su, struct checkpoint *ck, struct earli
         else
             rc = state_add(&st, NULL, legend[k], STATE_U8, buf[k], (size_t)len);
     }
+    if (rc == DEM2D_OK && cap > 0 &&
+        (src.length(src.ctx, "contacts/b") != cap || src.length(src.ctx, "contacts/fs") != cap ||
+         src.length(src.ctx, "contacts/ks") != cap)) {
+        snprintf(ck->why, sizeof ck->why, "contacts/a, b, fs and ks are not all of one length");
+        rc = DEM2D_EINPUT;
+    }
     if (rc == DEM2D_OK && cap > 0) {
         e->a = util_calloc((size_t)cap, sizeof *e->a);
         e->b = util_calloc((size_t)cap, sizeof *e->b);
@@ -223,6 +235,21 @@ static int read_snapshot(struct setup *su, hid_t f, struct earlier *e)
     if (!h5util_fits(f, n, sizeof(int64_t))) {
         from_error(su, "%s: its /particles/id holds more values than the file can (a damaged file)", e->path);
         return DEM2D_EINPUT;
+    }
+    {
+        /* one length for all, before anything is allocated for them */
+        static const char *const fields[] = {"x", "y", "vx", "vy", "omega", "radius", "material", "motion", "group"};
+        for (i = 0; i < sizeof fields / sizeof fields[0]; i++) {
+            char name[32];
+            long long len;
+            snprintf(name, sizeof name, "particles/%s", fields[i]);
+            len = h5util_length(f, name);
+            if (len != n && !(len < 0 && strcmp(fields[i], "group") == 0)) {
+                from_error(su, "%s: its /%s holds %lld values where /particles/id holds %lld (a damaged file)",
+                           e->path, name, len, n);
+                return DEM2D_EINPUT;
+            }
+        }
     }
     e->owned = 1;
     e->n = (size_t)n;
@@ -407,23 +434,37 @@ int setup_from(struct setup *su, const char *path)
     }
     if ((source = setup_source(su, path, NULL, 0)) < 0)
         return DEM2D_ERUN;
-    if (S_ISDIR(st.st_mode) ? checkpoint_open(&ck, path) == DEM2D_OK : checkpoint_open_file(&ck, path) == DEM2D_OK) {
-        e.path = ck.path;
-        rc = read_checkpoint(su, &ck, &e);
-    } else if (S_ISDIR(st.st_mode)) {
-        from_error(su, "%s: no complete checkpoint in its checkpoints/ folder (name one of its snapshots to start "
-                       "from that, without contact histories)",
-                   path);
-        rc = DEM2D_EINPUT;
+    if (S_ISDIR(st.st_mode)) {
+        if (checkpoint_open(&ck, path) == DEM2D_OK) {
+            e.path = ck.path;
+            rc = read_checkpoint(su, &ck, &e);
+        } else {
+            from_error(su, "%s: no complete checkpoint in its checkpoints/ folder (name one of its snapshots to start "
+                           "from that, without contact histories)",
+                       path);
+            rc = DEM2D_EINPUT;
+        }
     } else {
-        hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+        /* the sum block first: HDF5 reads nothing of a file that is not whole */
+        char why[512];
+        hid_t f = h5util_open_verified(path, why, sizeof why);
         char *format = f >= 0 ? h5util_read_attr_string(f, "format") : NULL;
         if (f < 0) {
-            from_error(su, "%s: not an HDF5 file (a dem2d run directory, checkpoint or snapshot)", path);
+            from_error(su, "%s: not a dem2d checkpoint or snapshot that can be used: %s", path, why);
             rc = DEM2D_EINPUT;
         } else if (format && strncmp(format, "dem2d checkpoint", 16) == 0) {
-            from_error(su, "%s: a dem2d checkpoint that is damaged, incomplete or of another version (%s)", path,
-                       format);
+            H5Fclose(f);
+            f = -1;
+            if (checkpoint_open_file(&ck, path) == DEM2D_OK) {
+                e.path = ck.path;
+                rc = read_checkpoint(su, &ck, &e);
+            } else {
+                from_error(su, "%s: a dem2d checkpoint that is damaged, incomplete or of another version: %s", path,
+                           ck.why);
+                rc = DEM2D_EINPUT;
+            }
+        } else if (h5util_check_sizes(f, why, sizeof why) != 0) {
+            from_error(su, "%s: a damaged file: %s", path, why);
             rc = DEM2D_EINPUT;
         } else
             rc = read_snapshot(su, f, &e);
