@@ -42,9 +42,11 @@ void h5util_init(void);
 int h5util_fits(hid_t file, hssize_t n, size_t size);
 
 /** Every dataset of the file against the file's length, before anything is
- * allocated for one: its extent, its chunks (each allocated whole on
- * reading) and, stored whole, its storage. 0, or -1 with the dataset and
- * what is wrong in why. */
+ * allocated for one: its extent and its chunks (each allocated whole on
+ * reading) within the file's bytes; and its storage complete, every chunk
+ * of the extent in the chunk index or, stored whole, extent times element
+ * size (HDF5 would read what is missing as zeros). 0, or -1 with the
+ * dataset and what is wrong in why. */
 int h5util_check_sizes(hid_t file, char *why, size_t size);
 
 /** The sum block of the file at path against its bytes (open(2) and reads

@@ -474,21 +474,29 @@ static herr_t check_one(hid_t obj, const char *name, const H5O_info_t *info, voi
         snprintf(v->why, v->size, "%s holds %lld values of %zu bytes, more than the file's %llu bytes", name,
                  (long long)n, elem, (unsigned long long)v->file_bytes);
     else if (H5Pget_layout(dcpl) == H5D_CHUNKED) {
-        /* a chunk is allocated whole when it is read: it must fit the file too */
-        hsize_t chunk[H5S_MAX_RANK], values = 1;
+        /* a chunk is allocated whole when it is read: it must fit the file
+         * too. And every chunk is stored: HDF5 reads one its index lacks as
+         * fill values (zeros), and dem2d writes every value. */
+        hsize_t chunk[H5S_MAX_RANK], dims[H5S_MAX_RANK], values = 1, want = 1, have = 0;
         int k, rank = H5Pget_chunk(dcpl, H5S_MAX_RANK, chunk);
-        v->bad = rank < 1;
+        v->bad = rank < 1 || H5Sget_simple_extent_ndims(sp) != rank || H5Sget_simple_extent_dims(sp, dims, NULL) < 0;
         for (k = 0; k < rank && !v->bad; k++) {
             v->bad = chunk[k] == 0 || chunk[k] > v->file_bytes / elem / values;
             values *= v->bad ? 1 : chunk[k];
+            want *= v->bad ? 1 : (dims[k] + chunk[k] - 1) / chunk[k];
         }
         if (v->bad)
             snprintf(v->why, v->size, "%s is stored in chunks of more values than the file's %llu bytes can hold",
                      name, (unsigned long long)v->file_bytes);
+        else if (n > 0 && (H5Dget_num_chunks(d, sp, &have) < 0 || have != want)) { /* (1.10 refuses H5S_ALL) */
+            snprintf(v->why, v->size, "%s has %llu of its %llu chunks stored (the others would read as zeros)", name,
+                     (unsigned long long)have, (unsigned long long)want);
+            v->bad = 1;
+        }
     } else if (H5Pget_layout(dcpl) == H5D_CONTIGUOUS) {
-        /* stored whole: its storage is its extent, or none (never written) */
+        /* stored whole: its storage is its extent (none would read as zeros) */
         hsize_t stored = H5Dget_storage_size(d);
-        v->bad = stored != 0 && stored != (hsize_t)n * elem;
+        v->bad = n > 0 && stored != (hsize_t)n * elem;
         if (v->bad)
             snprintf(v->why, v->size, "%s holds %lld values of %zu bytes in %llu bytes of storage", name,
                      (long long)n, elem, (unsigned long long)stored);
