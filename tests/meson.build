@@ -7,7 +7,7 @@ endforeach
 
 # The fuzz targets (tests/fuzz/run.sh fuzzes them with libFuzzer) replayed on
 # their seed corpora and on every input kept from a crash fuzzing found.
-foreach t : ['config', 'csv']
+foreach t : ['config', 'csv', 'checkpoint']
   exe = executable('fuzz_' + t + '_replay', 'fuzz/fuzz_' + t + '.c', 'fuzz/replay.c',
                    dependencies : dem2d_core_dep)
   test('fuzz_' + t, exe, workdir : meson.current_source_dir(),

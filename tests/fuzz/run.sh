@@ -1,18 +1,20 @@
 #!/usr/bin/env bash
-# Fuzz the configuration reader and the particle CSV reader with libFuzzer
-# under AddressSanitizer and UndefinedBehaviorSanitizer.
+# Fuzz the configuration reader, the particle CSV reader and the readers of
+# checkpoints and snapshots with libFuzzer under AddressSanitizer and
+# UndefinedBehaviorSanitizer.
 #
-#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s each, targets config csv, run side by side)
+#   tests/fuzz/run.sh [SECONDS] [TARGET...]     (default 60 s each, targets config csv checkpoint, side by side)
 #
 # Needs clang with libFuzzer and OpenMP (Debian: clang libomp-dev). Each target starts from its seed
-# corpus (tests/fuzz/corpus_TARGET, copied from configs/ and tests/data/bad/)
+# corpus (tests/fuzz/corpus_TARGET: copied from configs/ and tests/data/bad/; for
+# checkpoint, a real checkpoint and snapshot of a 12-grain run, fuzz_checkpoint.c)
 # and works in build-fuzz/; a crash leaves crash-* there: copy it into
 # tests/fuzz/regressions/TARGET/ so that `meson test` replays it from then on.
 set -u
 cd "$(dirname "$0")/../.."
 secs=${1:-60}
 [ $# -gt 0 ] && shift
-targets=${*:-config csv}
+targets=${*:-config csv checkpoint}
 out=build-fuzz
 mkdir -p "$out"
 cflags="-std=c99 -D_POSIX_C_SOURCE=200809L -g -O1 -fno-omit-frame-pointer -fopenmp -Iinclude -I$out"
@@ -28,7 +30,11 @@ done
 # the targets side by side, one core each
 for t in $targets; do
     echo "fuzz_$t: $secs s"
-    (cd "$out" && exec ./"fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    # the leak suppressions name libhdf5's functions: its frames (built without frame pointers) need the slow unwinder
+    unwind=1
+    [ "$t" = checkpoint ] && unwind=0
+    (cd "$out" && ASAN_OPTIONS=fast_unwind_on_malloc=$unwind LSAN_OPTIONS=suppressions=../tests/fuzz/lsan.supp \
+        exec ./"fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         "corpus_$t" > "fuzz_$t.log" 2>&1) &
 done
 status=0
