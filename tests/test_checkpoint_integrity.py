@@ -35,6 +35,7 @@ import numpy as np
 import pytest
 
 import sumblock
+from conftest import SANITIZED
 from dem2d_analysis import io
 
 RUN = """[run]
@@ -108,7 +109,10 @@ def runs(tmp_path_factory, dem2d):
 
 
 def is_asan(dem2d):
-    return b"__asan_init" in Path(dem2d).read_bytes()
+    """A sanitizer build (DEM2D_SANITIZED, or found in the binary): no
+    address-space limit there (ASan maps terabytes of shadow memory), and no
+    timing; the refusal itself is still checked."""
+    return SANITIZED or b"__asan_init" in Path(dem2d).read_bytes()
 
 
 def copy_part(runs, tmp_path):
