@@ -257,6 +257,46 @@ def test_every_file_carries_a_sum_block_that_matches(runs):
             assert h.userblock_size == sumblock.SUM_BYTES
 
 
+def test_a_checkpoint_holds_nothing_of_variable_length(runs):
+    """libhdf5 reads variable-length strings from its global heap with the
+    lengths the file states; a checkpoint has none, so its reader never
+    goes there (the configuration is the dataset config)."""
+    def fixed(dtype):
+        info = h5py.check_string_dtype(dtype)
+        return h5py.check_vlen_dtype(dtype) is None and (info is None or info.length is not None)
+
+    for f in (runs / "part" / "checkpoints").glob("*.h5"):
+        with h5py.File(f, "r") as h:
+            assert bytes(h["config"][()]).decode() == (runs / "part" / "config.ini").read_text()
+            objects = [h]
+            h.visititems(lambda n, o: objects.append(o))
+            for o in objects:
+                for k in o.attrs:
+                    assert fixed(o.attrs.get_id(k).dtype), f"{f.name}: {o.name} attribute {k}"
+                if isinstance(o, h5py.Dataset):
+                    assert fixed(o.dtype), f"{f.name}: {o.name}"
+
+
+def test_a_crafted_heap_length_is_never_read(runs, dem2d, tmp_path):
+    """A variable-length config attribute added (as format 2 had one) whose
+    global-heap object says it is 2^28 bytes longer, behind a matching sum:
+    libhdf5 1.10 read it past its buffer (SIGSEGV). dem2d reads no such
+    string, and resumes from the checkpoint as if the attribute were not
+    there."""
+    run = copy_part(runs, tmp_path)
+    text = (run / "config.ini").read_text()
+    with sumblock.edit(ckpt(run)) as h:
+        h.attrs["config"] = text
+    data = ckpt(run).read_bytes()
+    at = data.find(b"GCOL")
+    assert at > 0 and struct.unpack("<Q", data[at + 24:at + 32])[0] == len(text.encode())
+    flip(ckpt(run), at + 24 + 3, 28 % 8)
+    sumblock.reseal(ckpt(run))
+    res = resume(dem2d, tmp_path)
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+    assert same_run(runs / "full", run) == ""
+
+
 def test_an_intact_checkpoint_resumes_to_the_bits(runs, dem2d, tmp_path):
     run = copy_part(runs, tmp_path)
     res = resume(dem2d, tmp_path)

@@ -245,7 +245,8 @@ def test_stop_ratio_ends_with_the_state_of_a_run_told_to_stop_there(run_dem2d, t
     assert run_dem2d(["b.ini", "-o", "b", "--quiet"], cwd=tmp_path).returncode == 0
     with h5py.File(ckpt(tmp_path / "a"), "r") as ha, h5py.File(ckpt(tmp_path / "b"), "r") as hb:
         names = []
-        ha.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        # all but the configuration, which differs by the stop_ratio key
+        ha.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) and n != "config" else None)
         assert "particles/fdx" in names and "walls/floor/stress" in names
         for n in names:
             np.testing.assert_array_equal(ha[n][()], hb[n][()], err_msg=n)

@@ -57,14 +57,19 @@ int h5util_verify(const char *path, char *why, size_t size);
  * on failure. */
 hid_t h5util_open_verified(const char *path, char *why, size_t size);
 
-/** A UTF-8 string attribute / a scalar attribute of a native type; 0 or -1. */
+/** A UTF-8 string attribute (variable length, as h5py reads it as str) / of
+ * fixed length (what h5util_read_attr_string reads) / a scalar attribute
+ * of a native type; 0 or -1. */
 int h5util_attr_string(hid_t loc, const char *name, const char *value);
+int h5util_attr_fixed_string(hid_t loc, const char *name, const char *value);
 int h5util_attr_scalar(hid_t loc, const char *name, hid_t type, const void *value);
 /** Read a scalar integer attribute; 0, or -1 when it is missing, unreadable,
  * not an integer or not a single value. */
 int h5util_read_attr_ll(hid_t loc, const char *name, long long *v);
 /** Read a string attribute as a new string (to free), NULL when missing or
- * not a single variable-length string. */
+ * not a single fixed-length string no longer than the file. Variable-length
+ * strings are not read: libhdf5 1.10 reads them from its global heap with
+ * the lengths the file states, and a crafted one crashes it. */
 char *h5util_read_attr_string(hid_t loc, const char *name);
 
 /** The length of the 1-D dataset at path (groups included, "a/b/c"); -1

@@ -3,10 +3,11 @@
  *
  * Layout of ckpt_<step>.h5: the sum block (h5util.h: the file's length and
  * the CRC-32C of its bytes, in the HDF5 user block); root attributes
- * format, version, step, config and, written last, complete; then one 1-D
- * dataset per array of the run's state description, at the array's path
- * ("particles/x", "walls/top/vx", ...), chunked with a Fletcher-32
- * checksum. Reading goes: the sum, then the format and completeness, the
+ * format and version (fixed-length strings), step and, written last,
+ * complete; the dataset config (the bytes of the resolved configuration);
+ * then one 1-D dataset per array of the run's state description, at the
+ * array's path ("particles/x", "walls/top/vx", ...). Every dataset is
+ * chunked with a Fletcher-32 checksum; nothing is of variable length. Reading goes: the sum, then the format and completeness, the
  * sizes of every dataset against the file's length, every dataset read
  * back, the step against the file name; lengths and types of each array
  * are checked again as it is restored.
@@ -127,6 +128,7 @@ static void free_list(struct ckpt_file *l, size_t n)
 int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text)
 {
     struct textbuf cdir = {0}, tmp = {0}, fin = {0};
+    struct state_item cfg;
     hid_t f;
     size_t k;
     int err = 0, rc = DEM2D_ERUN;
@@ -147,8 +149,15 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
         DEM2D_ERROR("%s: cannot create: %s", tmp.s, strerror(errno));
         goto done;
     }
-    err |= h5util_attr_string(f, "format", FORMAT) | h5util_attr_string(f, "version", DEM2D_VERSION);
-    err |= h5util_attr_scalar(f, "step", H5T_NATIVE_LLONG, &step) | h5util_attr_string(f, "config", config_text);
+    /* no variable-length strings (h5util_read_attr_string): the configuration,
+     * which can outgrow an attribute, as a dataset of its bytes */
+    err |= h5util_attr_fixed_string(f, "format", FORMAT) | h5util_attr_fixed_string(f, "version", DEM2D_VERSION);
+    err |= h5util_attr_scalar(f, "step", H5T_NATIVE_LLONG, &step);
+    cfg.name = (char *)"config";
+    cfg.type = STATE_U8;
+    cfg.data = (void *)config_text;
+    cfg.n = strlen(config_text);
+    err |= put(f, &cfg);
     for (k = 0; k < st->n && !err; k++)
         err |= put(f, &st->item[k]);
     if (!err)
@@ -243,7 +252,8 @@ static int verify(hid_t f, char *why, size_t size)
     v.size = size;
     v.bad = 1;
     if (!format)
-        snprintf(why, size, "it has no format attribute: not a dem2d checkpoint");
+        snprintf(why, size, "it has no format attribute of a fixed-length string: not a dem2d checkpoint of %s",
+                 FORMAT);
     else if (strcmp(format, FORMAT) != 0)
         snprintf(why, size, "it is a \"%.64s\", this dem2d reads \"%s\"", format, FORMAT);
     else if (h5util_read_attr_ll(f, "complete", &complete) != 0 || complete != 1)
@@ -256,6 +266,20 @@ static int verify(hid_t f, char *why, size_t size)
         v.bad = 1;
     }
     return v.bad;
+}
+
+/* The configuration it was written under (the bytes of dataset config, of
+ * a length already checked against the file), a new string; NULL when it
+ * is missing or holds a NUL byte. */
+static char *read_config(hid_t f)
+{
+    long long n = h5util_length(f, "config");
+    char *text = n >= 0 ? util_calloc((size_t)n + 1, 1) : NULL;
+    if (text && (h5util_read(f, "config", H5T_NATIVE_UCHAR, (size_t)n, text) != 0 || strlen(text) != (size_t)n)) {
+        free(text);
+        text = NULL;
+    }
+    return text;
 }
 
 /* Open and verify one file into ck: 0, or 1 with what is wrong in ck->why
@@ -273,9 +297,9 @@ static int open_one(struct checkpoint *ck, const char *path, long long named_ste
     }
     ck->h = f;
     ck->path = util_strdup(path);
-    ck->config = h5util_read_attr_string(f, "config");
+    ck->config = read_config(f);
     if (!ck->path || !ck->config)
-        snprintf(why, sizeof why, "its attribute config is not one string");
+        snprintf(why, sizeof why, "its dataset config is not the text of a configuration");
     else if (h5util_read_attr_ll(f, "step", &ck->step) != 0)
         snprintf(why, sizeof why, "its attribute step is not one integer");
     else if (named_step >= 0 && ck->step != named_step)

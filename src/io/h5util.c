@@ -37,6 +37,23 @@ int h5util_attr_string(hid_t loc, const char *name, const char *value)
     return st < 0 ? -1 : 0;
 }
 
+int h5util_attr_fixed_string(hid_t loc, const char *name, const char *value)
+{
+    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR), a;
+    herr_t st = -1;
+    H5Tset_size(t, strlen(value) + 1);
+    H5Tset_strpad(t, H5T_STR_NULLTERM);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    if (a >= 0) {
+        st = H5Awrite(a, t, value);
+        H5Aclose(a);
+    }
+    H5Sclose(sp);
+    H5Tclose(t);
+    return st < 0 ? -1 : 0;
+}
+
 int h5util_attr_scalar(hid_t loc, const char *name, hid_t type, const void *value)
 {
     hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
@@ -49,8 +66,10 @@ int h5util_attr_scalar(hid_t loc, const char *name, hid_t type, const void *valu
     return st < 0 ? -1 : 0;
 }
 
-/* The attribute, open, when it holds one value of that type class (a file
- * is not trusted: an array would be read past the caller's variable). */
+/* The attribute, open, when it holds one value of that type class and, a
+ * string, of fixed length (a file is not trusted: an array would be read
+ * past the caller's variable, and a variable-length string sends libhdf5
+ * into its global heap, whose reader a crafted file crashes). */
 static hid_t open_attr(hid_t loc, const char *name, H5T_class_t cls)
 {
     hid_t a, sp, t;
@@ -60,7 +79,7 @@ static hid_t open_attr(hid_t loc, const char *name, H5T_class_t cls)
     sp = H5Aget_space(a);
     t = H5Aget_type(a);
     ok = sp >= 0 && t >= 0 && H5Sget_simple_extent_npoints(sp) == 1 && H5Tget_class(t) == cls &&
-         (cls != H5T_STRING || H5Tis_variable_str(t) > 0);
+         (cls != H5T_STRING || H5Tis_variable_str(t) == 0);
     if (sp >= 0)
         H5Sclose(sp);
     if (t >= 0)
@@ -85,20 +104,31 @@ int h5util_read_attr_ll(hid_t loc, const char *name, long long *v)
 
 char *h5util_read_attr_string(hid_t loc, const char *name)
 {
-    hid_t a, t;
-    char *v = NULL, *copy = NULL;
+    hid_t a, t, mt = -1, file;
+    hsize_t bytes = 0;
+    size_t width = 0;
+    char *v = NULL;
     if ((a = open_attr(loc, name, H5T_STRING)) < 0)
         return NULL;
-    t = H5Tcopy(H5T_C_S1);
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8); /* as h5util_attr_string writes them */
-    if (H5Aread(a, t, &v) >= 0 && v) {
-        copy = util_strdup(v);
-        H5free_memory(v);
+    t = H5Aget_type(a);
+    file = H5Iget_file_id(a);
+    if (t >= 0 && file >= 0 && H5Fget_filesize(file, &bytes) >= 0)
+        width = H5Tget_size(t);
+    /* its length, like any size a file states, within the file */
+    if (width > 0 && width <= bytes && (mt = H5Tcopy(H5T_C_S1)) >= 0 && H5Tset_size(mt, width) >= 0 &&
+        H5Tset_strpad(mt, H5T_STR_NULLPAD) >= 0 && H5Tset_cset(mt, H5Tget_cset(t)) >= 0 &&
+        (v = util_calloc(width + 1, 1)) && H5Aread(a, mt, v) < 0) {
+        free(v);
+        v = NULL;
     }
-    H5Tclose(t);
+    if (mt >= 0)
+        H5Tclose(mt);
+    if (file >= 0)
+        H5Fclose(file);
+    if (t >= 0)
+        H5Tclose(t);
     H5Aclose(a);
-    return copy;
+    return v;
 }
 
 /* The dataset at a path of groups, or -1 (no error printed: every link on
