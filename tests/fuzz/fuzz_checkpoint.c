@@ -12,7 +12,12 @@
  * check must refuse it) and then once more with its sum block recomputed,
  * as a crafted file would have it, so that HDF5 and the checks behind the
  * sum see it. Any outcome but a crash, a hang, a sanitizer report or an
- * HDF5 id left open is a pass.
+ * HDF5 id left open is a pass. libhdf5 trusts the sizes in its own
+ * metadata (an object header's, say) and asks malloc for them: run.sh and
+ * meson test let such a malloc fail as it does outside the sanitizer
+ * (allocator_may_return_null), and suppress the leaks libhdf5 1.10 has
+ * when it then gives up (lsan.supp). dem2d's own size checks are shown by
+ * tests/test_checkpoint_integrity.py under an address-space limit.
  *
  * Seeds (tests/fuzz/corpus_checkpoint): a checkpoint and a snapshot of the
  * run of `config` below, 100 steps of 12 grains on a floor. Built two ways:

@@ -30,11 +30,18 @@ done
 # the targets side by side, one core each
 for t in $targets; do
     echo "fuzz_$t: $secs s"
-    # the leak suppressions name libhdf5's functions: its frames (built without frame pointers) need the slow unwinder
-    unwind=1
-    [ "$t" = checkpoint ] && unwind=0
-    (cd "$out" && ASAN_OPTIONS=fast_unwind_on_malloc=$unwind LSAN_OPTIONS=suppressions=../tests/fuzz/lsan.supp \
-        exec ./"fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    # checkpoint: the inputs reach libhdf5, which asks malloc for the sizes a crafted file states (let such
+    # a malloc fail, as it does outside the sanitizer: memory really used still counts against rss_limit_mb)
+    # and leaks some of its own allocations when it gives up (lsan.supp names its functions: its frames,
+    # built without frame pointers, need the slow unwinder)
+    asan=fast_unwind_on_malloc=1
+    limits="-rss_limit_mb=2048"
+    if [ "$t" = checkpoint ]; then
+        asan=fast_unwind_on_malloc=0:allocator_may_return_null=1
+        limits="$limits -malloc_limit_mb=1048576"
+    fi
+    (cd "$out" && ASAN_OPTIONS=$asan LSAN_OPTIONS=suppressions=../tests/fuzz/lsan.supp \
+        exec ./"fuzz_$t" -max_total_time="$secs" -timeout=10 $limits -print_final_stats=1 \
         "corpus_$t" > "fuzz_$t.log" 2>&1) &
 done
 status=0
