@@ -578,9 +578,9 @@ def test_a_runs_config_runs_again_from_another_folder(run_dem2d, tmp_path):
 
 
 def test_a_run_with_a_relative_path_in_its_config_still_resumes(run_dem2d, tmp_path):
-    """Runs before this change wrote [particles] file as given; a resumed
-    run reads its particles from the checkpoint, so the path may differ."""
-    import h5py
+    """A config.ini edited by hand back to a relative particle path (or
+    moved with its run): a resumed run reads its particles from the
+    checkpoint, so the path may differ, and the change is reported."""
     (tmp_path / "c.ini").write_text(GOOD + "[output]\ncheckpoint_every = 2\n")
     (tmp_path / "p.csv").write_text("x,y,radius,material\n5,5,0.5,fluid\n6.1,5,0.5,fluid\n")
     res = run_dem2d(["c.ini", "-o", "run", "--quiet", "--set", "run.steps=2"], cwd=tmp_path, timeout=60)
@@ -589,12 +589,10 @@ def test_a_run_with_a_relative_path_in_its_config_still_resumes(run_dem2d, tmp_p
     text = (tmp_path / "run" / "config.ini").read_text()
     assert absolute in text.splitlines()
     (tmp_path / "run" / "config.ini").write_text(text.replace(absolute, "file = p.csv"))
-    for ck in (tmp_path / "run" / "checkpoints").glob("*.h5"):
-        with h5py.File(ck, "r+") as f:
-            f.attrs["config"] = f.attrs["config"].replace(absolute, "file = p.csv")
     res = run_dem2d(["--resume", "run", "--set", "run.steps=4"], cwd=tmp_path, timeout=60)
     assert res.returncode == 0, res.stderr
-    assert any(line.startswith("  particles.file (p.csv -> /") for line in res.stderr.splitlines()), res.stderr
+    assert any(line.startswith(f"  particles.file ({(tmp_path / 'p.csv').resolve()} -> /")
+               for line in res.stderr.splitlines()), res.stderr
 
 
 # ------------------------------------------------------ 6. empty output
