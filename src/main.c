@@ -338,6 +338,8 @@ int main(int argc, char **argv)
         rc = sim_prepare(&sim, opt.quiet || opt.check);
     /* a new run's directory: refused if it holds results (without
      * --force) or another run writes there, then locked and cleared */
+    if (rc == DEM2D_OK && !opt.resume && output_in_use(params_output(&prm)->dir))
+        rc = DEM2D_EINPUT;
     if (rc == DEM2D_OK && !opt.resume)
         rc = output_check_dir(params_output(&prm)->dir, opt.force, 0);
     if (rc == DEM2D_OK && !opt.resume && !opt.check && (rc = output_lock(&lock, params_output(&prm)->dir)) == DEM2D_OK)
@@ -372,7 +374,7 @@ int main(int argc, char **argv)
     run.resume_log_step = log_step;
     rc = output_open(&out, &run);
     checkpoint_close(&ck);
-    if (rc == DEM2D_EINPUT) { /* the resume's files are not resumable; nothing was changed */
+    if (rc == DEM2D_EINPUT) { /* the resume's files are not resumable (found by the checks, before any change) */
         free((void *)groups);
         return finish(rc, &opt, &prm, &sim, &out, &ini, &lock);
     }

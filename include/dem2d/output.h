@@ -102,8 +102,9 @@ struct output_lock {
  * naming the holder, when another process holds it. */
 int output_lock(struct output_lock *l, const char *dir);
 void output_unlock(struct output_lock *l);
-/** Whether another process holds dir's lock (with a message if so); for
- * --check, which locks nothing. */
+/** Whether another process holds dir's lock (with a message if so),
+ * before a run or --check looks at what dir holds. It takes a shared lock
+ * for a moment; output_lock waits such a moment out. */
 int output_in_use(const char *dir);
 
 /** Create run->dir, write config.ini atomically and open the backends.

@@ -139,7 +139,9 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
     textbuf_printf(&fin, "%s/checkpoints/ckpt_%010lld.h5", dir, step);
     if (!cdir.s || !tmp.s || !fin.s)
         goto done;
-    if (mkdir(cdir.s, 0777) != 0 && errno != EEXIST) {
+    if (mkdir(cdir.s, 0777) == 0)
+        util_fsync_path(dir); /* the folder's entry is durable before any checkpoint in it */
+    else if (errno != EEXIST) {
         DEM2D_ERROR("%s: cannot create directory: %s", cdir.s, strerror(errno));
         goto done;
     }

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/file.h>
+#include <time.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -118,8 +119,6 @@ int output_check_dir(const char *dir, int force, int clear)
         DEM2D_ERROR("%s: exists and is not a directory", dir);
         return DEM2D_EINPUT;
     }
-    if (!clear && output_in_use(dir))
-        return DEM2D_EINPUT;
     if (sweep_top(dir, 0, &found) != DEM2D_OK)
         return DEM2D_ERUN;
     for (k = 0; k < N_OF(run_folders); k++)
@@ -204,7 +203,7 @@ int output_lock(struct output_lock *l, const char *dir)
 {
     struct textbuf b = {0};
     char host[128] = "";
-    int r;
+    int r, tries;
     l->fd = -1;
     if (make_dirs(dir) != DEM2D_OK)
         return DEM2D_ERUN;
@@ -217,7 +216,11 @@ int output_lock(struct output_lock *l, const char *dir)
         textbuf_free(&b);
         return DEM2D_ERUN;
     }
-    r = try_lock(l->fd, 1);
+    /* a --check's probe holds the lock for a moment: wait that out (0.2 s) */
+    for (tries = 0; (r = try_lock(l->fd, 1)) == 1 && tries < 20; tries++) {
+        struct timespec ms10 = {0, 10 * 1000 * 1000};
+        nanosleep(&ms10, NULL);
+    }
     if (r == 1)
         refuse_busy(dir, l->fd);
     else if (r < 0)

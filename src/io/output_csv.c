@@ -240,6 +240,8 @@ static int csv_open(void *state, const struct output_run *run)
         DEM2D_ERROR("%s: cannot create: %s", s->path, strerror(errno));
         return DEM2D_ERUN;
     }
+    /* the log's entry in the directory is durable before the first checkpoint */
+    util_fsync_path(run->dir);
     header(&s->row, run);
     return s->row.failed ? DEM2D_ERUN : write_row(s);
 }

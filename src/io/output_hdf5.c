@@ -137,7 +137,9 @@ static int hdf5_open(void *state, const struct output_run *run)
     textbuf_printf(&b, "%s/snapshots", run->dir);
     if (!b.s)
         return DEM2D_ERUN;
-    if (mkdir(b.s, 0777) != 0 && errno != EEXIST) {
+    if (mkdir(b.s, 0777) == 0)
+        util_fsync_path(run->dir);
+    else if (errno != EEXIST) {
         DEM2D_ERROR("%s: cannot create directory: %s", b.s, strerror(errno));
         textbuf_free(&b);
         return DEM2D_ERUN;
