@@ -19,6 +19,11 @@
  * when it then gives up (lsan.supp). dem2d's own size checks are shown by
  * tests/test_checkpoint_integrity.py under an address-space limit.
  *
+ * With DEM2D_FUZZ_AS_GIVEN set, only the first use runs: the path every
+ * damaged file takes. The second reaches libhdf5's own parser with crafted
+ * metadata, where libhdf5 1.10 has memory-safety bugs of its own (one
+ * found: tests/fuzz/libhdf5/); those inputs are kept out of the replay.
+ *
  * Seeds (tests/fuzz/corpus_checkpoint): a checkpoint and a snapshot of the
  * run of `config` below, 100 steps of 12 grains on a floor. Built two ways:
  * with clang -fsanitize=fuzzer (tests/fuzz/run.sh) and, for the regression
@@ -105,7 +110,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (fuzz_write_temp(path, sizeof path, "h5", data, size) != 0)
         return 0;
     use(path);
-    if (size > H5UTIL_SUM_BYTES && h5util_verify(path, why, sizeof why) != 0) {
+    if (!getenv("DEM2D_FUZZ_AS_GIVEN") && size > H5UTIL_SUM_BYTES && h5util_verify(path, why, sizeof why) != 0) {
         /* the same bytes behind a sum block that matches them */
         uint8_t *copy = malloc(size);
         struct crc32c *c = malloc(sizeof *c);
