@@ -478,6 +478,39 @@ struct sizes_ctx {
     int bad;
 };
 
+/* Every stored chunk holds what dem2d writes: the chunk's values, and a
+ * Fletcher-32 sum (4 bytes) when the dataset has that filter, which is the
+ * only one dem2d uses. libhdf5 1.10 copies a chunk's logical size out of a
+ * buffer of its stored size (tests/fuzz/libhdf5/), so a chunk stored in
+ * fewer bytes is damage, not something to read. 1 if bad. */
+static int check_chunk_bytes(hid_t d, hid_t sp, hid_t dcpl, const char *name, hsize_t chunk_bytes, hsize_t n_chunks,
+                             struct sizes_ctx *v)
+{
+    int k, n_filters = H5Pget_nfilters(dcpl);
+    hsize_t i, want = chunk_bytes;
+    for (k = 0; k < n_filters; k++) {
+        unsigned flags, cd[8];
+        size_t n_cd = 8;
+        char fname[64];
+        if (H5Pget_filter2(dcpl, (unsigned)k, &flags, &n_cd, cd, sizeof fname, fname, NULL) != H5Z_FILTER_FLETCHER32) {
+            snprintf(v->why, v->size, "%s is stored through a filter dem2d does not use", name);
+            return 1;
+        }
+        want += 4;
+    }
+    for (i = 0; i < n_chunks; i++) {
+        hsize_t offset[H5S_MAX_RANK], size = 0;
+        haddr_t addr;
+        unsigned mask = 0;
+        if (H5Dget_chunk_info(d, sp, i, offset, &mask, &addr, &size) < 0 || size != want || mask != 0) {
+            snprintf(v->why, v->size, "%s has a chunk stored in %llu bytes, not the %llu its values take", name,
+                     (unsigned long long)size, (unsigned long long)want);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* One dataset's extent, chunks and storage against the file's length. */
 static herr_t check_one(hid_t obj, const char *name, const H5O_info_t *info, void *op_data)
 {
@@ -522,7 +555,8 @@ static herr_t check_one(hid_t obj, const char *name, const H5O_info_t *info, voi
             snprintf(v->why, v->size, "%s has %llu of its %llu chunks stored (the others would read as zeros)", name,
                      (unsigned long long)have, (unsigned long long)want);
             v->bad = 1;
-        }
+        } else if (n > 0)
+            v->bad = check_chunk_bytes(d, sp, dcpl, name, values * elem, have, v);
     } else if (H5Pget_layout(dcpl) == H5D_CONTIGUOUS) {
         /* stored whole: its storage is its extent (none would read as zeros) */
         hsize_t stored = H5Dget_storage_size(d);
@@ -530,8 +564,9 @@ static herr_t check_one(hid_t obj, const char *name, const H5O_info_t *info, voi
         if (v->bad)
             snprintf(v->why, v->size, "%s holds %lld values of %zu bytes in %llu bytes of storage", name,
                      (long long)n, elem, (unsigned long long)stored);
-    } else
-        v->bad = 0;
+    } else /* compact (or virtual): dem2d writes none, and libhdf5 1.10 reads a compact one's extent past
+            * its stored bytes (tests/fuzz/libhdf5/) */
+        snprintf(v->why, v->size, "%s is stored in a layout dem2d does not write (compact or virtual)", name);
     if (dcpl >= 0)
         H5Pclose(dcpl);
     if (t >= 0)
