@@ -18,6 +18,7 @@ core_sources = files(
   'physics/forces.c',
   'physics/walls.c',
   'physics/integrate.c',
+  'physics/thermostat.c',
   'io/params.c',
   'io/crc32c.c',
   'io/h5util.c',

@@ -41,7 +41,8 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
     memset(s, 0, sizeof *s);
     s->prm = prm;
     if ((rc = materials_init(&s->mt, prm)) != DEM2D_OK || (rc = particles_init(&s->p, 1024)) != DEM2D_OK ||
-        (rc = contacts_init(&s->contacts)) != DEM2D_OK || (rc = walls_init(&s->walls, prm)) != DEM2D_OK)
+        (rc = contacts_init(&s->contacts)) != DEM2D_OK || (rc = walls_init(&s->walls, prm)) != DEM2D_OK ||
+        (rc = thermostats_init(&s->thermo, prm, &s->mt)) != DEM2D_OK)
         return rc;
     if ((rc = particles_enable(&s->p, needed_fields(s))) != DEM2D_OK)
         return rc;
@@ -128,7 +129,7 @@ int sim_step(struct sim *s, unsigned what)
 {
     const struct domain_params *d = params_domain(s->prm);
     const struct run_params *run = params_run(s->prm);
-    double dt = s->dt;
+    double dt = s->dt, work;
     int rebuild = run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0;
 
     walls_begin_step(&s->walls);
@@ -141,6 +142,9 @@ int sim_step(struct sim *s, unsigned what)
     integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->ledger, s->ws.n_threads, plain_kick(s));
     s->ledger.work_walls += walls_add_work(&s->walls, dt);
     s->ledger.work_probes += probes_add_work(&s->probes, dt);
+    if (thermostats_apply(&s->thermo, &s->p, s->step, dt, &work) != DEM2D_OK)
+        return DEM2D_ERUN;
+    s->ledger.work_thermostat += work;
     s->step++;
     s->time += dt;
     if (what & FORCES_STIFFNESS)
@@ -367,6 +371,7 @@ void sim_free(struct sim *s)
     forces_ws_free(&s->ws);
     walls_free(&s->walls);
     probes_free(&s->probes);
+    thermostats_free(&s->thermo);
     ledger_columns_free(&s->columns);
     free(s->values);
     textbuf_free(&s->legend);

@@ -36,6 +36,8 @@
       "energy dissipated so far by friction slip, and the shear spring energy of contacts that opened")             \
     X(work_walls, "J", LEDGER_IN, "work done so far on the system by moving walls")                                 \
     X(work_probes, "J", LEDGER_IN, "work done so far on the system by prescribed groups")                           \
+    X(work_thermostat, "J", LEDGER_IN,                                                                              \
+      "kinetic energy added so far by thermostats (kicks, or the net work of Langevin friction and noise)")         \
     X(removed, "J", LEDGER_OUT,                                                                                      \
       "energy that left the system with removed particles: their kinetic energy and the shear spring energy of "    \
       "their contacts")

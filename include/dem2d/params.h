@@ -35,7 +35,7 @@ struct param_key {
 
 enum section_kind {
     SECTION_RUN, SECTION_DOMAIN, SECTION_OUTPUT, SECTION_PARTICLES,
-    SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK, SECTION_WALL, SECTION_GROUP, SECTION_N
+    SECTION_MATERIAL, SECTION_PAIR, SECTION_BLOCK, SECTION_WALL, SECTION_GROUP, SECTION_THERMOSTAT, SECTION_N
 };
 
 struct section_desc {
@@ -123,6 +123,18 @@ struct group_params {
     double vx, vy;
     long long start_step, stop_step;
     long long layers;
+};
+
+enum thermostat_method { THERMOSTAT_KICK, THERMOSTAT_LANGEVIN };
+
+/** [thermostat.NAME] (MODEL.md 8): which disks, how, and to what. */
+struct thermostat_params {
+    int method;                /**< enum thermostat_method */
+    char *material, *group;    /**< the disks it acts on (neither: every free disk) */
+    double kinetic_energy;     /**< target mean translational kinetic energy per disk, k_B T in 2D [J] */
+    double damping;            /**< langevin: friction [1/s] */
+    long long start_step, stop_step;
+    int remove_drift;
 };
 
 enum generator_kind { GENERATOR_HEX, GENERATOR_RANDOM, GENERATOR_FILE };

@@ -26,6 +26,7 @@
 #include "dem2d/particles.h"
 #include "dem2d/probes.h"
 #include "dem2d/state.h"
+#include "dem2d/thermostat.h"
 #include "dem2d/walls.h"
 
 struct sim {
@@ -38,6 +39,7 @@ struct sim {
     struct contacts contacts;
     struct walls walls;
     struct probes probes;
+    struct thermostats thermo;
     struct ledger ledger;         /**< the accounts */
     struct ledger_columns columns;
     struct ledger_state now;      /**< the state quantities of the last log row */

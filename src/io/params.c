@@ -195,6 +195,27 @@ static const struct param_key group_keys[] = {
      "step to probes.h5 (0: none)"},
 };
 
+#define T_OFF(field) OFF(thermostat_params, field)
+static const struct param_key thermostat_keys[] = {
+    {"method", PARAM_CHOICE, T_OFF(method), NULL, 0, 0, PARAM_REQUIRED, "", "kick|langevin",
+     "kick: while the disks' mean kinetic energy is below the target, disks chosen at random get a velocity "
+     "of random direction carrying the target energy (the paper's method; their damping removes energy); "
+     "langevin: friction and matching Gaussian noise (MODEL.md 8)"},
+    {"material", PARAM_STRING, T_OFF(material), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "act on the free disks of this material (default: every free disk)"},
+    {"group", PARAM_STRING, T_OFF(group), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
+     "act on the free disks of this [group.NAME] (default: every free disk)"},
+    {"kinetic_energy", PARAM_REAL, T_OFF(kinetic_energy), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN, "J", NULL,
+     "target mean translational kinetic energy per disk (k_B T in 2D)"},
+    {"damping", PARAM_REAL, T_OFF(damping), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "1/s", NULL,
+     "langevin: the friction rate gamma of F = -gamma m v + sqrt(2 gamma m kT / dt) xi"},
+    {"start_step", PARAM_INT, T_OFF(start_step), "0", 0, 1e15, 0, "1", NULL, "first step it acts at"},
+    {"stop_step", PARAM_INT, T_OFF(stop_step), NULL, 0, 1e15, PARAM_OPTIONAL, "1", NULL,
+     "step from which it no longer acts (default: never)"},
+    {"remove_drift", PARAM_BOOL, T_OFF(remove_drift), "true", 0, 0, 0, "", NULL,
+     "remove the centre-of-mass velocity of its disks after it acts, every step it acts"},
+};
+
 static const struct param_key block_keys[] = {
     {"generator", PARAM_CHOICE, OFF(block_params, generator), NULL, 0, 0, PARAM_REQUIRED, "",
      "hex|random|file", "hex lattice, random non-overlapping fill, or a particle CSV"},
@@ -255,6 +276,8 @@ static const struct section_desc sections[SECTION_N] = {
      "A straight rigid wall (segment) with the linear contact law and no attraction (MODEL.md 5)"},
     {"group", 1, "group.NAME", sizeof(struct group_params), group_keys, N_OF(group_keys),
      "A named set of particles (CSV column group, or a block's group key) and how it moves"},
+    {"thermostat", 1, "thermostat.NAME", sizeof(struct thermostat_params), thermostat_keys, N_OF(thermostat_keys),
+     "Holds the mean kinetic energy of a set of disks at a target: melts the fluid (MODEL.md 8)"},
 };
 
 const struct section_desc *params_section_desc(enum section_kind kind)
@@ -426,6 +449,16 @@ static struct param_section *find_section(const struct params *p, const char *na
     for (i = 0; i < p->n_sections; i++)
         if (strcmp(p->sections[i].name, name) == 0)
             return &p->sections[i];
+    return NULL;
+}
+
+/* The [kind.NAME] section of that NAME, NULL if none. */
+static const struct param_section *params_find(const struct params *p, enum section_kind kind, const char *name)
+{
+    size_t i;
+    for (i = 0; i < params_count(p, kind); i++)
+        if (strcmp(params_nth(p, kind, i)->sub[0], name) == 0)
+            return params_nth(p, kind, i);
     return NULL;
 }
 
@@ -1197,6 +1230,9 @@ static const char *motion_needed(const struct param_section *s, const char *key)
             return m == WALL_SERVO ? NULL : "servo";
         if (!strcmp(key, "vx") || !strcmp(key, "vy"))
             return m == WALL_VELOCITY ? NULL : "velocity";
+    } else if (s->kind == SECTION_THERMOSTAT) {
+        if (!strcmp(key, "damping"))
+            return ((const struct thermostat_params *)s->data)->method == THERMOSTAT_LANGEVIN ? NULL : "langevin";
     } else if (s->kind == SECTION_GROUP) {
         int m = ((const struct group_params *)s->data)->motion;
         if (!strcmp(key, "vx") || !strcmp(key, "vy") || !strcmp(key, "start_step") || !strcmp(key, "stop_step") ||
@@ -1215,7 +1251,8 @@ static void check_motion_keys(struct params *p, struct param_section *s)
         const char *need = motion_needed(s, d->keys[k].key);
         if (need && params_is_set(s, d->keys[k].key)) {
             const struct param_origin *o = params_origin(s, d->keys[k].key);
-            params_error(p, o->file, o->line, s->name, d->keys[k].key, "only used by motion = %s", need);
+            params_error(p, o->file, o->line, s->name, d->keys[k].key, "only used by %s = %s",
+                         s->kind == SECTION_THERMOSTAT ? "method" : "motion", need);
         }
     }
 }
@@ -1287,6 +1324,25 @@ static void validate(struct params *p)
         if (w->motion == WALL_SERVO && !params_is_set(s, "target_stress"))
             params_error(p, p->path, s->line, s->name, "target_stress", "required by motion = servo");
         check_motion_keys(p, s);
+    }
+    for (i = 0; i < params_count(p, SECTION_THERMOSTAT); i++) {
+        struct param_section *s = params_nth(p, SECTION_THERMOSTAT, i);
+        const struct thermostat_params *t = s->data;
+        check_motion_keys(p, s);
+        if (t->method == THERMOSTAT_LANGEVIN && !params_is_set(s, "damping"))
+            params_error(p, p->path, s->line, s->name, "damping", "required by method = langevin");
+        if (params_is_set(s, "material") && params_is_set(s, "group"))
+            params_error(p, p->path, s->line, s->name, "group", "give material or group, not both");
+        else if (params_is_set(s, "material") && !params_find(p, SECTION_MATERIAL, t->material))
+            params_error(p, params_origin(s, "material")->file, params_origin(s, "material")->line, s->name,
+                         "material", "'%s' is not a [material.NAME]", t->material);
+        else if (params_is_set(s, "group") && !params_find(p, SECTION_GROUP, t->group))
+            params_error(p, params_origin(s, "group")->file, params_origin(s, "group")->line, s->name, "group",
+                         "'%s' is not a [group.NAME]", t->group);
+        if (params_is_set(s, "stop_step") && t->stop_step <= t->start_step) {
+            o = params_origin(s, "stop_step");
+            params_error(p, o->file, o->line, s->name, "stop_step", "must be larger than start_step");
+        }
     }
     for (i = 0; i < params_count(p, SECTION_GROUP); i++) {
         struct param_section *s = params_nth(p, SECTION_GROUP, i);
@@ -1618,7 +1674,8 @@ static void key_comment(struct textbuf *out, const struct param_key *k)
 
 static const int section_order[SECTION_N] = {SECTION_RUN,      SECTION_DOMAIN, SECTION_OUTPUT,
                                              SECTION_PARTICLES, SECTION_MATERIAL, SECTION_PAIR,
-                                             SECTION_WALL,     SECTION_GROUP,  SECTION_BLOCK};
+                                             SECTION_WALL,     SECTION_GROUP,  SECTION_THERMOSTAT,
+                                             SECTION_BLOCK};
 
 int params_write_ini(const struct params *p, struct textbuf *out)
 {

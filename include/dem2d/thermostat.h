@@ -1,0 +1,54 @@
+/** @file thermostat.h
+ * Thermostats (MODEL.md 8): [thermostat.NAME] holds the mean translational
+ * kinetic energy of a set of free disks at a target, by the paper's random
+ * kicks or by Langevin friction and noise. Each acts at the end of a step,
+ * after the second half kick, and returns the energy it added for the
+ * ledger's work_thermostat.
+ *
+ * Random numbers are keyed, not drawn from a stream: every number is a
+ * hash of ([run] seed, the disk's id, the step, what it is for), as in
+ * SWIFT and CoMD. The same seed then repeats a run bit for bit whatever the
+ * disks' order in memory or the thread count, and a resume continues the
+ * same numbers with nothing to save in a checkpoint.
+ */
+#ifndef DEM2D_THERMOSTAT_H
+#define DEM2D_THERMOSTAT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dem2d/materials.h"
+#include "dem2d/params.h"
+#include "dem2d/particles.h"
+
+struct thermostat {
+    int method;                 /**< enum thermostat_method */
+    int32_t material, group;    /**< the disks it acts on; -1: any */
+    double target;              /**< mean kinetic energy per disk [J] */
+    double damping;             /**< langevin friction [1/s] */
+    long long start, stop;      /**< acts in the steps from start to stop (stop -1: never stops) */
+    int remove_drift;
+};
+
+struct thermostats {
+    size_t n;
+    struct thermostat *t;
+    uint64_t seed;
+    /* scratch of the kick's selection, grown as needed */
+    size_t cap;
+    size_t *idx;    /* the disks a thermostat acts on */
+    size_t *cand;   /* the kick's candidates, in key order as selected */
+    double *key;    /* their keys */
+};
+
+int thermostats_init(struct thermostats *th, const struct params *prm, const struct materials *mt);
+void thermostats_free(struct thermostats *th);
+
+/** Act on the step from `step` to step + 1 (each thermostat whose range
+ * holds it), with the step's dt; *work: the kinetic energy added [J]. */
+int thermostats_apply(struct thermostats *th, struct particles *p, long long step, double dt, double *work);
+
+/** A uniform number in (0, 1) keyed by (seed, id, step, purpose). */
+double thermostat_uniform(uint64_t seed, int64_t id, long long step, uint64_t purpose);
+
+#endif
