@@ -1339,6 +1339,10 @@ static void validate(struct params *p)
         else if (params_is_set(s, "group") && !params_find(p, SECTION_GROUP, t->group))
             params_error(p, params_origin(s, "group")->file, params_origin(s, "group")->line, s->name, "group",
                          "'%s' is not a [group.NAME]", t->group);
+        else if (params_is_set(s, "group") &&
+                 ((const struct group_params *)params_find(p, SECTION_GROUP, t->group)->data)->motion != GROUP_FREE)
+            params_error(p, params_origin(s, "group")->file, params_origin(s, "group")->line, s->name, "group",
+                         "[group.%s] does not move freely: a thermostat acts on free disks only", t->group);
         if (params_is_set(s, "stop_step") && t->stop_step <= t->start_step) {
             o = params_origin(s, "stop_step");
             params_error(p, o->file, o->line, s->name, "stop_step", "must be larger than start_step");
