@@ -149,3 +149,11 @@ def test_a_thermostatted_run_resumes_to_the_bit(run_dem2d, tmp_path):
     res = run_dem2d(["--resume", part, "--quiet", "--set", "run.steps=2000"], cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert_same_run(full, part)
+
+
+def test_thread_count_does_not_change_the_kicks(run_dem2d, tmp_path):
+    """Equal disks give the same force bits on 1 and 2 threads
+    (test_threads.py); the keyed kicks add nothing that depends on them."""
+    a = run(run_dem2d, tmp_path, MELT.format(steps=600, seed=1), "t1", "--set", "run.threads=1")
+    b = run(run_dem2d, tmp_path, MELT.format(steps=600, seed=1), "t2", "--set", "run.threads=2")
+    assert (a / "energy.csv").read_bytes() == (b / "energy.csv").read_bytes()
