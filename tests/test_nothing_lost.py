@@ -260,3 +260,19 @@ def test_the_lock_file_names_its_holder(dem2d, tmp_path):
         assert text == f"pid {live.pid} on {os.uname().nodename}\n"
     finally:
         stop_live(live)
+
+
+def test_a_resume_removes_what_a_killed_writer_left(run_dem2d, tmp_path):
+    """Temporary files of a run killed while writing: under the lock no
+    other process writes them, so the resume removes them (and nothing of
+    the user's)."""
+    grains_run(run_dem2d, tmp_path, "part", 600)
+    run = tmp_path / "part"
+    stale = [run / "checkpoints" / ".ckpt_0000000700.h5.99999.tmp", run / ".config.ini.99999.tmp",
+             run / ".probes.h5.4242.tmp"]
+    mine = [run / ".notes.tmp", run / "checkpoints" / "mine.tmp"]
+    for p in stale + mine:
+        p.write_text("x")
+    run_ok(run_dem2d, ["--resume", "part", "--set", "run.steps=700"], tmp_path)
+    assert not any(p.exists() for p in stale)
+    assert all(p.read_text() == "x" for p in mine)

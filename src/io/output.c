@@ -40,8 +40,17 @@ static const struct {
 } run_folders[] = {{"snapshots", {"snap_", ".snap_"}}, {"checkpoints", {"ckpt_", ".ckpt_"}}};
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
 
-/* Remove (clear) or look for (!clear: *found) the run's files in one
- * folder of dir. */
+/* What a sweep does. */
+enum sweep { SWEEP_LOOK, SWEEP_CLEAR, SWEEP_TEMPORARIES };
+
+static int ends_tmp(const char *name)
+{
+    size_t n = strlen(name);
+    return n > 4 && strcmp(name + n - 4, ".tmp") == 0;
+}
+
+/* Remove (clear: SWEEP_CLEAR; SWEEP_TEMPORARIES: only the temporary files)
+ * or look for (SWEEP_LOOK: *found) the run's files in one folder of dir. */
 static int sweep_folder(const char *dir, size_t k, int clear, int *found)
 {
     struct textbuf b = {0};
@@ -59,10 +68,13 @@ static int sweep_folder(const char *dir, size_t k, int clear, int *found)
         return gone ? DEM2D_OK : DEM2D_ERUN;
     }
     *found = 1; /* the folder itself is a run's */
-    while ((e = readdir(d)) != NULL && rc == DEM2D_OK)
-        if (clear && (strncmp(e->d_name, run_folders[k].prefix[0], strlen(run_folders[k].prefix[0])) == 0 ||
-                      strncmp(e->d_name, run_folders[k].prefix[1], strlen(run_folders[k].prefix[1])) == 0))
+    while ((e = readdir(d)) != NULL && rc == DEM2D_OK) {
+        int tmp = strncmp(e->d_name, run_folders[k].prefix[1], strlen(run_folders[k].prefix[1])) == 0;
+        if ((clear == SWEEP_CLEAR && (tmp || strncmp(e->d_name, run_folders[k].prefix[0],
+                                                     strlen(run_folders[k].prefix[0])) == 0)) ||
+            (clear == SWEEP_TEMPORARIES && tmp && ends_tmp(e->d_name)))
             rc = remove_in(b.s, e->d_name);
+    }
     closedir(d);
     textbuf_free(&b);
     return rc;
@@ -100,7 +112,7 @@ static int sweep_top(const char *dir, int clear, int *found)
         int ours = is_run_temporary(e->d_name);
         for (k = 0; k < N_OF(run_files) && !ours; k++)
             ours = strcmp(e->d_name, run_files[k]) == 0;
-        if (ours && clear)
+        if ((ours && clear == SWEEP_CLEAR) || (clear == SWEEP_TEMPORARIES && is_run_temporary(e->d_name)))
             rc = remove_in(dir, e->d_name);
         *found |= ours;
     }
@@ -119,10 +131,10 @@ int output_check_dir(const char *dir, int force, int clear)
         DEM2D_ERROR("%s: exists and is not a directory", dir);
         return DEM2D_EINPUT;
     }
-    if (sweep_top(dir, 0, &found) != DEM2D_OK)
+    if (sweep_top(dir, SWEEP_LOOK, &found) != DEM2D_OK)
         return DEM2D_ERUN;
     for (k = 0; k < N_OF(run_folders); k++)
-        if (sweep_folder(dir, k, 0, &found) != DEM2D_OK)
+        if (sweep_folder(dir, k, SWEEP_LOOK, &found) != DEM2D_OK)
             return DEM2D_ERUN;
     if (!found)
         return DEM2D_OK;
@@ -135,9 +147,9 @@ int output_check_dir(const char *dir, int force, int clear)
         return DEM2D_OK;
     /* nothing of the old run may stay for a later --resume to take as the new one's */
     for (k = 0; k < N_OF(run_folders); k++)
-        if (sweep_folder(dir, k, 1, &found) != DEM2D_OK)
+        if (sweep_folder(dir, k, SWEEP_CLEAR, &found) != DEM2D_OK)
             return DEM2D_ERUN;
-    return sweep_top(dir, 1, &found);
+    return sweep_top(dir, SWEEP_CLEAR, &found);
 }
 
 /* ------------------------------------------------------------ the lock */
@@ -336,6 +348,13 @@ int output_open(struct output *o, const struct output_run *run)
             if (rc != DEM2D_OK)
                 return rc;
         }
+    /* the temporary files a killed writer left: under the lock, no other process writes them */
+    if (run->resume_step >= 0) {
+        int found = 0;
+        if (sweep_top(run->dir, SWEEP_TEMPORARIES, &found) != DEM2D_OK ||
+            sweep_folder(run->dir, 1, SWEEP_TEMPORARIES, &found) != DEM2D_OK)
+            return DEM2D_ERUN;
+    }
     if (output_write_file_atomic(run->dir, "config.ini", run->config_text) != DEM2D_OK)
         return DEM2D_ERUN;
     for (i = 0; i < o->n; i++)
