@@ -45,9 +45,11 @@ int h5util_fits(hid_t file, hssize_t n, size_t size);
  * allocated for one: its extent and its chunks (each allocated whole on
  * reading) within the file's bytes; and its storage complete, every chunk
  * of the extent in the chunk index or, stored whole, extent times element
- * size (HDF5 would read what is missing as zeros). 0, or -1 with the
- * dataset and what is wrong in why. */
-int h5util_check_sizes(hid_t file, char *why, size_t size);
+ * size (HDF5 would read what is missing as zeros). With read_whole, each
+ * dataset is then read whole once its sizes passed (which checks its
+ * chunks' Fletcher-32 sums). 0, or -1 with the dataset and what is wrong
+ * in why. */
+int h5util_check_sizes(hid_t file, int read_whole, char *why, size_t size);
 
 /** The sum block of the file at path against its bytes (open(2) and reads
  * in blocks of 1 MiB, no HDF5): 0, or -1 with what is wrong in why

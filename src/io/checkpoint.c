@@ -206,53 +206,13 @@ done:
 
 /* ------------------------------------------------------------ reading */
 
-/* Every dataset reads back (this checks each chunk's Fletcher-32 sum; the
- * sizes were checked before, h5util_check_sizes). */
-struct verify_ctx {
-    char *why;
-    size_t size;
-    int bad;
-};
-
-static herr_t verify_one(hid_t obj, const char *name, const H5O_info_t *info, void *op_data)
-{
-    struct verify_ctx *v = op_data;
-    hid_t d, sp, t;
-    hssize_t n;
-    size_t size;
-    void *buf = NULL;
-    if (info->type != H5O_TYPE_DATASET)
-        return 0;
-    if ((d = H5Dopen2(obj, name, H5P_DEFAULT)) < 0) {
-        snprintf(v->why, v->size, "%s cannot be opened", name);
-        v->bad = 1;
-        return 1;
-    }
-    sp = H5Dget_space(d);
-    t = H5Dget_type(d);
-    n = H5Sget_simple_extent_npoints(sp);
-    size = H5Tget_size(t);
-    if (n > 0 && (!(buf = util_calloc((size_t)n, size)) || H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)) {
-        snprintf(v->why, v->size, "%s cannot be read whole (a chunk's Fletcher-32 sum does not match)", name);
-        v->bad = 1;
-    }
-    free(buf);
-    H5Tclose(t);
-    H5Sclose(sp);
-    H5Dclose(d);
-    return v->bad ? 1 : 0;
-}
-
 /* A verified file (h5util_open_verified) as a checkpoint of this format:
  * 0, or 1 with what is wrong in why. */
 static int verify(hid_t f, char *why, size_t size)
 {
     long long complete = 0;
-    struct verify_ctx v;
+    int bad = 1;
     char *format = h5util_read_attr_string(f, "format");
-    v.why = why;
-    v.size = size;
-    v.bad = 1;
     if (!format)
         snprintf(why, size, "it has no format attribute of a fixed-length string: not a dem2d checkpoint of %s",
                  FORMAT);
@@ -260,14 +220,10 @@ static int verify(hid_t f, char *why, size_t size)
         snprintf(why, size, "it is a \"%.64s\", this dem2d reads \"%s\"", format, FORMAT);
     else if (h5util_read_attr_ll(f, "complete", &complete) != 0 || complete != 1)
         snprintf(why, size, "it is incomplete (no attribute complete = 1)");
-    else if (h5util_check_sizes(f, why, size) == 0)
-        v.bad = 0;
+    else if (h5util_check_sizes(f, 1, why, size) == 0) /* every dataset sized, then read back */
+        bad = 0;
     free(format);
-    if (!v.bad && H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, verify_one, &v) < 0 && !v.bad) {
-        snprintf(why, size, "its groups cannot be read whole");
-        v.bad = 1;
-    }
-    return v.bad;
+    return bad;
 }
 
 /* The configuration it was written under (the bytes of dataset config, of

@@ -476,6 +476,7 @@ struct sizes_ctx {
     char *why;
     size_t size;
     int bad;
+    int read_whole;
 };
 
 /* Every stored chunk holds what dem2d writes: the chunk's values, and a
@@ -567,6 +568,15 @@ static herr_t check_one(hid_t obj, const char *name, const H5O_info_t *info, voi
     } else /* compact (or virtual): dem2d writes none, and libhdf5 1.10 reads a compact one's extent past
             * its stored bytes (tests/fuzz/libhdf5/) */
         snprintf(v->why, v->size, "%s is stored in a layout dem2d does not write (compact or virtual)", name);
+    if (!v->bad && v->read_whole && n > 0) {
+        /* sized above: reading it checks each chunk's Fletcher-32 sum */
+        void *buf = util_calloc((size_t)n, elem);
+        if (!buf || H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
+            snprintf(v->why, v->size, "%s cannot be read whole (a chunk's Fletcher-32 sum does not match)", name);
+            v->bad = 1;
+        }
+        free(buf);
+    }
     if (dcpl >= 0)
         H5Pclose(dcpl);
     if (t >= 0)
@@ -577,12 +587,13 @@ static herr_t check_one(hid_t obj, const char *name, const H5O_info_t *info, voi
     return v->bad ? 1 : 0;
 }
 
-int h5util_check_sizes(hid_t file, char *why, size_t size)
+int h5util_check_sizes(hid_t file, int read_whole, char *why, size_t size)
 {
     struct sizes_ctx v;
     v.why = why;
     v.size = size;
     v.bad = 0;
+    v.read_whole = read_whole;
     if (H5Fget_filesize(file, &v.file_bytes) < 0) {
         snprintf(why, size, "its length cannot be read");
         return -1;

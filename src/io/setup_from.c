@@ -463,7 +463,7 @@ int setup_from(struct setup *su, const char *path)
                            ck.why);
                 rc = DEM2D_EINPUT;
             }
-        } else if (h5util_check_sizes(f, why, sizeof why) != 0) {
+        } else if (h5util_check_sizes(f, 0, why, sizeof why) != 0) {
             from_error(su, "%s: a damaged file: %s", path, why);
             rc = DEM2D_EINPUT;
         } else
