@@ -26,7 +26,8 @@
 struct csv_state {
     int fd;
     char *path;
-    off_t size;          /* the bytes of complete rows written */
+    off_t size;          /* the bytes of complete rows written (a resume: kept) */
+    long long kept_step; /* a resume: the step of the last row kept */
     struct textbuf row;  /* one row, formatted before it is written */
 };
 
@@ -132,37 +133,29 @@ int output_log_scan(const char *dir, const char *want_header, long long upto, st
 }
 
 /* A resumed run: keep the header and the complete rows up to the resume
- * step (a row the stopped run wrote after its checkpoint, or left half
- * written, goes: the resumed run writes it again), then append. */
-static int csv_reopen(struct csv_state *s, const struct output_run *run)
+ * step that csv_check found (a row the stopped run wrote after its
+ * checkpoint, or left half written, goes: the resumed run writes it
+ * again), then append. Under the run's lock the file is as csv_check saw
+ * it. */
+static int csv_reopen(struct csv_state *s)
 {
-    struct textbuf want = {0};
-    struct output_log_scan sc;
-    int rc;
-    header(&want, run);
-    if (!want.s)
-        return DEM2D_ERUN;
-    rc = output_log_scan(run->dir, want.s, run->resume_step, &sc);
-    textbuf_free(&want);
-    if (rc != DEM2D_OK)
-        return rc;
-    if ((s->fd = open(s->path, O_WRONLY | O_CLOEXEC)) < 0 || ftruncate(s->fd, (off_t)sc.bytes) != 0 ||
+    if ((s->fd = open(s->path, O_WRONLY | O_CLOEXEC)) < 0 || ftruncate(s->fd, s->size) != 0 ||
         lseek(s->fd, 0, SEEK_END) < 0 || fsync(s->fd) != 0) {
-        DEM2D_ERROR("%s: cannot cut the energy log back to step %lld: %s", s->path, sc.last_step, strerror(errno));
+        DEM2D_ERROR("%s: cannot cut the energy log back to step %lld: %s", s->path, s->kept_step, strerror(errno));
         return DEM2D_ERUN;
     }
-    s->size = (off_t)sc.bytes;
     return DEM2D_OK;
 }
 
 /* The resume will work: the log is there, of this configuration, and
- * reaches the step of the checkpoint's last row. Changes nothing. */
+ * reaches the step of the checkpoint's last row. Changes nothing; keeps
+ * where the rows to keep end, for csv_reopen. */
 static int csv_check(void *state, const struct output_run *run)
 {
+    struct csv_state *s = state;
     struct textbuf want = {0};
     struct output_log_scan sc;
     int rc;
-    (void)state;
     header(&want, run);
     if (!want.s)
         return DEM2D_ERUN;
@@ -174,6 +167,8 @@ static int csv_check(void *state, const struct output_run *run)
                     run->dir, sc.last_step, run->resume_log_step);
         rc = DEM2D_EINPUT;
     }
+    s->size = (off_t)sc.bytes;
+    s->kept_step = sc.last_step;
     return rc;
 }
 
@@ -234,7 +229,7 @@ static int csv_open(void *state, const struct output_run *run)
         return DEM2D_ERUN;
     s->path = b.s;
     if (run->resume_step >= 0)
-        return csv_reopen(s, run);
+        return csv_reopen(s);
     s->fd = open(s->path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (s->fd < 0) {
         DEM2D_ERROR("%s: cannot create: %s", s->path, strerror(errno));
