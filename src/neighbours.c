@@ -16,6 +16,7 @@ int neighbours_init(struct neighbours *nb, double skin, int threads)
     nb->skin = skin;
     nb->n_threads = threads;
     nb->n_blocks = 1;
+    nb->index_bits = NEIGHBOURS_INDEX_BITS;
     return DEM2D_OK;
 }
 

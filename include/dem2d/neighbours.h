@@ -65,6 +65,7 @@ struct neighbours {
     double skin;                 /**< [m] */
     struct pair_list mie, contact;
     double shift_x[9], shift_y[9];  /**< image shift of code (ix + 1) + 3 (iy + 1) */
+    int index_bits;              /**< an entry's low index_bits bits hold j, the rest its image code */
     double *x0, *y0, *r0;        /**< state at the build */
     size_t n, cap;
     double max_cutoff_factor;
@@ -96,6 +97,17 @@ struct neighbours {
     int n_classes;
     double *reach;               /**< n_classes^2: interaction range between two classes [m] */
 };
+
+/** The particle index and the image code of list entry e. */
+static inline size_t neighbours_j(const struct neighbours *nb, uint32_t e)
+{
+    return e & ((1u << nb->index_bits) - 1u);
+}
+
+static inline size_t neighbours_code(const struct neighbours *nb, uint32_t e)
+{
+    return e >> nb->index_bits;
+}
 
 /** Block b of list l (&nb->mie or &nb->contact) as a list of its own: the
  * neighbours of particle i of the block are v->j[v->start[i] .. v->start[i + 1]). */

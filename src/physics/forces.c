@@ -220,7 +220,7 @@ static inline void mie_rows(const struct particles *p, const struct neighbours *
         const struct pair_law *row = &mt->law[(size_t)mat[i] * mt->n];
         size_t q, qe = start[i + 1];
         for (q = start[i]; q < qe; q++) {
-            size_t j = jl[q] & NEIGHBOURS_INDEX_MASK, code = jl[q] >> NEIGHBOURS_INDEX_BITS;
+            size_t j = neighbours_j(nb, jl[q]), code = neighbours_code(nb, jl[q]);
             double dx = xi - x[j] - shx[code], dy = yi - y[j] - shy[code];
             double r2 = dx * dx + dy * dy, sigma = ri + rad[j], f;
             const struct pair_law *law = one_law ? law0 : &row[mat[j]];
@@ -338,7 +338,7 @@ static void bad_lane(struct force_totals *tot, const struct particles *p, const 
                      const double *rad)
 {
     uint32_t e = l->j[q + (size_t)__builtin_ctz(bad)];
-    size_t j = e & NEIGHBOURS_INDEX_MASK, code = e >> NEIGHBOURS_INDEX_BITS;
+    size_t j = neighbours_j(nb, e), code = neighbours_code(nb, e);
     double dx = x[i] - x[j] - nb->shift_x[code], dy = y[i] - y[j] - nb->shift_y[code];
     double rmin = rad[i] < rad[j] ? rad[i] : rad[j];
     note_overlap(tot, p, i, j, rad[i] + rad[j] - sqrt(dx * dx + dy * dy), rmin);
@@ -674,7 +674,7 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
         for (i = nb->block_row[b]; i < nb->block_row[b + 1]; i++) {
             size_t q;
             for (q = v.start[i]; q < v.start[i + 1]; q++) {
-                size_t j = v.j[q] & NEIGHBOURS_INDEX_MASK, code = v.j[q] >> NEIGHBOURS_INDEX_BITS;
+                size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
                 double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
                 double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
                 if (r2 >= sigma * sigma || r2 == 0)
