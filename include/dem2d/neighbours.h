@@ -66,6 +66,9 @@ struct neighbours {
     struct pair_list mie, contact;
     double shift_x[9], shift_y[9];  /**< image shift of code (ix + 1) + 3 (iy + 1) */
     int index_bits;              /**< an entry's low index_bits bits hold j, the rest its image code */
+    int repeats_j;               /**< some row holds a j more than once (a pair that interacts through
+                                      several periodic images): a kernel may not then update the j of
+                                      a row at once (a vector scatter would lose all but one) */
     double *x0, *y0, *r0;        /**< state at the build */
     size_t n, cap;
     double max_cutoff_factor;
