@@ -14,6 +14,10 @@ m = cc.find_library('m', required : false)
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
 # sqrt() may then be one instruction, also in vectorised loops (dem2d never reads errno from libm)
 add_project_arguments('-fno-math-errno', language : 'c')
+# a * b + c is fused only where the code says so (k_fma in the kernels): the
+# compiler may not fuse one copy of an expression and not another, so a
+# kernel's forces have the same bits whatever else a step computes
+add_project_arguments('-ffp-contract=off', language : 'c')
 if get_option('native')
   add_project_arguments('-march=native', language : 'c')
 endif

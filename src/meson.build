@@ -16,6 +16,7 @@ core_sources = files(
   'physics/probes.c',
   'physics/materials.c',
   'physics/forces.c',
+  'physics/kernels.c',
   'physics/walls.c',
   'physics/integrate.c',
   'physics/thermostat.c',
@@ -33,7 +34,25 @@ core_sources = files(
   'io/output_csv.c',
   'io/checkpoint.c',
 )
+# The Mie kernel once more for each x86-64 vector instruction set, each
+# file with its own flags whatever the building machine has: the binary
+# carries them all and picks one when a run starts (kernels.c). Every path
+# is compiled in every build, so CI compiles the ones its machine cannot run.
+# The portable one passes 32-byte vectors between its static inline
+# helpers, which GCC warns changes the ABI without AVX: no call crosses it.
+kernel_libs = [static_library('dem2d_kernels_portable', 'physics/kernels_portable.c',
+  include_directories : inc, dependencies : deps, c_args : cc.get_supported_arguments('-Wno-psabi'))]
+kernel_args = []
+if host_machine.cpu_family() == 'x86_64'
+  foreach k : [['avx2', ['-mavx2', '-mfma']], ['avx512', ['-mavx512f', '-mavx2', '-mfma']]]
+    if cc.has_multi_arguments(k[1])
+      kernel_libs += static_library('dem2d_kernels_' + k[0], 'physics/kernels_' + k[0] + '.c',
+        include_directories : inc, dependencies : deps, c_args : k[1])
+      kernel_args += '-DDEM2D_KERNEL_' + k[0].to_upper()
+    endif
+  endforeach
+endif
 dem2d_core = static_library('dem2d_core', core_sources,
-  include_directories : inc, dependencies : deps)
+  include_directories : inc, dependencies : deps, c_args : kernel_args, link_whole : kernel_libs)
 dem2d_core_dep = declare_dependency(link_with : dem2d_core,
   include_directories : inc, dependencies : deps)

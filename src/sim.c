@@ -30,6 +30,32 @@ static unsigned needed_fields(const struct sim *s)
     return need;
 }
 
+/* The pair kernels' instruction set: DEM2D_SIMD when set, else [run] simd
+ * (auto: the best this processor runs). One that this build lacks or this
+ * processor cannot run is an error of the input, never a quiet fallback. */
+static int choose_kernels(struct sim *s, struct params *prm)
+{
+    static const char *const names[] = {"auto", "portable", "avx2", "avx512"};
+    const struct run_params *run = params_run(prm);
+    const char *env = getenv("DEM2D_SIMD");
+    char msg[256];
+    if (env && *env) {
+        char shown[64]; /* a name with odd bytes is unknown all the same */
+        if (!(s->ws.kernels = kernels_choose(params_quote(shown, sizeof shown, env), msg, sizeof msg))) {
+            params_error(prm, "environment", 0, NULL, NULL, "DEM2D_SIMD: %s", msg);
+            return DEM2D_EINPUT;
+        }
+        s->kernels_why = "forced by DEM2D_SIMD";
+        return DEM2D_OK;
+    }
+    if (!(s->ws.kernels = kernels_choose(names[run->simd], msg, sizeof msg))) {
+        params_key_error(prm, params_nth(prm, SECTION_RUN, 0), "simd", "%s", msg);
+        return DEM2D_EINPUT;
+    }
+    s->kernels_why = run->simd == RUN_SIMD_AUTO ? "the best this processor runs" : "forced by [run] simd";
+    return DEM2D_OK;
+}
+
 int sim_init(struct sim *s, struct params *prm, const struct state_source *restored)
 {
     const struct run_params *run = params_run(prm);
@@ -73,7 +99,7 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
         skin = 0.3 * 2.0 * rmin;
     }
     if ((rc = forces_ws_init(&s->ws, (int)run->threads)) != DEM2D_OK ||
-        (rc = neighbours_init(&s->nb, skin, s->ws.n_threads)) != DEM2D_OK)
+        (rc = neighbours_init(&s->nb, skin, s->ws.n_threads)) != DEM2D_OK || (rc = choose_kernels(s, prm)) != DEM2D_OK)
         return rc;
     growth_set_skin(&s->growth, skin);
     /* a restore checks the range with the skin it restores (sim_restore) */
@@ -321,6 +347,8 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     if (!s->resumed && (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK))
         return DEM2D_ERUN;
     e_logged = s->now.total;
+    if (!ro->quiet)
+        fprintf(stderr, "dem2d: kernels %s (%s): %s\n", s->ws.kernels->name, s->ws.kernels->detail, s->kernels_why);
     if (!ro->quiet)
         fprintf(stderr, "dem2d: %zu particles, %s step %lld to %lld, dt %g s, output in %s\n", s->p.n,
                 s->resumed ? "resuming at" : "from", s->step, last, s->dt, out->dir);

@@ -2,7 +2,9 @@
 # before pytest).
 foreach t : ['pair', 'cells', 'params', 'contacts', 'particles', 'thermostat', 'crc32c', 'pack']
   exe = executable('test_' + t, 'c/test_' + t + '.c', dependencies : dem2d_core_dep)
-  test(t, exe, workdir : meson.current_source_dir())
+  # cells compares every kernel set with the brute force: under ASan at -O0
+  # that takes about 30 s on a loaded machine
+  test(t, exe, workdir : meson.current_source_dir(), timeout : t == 'cells' ? 180 : 30)
 endforeach
 
 # The fuzz targets (tests/fuzz/run.sh fuzzes them with libFuzzer) replayed on

@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include "dem2d/contacts.h"
+#include "dem2d/kernels.h"
 #include "dem2d/materials.h"
 #include "dem2d/neighbours.h"
 #include "dem2d/params.h"
@@ -59,6 +60,8 @@ struct force_totals {
  * same bits run after run. */
 struct forces_ws {
     int n_threads;
+    const struct kernel_set *kernels;  /**< the Mie kernel's instruction set (kernels.h): the best
+                                            this processor runs, unless the run forces another */
     size_t cap;        /**< particles per buffer */
     double *buf[6];    /**< per field (fx, fy, fxa, fya, pe, stiff): (n_threads - 1) x cap, each
                             allocated when a step first needs that field */

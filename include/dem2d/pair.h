@@ -1,7 +1,9 @@
 /** @file pair.h
- * The pair kernel for one pair of disks: Mie 6/7 attraction between
- * separated disks, linear spring for overlap (MODEL.md 2-3). It knows
- * nothing of cells; forces.c loops over pairs and calls it.
+ * The pair law for one pair of disks, in scalar: Mie 6/7 attraction
+ * between separated disks, linear spring for overlap (MODEL.md 2-3), from
+ * the expressions of mie_law.h that the vector kernels expand too, here
+ * with r and 1 / r correctly rounded: the reference the tests hold the
+ * kernels (kernels.h) to. It knows nothing of cells.
  *
  * With sigma = r_i + r_j, g = gamma * correction and s = sigma / r:
  *   sigma <= r < r_cut:  w = g sigma (-7 s^6 + 6 s^7)
@@ -18,6 +20,7 @@
 
 #include <math.h>
 #include "dem2d/materials.h"
+#include "dem2d/mie_law.h"
 
 /** Result of one pair evaluation. */
 struct pair_result {
@@ -36,16 +39,16 @@ static inline int pair_mie_spring(const struct pair_law *law, double sigma, doub
         return 0;
     r = sqrt(r2);
     if (r < sigma) {
-        double k = law->k_factor * g / sigma, d = sigma - r;
-        res->f_over_r = r > 0 ? k * d / r : 0.0;
-        res->w_mie = -g * sigma * (1.0 + law->shift);
-        res->w_spring = 0.5 * k * d * d;
+        /* u = s - 1 as (sigma - r) / r: exact to an ulp also where the overlap is tiny */
+        double krep = law->k_factor * g / sigma, u = (sigma - r) / r;
+        res->f_over_r = r > 0 ? MIE_LAW_FR_SPRING(krep, u) : 0.0;
+        res->w_mie = MIE_LAW_W_CORE(g * sigma, law->shift);
+        res->w_spring = MIE_LAW_W_SPRING(krep, sigma - r);
         res->attractive = 0;
     } else {
-        double s = sigma / r, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s;
-        /* repulsive-positive F = -dw/dr = 42 g s^7 (s - 1) */
-        res->f_over_r = 42.0 * g * s7 * (s - 1.0) / r;
-        res->w_mie = g * sigma * (-7.0 * s6 + 6.0 * s7 - law->shift);
+        double rinv = 1.0 / r, s = sigma * rinv, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s;
+        res->f_over_r = MIE_LAW_FR_MIE(42.0 * g, s7, s - 1.0, rinv);
+        res->w_mie = MIE_LAW_W_MIE(g * sigma, s6, s7, law->shift);
         res->w_spring = 0.0;
         res->attractive = 1;
     }

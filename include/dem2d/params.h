@@ -59,7 +59,11 @@ struct run_params {
     long long threads;
     double max_overlap;  /**< overlap / smaller radius that stops the run as a blow-up; 0: no check */
     double stop_ratio;   /**< end the run when unbalanced / contact force is below it; 0: off */
+    int simd;            /**< enum run_simd: the pair kernels' instruction set */
 };
+
+/** [run] simd: auto, or one instruction set (kernels.h), the order of its choices. */
+enum run_simd { RUN_SIMD_AUTO, RUN_SIMD_PORTABLE, RUN_SIMD_AVX2, RUN_SIMD_AVX512 };
 
 struct domain_params {
     double xmin, xmax, ymin, ymax;

@@ -46,6 +46,11 @@ static const struct param_key run_keys[] = {
      "end the run early, at the first step where the mean unbalanced force on the free disks is below this "
      "fraction of the mean contact force (PFC's solve ratio, e.g. 1e-5 for a settled pack); steps stays the "
      "limit; default: off"},
+    {"simd", PARAM_CHOICE, OFF(run_params, simd), "auto", 0, 0, PARAM_RESUME_SAFE, "", "auto|portable|avx2|avx512",
+     "the instruction set of the pair kernels: auto takes the best this processor runs (avx512, avx2 with "
+     "FMA, portable); a lower one may be forced to compare them; the environment variable DEM2D_SIMD, when "
+     "set, takes precedence; each gives the same bits run after run, and forces that agree between sets to "
+     "about 1e-15"},
     {"max_overlap", PARAM_REAL, OFF(run_params, max_overlap), "1.9", 0, 2, 0, "1", NULL,
      "an overlap beyond this fraction of the smaller radius stops the run as a blow-up (time step too "
      "large, stiffness too low); a hot Mie fluid, with its soft overlap spring, reaches a radius now and "

@@ -11,6 +11,7 @@
 #include "check.h"
 #include "dem2d/cells.h"
 #include "dem2d/forces.h"
+#include "dem2d/kernels.h"
 #include "dem2d/neighbours.h"
 #include "dem2d/pair.h"
 
@@ -136,21 +137,25 @@ static size_t brute(const struct particles *p, const struct materials *mt, const
 }
 
 /* dem2d's forces through the Verlet list against the brute force, now. */
-static void compare_forces(const char *label, struct particles *p, const struct neighbours *nb,
-                           const struct materials *mt, const struct domain_params *d)
+static void compare_forces_with(const char *label, struct particles *p, const struct neighbours *nb,
+                                const struct materials *mt, const struct domain_params *d,
+                                const struct kernel_set *k)
 {
     size_t i, n = p->n, n_ref;
     double *fx = calloc(n, sizeof *fx), *fy = calloc(n, sizeof *fy), *pe = calloc(n, sizeof *pe);
     double e_ref, w_ref[3], w_scale, fmax = 0, dfmax = 0, sum_fx = 0, sum_fy = 0, sum_abs = 0;
     struct force_totals tot;
     struct contacts ct;
+    struct forces_ws one; /* one thread, the kernel set k */
+    forces_ws_init(&one, 1);
+    one.kernels = k;
     n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, w_ref, NULL);
     w_scale = fabs(w_ref[0]) > fabs(w_ref[1]) ? fabs(w_ref[0]) : fabs(w_ref[1]);
     w_scale = fabs(w_ref[2]) > w_scale ? fabs(w_ref[2]) : w_scale;
     contacts_init(&ct);
     /* the forces-only kernel (the one most steps take) */
     forces_clear(p, 0);
-    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, NULL, &tot) == DEM2D_OK, "%s: forces only", label);
+    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &one, &tot) == DEM2D_OK, "%s: forces only", label);
     for (i = 0; i < n; i++) {
         double f = hypot(fx[i], fy[i]), err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
         fmax = f > fmax ? f : fmax;
@@ -165,6 +170,7 @@ static void compare_forces(const char *label, struct particles *p, const struct 
          * thread; else, coloured bands or one piece, two) */
         struct forces_ws ws;
         forces_ws_init(&ws, nb->n_blocks > 1 && !nb->coloured ? nb->n_blocks : 2);
+        ws.kernels = k;
         forces_clear(p, 0);
         CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &ws, &tot) == DEM2D_OK, "%s: forces on threads", label);
         dfmax = 0;
@@ -186,8 +192,7 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     }
     fmax = dfmax = 0;
     forces_clear(p, FORCES_ENERGY);
-    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, NULL, &tot) == DEM2D_OK, "%s: forces", label);
-    contacts_free(&ct);
+    CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, FORCES_ENERGY, &one, &tot) == DEM2D_OK, "%s: forces", label);
     for (i = 0; i < n; i++) {
         double f = hypot(fx[i], fy[i]), err = hypot(p->fx[i] - fx[i], p->fy[i] - fy[i]);
         fmax = f > fmax ? f : fmax;
@@ -210,12 +215,47 @@ static void compare_forces(const char *label, struct particles *p, const struct 
         double dw = fabs(tot.virial_xx - w_ref[0]);
         dw = fabs(tot.virial_yy - w_ref[1]) > dw ? fabs(tot.virial_yy - w_ref[1]) : dw;
         dw = fabs(tot.virial_xy - w_ref[2]) > dw ? fabs(tot.virial_xy - w_ref[2]) : dw;
-        printf("%s: %zu disks, %zu pairs in range, %zu in the list, max force error %.2g, virial error %.2g\n", label,
-               n, n_ref, nb->mie.n_pairs, dfmax / fmax, dw / w_scale);
+        printf("%s, %s kernels: %zu disks, %zu pairs in range, %zu in the list, max force error %.2g, virial "
+               "error %.2g\n",
+               label, k->name, n, n_ref, nb->mie.n_pairs, dfmax / fmax, dw / w_scale);
     }
+    {
+        /* the force bits do not depend on what else a step asks for (so
+         * that a run resumed at a step without energies repeats the bits) */
+        unsigned w;
+        int differ = 0;
+        memcpy(fx, p->fx, n * sizeof *fx);
+        memcpy(fy, p->fy, n * sizeof *fy);
+        for (w = 0; w <= FORCES_KNOWN; w++) {
+            forces_clear(p, w);
+            CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, w, &one, &tot) == DEM2D_OK, "%s: request %u", label, w);
+            differ += memcmp(fx, p->fx, n * sizeof *fx) != 0 || memcmp(fy, p->fy, n * sizeof *fy) != 0;
+        }
+        CHECK(differ == 0, "%s, %s kernels: %d of %u requests give other force bits than energies alone", label,
+              k->name, differ, FORCES_KNOWN + 1);
+    }
+    contacts_free(&ct);
+    forces_ws_free(&one);
     free(fx);
     free(fy);
     free(pe);
+}
+
+/* compare_forces_with every kernel set this build has and this processor
+ * runs; the others are named as skipped. */
+static void compare_forces(const char *label, struct particles *p, const struct neighbours *nb,
+                           const struct materials *mt, const struct domain_params *d)
+{
+    int isa;
+    for (isa = 0; isa < KERNEL_N_ISA; isa++) {
+        const struct kernel_set *k = kernels_compiled((enum kernel_isa)isa);
+        if (!k)
+            printf("%s: kernel set %d skipped: not in this build\n", label, isa);
+        else if (!kernels_supported((enum kernel_isa)isa))
+            printf("%s: %s kernels skipped: this processor cannot run them\n", label, k->name);
+        else
+            compare_forces_with(label, p, nb, mt, d, k);
+    }
 }
 
 /* Row i of the Mie (kind 0) or contact (1) list, whichever block holds it. */

@@ -1,0 +1,60 @@
+/** @file kernels.h
+ * The instruction sets the Mie pair loop is compiled for, in one binary,
+ * and the choice among them when a run starts: the best the processor
+ * supports, or a lower one forced by [run] simd or the environment variable
+ * DEM2D_SIMD (so that one machine can measure every path).
+ *
+ * Every path expands the same kernel (src/physics/mie_kernel.h) and the
+ * same law (mie_law.h); they differ in the vector width, in how 1/r is
+ * estimated before its Newton steps, and in rounding: forces agree between
+ * paths to about 1e-15 relative, not bit for bit. One path gives the same
+ * bits run after run, and the same force bits whether or not a step also
+ * asks for energies, stiffness sums or attractive parts. */
+#ifndef DEM2D_KERNELS_H
+#define DEM2D_KERNELS_H
+
+#include <stddef.h>
+
+#include "dem2d/materials.h"
+#include "dem2d/neighbours.h"
+#include "dem2d/particles.h"
+
+struct force_totals;
+
+/** The instruction sets, lowest first. */
+enum kernel_isa { KERNEL_PORTABLE, KERNEL_AVX2, KERNEL_AVX512, KERNEL_N_ISA };
+
+/** One call of the Mie kernel: rows [i0, i1) of list l, forces on j into
+ * fx, fy (and fxa, fya, pe, stiff as requested), which may be a thread's
+ * buffers. uniform: the common radius of all disks, 0 when they differ. */
+struct mie_args {
+    const struct particles *p;
+    const struct neighbours *nb;
+    const struct pair_list *l;
+    const struct materials *mt;
+    double uniform;
+    double *fx, *fy, *fxa, *fya, *pe, *stiff;
+};
+
+typedef void (*mie_rows_fn)(const struct mie_args *a, unsigned what, size_t i0, size_t i1,
+                            struct force_totals *tot);
+
+struct kernel_set {
+    const char *name;          /**< "portable", "avx2", "avx512": the values of DEM2D_SIMD */
+    const char *detail;        /**< what it is built for, for the run's first lines */
+    enum kernel_isa isa;
+    mie_rows_fn mie_rows;
+};
+
+/** The set of an instruction set, NULL when this build does not contain it
+ * (not an x86-64 build, or a compiler without the flags). */
+const struct kernel_set *kernels_compiled(enum kernel_isa isa);
+/** Does this processor run it (CPUID, and the operating system's support for its registers)? */
+int kernels_supported(enum kernel_isa isa);
+/** The best set this build has and this processor runs. */
+const struct kernel_set *kernels_best(void);
+/** The set a name asks for ("auto" or NULL: the best), or NULL with the
+ * reason in msg (unknown name, not built in, not supported here). */
+const struct kernel_set *kernels_choose(const char *name, char *msg, size_t size);
+
+#endif

@@ -1,0 +1,385 @@
+/** @file mie_kernel.h
+ * The Mie pair kernel, written once and compiled once per instruction set:
+ * kernels_portable.c, kernels_avx2.c and kernels_avx512.c each define a
+ * small vector layer and include this file, which defines
+ * K_NAME(mie_rows), the struct kernel_set's entry (kernels.h).
+ *
+ * The layer gives:
+ *   KW                      lanes (doubles) per vector
+ *   kd, km, ki              vectors of KW doubles, of lane masks, of KW uint32
+ *   K_NAME(x)               the set's name for x (kernels_avx2_x, ...)
+ *   k_set1(s)               kd with every lane s
+ *   k_gather(base, ki)      kd of base[idx[k]]
+ *   k_gatheri(base, ki)     ki of the int32 base[idx[k]]
+ *   k_fma(a, b, c)          a * b + c (fused where the set has it: the
+ *                           same expression gives the same bits on a path)
+ *   k_lt(a, b), k_and(m, n), k_andnot(m, n) (m and not n), k_bits(m)
+ *   k_lanes(n)              the mask of the first n lanes
+ *   k_same(v, s)            are all lanes of the ki v equal to s?
+ *   k_popcount(bits)        the number of lanes set
+ *   k_sel(m, a, b)          m ? a : b lane by lane
+ *   K_NEWTON, k_rsqrt0(x)   an estimate of 1 / sqrt(x) that K_NEWTON Newton steps
+ *                           bring to about an ulp; or K_NEWTON 0 and k_sqrt(x),
+ *                           the correctly rounded square root, and 1/r is a divide
+ *   k_scatter_add(base, ki, v, bits): base[idx[k]] += v[k] for the lanes in
+ *                           bits, one after the other: right also when
+ *                           an index repeats (a pair through two images)
+ *   K_HW_SCATTER            1 with a vector scatter (k_scatter_add_hw), valid
+ *                           only for distinct indices
+ *
+ * One row i at a time, its neighbours KW at a time; a short last chunk is
+ * padded with i itself (a valid address, masked out). The force of a pair
+ * is the same expression whatever the step asks for besides (energies,
+ * stiffness sums, attractive parts) and whatever the specialisation (one
+ * law or a table, one radius or many): those only add work after it, so
+ * that a resumed run repeats the bits at any stop step. Sums over a row
+ * and over the rows go lane by lane, then over the lanes in order. */
+#include <stdint.h>
+#include <string.h>
+
+#include "dem2d/forces.h"
+#include "dem2d/kernels.h"
+#include "dem2d/mie_law.h"
+
+/* The first bad lane (an overlap past [run] max_overlap), recomputed in
+ * scalar for the report: a pair of which neither disk is free is left out,
+ * as in the contact loop (forces.c). */
+static __attribute__((noinline, cold)) void K_NAME(bad_pair)(struct force_totals *tot, const struct particles *p,
+                                                            const struct neighbours *nb, size_t i, uint32_t e)
+{
+    size_t j = neighbours_j(nb, e), code = neighbours_code(nb, e);
+    double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
+    double rmin = p->radius[i] < p->radius[j] ? p->radius[i] : p->radius[j];
+    if (tot->bad_i >= 0 || (p->motion[i] != MOTION_FREE && p->motion[j] != MOTION_FREE))
+        return;
+    tot->bad_i = p->id[i];
+    tot->bad_j = p->id[j];
+    tot->bad_overlap = (p->radius[i] + p->radius[j] - sqrt(dx * dx + dy * dy)) / rmin;
+}
+
+static inline double K_NAME(sum)(kd v)
+{
+    double t = v[0];
+    int k;
+    for (k = 1; k < KW; k++)
+        t += v[k];
+    return t;
+}
+
+/* 1 / sqrt(x): correctly rounded sqrt and divide, or the layer's estimate
+ * and K_NEWTON Newton steps y (3/2 - x y^2 / 2) */
+static inline kd K_NAME(rsqrt)(kd x)
+{
+#if K_NEWTON == 0
+    return k_set1(1.0) / k_sqrt(x);
+#else
+    const kd three_halves = k_set1(1.5), hx = k_set1(0.5) * x;
+    kd y = k_rsqrt0(x);
+    int k;
+    for (k = 0; k < K_NEWTON; k++)
+        y = y * k_fma(-hx, y * y, three_halves);
+    return y;
+#endif
+}
+
+static inline void K_NAME(add_to)(double *restrict base, ki idx, kd v, unsigned bits, int repeats)
+{
+#if K_HW_SCATTER
+    if (!repeats) {
+        k_scatter_add_hw(base, idx, v, bits);
+        return;
+    }
+#endif
+    (void)repeats;
+    k_scatter_add(base, idx, v, bits);
+}
+
+/* The law of a lane: one law (constants) or the table's (gathered), as
+ * vectors; the products below are the scalar reference's, lane by lane. */
+struct K_NAME(law) {
+    kd c42g, kfg, cut2, g, shift;
+};
+
+/* What a row and a call sum up, lane by lane. */
+struct K_NAME(acc) {
+    kd fxi, fyi, fxai, fyai, pei, kri;         /* row i's */
+    kd e_mie, e_spring, w_xx, w_yy, w_xy;      /* the call's */
+    long n_pairs;
+};
+
+/* What does not change over a call. */
+struct K_NAME(fixed) {
+    const struct particles *p;
+    const struct neighbours *nb;
+    const struct materials *mt;
+    double *restrict fx, *restrict fy, *restrict fxa, *restrict fya, *restrict pe, *restrict stiff;
+    struct K_NAME(law) law1;
+    kd sig_u, cut_u, krep_u, lim_v;
+    int repeats, stride;
+    const double *t_g, *t_kf, *t_c2, *t_sh;
+};
+
+/* base[j0 + k] += v[k]: the contiguous update of a run of j */
+static inline void K_NAME(add_run)(double *restrict base, size_t j0, kd v)
+{
+    kd old;
+    memcpy(&old, base + j0, sizeof old);
+    old += v;
+    memcpy(base + j0, &old, sizeof old);
+}
+
+/* One chunk of KW entries ev (n_in of them real) of row i. A run
+ * (run = 1) is KW consecutive j through one image: its positions and
+ * radii are loaded and its forces added as they lie in memory, not
+ * gathered and scattered. The force is the same expression either way. */
+static inline __attribute__((always_inline)) void
+K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, kd xi, kd yi, kd ri, int lrow,
+              ki ev, ki jv, ki cv, unsigned n_in, const int run, const unsigned what, const int one_law,
+              const int uniform, struct force_totals *tot)
+{
+    const struct particles *p = c->p;
+    const struct neighbours *nb = c->nb;
+    const kd zero = k_set1(0.0), one = k_set1(1.0);
+    const size_t j0 = jv[0];
+    struct K_NAME(law) L;
+    kd xj, yj, sx, sy, dx, dy, r2, sigma, rj, cut, rinv, s, u, s2, s6, s7, f, krep = zero, fdx, fdy;
+    km in, over;
+    unsigned b_in, b_over;
+    if (run) {
+        memcpy(&xj, p->x + j0, sizeof xj);
+        memcpy(&yj, p->y + j0, sizeof yj);
+        sx = k_set1(nb->shift_x[cv[0]]);
+        sy = k_set1(nb->shift_y[cv[0]]);
+    } else {
+        xj = k_gather(p->x, jv);
+        yj = k_gather(p->y, jv);
+        sx = k_gather(nb->shift_x, cv);
+        sy = k_gather(nb->shift_y, cv);
+    }
+    dx = (xi - xj) - sx;
+    dy = (yi - yj) - sy;
+    r2 = k_fma(dx, dx, dy * dy);
+    if (one_law)
+        L = c->law1;
+    else {
+        ki lv = (k_gatheri(p->material, jv) + (unsigned)lrow) * (unsigned)c->stride;
+        L.g = k_gather(c->t_g, lv);
+        L.kfg = k_gather(c->t_kf, lv) * L.g;
+        L.c42g = k_set1(42.0) * L.g;
+        L.cut2 = k_gather(c->t_c2, lv);
+        L.shift = k_gather(c->t_sh, lv);
+    }
+    if (uniform && one_law) {
+        rj = ri;
+        sigma = c->sig_u;
+        cut = c->cut_u;
+    } else {
+        if (uniform)
+            rj = ri;
+        else if (run)
+            memcpy(&rj, p->radius + j0, sizeof rj);
+        else
+            rj = k_gather(p->radius, jv);
+        sigma = ri + rj;
+        cut = L.cut2 * (sigma * sigma);
+    }
+    in = k_lt(r2, cut);
+    if (!run)
+        in = k_and(in, k_lanes(n_in));
+    b_in = k_bits(in);
+    if (!b_in)
+        return;
+    acc->n_pairs += k_popcount(b_in);
+    rinv = K_NAME(rsqrt)(k_sel(in, r2, one));
+    s = sigma * rinv;
+    u = s - one;
+    s2 = s * s;
+    s6 = s2 * s2 * s2;
+    s7 = s6 * s;
+    f = MIE_LAW_FR_MIE(L.c42g, s7, u, rinv);
+    over = k_and(in, k_lt(one, s));
+    b_over = k_bits(over);
+    if (uniform && one_law)
+        krep = c->krep_u;
+    else if (b_over || (what & (FORCES_ENERGY | FORCES_STIFFNESS)))
+        krep = L.kfg / sigma;
+    if (b_over) {
+        f = k_sel(over, MIE_LAW_FR_SPRING(krep, u), f);
+        if (c->mt->max_overlap > 0) {
+            kd d = sigma - r2 * rinv, rmin = k_sel(k_lt(ri, rj), ri, rj);
+            unsigned bad = k_bits(k_and(over, k_lt(c->lim_v * rmin, d)));
+            if (bad)
+                K_NAME(bad_pair)(tot, p, nb, i, ev[__builtin_ctz(bad)]);
+        }
+    }
+    f = k_sel(in, f, zero);
+    fdx = f * dx;
+    fdy = f * dy;
+    acc->fxi += fdx;
+    acc->fyi += fdy;
+#define K_ADD(base, v, bits)                                                                                  \
+    do {                                                                                                      \
+        if (run)                                                                                              \
+            K_NAME(add_run)((base), j0, (v));                                                                 \
+        else                                                                                                  \
+            K_NAME(add_to)((base), jv, (v), (bits), c->repeats);                                              \
+    } while (0)
+    K_ADD(c->fx, -fdx, b_in);
+    K_ADD(c->fy, -fdy, b_in);
+    if (what & FORCES_ATTRACTIVE) {
+        km att = k_andnot(in, over);
+        kd ax = k_sel(att, fdx, zero), ay = k_sel(att, fdy, zero);
+        unsigned b_att = k_bits(att);
+        acc->fxai += ax;
+        acc->fyai += ay;
+        if (b_att) {
+            K_ADD(c->fxa, -ax, b_att);
+            K_ADD(c->fya, -ay, b_att);
+        }
+    }
+    if (what & FORCES_ENERGY) {
+        kd gsig = L.g * sigma, d = sigma - r2 * rinv, half;
+        kd wm = k_sel(over, MIE_LAW_W_CORE(gsig, L.shift), MIE_LAW_W_MIE(gsig, s6, s7, L.shift));
+        kd ws = k_sel(over, MIE_LAW_W_SPRING(krep, d), zero);
+        wm = k_sel(in, wm, zero);
+        acc->e_mie += wm;
+        acc->e_spring += ws;
+        half = k_set1(0.5) * (wm + ws);
+        acc->pei += half;
+        K_ADD(c->pe, half, b_in);
+        /* the pair virial r_ij,a F_ij,b, F_ij = f r_ij (central) */
+        acc->w_xx += fdx * dx;
+        acc->w_yy += fdy * dy;
+        acc->w_xy += fdx * dy;
+    }
+    if (what & FORCES_STIFFNESS) {
+        /* time-step stiffness: k_rep where the law is stiff (MODEL.md 7) */
+        km st = k_and(in, k_lt(k_set1(7.0), s * k_set1(8.0)));
+        kd kr = k_sel(st, krep, zero);
+        unsigned b_st = k_bits(st);
+        acc->kri += kr;
+        if (b_st)
+            K_ADD(c->stiff, kr, b_st);
+    }
+#undef K_ADD
+}
+
+static inline __attribute__((always_inline)) void
+K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what, const int one_law,
+             const int uniform, struct force_totals *tot)
+{
+    const struct particles *p = a->p;
+    const struct neighbours *nb = a->nb;
+    const struct pair_list *l = a->l;
+    const struct materials *mt = a->mt;
+    const int ib = nb->index_bits;
+    const uint32_t imask = (1u << ib) - 1u;
+    const kd zero = k_set1(0.0);
+    const char *tab = (const char *)mt->law;
+    ki iota;
+    struct K_NAME(fixed) c;
+    struct K_NAME(acc) acc;
+    size_t i;
+    int k;
+
+    for (k = 0; k < KW; k++)
+        iota[k] = (uint32_t)k;
+    memset(&c, 0, sizeof c);
+    c.p = p;
+    c.nb = nb;
+    c.mt = mt;
+    c.fx = a->fx;
+    c.fy = a->fy;
+    c.fxa = a->fxa;
+    c.fya = a->fya;
+    c.pe = a->pe;
+    c.stiff = a->stiff;
+    c.repeats = nb->repeats_j;
+    c.lim_v = k_set1(mt->max_overlap);
+    /* the table's fields as gather bases: law[k].field is base[k * stride] */
+    c.stride = (int)(sizeof(struct pair_law) / sizeof(double));
+    c.t_g = (const double *)(tab + offsetof(struct pair_law, g));
+    c.t_kf = (const double *)(tab + offsetof(struct pair_law, k_factor));
+    c.t_c2 = (const double *)(tab + offsetof(struct pair_law, cutoff2));
+    c.t_sh = (const double *)(tab + offsetof(struct pair_law, shift));
+    if (one_law) {
+        const struct pair_law *L = &mt->law[mt->one_mie];
+        c.law1.g = k_set1(L->g);
+        c.law1.kfg = k_set1(L->k_factor) * c.law1.g;
+        c.law1.c42g = k_set1(42.0) * c.law1.g;
+        c.law1.cut2 = k_set1(L->cutoff2);
+        c.law1.shift = k_set1(L->shift);
+        if (uniform) {
+            c.sig_u = k_set1(a->uniform) + k_set1(a->uniform);
+            c.cut_u = c.law1.cut2 * (c.sig_u * c.sig_u);
+            c.krep_u = c.law1.kfg / c.sig_u;
+        }
+    }
+    memset(&acc, 0, sizeof acc);
+    for (i = i0; i < i1; i++) {
+        const kd xi = k_set1(p->x[i]), yi = k_set1(p->y[i]), ri = k_set1(p->radius[i]);
+        const int lrow = p->material[i] * (int)mt->n;
+        size_t q = l->start[i], qe = l->start[i + 1];
+        acc.fxi = acc.fyi = acc.fxai = acc.fyai = acc.pei = acc.kri = zero;
+        for (; q < qe; q += KW) {
+            unsigned n_in = qe - q < (size_t)KW ? (unsigned)(qe - q) : (unsigned)KW;
+            ki ev, jv, cv;
+            if (n_in == KW)
+                memcpy(&ev, l->j + q, sizeof ev);
+            else
+                for (k = 0; k < KW; k++)
+                    ev[k] = (unsigned)k < n_in ? l->j[q + k] : (uint32_t)i;
+            jv = ev & imask;
+            cv = ev >> ib;
+            if (n_in == KW && k_same(jv - iota, jv[0]) && k_same(cv, cv[0]))
+                K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, ev, jv, cv, n_in, 1, what, one_law, uniform, tot);
+            else
+                K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, ev, jv, cv, n_in, 0, what, one_law, uniform, tot);
+        }
+        c.fx[i] += K_NAME(sum)(acc.fxi);
+        c.fy[i] += K_NAME(sum)(acc.fyi);
+        if (what & FORCES_ATTRACTIVE) {
+            c.fxa[i] += K_NAME(sum)(acc.fxai);
+            c.fya[i] += K_NAME(sum)(acc.fyai);
+        }
+        if (what & FORCES_ENERGY)
+            c.pe[i] += K_NAME(sum)(acc.pei);
+        if (what & FORCES_STIFFNESS)
+            c.stiff[i] += K_NAME(sum)(acc.kri);
+    }
+    tot->mie += K_NAME(sum)(acc.e_mie);
+    tot->spring += K_NAME(sum)(acc.e_spring);
+    tot->virial_xx += K_NAME(sum)(acc.w_xx);
+    tot->virial_yy += K_NAME(sum)(acc.w_yy);
+    tot->virial_xy += K_NAME(sum)(acc.w_xy);
+    tot->n_pairs += acc.n_pairs;
+}
+
+/* Every combination of the request bits (FORCES_KNOWN), one law or a
+ * table, one radius or many: each a specialisation of K_NAME(rows) with
+ * constants, so the compiler drops the work a step does not need. */
+#define K_CASE(w, o, un)                                                                                      \
+    case (w) | (o) << 3 | (un) << 4:                                                                          \
+        K_NAME(rows)(a, i0, i1, (w), (o), (un), tot);                                                         \
+        break;
+#define K_CASES(o, un)                                                                                        \
+    K_CASE(0u, o, un) K_CASE(1u, o, un) K_CASE(2u, o, un) K_CASE(3u, o, un) K_CASE(4u, o, un)                 \
+        K_CASE(5u, o, un) K_CASE(6u, o, un) K_CASE(7u, o, un)
+#if FORCES_KNOWN != 7u
+#error "a new request bit needs its cases in K_CASES"
+#endif
+
+static void K_NAME(mie_rows)(const struct mie_args *a, unsigned what, size_t i0, size_t i1, struct force_totals *tot)
+{
+    unsigned one = a->mt->one_mie >= 0, un = a->uniform > 0;
+    switch ((what & FORCES_KNOWN) | one << 3 | un << 4) {
+        K_CASES(0u, 0u)
+        K_CASES(1u, 0u)
+        K_CASES(0u, 1u)
+        K_CASES(1u, 1u)
+    default:
+        break;
+    }
+}
+#undef K_CASE
+#undef K_CASES
