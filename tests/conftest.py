@@ -51,3 +51,37 @@ def run_dem2d(dem2d):
         return subprocess.run([str(dem2d), *map(str, args)], cwd=cwd,
                               capture_output=True, text=True, timeout=timeout)
     return run
+
+
+#: the pair kernels' instruction sets (DEM2D_SIMD), lowest first
+KERNEL_SETS = ("portable", "avx2", "avx512")
+
+
+def kernels_runnable(name):
+    """None when this build and processor run the kernel set ``name``, else
+    why not (dem2d's own message: not in this build, or not on this
+    processor). Any other failure of the check is an error, not a skip."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run([str(dem2d_path()), str(REPO / "configs" / "melt.ini"), "--check",
+                               "-o", str(Path(tmp) / "out")],
+                              capture_output=True, text=True, timeout=60,
+                              env=dict(os.environ, DEM2D_SIMD=name))
+    if proc.returncode == 0:
+        return None
+    first = proc.stderr.strip().splitlines()[0] if proc.stderr.strip() else ""
+    if first.startswith("environment: DEM2D_SIMD: "):
+        return first
+    raise RuntimeError(f"dem2d --check with DEM2D_SIMD={name} failed:\n{proc.stderr}")
+
+
+@pytest.fixture(params=KERNEL_SETS)
+def kernel_set(request, dem2d, monkeypatch):
+    """Each kernel set in turn, forced through DEM2D_SIMD for the dem2d runs
+    of the test; skipped, with dem2d's reason, where this build or processor
+    lacks it."""
+    why = kernels_runnable(request.param)
+    if why:
+        pytest.skip(f"{request.param} kernels: {why}")
+    monkeypatch.setenv("DEM2D_SIMD", request.param)
+    return request.param

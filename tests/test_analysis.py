@@ -191,6 +191,7 @@ def write_snapshot(path, step, n, rng, config=CONFIG):
         h.attrs["time"] = 0.5 * step
         h.attrs["config"] = config
         h.attrs["version"] = "test"
+        h.attrs["kernels"] = "portable"
         h.attrs["seed"] = np.int64(7)
         p = h.create_group("particles")
         p["id"] = np.arange(n, dtype=np.int64)

@@ -7,7 +7,8 @@ against the edges, are not computed (neither side moves). In the snapshots of st
 step (when the thrown disks are in the walls) the per-particle force (fx, fy)
 and energy share (pe), and in energy.csv the totals (mie, spring, potential,
 kinetic, px, py) must match the brute force of the snapshot's own
-positions to 1e-10 relative. The brute force uses minimum images on periodic
+positions to 1e-10 relative, on every kernel set the processor runs
+(DEM2D_SIMD; the others are skipped with the reason). The brute force uses minimum images on periodic
 edges, the pair law of dem2d_analysis.mie (checked against analytic values
 in test_analysis.py) and walls F = wall_stiffness * overlap.
 """
@@ -200,8 +201,9 @@ def check_state(got, row, periodic_x, periodic_y, shift):
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_forces_match_brute_force(case, tmp_path, run_dem2d):
-    """Step 0 and step STEPS, when the thrown disks are in the walls."""
+def test_forces_match_brute_force(case, tmp_path, run_dem2d, kernel_set):
+    """Step 0 and step STEPS, when the thrown disks are in the walls; on
+    every kernel set this processor runs."""
     periodic_x, periodic_y, shift = CASES[case]
     rng = np.random.default_rng(sorted(CASES).index(case) + 100)
     p = make_particles(rng, periodic_x, periodic_y)

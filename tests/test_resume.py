@@ -125,10 +125,16 @@ def run_ok(run_dem2d, args, cwd):
     return res
 
 
-def assert_same_run(a, b):
+def assert_same_run(a, b, stop=None):
     """Same bytes in energy.csv, same bits in the final snapshot and in the
-    layered probe rows of probes.h5 (when there is one)."""
-    assert (a / "energy.csv").read_bytes() == (b / "energy.csv").read_bytes()
+    layered probe rows of probes.h5 (when there is one). ``stop``: the step
+    b stopped at, which its log has as its last row then and a's log may
+    not; that row is left out of the comparison."""
+    rows_b = (b / "energy.csv").read_bytes().splitlines(keepends=True)
+    rows_a = (a / "energy.csv").read_bytes().splitlines(keepends=True)
+    if stop is not None and str(stop).encode() not in {r.split(b",")[0] for r in rows_a}:
+        rows_b = [r for r in rows_b if r.split(b",")[0] != str(stop).encode()]
+    assert rows_a == rows_b
     assert (a / "probes.h5").exists() == (b / "probes.h5").exists()
     if (a / "probes.h5").exists():
         with h5py.File(a / "probes.h5", "r") as ha, h5py.File(b / "probes.h5", "r") as hb:
@@ -151,10 +157,23 @@ def test_fluid_resume_is_bit_identical(run_dem2d, tmp_path):
     assert_same_run(tmp_path / "full", tmp_path / "part")
 
 
-@pytest.mark.parametrize("stop", [150, 400, 650])
+def test_fluid_resume_at_a_step_the_log_does_not_write(run_dem2d, tmp_path, kernel_set):
+    """The stopped run computes energies at its last step (650), the full run
+    does not there (it logs every 100): the forces, and so the continuation,
+    must have the same bits all the same, on every kernel set."""
+    sets = ["--set", "output.log_every=100", "--set", "output.checkpoint_every=0"]
+    run_ok(run_dem2d, [melt_config(), "-o", "full", "--set", "run.steps=1200", *sets], tmp_path)
+    run_ok(run_dem2d, [melt_config(), "-o", "part", "--set", "run.steps=650", *sets], tmp_path)
+    assert list(io.read_energy(tmp_path / "part")["step"])[-2:] == [600, 650]
+    run_ok(run_dem2d, ["--resume", "part", "--set", "run.steps=1200"], tmp_path)
+    assert_same_run(tmp_path / "full", tmp_path / "part", stop=650)
+
+
+@pytest.mark.parametrize("stop", [150, 333, 400, 650])
 def test_grains_resume_is_bit_identical(stop, run_dem2d, tmp_path):
-    """Stops while the probe moves (150, 400) and after (650), with the
-    grains in frictional contact with each other and the walls."""
+    """Stops while the probe moves (150, 333, 400) and after (650), with the
+    grains in frictional contact with each other and the walls; 333 is a
+    step the log (every 50) does not write."""
     total = 800
     cfg = write_grains(tmp_path, total)
     run_ok(run_dem2d, [cfg, "-o", "full"], tmp_path)
@@ -164,7 +183,7 @@ def test_grains_resume_is_bit_identical(stop, run_dem2d, tmp_path):
     assert e["shear"][-1] > 0 and e["dissipated_slip"][-1] > 0
     assert e["wall_lid_dy"][-1] != 0
     res = run_ok(run_dem2d, ["--resume", "part", "--set", f"run.steps={total}"], tmp_path)
-    assert_same_run(tmp_path / "full", tmp_path / "part")
+    assert_same_run(tmp_path / "full", tmp_path / "part", stop=stop)
     full = io.read_energy(tmp_path / "full")
     assert full["probe_work_total"][-1] != 0
 

@@ -27,7 +27,8 @@ PARTICLE_DTYPES = {"id": "i8", "material": "i4", "motion": "i4", "group": "i4",
                                         "radius", "fx", "fy", "pe")}}
 MATERIAL_FLOATS = ("density", "gamma", "correction", "cutoff_factor",
                    "stiffness_factor")
-ROOT_ATTRS = ("step", "time", "config", "version", "seed")
+ROOT_ATTRS = ("step", "time", "config", "version", "seed", "kernels")
+KERNEL_SETS = ("portable", "avx2", "avx512")
 
 
 def _check_energy(run_dir, bad):
@@ -120,9 +121,12 @@ def _check_snapshot(path, config_text, bad):
         if "step" in h.attrs and int(h.attrs["step"]) != io.snapshot_step(path):
             bad.append(f"{name}: attribute step {int(h.attrs['step'])} "
                        "differs from the file name")
-        for a in ("config", "version"):
+        for a in ("config", "version", "kernels"):
             if a in h.attrs:
                 _check_strings(name, a, h.attrs[a], bad)
+        if "kernels" in h.attrs and io._as_str(h.attrs["kernels"]) not in KERNEL_SETS:
+            bad.append(f"{name}: attribute kernels is {io._as_str(h.attrs['kernels'])!r}, "
+                       f"not one of {', '.join(KERNEL_SETS)}")
         if "config" in h.attrs and config_text is not None:
             changed = _config_differences(io._as_str(h.attrs["config"]), config_text)
             if changed:

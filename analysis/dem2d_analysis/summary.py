@@ -34,6 +34,8 @@ def summarize(run_dir):
         momentum        (px, py) at the last logged step [kg m/s]
         mean_kinetic_per_particle
                         mean over the log of kinetic / n_particles [J]
+        kernels         the instruction set of the pair kernels (portable,
+                        avx2, avx512) from the last snapshot, None without one
     Raises ValueError when energy.csv or energy_columns.csv is missing or
     empty.
     """
@@ -65,7 +67,23 @@ def summarize(run_dir):
             "balance_drift": drift,
             "drift_scale": what,
             "momentum": (float(e["px"][-1]), float(e["py"][-1])),
-            "mean_kinetic_per_particle": float(np.mean(per))}
+            "mean_kinetic_per_particle": float(np.mean(per)),
+            "kernels": _kernels(run_dir)}
+
+
+def _kernels(run_dir):
+    """The pair kernels' instruction set the last snapshot records (its
+    ``kernels`` attribute: portable, avx2 or avx512), None without one."""
+    snaps = io.list_snapshots(run_dir)
+    if not snaps:
+        return None
+    import h5py
+
+    with h5py.File(snaps[-1], "r") as h:
+        k = h.attrs.get("kernels")
+    if k is None:
+        return None
+    return k.decode() if isinstance(k, bytes) else str(k)
 
 
 def format_summary(s):
@@ -82,6 +100,7 @@ def format_summary(s):
         f"final momentum: px = {px:.3e}, py = {py:.3e} kg m/s",
         f"mean kinetic energy per particle: "
         f"{s['mean_kinetic_per_particle']:.6g} J",
+        f"pair kernels: {s['kernels'] or 'not recorded (no snapshot)'}",
     ])
 
 

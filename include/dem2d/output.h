@@ -17,6 +17,7 @@ struct output_run {
     const char *config_text;  /**< the resolved configuration (INI) */
     long long seed;
     const char *version;
+    const char *kernels;      /**< the pair kernels' instruction set (kernels.h), e.g. "avx2" */
     const struct materials *mt;
     const char *const *group_names;  /**< the [group.NAME]s, by group index */
     size_t n_groups;

@@ -331,6 +331,7 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     err |= h5util_attr_scalar(file, "seed", H5T_NATIVE_LLONG, &seed);
     err |= h5util_attr_string(file, "config", run->config_text);
     err |= h5util_attr_string(file, "version", run->version);
+    err |= h5util_attr_string(file, "kernels", run->kernels ? run->kernels : "");
     err |= h5util_attr_scalar(file, "next_id", H5T_NATIVE_LLONG, &next_id);
     err |= write_particles(file, f);
     err |= write_materials(file, run->mt);
