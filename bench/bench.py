@@ -154,6 +154,26 @@ def machine():
     return model, cores
 
 
+def cpu_flags():
+    """The vector instruction sets /proc/cpuinfo lists that dem2d's kernels
+    care about (avx512f, avx2, fma; neon/asimd on ARM), as one string."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            text = f.read()
+    except OSError:
+        return "unknown"
+    m = re.search(r"^(?:flags|Features)\s*:\s*(.+)$", text, re.M)
+    have = set(m.group(1).split()) if m else set()
+    wanted = ["avx512f", "avx512vl", "avx2", "fma", "asimd", "sve"]
+    return " ".join(f for f in wanted if f in have) or "none of avx512f, avx2, fma, asimd, sve"
+
+
+def kernels_line(stderr):
+    """dem2d's 'dem2d: kernels NAME (...): why' line, as 'NAME (why)'."""
+    m = re.search(r"^dem2d: kernels (\S+) \((.*)\): (.*)$", stderr, re.M)
+    return f"{m.group(1)} ({m.group(2)}; {m.group(3)})" if m else "not reported"
+
+
 def bench(binary, sizes, repeats, min_seconds):
     """Rows (n, steps, [rates]) for each size."""
     rows = []

@@ -51,7 +51,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(HERE))
-from bench import HEADLINE, lattice, list_entries, machine  # noqa: E402
+from bench import HEADLINE, cpu_flags, kernels_line, lattice, list_entries, machine  # noqa: E402
 from bench import SPACING as _BENCH_SPACING  # noqa: E402
 
 # ---------------------------------------------------------------- the system
@@ -319,7 +319,8 @@ def run_dem2d(binary, case, steps, threads, log_every=None):
     if rc != 0 or not m:
         raise SystemExit(f"dem2d failed (exit {rc}) in {case}:\n{err[-3000:]}")
     res = dict(seconds=float(m.group(3)), rate=float(m.group(4)), rss=read_rss(rss_file),
-               n=int(m.group(2)), steps=int(m.group(1)), end_writes=float(m.group(5)))
+               n=int(m.group(2)), steps=int(m.group(1)), end_writes=float(m.group(5)),
+               kernels=kernels_line(err))
     from dem2d_analysis import io
     e = io.read_energy(str(Path(case) / "out"))
     res["builds"] = int(e["neighbour_builds"][-1])
@@ -472,7 +473,7 @@ def benchmark(args, binary, workdir):
                 checks.append((n, cutoff, threads, worst, step0))
                 steps, rd, rl = time_pairs(binary, args.lmp, args.mpirun, case, n, threads,
                                            args.pairs, args.min_seconds, vd, vl)
-                rows.append(dict(n=n, cutoff=cutoff, threads=threads, steps=steps,
+                rows.append(dict(n=n, cutoff=cutoff, threads=threads, steps=steps, kernels=rd[0]["kernels"],
                                  dem2d=[r["rate"] for r in rd], lammps=[r["rate"] for r in rl],
                                  ratio=[a["rate"] / b["rate"] for a, b in zip(rd, rl)],
                                  rss_d=max(r["rss"] for r in rd), rss_l=max(r["rss"] for r in rl),
@@ -511,8 +512,9 @@ def report(args, binary, rows, checks, mix_rows, command, load0):
     when = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     out = [f"## dem2d against LAMMPS{' (smoke run: --quick)' if args.quick else ''}", "",
            f"- date: {when}",
-           f"- machine: {model}, {cores} logical cores; load average (1, 5, 15 min) "
+           f"- machine: {model}, {cores} logical cores, flags {cpu_flags()}; load average (1, 5, 15 min) "
            f"{load0} at the start, {loadavg()} at the end",
+           f"- dem2d kernels: {', '.join(sorted({r['kernels'] for r in rows + mix_rows if 'kernels' in r})) or 'none run'}",
            f"- dem2d: {dem2d_version(binary)}, git {git_state()}, binary sha256 {sha256(binary)[:12]}",
            f"- LAMMPS: {lammps_version(args.lmp)} ({args.lmp}, `{' '.join(args.mpirun)} -np T`), "
            f"`pair_style table linear {TABLE_POINTS}` (RSQ, {TABLE_RLO:g} to cutoff x sigma)",
@@ -689,7 +691,8 @@ def mix(args, binary, workdir):
             fsteps = max(MIN_STEPS, math.ceil(1.25 * args.min_seconds * ffirst["rate"] / n_f))
             fruns = [run_dem2d(binary, fcase, fsteps, threads) for _ in range(args.pairs)]
             frates = [r["rate"] for r in fruns]
-            rows.append(dict(n=first["n"], threads=threads, nb=nb, rates=rates, steps=steps,
+            rows.append(dict(n=first["n"], threads=threads, kernels=runs[0]["kernels"], nb=nb, rates=rates,
+                             steps=steps,
                              n_f=n_f, c_eq=c_eq, nb_f=nb_f, frates=frates,
                              per_build=steps / max(1, runs[0]["builds"] - 1),
                              fper_build=fsteps / max(1, fruns[0]["builds"] - 1)))
@@ -753,6 +756,8 @@ def main(argv=None):
     ap.add_argument("--mix-only", action="store_true", help="only the grains + hydrate workload")
     ap.add_argument("--mix-sizes", type=int, nargs="+", default=None,
                     help="sizes of the mix (default: --sizes)")
+    ap.add_argument("--simd", choices=["portable", "avx2", "avx512"],
+                    help="force dem2d's kernel set (DEM2D_SIMD) instead of the best this processor runs")
     ap.add_argument("--workdir", type=Path, help="keep the cases here (default: a temporary folder)")
     ap.add_argument("--keep", action="store_true", help="keep the case folders (with --workdir)")
     args = ap.parse_args(argv)
@@ -762,6 +767,10 @@ def main(argv=None):
     if args.mix_sizes is None:
         args.mix_sizes = args.sizes
     args.mpirun = shlex.split(args.mpirun)
+    if args.simd:
+        os.environ["DEM2D_SIMD"] = args.simd  # the dem2d runs inherit it (LAMMPS ignores it)
+    else:
+        os.environ.pop("DEM2D_SIMD", None)
     if not args.binary.is_file():
         ap.error(f"{args.binary} not found: build dem2d first (ninja -C build)")
     if not os.access(TIME, os.X_OK):
