@@ -6,9 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#endif
 
 int neighbours_init(struct neighbours *nb, double skin, int threads)
 {
@@ -17,6 +14,7 @@ int neighbours_init(struct neighbours *nb, double skin, int threads)
     nb->n_threads = threads;
     nb->n_blocks = 1;
     nb->index_bits = NEIGHBOURS_INDEX_BITS;
+    nb->kernels = kernels_best();
     return DEM2D_OK;
 }
 
@@ -120,40 +118,17 @@ static inline int image_code(double sx, double sy)
 
 /* One law, no rigid groups, particles sorted (a cell's particles are the
  * consecutive indices b .. e): append to l every j of [b, e) within reach of
- * (xi, yi). Eight candidates at a time with AVX-512 where it is built in. */
-static int filter_one_law(struct pair_list *l, const double *x, const double *y, const double *rad, double xi,
-                          double yi, double ri, double cf, double skin, size_t b, size_t e, int code)
+ * (xi, yi), by the kernel set's filter (kernels.h). */
+static int filter_one_law(const struct kernel_set *k, struct pair_list *l, const double *x, const double *y,
+                          const double *rad, double xi, double yi, double ri, double cf, double skin, size_t b,
+                          size_t e, int code)
 {
     if (e <= b)
         return DEM2D_OK;
-    if (l->n_pairs + (e - b) > l->cap_pairs && reserve(l, 0, l->n_pairs + (e - b)) != DEM2D_OK)
+    if (l->n_pairs + (e - b) + KERNELS_FILTER_SLACK > l->cap_pairs &&
+        reserve(l, 0, l->n_pairs + (e - b) + KERNELS_FILTER_SLACK) != DEM2D_OK)
         return DEM2D_ERUN;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-    {
-        const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vri = _mm512_set1_pd(ri);
-        const __m512d vcf = _mm512_set1_pd(cf), vskin = _mm512_set1_pd(skin);
-        const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        for (; b < e; b += 8) {
-            __mmask8 m = e - b >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (e - b)) - 1u), in;
-            __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(m, x + b));
-            __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(m, y + b));
-            __m512d reach = _mm512_fmadd_pd(vcf, _mm512_add_pd(vri, _mm512_maskz_loadu_pd(m, rad + b)), vskin);
-            __m512d r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-            int got;
-            in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ);
-            got = __builtin_popcount(in);
-            _mm256_mask_compressstoreu_epi32(l->j + l->n_pairs, in,
-                                             _mm256_add_epi32(_mm256_set1_epi32((int)neighbours_entry(b, code)), iota));
-            l->n_pairs += (size_t)got;
-        }
-    }
-#else
-    for (; b < e; b++) {
-        double dx = xi - x[b], dy = yi - y[b], reach = cf * (ri + rad[b]) + skin;
-        if (dx * dx + dy * dy < reach * reach && push(l, b, code) != DEM2D_OK)
-            return DEM2D_ERUN;
-    }
-#endif
+    l->n_pairs += k->filter(l->j + l->n_pairs, x, y, rad, xi, yi, ri, cf, skin, b, e, neighbours_entry(b, code));
     return DEM2D_OK;
 }
 
@@ -193,7 +168,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                 code = image_code(sx, sy);
                 if (one) {
                     if (one->kind != PAIR_NONE &&
-                        filter_one_law(one_list, x, y, rad, xi, yi, ri, one->cutoff_factor, skin,
+                        filter_one_law(nb->kernels, one_list, x, y, rad, xi, yi, ri, one->cutoff_factor, skin,
                                        k == 0 ? a + 1 : c->start[cj], c->start[cj + 1], code) != DEM2D_OK)
                         return DEM2D_ERUN;
                     continue;
@@ -569,7 +544,7 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
             code = image_code(sx, sy);
             if (one) {
                 if (one->kind != PAIR_NONE &&
-                    filter_one_law(one_list, p->x, p->y, p->radius, p->x[i] - sx, p->y[i] - sy, p->radius[i],
+                    filter_one_law(nb->kernels, one_list, p->x, p->y, p->radius, p->x[i] - sx, p->y[i] - sy, p->radius[i],
                                    one->cutoff_factor, nb->skin, st == 0 ? i + 1 : k->begin + k->grid.start[cj],
                                    k->begin + k->grid.start[cj + 1], code) != DEM2D_OK)
                     return DEM2D_ERUN;

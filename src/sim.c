@@ -46,6 +46,7 @@ static int choose_kernels(struct sim *s, struct params *prm)
             return DEM2D_EINPUT;
         }
         s->kernels_why = "forced by DEM2D_SIMD";
+        s->nb.kernels = s->ws.kernels;
         return DEM2D_OK;
     }
     if (!(s->ws.kernels = kernels_choose(names[run->simd], msg, sizeof msg))) {
@@ -53,6 +54,7 @@ static int choose_kernels(struct sim *s, struct params *prm)
         return DEM2D_EINPUT;
     }
     s->kernels_why = run->simd == RUN_SIMD_AUTO ? "the best this processor runs" : "forced by [run] simd";
+    s->nb.kernels = s->ws.kernels;
     return DEM2D_OK;
 }
 

@@ -39,11 +39,21 @@ struct mie_args {
 typedef void (*mie_rows_fn)(const struct mie_args *a, unsigned what, size_t i0, size_t i1,
                             struct force_totals *tot);
 
+/** The list build's candidates j of [b, e) (consecutive particles of a
+ * cell) within cf (ri + r_j) + skin of (xi, yi): their entries
+ * entry_b + (j - b) appended to out, which has room for e - b + KERNELS_FILTER_SLACK;
+ * returns how many. The same lists on every set. */
+typedef size_t (*filter_fn)(uint32_t *out, const double *x, const double *y, const double *rad, double xi,
+                            double yi, double ri, double cf, double skin, size_t b, size_t e, uint32_t entry_b);
+/** Room a filter may write past its last candidate. */
+#define KERNELS_FILTER_SLACK 8
+
 struct kernel_set {
     const char *name;          /**< "portable", "avx2", "avx512": the values of DEM2D_SIMD */
     const char *detail;        /**< what it is built for, for the run's first lines */
     enum kernel_isa isa;
     mie_rows_fn mie_rows;
+    filter_fn filter;
 };
 
 /** The set of an instruction set, NULL when this build does not contain it

@@ -24,6 +24,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "dem2d/cells.h"
+#include "dem2d/kernels.h"
 #include "dem2d/materials.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
@@ -65,6 +66,8 @@ struct neighbours {
     double skin;                 /**< [m] */
     struct pair_list mie, contact;
     double shift_x[9], shift_y[9];  /**< image shift of code (ix + 1) + 3 (iy + 1) */
+    const struct kernel_set *kernels;  /**< whose filter builds the lists (kernels.h): the best the
+                                            processor runs unless the run forces another */
     int index_bits;              /**< an entry's low index_bits bits hold j, the rest its image code */
     int repeats_j;               /**< some row holds a j more than once (a pair that interacts through
                                       several periodic images): a kernel may not then update the j of

@@ -55,4 +55,5 @@ static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned b
 
 #include "mie_kernel.h"
 
-const struct kernel_set kernels_avx2 = {"avx2", "AVX2 + FMA, 4 doubles", KERNEL_AVX2, kernels_avx2_mie_rows};
+const struct kernel_set kernels_avx2 = {"avx2", "AVX2 + FMA, 4 doubles", KERNEL_AVX2, kernels_avx2_mie_rows,
+                                        kernels_avx2_filter};

@@ -82,4 +82,5 @@ static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned b
 #include "mie_kernel.h"
 
 const struct kernel_set kernels_portable = {"portable", "no intrinsics: 2-double GCC vectors", KERNEL_PORTABLE,
-                                            kernels_portable_mie_rows};
+                                            kernels_portable_mie_rows,
+                                            kernels_portable_filter};

@@ -355,6 +355,45 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
     tot->n_pairs += acc.n_pairs;
 }
 
+/* The list builder's inner loop (neighbours.c): append to out the entries
+ * entry_b + (j - b) of every j of [b, e) closer to (xi, yi) than
+ * cf (ri + r_j) + skin, in order; returns how many. The distance and reach
+ * are the scalar expressions, unfused, so every set builds the same lists.
+ * out has room for e - b + KW entries: each lane is written, and the count
+ * moves on only past those within reach. */
+static size_t K_NAME(filter)(uint32_t *restrict out, const double *x, const double *y, const double *rad, double xi,
+                             double yi, double ri, double cf, double skin, size_t b, size_t e, uint32_t entry_b)
+{
+    const kd vxi = k_set1(xi), vyi = k_set1(yi), vri = k_set1(ri), vcf = k_set1(cf), vskin = k_set1(skin);
+    size_t n = 0, q;
+    for (q = b; q < e; q += KW) {
+        unsigned n_in = e - q < (size_t)KW ? (unsigned)(e - q) : (unsigned)KW, bits;
+        kd xj, yj, rj, dx, dy, reach;
+        int k;
+        if (n_in == KW) {
+            memcpy(&xj, x + q, sizeof xj);
+            memcpy(&yj, y + q, sizeof yj);
+            memcpy(&rj, rad + q, sizeof rj);
+        } else {
+            xj = yj = rj = k_set1(0.0);
+            for (k = 0; k < (int)n_in; k++) {
+                xj[k] = x[q + k];
+                yj[k] = y[q + k];
+                rj[k] = rad[q + k];
+            }
+        }
+        dx = vxi - xj;
+        dy = vyi - yj;
+        reach = vcf * (vri + rj) + vskin;
+        bits = k_bits(k_and(k_lt(dx * dx + dy * dy, reach * reach), k_lanes(n_in)));
+        for (k = 0; k < KW; k++) {
+            out[n] = entry_b + (uint32_t)(q - b) + (uint32_t)k;
+            n += (bits >> k) & 1u;
+        }
+    }
+    return n;
+}
+
 /* Every combination of the request bits (FORCES_KNOWN), one law or a
  * table, one radius or many: each a specialisation of K_NAME(rows) with
  * constants, so the compiler drops the work a step does not need. */
