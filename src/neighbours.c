@@ -3,6 +3,7 @@
 #include "dem2d/neighbours.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -41,29 +42,118 @@ void neighbours_free(struct neighbours *nb)
     free(nb->reach);
     list_free(&nb->mie);
     list_free(&nb->contact);
+    free(nb->shift_x);
+    free(nb->shift_y);
     free(nb->x0);
     free(nb->y0);
     free(nb->r0);
     memset(nb, 0, sizeof *nb);
 }
 
-double neighbours_range(const struct particles *p, const struct materials *mt)
+/* The largest cutoff_factor * (rmax_a + rmax_b) over the material pairs
+ * present, of every law (*range) and of the contact laws (*contact), in
+ * one pass over the radii; DEM2D_ERUN on memory failure. */
+static int reaches(const struct particles *p, const struct materials *mt, double *range, double *contact)
 {
     size_t i, a, b, n = mt->n;
-    double range = 0, *rmax = util_calloc(n, sizeof *rmax);
+    double *rmax = util_calloc(n, sizeof *rmax);
+    *range = *contact = 0;
     if (!rmax)
-        return -1;
+        return DEM2D_ERUN;
     for (i = 0; i < p->n; i++)
         if (p->radius[i] > rmax[p->material[i]])
             rmax[p->material[i]] = p->radius[i];
     for (a = 0; a < n; a++)
         for (b = 0; b < n; b++) {
-            double r = materials_law(mt, (int)a, (int)b)->cutoff_factor * (rmax[a] + rmax[b]);
-            if (rmax[a] > 0 && rmax[b] > 0 && r > range)
-                range = r;
+            const struct pair_law *law = materials_law(mt, (int)a, (int)b);
+            double r = law->cutoff_factor * (rmax[a] + rmax[b]);
+            if (!(rmax[a] > 0 && rmax[b] > 0))
+                continue;
+            if (r > *range)
+                *range = r;
+            if (law->kind != PAIR_MIE && law->kind != PAIR_NONE && r > *contact)
+                *contact = r;
         }
     free(rmax);
-    return range;
+    return DEM2D_OK;
+}
+
+double neighbours_range(const struct particles *p, const struct materials *mt)
+{
+    double range, contact;
+    return reaches(p, mt, &range, &contact) == DEM2D_OK ? range : -1;
+}
+
+double neighbours_contact_range(const struct particles *p, const struct materials *mt)
+{
+    double range, contact;
+    return reaches(p, mt, &range, &contact) == DEM2D_OK ? contact : -1;
+}
+
+/* Images along one axis of side L for reach R (not wide): ceil(R / L), at
+ * least 1; 10^9, past any count the lists take, for a reach too long for
+ * the box to count in a long (or not a number). */
+static long axis_images(double L, double R)
+{
+    double q = ceil(R / L);
+    return !(q < 1e9) ? 1000000000L : q < 1 ? 1 : (long)q;
+}
+
+void neighbours_images(const struct domain_params *dom, double reach, struct neighbours_images *im)
+{
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    double codes;
+    int bits;
+    /* the comparison of cells_build: a pair within reach through two images needs a side < 2 reach */
+    im->wide = !((dom->periodic_x && 2 * reach > lx) || (dom->periodic_y && 2 * reach > ly));
+    if (im->wide) {
+        im->nx = im->ny = 1;
+    } else {
+        /* |x_i - x_j| < L between wrapped positions: the image n is within reach only for |n| < reach / L + 1 */
+        im->nx = !dom->periodic_x ? 0 : 2 * reach > lx ? axis_images(lx, reach) : 1;
+        im->ny = !dom->periodic_y ? 0 : 2 * reach > ly ? axis_images(ly, reach) : 1;
+    }
+    codes = (2.0 * (double)im->nx + 1.0) * (2.0 * (double)im->ny + 1.0);
+    im->n_codes = codes > (double)NEIGHBOURS_MAX_CODES ? (size_t)NEIGHBOURS_MAX_CODES + 1 : (size_t)codes;
+    for (bits = 4; ((size_t)1 << bits) < im->n_codes && bits < 31; bits++)
+        ;
+    im->index_bits = 32 - bits;
+    im->max_particles = ((size_t)1 << im->index_bits) - 1;
+}
+
+int neighbours_check_box(const struct domain_params *dom, double reach, double contact_reach, size_t n, char *why,
+                         size_t size)
+{
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    struct neighbours_images im;
+    neighbours_images(dom, reach, &im);
+    if (im.n_codes > NEIGHBOURS_MAX_CODES) {
+        snprintf(why, size,
+                 "the largest interaction range plus skin, %g m, reaches across %s%ld x %ld periodic images of the "
+                 "box (%g x %g m), more than the %d image shifts the neighbour lists encode: enlarge the box or "
+                 "lower cutoff_factor",
+                 reach, im.nx >= 1000000000L || im.ny >= 1000000000L ? "at least " : "", 2 * im.nx + 1,
+                 2 * im.ny + 1, lx, ly, NEIGHBOURS_MAX_CODES);
+        return 1;
+    }
+    if (n > im.max_particles) {
+        snprintf(why, size,
+                 "%zu particles: with the %zu image shifts of a periodic side shorter than twice the largest "
+                 "interaction range plus skin (%g x %g m, %g m) the neighbour lists keep %d bits for an index, "
+                 "at most %zu particles: enlarge the box, lower cutoff_factor or use fewer particles",
+                 n, im.n_codes, lx, ly, reach, im.index_bits, im.max_particles);
+        return 1;
+    }
+    if (contact_reach > 0 && ((dom->periodic_x && 2 * contact_reach > lx) || (dom->periodic_y && 2 * contact_reach > ly))) {
+        snprintf(why, size,
+                 "a periodic side (%g x %g m) is shorter than twice the largest contact distance plus skin, %g m "
+                 "(r_i + r_j of the largest disks under a contact law + skin): such a pair could touch through two "
+                 "images at once, or a disk its own image, and a contact's shear history is kept per pair of "
+                 "disks: enlarge the box (or lower [run] skin)",
+                 lx, ly, contact_reach);
+        return 1;
+    }
+    return 0;
 }
 
 int neighbours_stale(const struct neighbours *nb, const struct particles *p)
@@ -104,25 +194,34 @@ static int reserve(struct pair_list *l, size_t n_rows, size_t n_pairs)
     return DEM2D_OK;
 }
 
-static inline int push(struct pair_list *l, size_t j, int code)
+/* cw: the image code already in the entry's high bits (code_word) */
+static inline int push(struct pair_list *l, size_t j, uint32_t cw)
 {
     if (l->n_pairs == l->cap_pairs && reserve(l, 0, l->n_pairs + 1) != DEM2D_OK)
         return DEM2D_ERUN;
-    l->j[l->n_pairs++] = neighbours_entry(j, code);
+    l->j[l->n_pairs++] = (uint32_t)j | cw;
     return DEM2D_OK;
 }
 
-/* The code of the image shift (sx, sy) of the second particle: (ix + 1) + 3 (iy + 1). */
-static inline int image_code(double sx, double sy)
+/* The image (ix, iy) of the second particle as an entry's high bits: code
+ * (ix + images_x) + (2 images_x + 1) (iy + images_y), that is
+ * (ix + 1) + 3 (iy + 1) in a wide box. */
+static inline uint32_t code_word(const struct neighbours *nb, long ix, long iy)
 {
-    return ((sx > 0 ? 1 : sx < 0 ? -1 : 0) + 1) + 3 * ((sy > 0 ? 1 : sy < 0 ? -1 : 0) + 1);
+    return neighbours_entry(nb, 0, (size_t)((ix + nb->images_x) + (2 * nb->images_x + 1) * (iy + nb->images_y)));
+}
+
+/* The code word of the image shift (sx, sy) of the second particle, by the shifts' signs. */
+static inline uint32_t image_code(const struct neighbours *nb, double sx, double sy)
+{
+    return code_word(nb, sx > 0 ? 1 : sx < 0 ? -1 : 0, sy > 0 ? 1 : sy < 0 ? -1 : 0);
 }
 
 /* One law, no rigid groups, particles sorted (a cell's particles are the
  * consecutive indices b .. e): append to l every j of [b, e) within reach of
  * (xi, yi). Eight candidates at a time with AVX-512 where it is built in. */
 static int filter_one_law(struct pair_list *l, const double *x, const double *y, const double *rad, double xi,
-                          double yi, double ri, double cf, double skin, size_t b, size_t e, int code)
+                          double yi, double ri, double cf, double skin, size_t b, size_t e, uint32_t cw)
 {
     if (e <= b)
         return DEM2D_OK;
@@ -143,17 +242,77 @@ static int filter_one_law(struct pair_list *l, const double *x, const double *y,
             in = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ);
             got = __builtin_popcount(in);
             _mm256_mask_compressstoreu_epi32(l->j + l->n_pairs, in,
-                                             _mm256_add_epi32(_mm256_set1_epi32((int)neighbours_entry(b, code)), iota));
+                                             _mm256_add_epi32(_mm256_set1_epi32((int)((uint32_t)b | cw)), iota));
             l->n_pairs += (size_t)got;
         }
     }
 #else
     for (; b < e; b++) {
         double dx = xi - x[b], dy = yi - y[b], reach = cf * (ri + rad[b]) + skin;
-        if (dx * dx + dy * dy < reach * reach && push(l, b, code) != DEM2D_OK)
+        if (dx * dx + dy * dy < reach * reach && push(l, b, cw) != DEM2D_OK)
             return DEM2D_ERUN;
     }
 #endif
+    return DEM2D_OK;
+}
+
+/* Add j to row i if within reach: the pair's law decides the list. */
+static inline int consider(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
+                           size_t i, size_t j, double dx, double dy, uint32_t cw, struct pair_list *mie,
+                           struct pair_list *con)
+{
+    const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
+    double reach = law->cutoff_factor * (p->radius[i] + p->radius[j]) + nb->skin;
+    if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
+        return DEM2D_OK;
+    if (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i])
+        return DEM2D_OK;
+    if (p->motion[i] == MOTION_FIXED && p->motion[j] == MOTION_FIXED)
+        return DEM2D_OK;
+    return push(law->kind == PAIR_MIE ? mie : con, j, cw);
+}
+
+/* A small box (the grid's images): the pairs of i with the particles
+ * [j0, j1) of one cell of grid g, through every image along the axes the
+ * grid does not step along (within the grid's range of i) and the
+ * stencil's shift (sx, sy) along the others. own: the cell is i's own
+ * (j0 = i + 1), and i meets its own images too, one of each {+n, -n}
+ * (n_y > 0, or n_y = 0 and n_x > 0). one: the law of every pair (no rigid
+ * or fixed disk), filtered by filter_one_law. The particles are sorted:
+ * the cell's are the consecutive indices j0 .. j1. */
+static int image_pairs(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
+                       const struct cells *g, const struct domain_params *dom, const struct pair_law *one, size_t i,
+                       size_t j0, size_t j1, double sx, double sy, int own, struct pair_list *mie,
+                       struct pair_list *con)
+{
+    long mx0 = 0, mx1 = 0, my0 = 0, my1 = 0, mx, my;
+    long bx = sx > 0 ? 1 : sx < 0 ? -1 : 0, by = sy > 0 ? 1 : sy < 0 ? -1 : 0;
+    struct pair_list *one_list = one && one->kind == PAIR_MIE ? mie : con;
+    if (g->image_x)
+        cells_image_span(p->x[i] - dom->xmin, g->lx, g->range, nb->images_x, &mx0, &mx1);
+    if (g->image_y)
+        cells_image_span(p->y[i] - dom->ymin, g->ly, g->range, nb->images_y, &my0, &my1);
+    for (my = my0; my <= my1; my++)
+        for (mx = mx0; mx <= mx1; mx++) {
+            /* the image of j at x_j + o: x_i - (x_j + o) = (x_i - o) - x_j */
+            double ox = sx + (double)mx * g->lx, oy = sy + (double)my * g->ly;
+            double xi = p->x[i] - ox, yi = p->y[i] - oy;
+            uint32_t cw = code_word(nb, g->image_x ? mx : bx, g->image_y ? my : by);
+            size_t j;
+            if (own && (my > 0 || (my == 0 && mx > 0)) &&
+                consider(nb, p, mt, i, i, -ox, -oy, cw, mie, con) != DEM2D_OK)
+                return DEM2D_ERUN;
+            if (one) {
+                if (one->kind != PAIR_NONE &&
+                    filter_one_law(one_list, p->x, p->y, p->radius, xi, yi, p->radius[i], one->cutoff_factor,
+                                   nb->skin, j0, j1, cw) != DEM2D_OK)
+                    return DEM2D_ERUN;
+                continue;
+            }
+            for (j = j0; j < j1; j++)
+                if (consider(nb, p, mt, i, j, xi - p->x[j], yi - p->y[j], cw, mie, con) != DEM2D_OK)
+                    return DEM2D_ERUN;
+        }
     return DEM2D_OK;
 }
 
@@ -184,13 +343,19 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
             for (k = 0; k < c->n_stencil; k++) {
                 size_t cj, b;
                 double sx, sy, xi, yi;
-                int code;
+                uint32_t code;
                 if (!cells_neighbour(c, ci, k, &cj, &sx, &sy))
                     continue;
+                if (c->images) {
+                    if (image_pairs(nb, p, mt, c, dom, one, i, k == 0 ? a + 1 : c->start[cj], c->start[cj + 1], sx,
+                                    sy, k == 0, mie, con) != DEM2D_OK)
+                        return DEM2D_ERUN;
+                    continue;
+                }
                 /* the image of j is at x_j + shift: x_i - (x_j + shift) = (x_i - s) - x_j */
                 xi = x[i] - sx;
                 yi = y[i] - sy;
-                code = image_code(sx, sy);
+                code = image_code(nb, sx, sy);
                 if (one) {
                     if (one->kind != PAIR_NONE &&
                         filter_one_law(one_list, x, y, rad, xi, yi, ri, one->cutoff_factor, skin,
@@ -202,12 +367,12 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                     size_t j = c->order[b];
                     double dx = xi - x[j], dy = yi - y[j], reach;
                     const struct pair_law *law = &row[p->material[j]];
-                    int cd = code;
+                    uint32_t cd = code;
                     if (c->brute) {
                         double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
                         dx -= mx * lx;
                         dy -= my * ly;
-                        cd = image_code(mx, my);
+                        cd = image_code(nb, mx, my);
                     }
                     reach = law->cutoff_factor * (ri + rad[j]) + skin;
                     if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
@@ -445,22 +610,6 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
     return DEM2D_OK;
 }
 
-/* Add j to row i if within reach: the pair's law decides the list. */
-static inline int consider(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
-                           size_t i, size_t j, double dx, double dy, int code, struct pair_list *mie,
-                           struct pair_list *con)
-{
-    const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
-    double reach = law->cutoff_factor * (p->radius[i] + p->radius[j]) + nb->skin;
-    if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
-        return DEM2D_OK;
-    if (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i])
-        return DEM2D_OK;
-    if (p->motion[i] == MOTION_FIXED && p->motion[j] == MOTION_FIXED)
-        return DEM2D_OK;
-    return push(law->kind == PAIR_MIE ? mie : con, j, code);
-}
-
 /* The one law of every pair inside class k, or NULL: the class holds one
  * material, and there is no particle of a prescribed group and no fixed one. */
 static const struct pair_law *class_law(const struct neighbours *nb, const struct materials *mt,
@@ -478,7 +627,8 @@ static const struct pair_law *class_law(const struct neighbours *nb, const struc
 /* Pairs of particle i with the particles of a smaller class o:
  * every cell of o's grid within R of i. Along a periodic axis whose cells
  * within R are fewer than the axis has, the image shift comes from the cell
- * index's wrap; otherwise (a range as wide as the box) from the minimum image. */
+ * index's wrap; otherwise (a range as wide as the box) from the minimum
+ * image, or in a small box (not wide) from every image within R. */
 static int cross_pairs(const struct neighbours *nb, const struct particles *p, const struct materials *mt,
                        const struct domain_params *dom, size_t i, const struct size_class *o, double R,
                        struct pair_list *mie, struct pair_list *con)
@@ -487,9 +637,14 @@ static int cross_pairs(const struct neighbours *nb, const struct particles *p, c
     double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
     long x0 = (long)floor((p->x[i] - R - dom->xmin) / g->hx), x1 = (long)floor((p->x[i] + R - dom->xmin) / g->hx);
     long y0 = (long)floor((p->y[i] - R - dom->ymin) / g->hy), y1 = (long)floor((p->y[i] + R - dom->ymin) / g->hy);
-    long cx, cy;
-    /* min_x: the whole axis is scanned, so the image is the nearest one */
+    long cx, cy, mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;
+    /* min_x: the whole axis is scanned, so the image is the nearest one (or every one within R) */
     int min_x = dom->periodic_x && x1 - x0 + 1 >= g->nx, min_y = dom->periodic_y && y1 - y0 + 1 >= g->ny;
+    int all = !nb->wide && (min_x || min_y);
+    if (all && min_x)
+        cells_image_span(p->x[i] - dom->xmin, lx, R, nb->images_x, &mx0, &mx1);
+    if (all && min_y)
+        cells_image_span(p->y[i] - dom->ymin, ly, R, nb->images_y, &my0, &my1);
     if (!dom->periodic_x || min_x) {
         x0 = x0 < 0 || min_x ? 0 : x0;
         x1 = x1 >= g->nx || min_x ? g->nx - 1 : x1;
@@ -505,7 +660,20 @@ static int cross_pairs(const struct neighbours *nb, const struct particles *p, c
             long wx = cx < 0 ? cx + g->nx : cx >= g->nx ? cx - g->nx : cx;
             double sx = cx < 0 ? -lx : cx >= g->nx ? lx : 0.0;
             size_t cell = (size_t)wy * (size_t)g->nx + (size_t)wx, b;
-            for (b = g->start[cell]; b < g->start[cell + 1]; b++) {
+            for (b = g->start[cell]; b < g->start[cell + 1] && all; b++) {
+                size_t j = o->begin + b;
+                long nx, ny;
+                for (ny = my0; ny <= my1; ny++)
+                    for (nx = mx0; nx <= mx1; nx++) {
+                        double ox = min_x ? (double)nx * lx : sx, oy = min_y ? (double)ny * ly : sy;
+                        uint32_t cw = code_word(nb, min_x ? nx : sx > 0 ? 1 : sx < 0 ? -1 : 0,
+                                                min_y ? ny : sy > 0 ? 1 : sy < 0 ? -1 : 0);
+                        if (consider(nb, p, mt, i, j, p->x[i] - (p->x[j] + ox), p->y[i] - (p->y[j] + oy), cw, mie,
+                                     con) != DEM2D_OK)
+                            return DEM2D_ERUN;
+                    }
+            }
+            for (b = g->start[cell]; b < g->start[cell + 1] && !all; b++) {
                 size_t j = o->begin + b;
                 double dx = p->x[i] - (p->x[j] + sx), dy = p->y[i] - (p->y[j] + sy), mx = sx, my = sy;
                 if (min_x) {
@@ -516,7 +684,7 @@ static int cross_pairs(const struct neighbours *nb, const struct particles *p, c
                     my = nearbyint(dy / ly);
                     dy -= my * ly;
                 }
-                if (consider(nb, p, mt, i, j, dx, dy, image_code(mx, my), mie, con) != DEM2D_OK)
+                if (consider(nb, p, mt, i, j, dx, dy, image_code(nb, mx, my), mie, con) != DEM2D_OK)
                     return DEM2D_ERUN;
             }
         }
@@ -563,10 +731,16 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
         for (st = 0; st < k->grid.n_stencil; st++) {
             size_t cj, b;
             double sx, sy;
-            int code;
+            uint32_t code;
             if (!cells_neighbour_xy(&k->grid, gx, gy, st, &cj, &sx, &sy))
                 continue;
-            code = image_code(sx, sy);
+            if (k->grid.images) {
+                if (image_pairs(nb, p, mt, &k->grid, dom, one, i, st == 0 ? i + 1 : k->begin + k->grid.start[cj],
+                                k->begin + k->grid.start[cj + 1], sx, sy, st == 0, mie, con) != DEM2D_OK)
+                    return DEM2D_ERUN;
+                continue;
+            }
+            code = image_code(nb, sx, sy);
             if (one) {
                 if (one->kind != PAIR_NONE &&
                     filter_one_law(one_list, p->x, p->y, p->radius, p->x[i] - sx, p->y[i] - sy, p->radius[i],
@@ -578,14 +752,14 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
             for (b = k->grid.start[cj]; b < k->grid.start[cj + 1]; b++) {
                 size_t j = k->begin + b;
                 double dx = p->x[i] - sx - p->x[j], dy = p->y[i] - sy - p->y[j];
-                int cd = code;
+                uint32_t cd = code;
                 if (st == 0 && j <= i)
                     continue;
                 if (k->grid.brute) {
                     double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
                     dx -= mx * lx;
                     dy -= my * ly;
-                    cd = image_code(mx, my);
+                    cd = image_code(nb, mx, my);
                 }
                 if (consider(nb, p, mt, i, j, dx, dy, cd, mie, con) != DEM2D_OK)
                     return DEM2D_ERUN;
@@ -607,20 +781,62 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
 
 static int finish(struct neighbours *nb, const struct particles *p);
 
+/* The image codes of a build for reach R (neighbours_images; within the
+ * limits of neighbours_check_box) and their shift table. */
+static int set_images(struct neighbours *nb, const struct domain_params *dom, double R)
+{
+    struct neighbours_images im;
+    double lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
+    size_t cap;
+    long ix, iy;
+    neighbours_images(dom, R, &im);
+    /* at least 16: a kernel may hold the table of a wide box in vector registers */
+    cap = im.n_codes > 16 ? im.n_codes : 16;
+    if (cap > nb->cap_codes) {
+        double *sx = util_realloc(nb->shift_x, cap, sizeof *sx), *sy;
+        if (!sx)
+            return DEM2D_ERUN;
+        nb->shift_x = sx;
+        if (!(sy = util_realloc(nb->shift_y, cap, sizeof *sy)))
+            return DEM2D_ERUN;
+        nb->shift_y = sy;
+        nb->cap_codes = cap;
+    }
+    memset(nb->shift_x, 0, nb->cap_codes * sizeof *nb->shift_x);
+    memset(nb->shift_y, 0, nb->cap_codes * sizeof *nb->shift_y);
+    nb->wide = im.wide;
+    nb->images_x = im.nx;
+    nb->images_y = im.ny;
+    nb->n_codes = im.n_codes;
+    nb->index_bits = im.index_bits;
+    for (iy = -im.ny; iy <= im.ny; iy++)
+        for (ix = -im.nx; ix <= im.nx; ix++) {
+            size_t code = (size_t)((ix + im.nx) + (2 * im.nx + 1) * (iy + im.ny));
+            nb->shift_x[code] = (double)ix * lx;
+            nb->shift_y[code] = (double)iy * ly;
+        }
+    return DEM2D_OK;
+}
+
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom)
 {
     size_t i, n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
-    double range = neighbours_range(p, mt), lx = dom->xmax - dom->xmin, ly = dom->ymax - dom->ymin;
-    int ix, iy, t, multi;
+    double range, contact;
+    int t, multi;
     int T = nb->n_threads > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : nb->n_threads < 1 ? 1 : nb->n_threads;
 
-    if (range < 0)
+    if (reaches(p, mt, &range, &contact) != DEM2D_OK)
         return DEM2D_ERUN;
-    if (n > NEIGHBOURS_MAX_PARTICLES) {
-        DEM2D_ERROR("%zu particles: the neighbour lists index at most %zu", n, NEIGHBOURS_MAX_PARTICLES);
-        return DEM2D_ERUN;
+    {
+        char why[512];
+        if (neighbours_check_box(dom, range + nb->skin, contact > 0 ? contact + nb->skin : 0, n, why, sizeof why)) {
+            DEM2D_ERROR("%s", why);
+            return DEM2D_ERUN;
+        }
     }
+    if (set_images(nb, dom, range + nb->skin) != DEM2D_OK)
+        return DEM2D_ERUN;
     /* positions are wrapped into the box here only: between builds a particle
      * moves on continuously across a periodic edge and its pairs' image codes
      * stay right */
@@ -647,11 +863,6 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
                    sort_by_cell(p, c, T) != DEM2D_OK)
             return DEM2D_ERUN;
     }
-    for (iy = -1; iy <= 1; iy++)
-        for (ix = -1; ix <= 1; ix++) {
-            nb->shift_x[(ix + 1) + 3 * (iy + 1)] = ix * lx;
-            nb->shift_y[(ix + 1) + 3 * (iy + 1)] = iy * ly;
-        }
     nb->max_cutoff_factor = mt->max_cutoff_factor;
     {
         int rigid = 0, fixed = 0;
@@ -731,6 +942,8 @@ static int finish(struct neighbours *nb, const struct particles *p)
     nb->n = n;
     nb->version = p->version;
     nb->order = p->order;
+    /* a pair may be listed through several images only where a periodic side is short */
+    nb->repeats_j = !nb->wide;
     if (nb->n_blocks <= 1) {
         nb->block_row[0] = 0;
         nb->block_row[1] = n;

@@ -4,11 +4,18 @@
  * half-shell stencil (self, E, NW, N, NE for cells of the full range) with one periodic shift per cell
  * pair, so that every pair within range is seen exactly once. O(N) per
  * build. When a periodic axis has fewer than 2 sub + 1 cells the list
- * falls back to all pairs with the minimum image (tiny boxes).
+ * falls back to all pairs with the minimum image (tiny boxes), as long as
+ * every periodic side is at least twice the range (a pair then meets one
+ * image at most). A periodic side shorter than that (a small box: a pair
+ * within range through several images) makes the grid one cell wide along
+ * each periodic axis with fewer than 2 sub + 1 cells, the stencil does not
+ * step along it, and the builder takes each candidate through every image
+ * along it within range (image_x, image_y; cells_image_span).
  */
 #ifndef DEM2D_CELLS_H
 #define DEM2D_CELLS_H
 
+#include <math.h>
 #include <stddef.h>
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
@@ -17,8 +24,12 @@ struct cells {
     int nx, ny;
     double hx, hy;            /**< cell sides [m] */
     double lx, ly;            /**< box lengths [m] */
+    double xmin, ymin;        /**< the box's start [m] */
     int periodic_x, periodic_y;
     int brute;                /**< 1: all pairs with the minimum image */
+    int images;               /**< 1: a periodic side shorter than twice the range (never with brute) */
+    int image_x, image_y;     /**< along x (y) one cell, and every image within range (images only) */
+    double range;             /**< the range it was built for [m] */
     int sub;                  /**< cells per interaction range: 1 or 2 */
     int n_stencil;            /**< cells of the half stencil, the cell itself first */
     int stencil[2 * (2 * 2 + 1) * (2 * 2 + 1)];  /**< its offsets (dx, dy) */
@@ -68,9 +79,23 @@ static inline int cells_neighbour_xy(const struct cells *c, long cx, long cy, in
     return 1;
 }
 
+/** Along an axis of side L where the grid takes every image (image_x or
+ * image_y): the images n, lo <= n <= hi, of particles in [0, L) that can
+ * lie within `reach` of a point at offset u (in [0, L)) from the axis'
+ * start, x - (x_j + n L) in (-reach, reach); at most nmax away. Rounding is
+ * taken on the safe side (a candidate too many is tested and dropped). */
+static inline void cells_image_span(double u, double L, double reach, long nmax, long *lo, long *hi)
+{
+    double a = floor((u - reach) / L - 1e-9), b = ceil((u + reach) / L + 1e-9) - 1.0;
+    *lo = a < (double)-nmax ? -nmax : (long)a;
+    *hi = b > (double)nmax ? nmax : (long)b;
+}
+
 /** Every pair (i < j by visit order) closer than the given per-pair range,
  * for tests: range2(i, j) returns the squared range. Appends pairs to
- * *pairs (2 entries each) and returns the count, or -1 on memory failure. */
+ * *pairs (2 entries each) and returns the count, or -1 on memory failure.
+ * In a small box (images) a pair comes once per image within its range,
+ * and i with itself once per pair of images {+n, -n}. */
 long cells_collect_pairs(const struct cells *c, const struct particles *p,
                          double (*range2)(const struct particles *, size_t, size_t, void *), void *ctx,
                          size_t **pairs);

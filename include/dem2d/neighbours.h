@@ -30,25 +30,63 @@
 #include "dem2d/state.h"
 
 /** One half list in compressed rows: the neighbours of particle i are
- * the entries [start[i], start[i+1]), each the index of j in the low 28
- * bits and its image shift code (0..8) in the high 4: 4 bytes a pair. */
+ * the entries [start[i], start[i+1]), each the index of j in the low
+ * index_bits bits (struct neighbours, 28 as a rule) and its image shift
+ * code in the high ones: 4 bytes a pair. */
 struct pair_list {
     size_t *start;     /**< n + 1 (n + blocks: see struct neighbours) */
     uint32_t *j;
     size_t n_pairs, cap_pairs, cap_rows;
 };
 
+/** The index bits of an entry while at most 16 image codes are needed (9
+ * in every box whose periodic sides are at least the range plus skin, 15
+ * with images two boxes away along one axis); more codes take bits from
+ * the index. */
 #define NEIGHBOURS_INDEX_BITS 28
 #define NEIGHBOURS_INDEX_MASK ((1u << NEIGHBOURS_INDEX_BITS) - 1u)
-/** The largest particle count the lists can index (2^28 - 1 = 268 435 455). */
+/** The largest particle count the lists can index (2^28 - 1 = 268 435 455),
+ * fewer in a box that needs more than 16 image codes (neighbours_images). */
 #define NEIGHBOURS_MAX_PARTICLES ((size_t)NEIGHBOURS_INDEX_MASK)
+/** The most image shifts a list encodes: (2 nx + 1) (2 ny + 1) for images
+ * up to nx boxes away along x and ny along y. 4096 leaves 20 index bits
+ * (1 048 575 particles) and covers a reach of up to 31 box sides along
+ * both axes, 682 along one (the other at least twice the reach) or 2047
+ * along a periodic axis between walls. */
+#define NEIGHBOURS_MAX_CODES 4096
 /** The most blocks a list is kept in. */
 #define NEIGHBOURS_MAX_BLOCKS 64
 
-static inline uint32_t neighbours_entry(size_t j, int code)
-{
-    return (uint32_t)j | ((uint32_t)code << NEIGHBOURS_INDEX_BITS);
-}
+/** What a periodic box asks of the lists for an interaction reach [m]
+ * (range plus skin): images up to nx boxes away along x and ny along y,
+ * the codes they take and what is left to index particles. */
+struct neighbours_images {
+    int wide;               /**< every periodic side at least twice the reach: at most one image of a
+                                 pair within it, and the nearest-image lists with the 9 codes
+                                 (ix + 1) + 3 (iy + 1), nx = ny = 1 (also along walls) */
+    long nx, ny;            /**< the largest |image index| along x, y: ceil(reach / side) on a
+                                 periodic axis (at least 1), 0 along walls (when not wide) */
+    size_t n_codes;         /**< (2 nx + 1) (2 ny + 1) */
+    int index_bits;         /**< 28 up to 16 codes, 32 - ceil(log2 n_codes) beyond */
+    size_t max_particles;   /**< 2^index_bits - 1 */
+};
+
+/** The images a build for reach `reach` [m] needs in domain dom. A reach
+ * that is not a finite number counts as wide (nothing to build). */
+void neighbours_images(const struct domain_params *dom, double reach, struct neighbours_images *im);
+
+/** The rules a periodic box sets, 0 when they hold, else 1 with a sentence
+ * in why (naming the sides, the distances and the counts):
+ *  - at most NEIGHBOURS_MAX_CODES image shifts within `reach` (the largest
+ *    interaction range plus the skin);
+ *  - at most the images' max_particles particles (n);
+ *  - every periodic side at least twice `contact_reach`, the largest
+ *    r_i + r_j of a pair under a contact law plus the skin (0 without
+ *    contact laws): a contact pair then meets one image of the other disk
+ *    at a time, none of its own, and its shear history, keyed by the two
+ *    ids (contacts.h), belongs to one contact. */
+int neighbours_check_box(const struct domain_params *dom, double reach, double contact_reach, size_t n, char *why,
+                         size_t size);
 
 /** The disks of one size class (radii within a factor of two) and their
  * own cell grid, sized by that class's own reach (LAMMPS's
@@ -64,11 +102,17 @@ struct size_class {
 struct neighbours {
     double skin;                 /**< [m] */
     struct pair_list mie, contact;
-    double shift_x[9], shift_y[9];  /**< image shift of code (ix + 1) + 3 (iy + 1) */
+    double *shift_x, *shift_y;   /**< image shift of code (ix + images_x) + (2 images_x + 1) (iy + images_y),
+                                      n_codes of them (at least 16 allocated, the rest 0) */
+    size_t n_codes;
+    long images_x, images_y;     /**< the largest |image index| along x and y (neighbours_images) */
+    int wide;                    /**< the periodic sides are at least twice the reach (neighbours_images) */
     int index_bits;              /**< an entry's low index_bits bits hold j, the rest its image code */
     int repeats_j;               /**< some row holds a j more than once (a pair that interacts through
                                       several periodic images): a kernel may not then update the j of
-                                      a row at once (a vector scatter would lose all but one) */
+                                      a row at once (a vector scatter would lose all but one). 1 after
+                                      every build that is not wide, 0 otherwise */
+    size_t cap_codes;
     double *x0, *y0, *r0;        /**< state at the build */
     size_t n, cap;
     double max_cutoff_factor;
@@ -101,6 +145,12 @@ struct neighbours {
     double *reach;               /**< n_classes^2: interaction range between two classes [m] */
 };
 
+/** The entry of particle j through image code `code`. */
+static inline uint32_t neighbours_entry(const struct neighbours *nb, size_t j, size_t code)
+{
+    return (uint32_t)j | ((uint32_t)code << nb->index_bits);
+}
+
 /** The particle index and the image code of list entry e. */
 static inline size_t neighbours_j(const struct neighbours *nb, uint32_t e)
 {
@@ -129,12 +179,17 @@ void neighbours_free(struct neighbours *nb);
 /** The interaction range of the system [m]: the largest over the material
  * pairs present of cutoff_factor * (largest radius of one + of the other). */
 double neighbours_range(const struct particles *p, const struct materials *mt);
+/** The contact range [m]: the same over the material pairs present under a
+ * contact law (largest radius of one + of the other), 0 if none. */
+double neighbours_contact_range(const struct particles *p, const struct materials *mt);
 
 /** Does the list need a rebuild (none built, the set of particles
  * changed, or a pair from outside could have come within reach)? */
 int neighbours_stale(const struct neighbours *nb, const struct particles *p);
 
-/** Wrap positions into the box, sort the particles by cell and build both lists. */
+/** Wrap positions into the box, sort the particles by cell and build both
+ * lists. DEM2D_ERUN, reported, when the box breaks a rule of
+ * neighbours_check_box. */
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom);
 

@@ -461,8 +461,11 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
     (void)uniform; /* only the AVX-512 kernel uses it */
 #ifdef DEM2D_HAVE_AVX512
     /* one Mie law (one material, or grains with one attracting material), nothing requested but forces:
-     * never on a step with energies, so this kernel needs no energy or virial sums */
-    if (what == 0 && mt->one_mie >= 0) {
+     * never on a step with energies, so this kernel needs no energy or virial sums. It decodes entries
+     * with the 28 index bits and the 9 image codes of a wide box, and scatters into distinct j: not for
+     * the lists of a small periodic box (neighbours.h) */
+    if (what == 0 && mt->one_mie >= 0 && !nb->repeats_j && nb->index_bits == NEIGHBOURS_INDEX_BITS &&
+        nb->n_codes <= 9) {
         mie_rows_avx512(p, nb, l, &mt->law[mt->one_mie], uniform, mt->max_overlap, i0, i1, fx, fy, tot);
         return;
     }

@@ -2,7 +2,9 @@
  * The cell list against brute force on random polydisperse disks (radius
  * ratio up to 10), walls and periodic edges, and the tiny-box fallback:
  * identical pair sets, and forces, energies and the pair virial equal to
- * rounding. Newton's third law: the forces sum to zero to rounding. */
+ * rounding. Newton's third law: the forces sum to zero to rounding. Small
+ * periodic boxes (a side shorter than twice the range) against the brute
+ * force of the box replicated: every image within range, i with its own. */
 #include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdlib.h>
@@ -34,13 +36,13 @@ static int cmp_pair(const void *a, const void *b)
     return x[1] < y[1] ? -1 : x[1] > y[1];
 }
 
-static void min_image(const struct domain_params *d, double *dx, double *dy)
+/* The images the brute force takes along an axis of side L for a range
+ * rc: the nearest only where L >= 2 rc (no other can be in range), else
+ * every one up to ceil(rc / L) + 1 boxes away (positions may have moved a
+ * little past the edges). */
+static long images_to_take(int periodic, double L, double rc)
 {
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
-    if (d->periodic_x)
-        *dx -= lx * nearbyint(*dx / lx);
-    if (d->periodic_y)
-        *dy -= ly * nearbyint(*dy / ly);
+    return !periodic || 2 * rc <= L ? 0 : (long)ceil(rc / L) + 1;
 }
 
 /* Two materials; radii log-uniform over [rmin, ratio * rmin]. n_mat: 1 one
@@ -93,14 +95,19 @@ static void make_system(struct particles *p, struct materials *mt, const struct 
     }
 }
 
-/* All pairs with the minimum image: forces, energy shares, the total energy,
- * the pair virial w (xx, yy, xy: sum r_ij,a F_ij,b) and (if pairs) the pair
- * list. Returns the pair count. */
+/* All pairs of the box replicated: with the minimum image, and in a small
+ * box (a side shorter than twice the range) through every image within
+ * range, i with its own images once per pair {+n, -n}. Forces, energy
+ * shares, the total energy, the pair virial w (xx, yy, xy: sum r_ij,a
+ * F_ij,b) and (if pairs, room for cap) the pair list, a pair once per
+ * image. Returns the pair count. */
 static size_t brute(const struct particles *p, const struct materials *mt, const struct domain_params *d,
-                    double *fx, double *fy, double *pe, double *e, double *w, size_t *pairs)
+                    double *fx, double *fy, double *pe, double *e, double *w, size_t *pairs, size_t cap)
 {
     struct ctx ctx;
     size_t i, j, n = p->n, count = 0;
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, rc = neighbours_range(p, mt);
+    long nx = images_to_take(d->periodic_x, lx, rc), ny = images_to_take(d->periodic_y, ly, rc), mx, my;
     ctx.mt = mt;
     memset(fx, 0, n * sizeof *fx);
     memset(fy, 0, n * sizeof *fy);
@@ -108,13 +115,23 @@ static size_t brute(const struct particles *p, const struct materials *mt, const
     *e = 0;
     w[0] = w[1] = w[2] = 0;
     for (i = 0; i < n; i++)
-        for (j = i + 1; j < n; j++) {
+        for (j = i; j < n; j++)
+            for (my = -ny; my <= ny; my++)
+                for (mx = -nx; mx <= nx; mx++) {
             double dx = p->x[i] - p->x[j], dy = p->y[i] - p->y[j];
             struct pair_result res = {0, 0, 0, 0};
-            min_image(d, &dx, &dy);
+            /* i with itself: one of each {+n, -n}, and not n = 0 */
+            if (j == i && !(my > 0 || (my == 0 && mx > 0)))
+                continue;
+            if (nx == 0 && d->periodic_x)
+                dx -= lx * nearbyint(dx / lx);
+            if (ny == 0 && d->periodic_y)
+                dy -= ly * nearbyint(dy / ly);
+            dx -= (double)mx * lx;
+            dy -= (double)my * ly;
             if (dx * dx + dy * dy >= range2(p, i, j, &ctx))
                 continue;
-            if (pairs) {
+            if (pairs && count < cap) {
                 pairs[2 * count] = i;
                 pairs[2 * count + 1] = j;
             }
@@ -131,7 +148,7 @@ static size_t brute(const struct particles *p, const struct materials *mt, const
             w[0] += dx * res.f_over_r * dx;
             w[1] += dy * res.f_over_r * dy;
             w[2] += dx * res.f_over_r * dy;
-        }
+                }
     return count;
 }
 
@@ -144,7 +161,7 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     double e_ref, w_ref[3], w_scale, fmax = 0, dfmax = 0, sum_fx = 0, sum_fy = 0, sum_abs = 0;
     struct force_totals tot;
     struct contacts ct;
-    n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, w_ref, NULL);
+    n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, w_ref, NULL, 0);
     w_scale = fabs(w_ref[0]) > fabs(w_ref[1]) ? fabs(w_ref[0]) : fabs(w_ref[1]);
     w_scale = fabs(w_ref[2]) > w_scale ? fabs(w_ref[2]) : w_scale;
     contacts_init(&ct);
@@ -296,11 +313,12 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
     ctx.mt = &mt;
     memset(&c, 0, sizeof c);
     /* 1. the cell stencil visits exactly the pairs in range */
-    ref = malloc(n * n * sizeof *ref);
     fx = calloc(n, sizeof *fx);
     fy = calloc(n, sizeof *fy);
     pe = calloc(n, sizeof *pe);
-    n_ref = brute(&p, &mt, &d, fx, fy, pe, &e_ref, w_ref, ref);
+    n_ref = brute(&p, &mt, &d, fx, fy, pe, &e_ref, w_ref, NULL, 0);
+    ref = malloc(2 * (n_ref + 1) * sizeof *ref);
+    brute(&p, &mt, &d, fx, fy, pe, &e_ref, w_ref, ref, n_ref);
     CHECK(n_ref > n / 2, "%s: the case has pairs (%zu)", label, n_ref);
     for (sub = 1; sub <= 2; sub++) {
     CHECK(cells_build(&c, &p, &d, neighbours_range(&p, &mt), sub) == DEM2D_OK, "%s: build", label);
@@ -319,6 +337,9 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         CHECK(memcmp(pairs, ref, 2 * n_ref * sizeof *ref) == 0, "%s: pair sets differ", label);
     if (c.brute)
         printf("%s, %d cells per range: all-pairs fallback\n", label, sub);
+    if (c.images)
+        printf("%s, %d cells per range: small box, %d x %d cells, every image along%s%s\n", label, sub, c.nx, c.ny,
+               c.image_x ? " x" : "", c.image_y ? " y" : "");
     free(pairs);
     }
 
@@ -329,6 +350,19 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
     compare_forces(label, &p, &nb, &mt, &d);
     if (nb.n_classes > 0)
         printf("%s: %d size classes\n", label, nb.n_classes);
+    {
+        /* a box is small (images) exactly when a periodic side is shorter than twice the reach */
+        double R = neighbours_range(&p, &mt) + skin;
+        int small = (px && 2 * R > lx) || (py && 2 * R > ly);
+        CHECK(nb.wide == !small && nb.repeats_j == small, "%s: wide %d, repeats_j %d for a %s box", label, nb.wide,
+              nb.repeats_j, small ? "small" : "wide");
+        CHECK(nb.n_codes == (small ? (size_t)(2 * nb.images_x + 1) * (size_t)(2 * nb.images_y + 1) : 9u) &&
+                  nb.index_bits == (nb.n_codes <= 16 ? 28 : 32 - (int)ceil(log2((double)nb.n_codes))),
+              "%s: %zu image codes, %d index bits", label, nb.n_codes, nb.index_bits);
+        if (small)
+            printf("%s: small box, images up to %ld x %ld boxes away, %zu codes, %d index bits%s\n", label,
+                   nb.images_x, nb.images_y, nb.n_codes, nb.index_bits, nb.coloured ? ", coloured bands" : "");
+    }
     /* the same list built on two threads */
     {
         struct neighbours nb2;
@@ -343,8 +377,10 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         /* the list built on two threads holds, row by row, the list built on one */
         neighbours_init(&nb2, skin, 2);
         CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on two threads, again", label);
-        /* (under 200 disks the list is built on one thread) */
-        CHECK(nb2.n_blocks == (nb2.coloured ? nb.n_blocks : n < 200 ? 1 : 2) && nb2.coloured == nb.coloured,
+        /* (under 200 disks the list is built on one thread, and so is one grid too
+         * small for two bands) */
+        CHECK(nb2.n_blocks == (nb2.coloured ? nb.n_blocks : n < 200 || nb.n_classes == 0 ? 1 : 2) &&
+                  nb2.coloured == nb.coloured,
               "%s: %d blocks on two threads, %d on one", label, nb2.n_blocks, nb.n_blocks);
         CHECK(nb2.block_row[0] == 0 && nb2.block_row[nb2.n_blocks] == n, "%s: the blocks cover the rows", label);
         {
@@ -402,8 +438,48 @@ static void run_case(const char *label, int px, int py, double lx, double ly, si
     run_case_n(label, px, py, lx, ly, n, ratio, 2, seed);
 }
 
+/* The limits of a small periodic box: the image count, the particles the
+ * index bits left hold, the contact distance; and a wide box as before. */
+static void box_limits(void)
+{
+    struct domain_params d = {0, 1.0, 0, 2.0, 1, 1, 0, 0, 0};
+    struct neighbours_images im;
+    char why[512];
+    neighbours_images(&d, 0.5, &im);
+    CHECK(im.wide && im.nx == 1 && im.ny == 1 && im.n_codes == 9 && im.index_bits == 28,
+          "a wide box: the 9 codes of the nearest image and 28 index bits");
+    neighbours_images(&d, 0.51, &im);
+    CHECK(!im.wide && im.nx == 1 && im.ny == 1 && im.n_codes == 9 && im.index_bits == 28,
+          "a side under twice the reach: %ld x %ld, %zu codes", im.nx, im.ny, im.n_codes);
+    neighbours_images(&d, 2.5, &im);
+    CHECK(im.nx == 3 && im.ny == 2 && im.n_codes == 35 && im.index_bits == 26 && im.max_particles == 67108863,
+          "reach 2.5 in a 1 x 2 box: %ld x %ld, %zu codes, %d bits", im.nx, im.ny, im.n_codes, im.index_bits);
+    CHECK(neighbours_check_box(&d, 2.5, 0, 1000, why, sizeof why) == 0, "reach 2.5: refused (%s)", why);
+    CHECK(neighbours_check_box(&d, 2.5, 0, 67108864, why, sizeof why) == 1 && strstr(why, "67108864 particles") &&
+              strstr(why, "35 image shifts") && strstr(why, "at most 67108863 particles"),
+          "2^26 particles with 35 codes: %s", why);
+    CHECK(neighbours_check_box(&d, 50.0, 0, 10, why, sizeof why) == 1 && strstr(why, "101 x 51 periodic images") &&
+              strstr(why, "4096 image shifts"),
+          "reach 50 in a 1 x 2 box: %s", why);
+    CHECK(neighbours_check_box(&d, 1e300, 0, 10, why, sizeof why) == 1 && strstr(why, "at least"),
+          "a reach past counting: %s", why);
+    /* walls along y: images along x only, 2 nx + 1 codes */
+    d.periodic_y = 0;
+    neighbours_images(&d, 1000.0, &im);
+    CHECK(im.nx == 1000 && im.ny == 0 && im.n_codes == 2001 && im.index_bits == 21, "a slab: %ld x %ld, %zu codes",
+          im.nx, im.ny, im.n_codes);
+    CHECK(neighbours_check_box(&d, 1000.0, 0, 10, why, sizeof why) == 0, "reach 1000 in a slab: refused (%s)", why);
+    /* contacts: a periodic side at least twice the contact distance plus skin */
+    d.periodic_y = 1;
+    CHECK(neighbours_check_box(&d, 2.5, 0.5, 10, why, sizeof why) == 0, "contact 0.5 in a 1 x 2 box: %s", why);
+    CHECK(neighbours_check_box(&d, 2.5, 0.51, 10, why, sizeof why) == 1 && strstr(why, "(1 x 2 m)") &&
+              strstr(why, "contact distance plus skin, 0.51 m"),
+          "contact 0.51 in a 1 x 2 box: %s", why);
+}
+
 int main(void)
 {
+    box_limits();
     /* rmax = 0.2 with ratio 10, range 3 * 2 * 0.2 = 1.2 m */
     run_case("walls", 0, 0, 10.0, 8.0, 1500, 10.0, 1);
     run_case("periodic", 1, 1, 10.0, 8.0, 1500, 10.0, 2);
@@ -428,5 +504,16 @@ int main(void)
      * wider along y (the image from the cell index's wrap) */
     run_case_n("ratio 10, box narrower than the cross reach", 1, 1, 1.3, 1.5, 150, 10.0, 2, 15);
     run_case_n("two materials by size, box narrower than the cross reach", 1, 1, 1.3, 1.5, 150, 10.0, 4, 16);
+    /* small periodic boxes (a side shorter than twice the range, 0.12 m for
+     * radius 0.02 and cutoff 3): a pair through several images, a disk with
+     * its own. One grid (ratio up to 3), and size classes (ratio 10). */
+    run_case_n("small box, one grid", 1, 1, 0.2, 0.9, 400, 3.0, 2, 17);
+    run_case_n("small box, one material", 1, 1, 0.2, 0.9, 400, 3.0, 1, 18);
+    run_case_n("thin slab, images 3 boxes away", 1, 1, 0.05, 2.4, 250, 1.0, 2, 19);
+    run_case_n("thin slab, one material, walls along y", 1, 0, 0.05, 2.4, 250, 1.0, 1, 20);
+    run_case_n("narrow slab along y, walls along x", 0, 1, 3.0, 0.1, 300, 2.0, 2, 21);
+    run_case_n("small box along both axes", 1, 1, 0.07, 0.09, 12, 1.0, 2, 22);
+    run_case_n("thin slab, ratio 10, size classes", 1, 1, 0.3, 4.0, 600, 10.0, 2, 23);
+    run_case_n("thin slab, two materials by size", 1, 1, 0.3, 4.0, 600, 10.0, 4, 24);
     return check_result("test_cells");
 }
