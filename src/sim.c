@@ -77,7 +77,7 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
         return rc;
     growth_set_skin(&s->growth, skin);
     /* a restore checks the range with the skin it restores (sim_restore) */
-    return restored ? DEM2D_OK : setup_check_range(prm, neighbours_range(&s->p, &s->mt) + s->nb.skin);
+    return restored ? DEM2D_OK : setup_check_range(prm, &s->p, &s->mt, s->nb.skin);
 }
 
 /* ------------------------------------------------------------ the step */
@@ -96,17 +96,17 @@ static int remove_dead(struct sim *s)
     return DEM2D_OK;
 }
 
-/* Growth raises the interaction range as it goes: the periodic-range rule
- * of the set-up (setup_check_range) is checked again at every list build. */
+/* Growth raises the interaction range and the particle count as it goes:
+ * the periodic-box rules of the set-up (setup_check_range) are checked
+ * again at every list build. */
 static int check_range(const struct sim *s)
 {
-    const struct domain_params *d = params_domain(s->prm);
-    double range = neighbours_range(&s->p, &s->mt) + s->nb.skin;
-    if (!setup_range_fits(d, range)) {
-        DEM2D_ERROR("step %lld: growth raised the largest interaction range to %g m (cutoff_factor * 2 * largest "
-                    "radius + skin), more than half a periodic side (%g x %g m): enlarge the box, lower "
-                    "cutoff_factor, max_radius or target_area",
-                    s->step, range, d->xmax - d->xmin, d->ymax - d->ymin);
+    char why[512];
+    int rc = setup_box_problem(params_domain(s->prm), &s->p, &s->mt, s->nb.skin, why, sizeof why);
+    if (rc < 0)
+        return DEM2D_ERUN;
+    if (rc > 0) {
+        DEM2D_ERROR("step %lld: growth: %s (or lower max_radius or target_area)", s->step, why);
         return DEM2D_ERUN;
     }
     return DEM2D_OK;

@@ -82,12 +82,13 @@ int sim_restore(struct sim *s, const struct state_source *saved)
     }
     growth_set_skin(&s->growth, s->nb.skin);
     {
-        const struct domain_params *d = params_domain(s->prm);
-        double range = neighbours_range(&s->p, &s->mt) + s->nb.skin;
-        if (!setup_range_fits(d, range)) {
-            DEM2D_ERROR("the saved state: a periodic side (%g x %g m) is shorter than twice the largest interaction "
-                        "range %g m (cutoff_factor * 2 * largest radius + the saved skin %g m)",
-                        d->xmax - d->xmin, d->ymax - d->ymin, range, s->nb.skin);
+        /* the rules of the set-up, with the saved skin */
+        char why[512];
+        int bad = setup_box_problem(params_domain(s->prm), &s->p, &s->mt, s->nb.skin, why, sizeof why);
+        if (bad < 0)
+            return DEM2D_ERUN;
+        if (bad) {
+            DEM2D_ERROR("the saved state (neighbours/skin %g m): %s", s->nb.skin, why);
             return DEM2D_EINPUT;
         }
     }

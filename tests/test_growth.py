@@ -365,7 +365,9 @@ def test_split_orientation_repeats_with_the_seed_and_changes_with_another(run_de
     ("growth/mass_grown", np.nan, "growth/mass_grown is not a finite mass"),
     ("growth/grain_search", -1.0, "growth/grain_search is not a length"),
     ("neighbours/skin", np.nan, "neighbours/skin is nan, not a positive length"),
-    ("neighbours/skin", 0.6, "twice the largest interaction range"),
+    # a skin that reaches 1000 boxes of 1 m away: more image shifts than the lists encode (a skin past half
+    # the box alone is no longer refused: the pairs then act through several images)
+    ("neighbours/skin", 1000.0, "the saved state (neighbours/skin 1000 m): the largest interaction range plus skin"),
 ])
 def test_a_crafted_growth_state_is_refused_on_resume(run_dem2d, tmp_path, field, value, message):
     """A lone seed without grains (grain_search = auto is 0 then) resumes as

@@ -46,11 +46,19 @@ int setup_group_index(const struct params *prm, const char *name);
  * distance past the edge [m]. */
 int setup_place(const struct domain_params *dom, double tol, double *x, double *y, double r, double *excess);
 
-/** The periodic-range rule: every periodic side at least twice the
- * interaction range `range` [m] (a pair then meets one image of the other
- * disk only). 1 when the domain keeps it. */
-int setup_range_fits(const struct domain_params *dom, double range);
-/** The rule at set-up: an error in prm (DEM2D_EINPUT) when it is broken. */
-int setup_check_range(struct params *prm, double range);
+/** The rules a periodic box sets on the neighbour lists
+ * (neighbours_check_box) for the particles p under the laws mt and a skin
+ * [m]: the image shifts within the largest interaction range plus skin,
+ * the particles their index bits leave room for, and every periodic side
+ * at least twice the largest contact distance plus skin. 0 when they hold,
+ * 1 with a sentence in why when one is broken, -1 on memory failure. A
+ * periodic side shorter than twice the interaction range is allowed: a
+ * pair then interacts through several images (neighbours.h). */
+int setup_box_problem(const struct domain_params *dom, const struct particles *p, const struct materials *mt,
+                      double skin, char *why, size_t size);
+/** The rules at set-up: an error in prm (DEM2D_EINPUT) at [domain] and the
+ * periodic_x or periodic_y key of the shorter periodic side when one is
+ * broken. */
+int setup_check_range(struct params *prm, const struct particles *p, const struct materials *mt, double skin);
 
 #endif

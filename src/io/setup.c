@@ -40,21 +40,26 @@ int setup_place(const struct domain_params *dom, double tol, double *x, double *
     return !(out > tol * r);
 }
 
-int setup_range_fits(const struct domain_params *dom, double range)
+int setup_box_problem(const struct domain_params *dom, const struct particles *p, const struct materials *mt,
+                      double skin, char *why, size_t size)
 {
-    return !((dom->periodic_x && 2 * range > dom->xmax - dom->xmin) ||
-             (dom->periodic_y && 2 * range > dom->ymax - dom->ymin));
+    double range = neighbours_range(p, mt), contact = neighbours_contact_range(p, mt);
+    if (range < 0 || contact < 0)
+        return -1;
+    return neighbours_check_box(dom, range + skin, contact > 0 ? contact + skin : 0, p->n, why, size);
 }
 
-int setup_check_range(struct params *prm, double range)
+int setup_check_range(struct params *prm, const struct particles *p, const struct materials *mt, double skin)
 {
     const struct domain_params *d = params_domain(prm);
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
-    if (!setup_range_fits(d, range)) {
-        params_error(prm, prm->path, 0, "domain", NULL,
-                     "a periodic side (%g x %g m) is shorter than twice the largest interaction range %g m "
-                     "(cutoff_factor * 2 * largest radius + skin): enlarge the box or lower cutoff_factor",
-                     lx, ly, range);
+    char why[512];
+    int rc = setup_box_problem(d, p, mt, skin, why, sizeof why);
+    if (rc < 0)
+        return DEM2D_ERUN;
+    if (rc > 0) {
+        /* the key that made the shorter side periodic (one of them is, for a rule to break) */
+        int x = d->periodic_x && (!d->periodic_y || d->xmax - d->xmin <= d->ymax - d->ymin);
+        params_key_error(prm, params_nth(prm, SECTION_DOMAIN, 0), x ? "periodic_x" : "periodic_y", "%s", why);
         return DEM2D_EINPUT;
     }
     return DEM2D_OK;
