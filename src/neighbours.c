@@ -144,7 +144,8 @@ int neighbours_check_box(const struct domain_params *dom, double reach, double c
                  n, im.n_codes, lx, ly, reach, im.index_bits, im.max_particles);
         return 1;
     }
-    if (contact_reach > 0 && ((dom->periodic_x && 2 * contact_reach > lx) || (dom->periodic_y && 2 * contact_reach > ly))) {
+    if (contact_reach > 0 &&
+        ((dom->periodic_x && 2 * contact_reach > lx) || (dom->periodic_y && 2 * contact_reach > ly))) {
         snprintf(why, size,
                  "a periodic side (%g x %g m) is shorter than twice the largest contact distance plus skin, %g m "
                  "(r_i + r_j of the largest disks under a contact law + skin): such a pair could touch through two "
