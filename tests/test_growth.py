@@ -320,21 +320,53 @@ def test_growth_of_a_fixed_disk_is_refused(run_dem2d, tmp_path):
     assert "[growth] material: disk id 0 of this material does not move freely" in res.stderr
 
 
-def test_growth_past_half_the_periodic_box_stops_with_a_clear_error(run_dem2d, tmp_path):
-    """Growth raises the interaction range: once 2 (cutoff 2.5 * 2 r + skin)
-    passes the box side, the run stops with the rule's message, not with
-    wrong forces."""
-    write_case(tmp_path, [(0.5, 0.5, 0.01, "hydrate")], "[growth]\nmaterial = hydrate\nmax_radius = 1\n",
-               steps=5000, dt=0.05, L=1.0, snap=0, log_every=10)
+def test_growth_past_half_the_periodic_box_goes_on_through_the_images(run_dem2d, tmp_path):
+    """Growth raises the interaction range: 2 (cutoff 2.5 * 2 r + skin) passes
+    the 0.5 m side at r = 0.0498 m, which used to stop the run. It goes on
+    (a pair then acts through several images), and once the cutoff passes
+    the side (r > 0.1 m) the disk meets its own images, with the energy of
+    the box replicated (tests/test_small_box.py)."""
+    from test_forces_bruteforce import snapshot_particles
+    from test_small_box import replicated
+    # growth stops 10 steps before the snapshot: the forces of its last step are then those of its radii
+    write_case(tmp_path, [(0.25, 0.25, 0.01, "hydrate")],
+               "[growth]\nmaterial = hydrate\nmax_radius = 1\nstop_step = 4990\n",
+               steps=5000, dt=0.05, L=0.5, snap=5000, log_every=10)
     (tmp_path / "c.ini").write_text((tmp_path / "c.ini").read_text().replace("[domain]", "skin = 0.001\n[domain]"))
     res = run_dem2d(["c.ini", "-o", "out", "--quiet"], cwd=tmp_path)
-    assert res.returncode == 1
-    assert "growth raised the largest interaction range" in res.stderr
-    # it stopped where the rule is first broken, 2 (2.5 * 2 r + 0.001) > 1 at r = 0.0999 m, within the last
-    # step's growth (the lists are rebuilt every step or two as the disk grows past the 1 mm skin)
+    assert res.returncode == 0, res.stderr
+    e = io.read_energy(tmp_path / "out")
+    assert e["step"][-1] == 5000 and np.all(e["n_particles"] == 1)
+    got = snapshot_particles(io.read_snapshot(io.list_snapshots(tmp_path / "out")[-1]))
+    assert 0.1 < got["radius"][0] < 0.25
+    ref = replicated(got, (0.5, 0.5, True, True), {"hydrate": dict(density=RHO, gamma=GAMMA, cutoff_factor=2.5)})
+    assert ref["self_pairs"] > 0 and ref["mie"] < 0
+    np.testing.assert_allclose(e["mie"][-1], ref["mie"], rtol=1e-10)
+    np.testing.assert_allclose(got["pe"], ref["pe"], rtol=1e-10)
+    assert abs(got["fx"][0]) + abs(got["fy"][0]) < 1e-12 * ref["pair_f"]   # the images' pulls cancel
+
+
+def test_growth_into_the_contact_limit_stops_with_a_clear_error(run_dem2d, tmp_path):
+    """A hydrate seed grows beside a grain of radius 0.06 m in a 0.3 m box
+    (hydrate against grain is a contact law): once twice the contact
+    distance plus skin, 2 (r + 0.06 + 0.001), passes the side (at r = 0.089
+    m) the hydrate could touch two images of the grain under one shear
+    history, and the run stops with the rule's message, not with wrong
+    forces. The grain alone keeps the rule (2 (0.12 + 0.001) < 0.3)."""
+    sand = "[material.sand]\ndensity = 2650\nattraction = false\nkn = 1e3\n"
+    write_case(tmp_path, [(0.15, 0.15, 0.01, "hydrate"), (0.0, 0.0, 0.06, "sand")],
+               "[growth]\nmaterial = hydrate\nmax_radius = 1\ngrain_search = 1e-6\n",
+               steps=20000, dt=0.02, L=0.3, snap=0, log_every=10, extra=sand)
+    (tmp_path / "c.ini").write_text((tmp_path / "c.ini").read_text().replace("[domain]", "skin = 0.001\n[domain]"))
+    res = run_dem2d(["c.ini", "-o", "out", "--quiet"], cwd=tmp_path)
+    assert res.returncode == 1, res.stderr
+    assert ("growth: a periodic side (0.3 x 0.3 m) is shorter than twice the largest contact distance plus skin"
+            in res.stderr), res.stderr
+    # it stopped at the first list build past the rule: the disk grows by at most skin / (2 cutoff_factor)
+    # = 0.0002 m between builds (so that, with the skin in the rule, it never touches two images at once)
     e = io.read_energy(tmp_path / "out")
     r = math.sqrt(e["growth_area"][-1] / math.pi)
-    assert 0.0999 - 0.0005 < r <= 0.0999, r
+    assert 0.089 - 0.0005 < r <= 0.089 + 0.0002, r
 
 
 def test_split_orientation_repeats_with_the_seed_and_changes_with_another(run_dem2d, tmp_path):
