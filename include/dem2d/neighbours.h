@@ -72,7 +72,8 @@ struct neighbours_images {
 };
 
 /** The images a build for reach `reach` [m] needs in domain dom. A reach
- * that is not a finite number counts as wide (nothing to build). */
+ * that is not a number counts as wide; an infinite one needs more codes
+ * than any list takes. */
 void neighbours_images(const struct domain_params *dom, double reach, struct neighbours_images *im);
 
 /** The rules a periodic box sets, 0 when they hold, else 1 with a sentence
