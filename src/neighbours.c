@@ -317,6 +317,31 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
             double ri = rad[i];
             mie->start[i - i0] = mie->n_pairs;
             con->start[i - i0] = con->n_pairs;
+            if (one && !c->images) {
+                /* the cells of a stencil row that follow each other in memory
+                 * through one image are one range of particles: one filter
+                 * call for them, with the same candidates in the same order */
+                for (k = 0; k < c->n_stencil;) {
+                    size_t cj, cn, b;
+                    double sx, sy, tx, ty;
+                    int m;
+                    if (!cells_neighbour(c, ci, k, &cj, &sx, &sy)) {
+                        k++;
+                        continue;
+                    }
+                    b = k == 0 ? a + 1 : c->start[cj];
+                    for (m = k + 1; m < c->n_stencil && c->stencil[2 * m + 1] == c->stencil[2 * k + 1] &&
+                                    cells_neighbour(c, ci, m, &cn, &tx, &ty) && cn == cj + 1 && tx == sx && ty == sy;
+                         m++)
+                        cj = cn;
+                    if (one->kind != PAIR_NONE &&
+                        filter_one_law(nb->kernels, one_list, x, y, rad, x[i] - sx, y[i] - sy, ri, one->cutoff_factor,
+                                       skin, b, c->start[cj + 1], image_code(nb, sx, sy)) != DEM2D_OK)
+                        return DEM2D_ERUN;
+                    k = m;
+                }
+                continue;
+            }
             for (k = 0; k < c->n_stencil; k++) {
                 size_t cj, b;
                 double sx, sy, xi, yi;
