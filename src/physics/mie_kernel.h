@@ -326,7 +326,13 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
             ki ev, jv, cv;
             if (n_in == KW)
                 memcpy(&ev, l->j + q, sizeof ev);
-            else
+            else if (q + KW <= l->n_pairs) {
+                /* the row's last entries and the next row's first, these
+                 * replaced by i itself (no scatter may reach another row's j) */
+                ki keep = (ki)(iota < n_in);
+                memcpy(&ev, l->j + q, sizeof ev);
+                ev = (ev & keep) | (~keep & (uint32_t)i);
+            } else
                 for (k = 0; k < KW; k++)
                     ev[k] = (unsigned)k < n_in ? l->j[q + k] : (uint32_t)i;
             jv = ev & imask;
