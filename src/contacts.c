@@ -116,16 +116,32 @@ int contacts_begin(struct contacts *c)
     return DEM2D_OK;
 }
 
-double contacts_get(struct contacts *c, int64_t a, int64_t b)
+double contacts_lookup(const struct contacts *c, int64_t a, int64_t b, size_t *where)
 {
-    struct contact_table *t = &c->old;
+    const struct contact_table *t = &c->old;
     size_t i;
     order(&a, &b);
     i = slot(t, a, b);
-    if (t->a[i] == t->b[i])
+    if (t->a[i] == t->b[i]) {
+        *where = CONTACTS_NO_SLOT;
         return 0.0;
-    t->seen[i] = 1;
+    }
+    *where = i;
     return t->fs[i];
+}
+
+void contacts_mark(struct contacts *c, size_t where)
+{
+    if (where != CONTACTS_NO_SLOT)
+        c->old.seen[where] = 1;
+}
+
+double contacts_get(struct contacts *c, int64_t a, int64_t b)
+{
+    size_t where;
+    double fs = contacts_lookup(c, a, b, &where);
+    contacts_mark(c, where);
+    return fs;
 }
 
 int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks)

@@ -36,8 +36,17 @@ int contacts_init(struct contacts *c);
 void contacts_free(struct contacts *c);
 /** Start a step: this step's table is emptied, last step's kept for lookups. */
 int contacts_begin(struct contacts *c);
-/** Last step's shear force of the pair, 0 if it was not in contact. */
+/** Last step's shear force of the pair, 0 if it was not in contact; the
+ * pair is marked as looked up (contacts_end does not book it as opened). */
 double contacts_get(struct contacts *c, int64_t a, int64_t b);
+/** The slot contacts_lookup gives a pair that was not in contact. */
+#define CONTACTS_NO_SLOT ((size_t)-1)
+/** contacts_get in two halves, for a loop on threads: the look-up only
+ * reads the table (any number of threads at once, while nothing writes
+ * it) and gives the pair's slot (CONTACTS_NO_SLOT if none); contacts_mark
+ * of that slot, on one thread, then marks it as contacts_get does. */
+double contacts_lookup(const struct contacts *c, int64_t a, int64_t b, size_t *slot);
+void contacts_mark(struct contacts *c, size_t slot);
 /** Record this step's shear force of the pair and the contact's shear
  * stiffness; DEM2D_ERUN on memory failure. */
 int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks);

@@ -1,7 +1,8 @@
 /** @file test_contacts.c
  * The contact-history table: a pair is found under either order of its ids,
  * survives growth of the table, is gone once a step passes without it, and
- * the shear energy of contacts that opened is returned. */
+ * the shear energy of contacts that opened is returned; a look-up split
+ * into its read and its mark (contacts_lookup, contacts_mark) does the same. */
 #include <stdint.h>
 
 #include "check.h"
@@ -46,7 +47,25 @@ int main(void)
     CHECK(contacts_count(&c) == 0, "all gone: %zu", contacts_count(&c));
     contacts_begin(&c);
     CHECK(contacts_get(&c, 0, 1) == 0, "history dropped once the contact opened");
+    /* a look-up in two halves: the read finds the force and marks nothing;
+     * the mark of its slot then keeps the contact from opening */
+    for (i = 0; i < 4; i++)
+        contacts_put(&c, i, i + 10, 1.0 + (double)i, 2.0);
     contacts_end(&c);
+    contacts_begin(&c);
+    {
+        size_t slot[4], none;
+        for (i = 0; i < 4; i++) {
+            double fs = contacts_lookup(&c, i + 10, i, &slot[i]);
+            CHECK(fs == 1.0 + (double)i && slot[i] != CONTACTS_NO_SLOT, "lookup %lld: %g", (long long)i, fs);
+        }
+        CHECK(contacts_lookup(&c, 5, 6, &none) == 0 && none == CONTACTS_NO_SLOT, "an unknown pair has no slot");
+        contacts_mark(&c, none); /* marks nothing */
+        contacts_mark(&c, slot[1]);
+        contacts_mark(&c, slot[3]);
+        /* (1 + 0)^2 / 4 + (1 + 2)^2 / 4: the two not marked opened */
+        CHECK_CLOSE(contacts_end(&c), 2.5, 1e-15, 0);
+    }
     contacts_free(&c);
     return check_result("test_contacts");
 }
