@@ -16,6 +16,7 @@ core_sources = files(
   'physics/probes.c',
   'physics/materials.c',
   'physics/forces.c',
+  'physics/contact_loop.c',
   'physics/walls.c',
   'physics/integrate.c',
   'physics/thermostat.c',

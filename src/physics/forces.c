@@ -1,7 +1,8 @@
 /** @file forces.c
  * The loop over cell pairs that applies the pair kernels (pair.h): the Mie
  * law with its overlap spring (MODEL.md 2-3) and the linear frictional
- * contact (MODEL.md 4), chosen per material pair; and the rigid,
+ * contact (MODEL.md 4, its loop in contact_loop.c), chosen per material
+ * pair; and the rigid,
  * non-attracting edges of the domain: F = wall_stiffness * overlap along
  * the edge normal, energy wall_stiffness * overlap^2 / 2 (spring energy).
  * With the energies, the pair virial sum_pairs r_ij,a F_ij,b of the
@@ -18,6 +19,7 @@
 #include <omp.h>
 
 #include "dem2d/pair.h"
+#include "forces_internal.h"
 
 int forces_ws_init(struct forces_ws *ws, int threads)
 {
@@ -115,83 +117,6 @@ static void edge_walls(struct particles *p, const struct domain_params *dom, str
             tot->spring += w;
         }
     }
-}
-
-/* Note the first pair that overlaps beyond the blow-up limit. A pair of
- * which neither disk is free (a probe pushed through fixed disks) is not the
- * time step's doing: it is left out. */
-static void note_overlap(struct force_totals *tot, const struct particles *p, size_t i, size_t j, double overlap,
-                         double rmin)
-{
-    if (p->motion[i] != MOTION_FREE && p->motion[j] != MOTION_FREE)
-        return;
-    if (tot->bad_i < 0) {
-        tot->bad_i = p->id[i];
-        tot->bad_j = p->id[j];
-        tot->bad_overlap = overlap / rmin;
-    }
-}
-
-/* A frictional (or spring-only) contact between disks i and j, the latter
- * shifted by the periodic image (dx, dy = x_i - x_j). */
-static int contact_pair(struct particles *p, const struct materials *mt, const struct pair_law *law,
-                        struct contacts *ct, double dt, unsigned what, size_t i, size_t j, double dx, double dy,
-                        double r, struct force_totals *tot)
-{
-    const struct material *mi = &mt->m[p->material[i]], *mj = &mt->m[p->material[j]];
-    double ri = p->radius[i], rj = p->radius[j], overlap = ri + rj - r;
-    /* lever arms to the contact point, the middle of the overlap (PFC) */
-    double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
-    double nx = dx / r, ny = dy / r, tx = -ny, ty = nx;
-    double dvx = p->vx[i] - p->vx[j], dvy = p->vy[i] - p->vy[j];
-    double vn = dvx * nx + dvy * ny, vt = dvx * tx + dvy * ty - (p->omega[i] * ai + p->omega[j] * aj);
-    /* the pair's own kn, ks where [pair.A.B] gives them, else the disks' in series */
-    double kn = materials_contact_kn(law, mi, ri, mj, rj);
-    double ks = law->kind == PAIR_CONTACT || law->friction > 0 ? materials_contact_ks(law, mi, mj) : 0.0;
-    double c = 0, fsx, fsy;
-    struct contact_result res;
-    if (law->damping > 0) {
-        double mti = p->motion[i] == MOTION_FREE ? p->mass[i] : 0, mtj = p->motion[j] == MOTION_FREE ? p->mass[j] : 0;
-        double meff = mti > 0 && mtj > 0 ? mti * mtj / (mti + mtj) : mti + mtj;
-        c = 2.0 * law->damping * sqrt(meff * kn);
-    }
-    if (mt->max_overlap > 0 && overlap > mt->max_overlap * fmin(ri, rj))
-        note_overlap(tot, p, i, j, overlap, fmin(ri, rj));
-    pair_contact(overlap, vn, vt, kn, ks, law->friction, c, dt, ks > 0 ? contacts_get(ct, p->id[i], p->id[j]) : 0,
-                 &res);
-    if (ks > 0 && res.fs != 0 && contacts_put(ct, p->id[i], p->id[j], res.fs, ks) != DEM2D_OK)
-        return DEM2D_ERUN;
-    fsx = res.fn * nx + res.fs * tx;
-    fsy = res.fn * ny + res.fs * ty;
-    p->fx[i] += fsx;
-    p->fy[i] += fsy;
-    p->fx[j] -= fsx;
-    p->fy[j] -= fsy;
-    p->fdx[i] += res.fd * nx;
-    p->fdy[i] += res.fd * ny;
-    p->fdx[j] -= res.fd * nx;
-    p->fdy[j] -= res.fd * ny;
-    p->torque[i] -= ai * res.fs;
-    p->torque[j] -= aj * res.fs;
-    p->pe[i] += 0.5 * (res.w_spring + res.w_shear);
-    p->pe[j] += 0.5 * (res.w_spring + res.w_shear);
-    p->stiff[i] += kn;
-    p->stiff[j] += kn;
-    p->stiff_rot[i] += ks * ri * ri;
-    p->stiff_rot[j] += ks * rj * rj;
-    tot->spring += res.w_spring;
-    tot->shear += res.w_shear;
-    tot->slip += res.slip;
-    if (what & FORCES_ENERGY) {
-        /* the pair virial r_ij,a F_ij,b with the whole force on i: normal, damping and shear */
-        double fx_ij = fsx + res.fd * nx, fy_ij = fsy + res.fd * ny;
-        tot->virial_xx += dx * fx_ij;
-        tot->virial_yy += dy * fy_ij;
-        tot->virial_xy += dx * fy_ij;
-    }
-    tot->n_contacts++;
-    tot->contact_force += sqrt((res.fn + res.fd) * (res.fn + res.fd) + res.fs * res.fs);
-    return DEM2D_OK;
 }
 
 /* The Mie pairs of rows [i0, i1) of the list: the hot loop. It is inlined
@@ -653,8 +578,6 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
                    const struct domain_params *dom, struct contacts *ct, double dt, unsigned what,
                    struct forces_ws *ws, struct force_totals *tot)
 {
-    size_t i;
-    int b;
     memset(tot, 0, sizeof *tot);
     tot->bad_i = tot->bad_j = -1;
     if (what & ~FORCES_KNOWN) {
@@ -668,24 +591,8 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
         what &= ~FORCES_ATTRACTIVE;
     if (mie_pairs(p, nb, mt, what, ws, tot) != DEM2D_OK)
         return DEM2D_ERUN;
-    for (b = 0; b < nb->n_blocks && nb->contact.n_pairs > 0; b++) {
-        struct pair_list v;
-        neighbours_block(nb, &nb->contact, b, &v);
-        for (i = nb->block_row[b]; i < nb->block_row[b + 1]; i++) {
-            size_t q;
-            for (q = v.start[i]; q < v.start[i + 1]; q++) {
-                size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
-                double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
-                double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
-                if (r2 >= sigma * sigma || r2 == 0)
-                    continue;
-                tot->n_pairs++;
-                if (contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), ct, dt, what, i, j, dx,
-                                 dy, sqrt(r2), tot) != DEM2D_OK)
-                    return DEM2D_ERUN;
-            }
-        }
-    }
+    if (contact_loop_compute(p, nb, mt, ct, dt, what, ws, tot) != DEM2D_OK)
+        return DEM2D_ERUN;
     if (!dom->periodic_x || !dom->periodic_y)
         edge_walls(p, dom, tot);
     return DEM2D_OK;
