@@ -1,6 +1,7 @@
 # C unit tests, one program per module, run by `meson test` (and by `make test`
 # before pytest).
-foreach t : ['pair', 'cells', 'params', 'contacts', 'particles', 'thermostat', 'crc32c', 'pack']
+foreach t : ['pair', 'cells', 'params', 'contacts', 'particles', 'thermostat', 'crc32c', 'pack',
+          'contact_loop']
   exe = executable('test_' + t, 'c/test_' + t + '.c', dependencies : dem2d_core_dep)
   test(t, exe, workdir : meson.current_source_dir())
 endforeach

@@ -52,6 +52,8 @@ struct force_totals {
 #define FORCES_ATTRACTIVE 4u /**< the attractive parts fxa, fya (for probes) */
 #define FORCES_KNOWN (FORCES_ENERGY | FORCES_STIFFNESS | FORCES_ATTRACTIVE)
 
+struct contact_ws;
+
 /** Per-thread force buffers for the parallel pair loop over a list in
  * size classes (coloured bands need none, struct neighbours). With T
  * threads, thread 0 adds into the particles' arrays and thread t > 0 into
@@ -62,6 +64,8 @@ struct forces_ws {
     size_t cap;        /**< particles per buffer */
     double *buf[6];    /**< per field (fx, fy, fxa, fya, pe, stiff): (n_threads - 1) x cap, each
                             allocated when a step first needs that field */
+    struct contact_ws *contact;  /**< the contact pairs' loop's own (contact_loop.c), allocated when a
+                                      step first needs it */
 };
 
 /** threads: 0 for all cores. */

@@ -4,19 +4,115 @@
  * disks, its normal force kn * overlap and damping -c vn along the normal n
  * from j to i, its shear force fs along t = (-n_y, n_x) from last step's
  * (contact history, contacts.h), torque -a fs about each centre with the
- * lever arm a to the middle of the overlap (PFC); units N, N m, J.
+ * lever arm a to the middle of the overlap (PFC); units N, N m, J. On
+ * threads, with the history table only read on them:
+ *
+ * - Each pair with a shear stiffness looks up last step's shear force
+ *   (contacts_lookup, read-only) and writes a record of the slot it found
+ *   and of the shear force and stiffness to keep, in its run's part of an
+ *   array as long as the list (the part from the run's first pair on).
+ *   After the pairs, one thread goes through the records in list order,
+ *   marks the slots looked up and puts the forces into this step's table:
+ *   the calls, their order and so the table, slot for slot, are those of
+ *   the serial loop (contacts_get, contacts_put pair by pair), on any
+ *   thread count: checkpoints hold the same table.
+ * - Coloured bands (struct neighbours) add straight into the particles'
+ *   arrays, the even bands at once, then the odd ones, as the Mie pairs
+ *   do: each particle's sum has one order on any thread count, and each
+ *   band's totals are summed on their own and then in band order. One
+ *   thread takes the bands in that order too, so its last bits differ from
+ *   a loop in list order (before the threads, this loop).
+ * - Size classes: the contact pairs sit in few rows, the grains' (in the
+ *   mix of bench/lammps_compare.py --mix all of them in the last of the Mie
+ *   loop's blocks), so the rows are split afresh into runs of about the
+ *   same number of contact pairs, one per thread. Thread 0 adds into the
+ *   particles' arrays, thread t > 0 into buffers of its own; those touch
+ *   few particles (the grains and the disks at their surface), so each
+ *   thread lists the ones it touched, and only they are added, in thread
+ *   order, and zeroed again. The same thread count gives the same bits.
+ * - One thread on a list that is not coloured (or few pairs in size
+ *   classes): the serial loop, the history read and written pair by pair,
+ *   the totals added as it goes.
  */
 #include "forces_internal.h"
 
+#include <assert.h>
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <omp.h>
 
 #include "dem2d/pair.h"
+#include "dem2d/util.h"
+
+/* Fewer contact pairs than this run on one thread (coloured bands: the
+ * same bits either way; size classes: a choice made from the list alone,
+ * so the same thread count still gives the same bits). */
+#define CONTACT_LOOP_MIN_PAIRS 256
+
+/* The fields a contact adds to, in the order of the buffers. */
+enum { F_FX, F_FY, F_FDX, F_FDY, F_TORQUE, F_PE, F_STIFF, F_STIFF_ROT, N_FIELDS };
+
+/* What a contact with a shear stiffness does to the history: the slot of
+ * last step's table it looked up, and the shear force and stiffness to
+ * put into this step's (the put skipped when the force is 0). */
+struct contact_record {
+    int64_t a, b;  /* the ids of its disks, i then j */
+    size_t slot;   /* CONTACTS_NO_SLOT: no history */
+    double fs, ks;
+};
+
+struct contact_ws {
+    size_t cap;                 /* particles per buffer */
+    double *buf[N_FIELDS];      /* per field: (n_threads - 1) x cap, allocated when a step first needs it */
+    unsigned char *mark;        /* (n_threads - 1) x cap: the particle is on the thread's touched list */
+    uint32_t *touched;          /* (n_threads - 1) x cap: the particles the thread's buffers hold */
+    /* Between calls the buffers and marks are all zero: a call zeroes
+     * what it touched. */
+    struct contact_record *rec; /* one per pair of the list at most */
+    size_t rec_cap;
+};
+
+/* Where a run of pairs adds its forces: the particles' arrays, or a
+ * thread's buffers (then each particle it touches is marked and listed). */
+struct sink {
+    double *f[N_FIELDS];  /* pe, stiff and stiff_rot may be NULL: not wanted */
+    unsigned char *mark;  /* NULL for the particles' arrays */
+    uint32_t *touched;
+    size_t n_touched;
+};
+
+/* How a run of pairs meets the history: contacts_get and contacts_put as
+ * it goes (rec NULL: one thread, in list order), or look-ups only, with
+ * records to put afterwards. */
+struct history {
+    struct contacts *ct;
+    struct contact_record *rec;
+    size_t n_rec;
+};
+
+/* Does this step fill field k? The forces, always; the rest when asked for
+ * (pe, stiff) and when the particles have it (stiff_rot). */
+static int wanted(int k, unsigned what, const struct particles *p)
+{
+    return k <= F_TORQUE || (k == F_PE && (what & FORCES_ENERGY)) || (k == F_STIFF && (what & FORCES_STIFFNESS)) ||
+           (k == F_STIFF_ROT && (what & FORCES_STIFFNESS) && p->stiff_rot);
+}
+
+static inline void touch(struct sink *s, size_t i)
+{
+    if (s->mark && !s->mark[i]) {
+        s->mark[i] = 1;
+        s->touched[s->n_touched++] = (uint32_t)i;
+    }
+}
 
 /* A frictional (or spring-only) contact between disks i and j, the latter
  * shifted by the periodic image (dx, dy = x_i - x_j). */
-static int contact_pair(struct particles *p, const struct materials *mt, const struct pair_law *law,
-                        struct contacts *ct, double dt, unsigned what, size_t i, size_t j, double dx, double dy,
-                        double r, struct force_totals *tot)
+static inline int contact_pair(const struct particles *p, const struct materials *mt, const struct pair_law *law,
+                               struct history *h, double dt, unsigned what, size_t i, size_t j, double dx, double dy,
+                               double r, struct sink *s, struct force_totals *tot)
 {
     const struct material *mi = &mt->m[p->material[i]], *mj = &mt->m[p->material[j]];
     double ri = p->radius[i], rj = p->radius[j], overlap = ri + rj - r;
@@ -28,7 +124,9 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     /* the pair's own kn, ks where [pair.A.B] gives them, else the disks' in series */
     double kn = materials_contact_kn(law, mi, ri, mj, rj);
     double ks = law->kind == PAIR_CONTACT || law->friction > 0 ? materials_contact_ks(law, mi, mj) : 0.0;
-    double c = 0, fsx, fsy;
+    double c = 0, fsx, fsy, fs_old = 0;
+    double **f = s->f;
+    size_t slot = CONTACTS_NO_SLOT;
     struct contact_result res;
     if (law->damping > 0) {
         double mti = p->motion[i] == MOTION_FREE ? p->mass[i] : 0, mtj = p->motion[j] == MOTION_FREE ? p->mass[j] : 0;
@@ -37,28 +135,44 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     }
     if (mt->max_overlap > 0 && overlap > mt->max_overlap * fmin(ri, rj))
         note_overlap(tot, p, i, j, overlap, fmin(ri, rj));
-    pair_contact(overlap, vn, vt, kn, ks, law->friction, c, dt, ks > 0 ? contacts_get(ct, p->id[i], p->id[j]) : 0,
-                 &res);
-    if (ks > 0 && res.fs != 0 && contacts_put(ct, p->id[i], p->id[j], res.fs, ks) != DEM2D_OK)
+    if (ks > 0)
+        fs_old = h->rec ? contacts_lookup(h->ct, p->id[i], p->id[j], &slot) : contacts_get(h->ct, p->id[i], p->id[j]);
+    pair_contact(overlap, vn, vt, kn, ks, law->friction, c, dt, fs_old, &res);
+    if (ks > 0 && h->rec) {
+        struct contact_record *q = &h->rec[h->n_rec++];
+        q->a = p->id[i];
+        q->b = p->id[j];
+        q->slot = slot;
+        q->fs = res.fs;
+        q->ks = ks;
+    } else if (ks > 0 && res.fs != 0 && contacts_put(h->ct, p->id[i], p->id[j], res.fs, ks) != DEM2D_OK)
         return DEM2D_ERUN;
     fsx = res.fn * nx + res.fs * tx;
     fsy = res.fn * ny + res.fs * ty;
-    p->fx[i] += fsx;
-    p->fy[i] += fsy;
-    p->fx[j] -= fsx;
-    p->fy[j] -= fsy;
-    p->fdx[i] += res.fd * nx;
-    p->fdy[i] += res.fd * ny;
-    p->fdx[j] -= res.fd * nx;
-    p->fdy[j] -= res.fd * ny;
-    p->torque[i] -= ai * res.fs;
-    p->torque[j] -= aj * res.fs;
-    p->pe[i] += 0.5 * (res.w_spring + res.w_shear);
-    p->pe[j] += 0.5 * (res.w_spring + res.w_shear);
-    p->stiff[i] += kn;
-    p->stiff[j] += kn;
-    p->stiff_rot[i] += ks * ri * ri;
-    p->stiff_rot[j] += ks * rj * rj;
+    touch(s, i);
+    touch(s, j);
+    f[F_FX][i] += fsx;
+    f[F_FY][i] += fsy;
+    f[F_FX][j] -= fsx;
+    f[F_FY][j] -= fsy;
+    f[F_FDX][i] += res.fd * nx;
+    f[F_FDY][i] += res.fd * ny;
+    f[F_FDX][j] -= res.fd * nx;
+    f[F_FDY][j] -= res.fd * ny;
+    f[F_TORQUE][i] -= ai * res.fs;
+    f[F_TORQUE][j] -= aj * res.fs;
+    if (f[F_PE]) {
+        f[F_PE][i] += 0.5 * (res.w_spring + res.w_shear);
+        f[F_PE][j] += 0.5 * (res.w_spring + res.w_shear);
+    }
+    if (f[F_STIFF]) {
+        f[F_STIFF][i] += kn;
+        f[F_STIFF][j] += kn;
+    }
+    if (f[F_STIFF_ROT]) {
+        f[F_STIFF_ROT][i] += ks * ri * ri;
+        f[F_STIFF_ROT][j] += ks * rj * rj;
+    }
     tot->spring += res.w_spring;
     tot->shear += res.w_shear;
     tot->slip += res.slip;
@@ -74,29 +188,344 @@ static int contact_pair(struct particles *p, const struct materials *mt, const s
     return DEM2D_OK;
 }
 
-int contact_loop_compute(struct particles *p, const struct neighbours *nb, const struct materials *mt,
-                         struct contacts *ct, double dt, unsigned what, struct forces_ws *ws, struct force_totals *tot)
+/* The contact pairs of rows [i0, i1) of block b (rows of that block),
+ * their totals added to *tot through a copy of it on this thread's stack
+ * (the threads' totals lie side by side: adding to them pair by pair would
+ * pass cache lines from thread to thread). */
+static int contact_rows(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                        struct history *h, double dt, unsigned what, int b, size_t i0, size_t i1, struct sink *s,
+                        struct force_totals *tot)
 {
+    struct pair_list v;
+    struct force_totals acc = *tot;
     size_t i;
+    int rc = DEM2D_OK;
+    neighbours_block(nb, &nb->contact, b, &v);
+    for (i = i0; i < i1 && rc == DEM2D_OK; i++) {
+        size_t q;
+        for (q = v.start[i]; q < v.start[i + 1] && rc == DEM2D_OK; q++) {
+            size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
+            double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
+            double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
+            if (r2 >= sigma * sigma || r2 == 0)
+                continue;
+            acc.n_pairs++;
+            rc = contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), h, dt, what, i, j, dx, dy,
+                              sqrt(r2), s, &acc);
+        }
+    }
+    *tot = acc;
+    return rc;
+}
+
+/* The contact pairs of rows [i0, i1), across the blocks that hold them. */
+static int contact_span(const struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                        struct history *h, double dt, unsigned what, size_t i0, size_t i1, struct sink *s,
+                        struct force_totals *tot)
+{
     int b;
-    (void)ws;
-    for (b = 0; b < nb->n_blocks && nb->contact.n_pairs > 0; b++) {
-        struct pair_list v;
+    for (b = 0; b < nb->n_blocks; b++) {
+        size_t lo = i0 > nb->block_row[b] ? i0 : nb->block_row[b];
+        size_t hi = i1 < nb->block_row[b + 1] ? i1 : nb->block_row[b + 1];
+        if (lo < hi && contact_rows(p, nb, mt, h, dt, what, b, lo, hi, s, tot) != DEM2D_OK)
+            return DEM2D_ERUN;
+    }
+    return DEM2D_OK;
+}
+
+/* The number of contact pairs in the rows before row i (0 <= i <= n), the
+ * blocks taken in their order: the place of row i's first pair in the
+ * list read as one. */
+static size_t pairs_before(const struct neighbours *nb, size_t i)
+{
+    struct pair_list v;
+    size_t off = 0;
+    int b = 0;
+    for (; b + 1 < nb->n_blocks && nb->block_row[b + 1] <= i; b++) {
         neighbours_block(nb, &nb->contact, b, &v);
-        for (i = nb->block_row[b]; i < nb->block_row[b + 1]; i++) {
-            size_t q;
-            for (q = v.start[i]; q < v.start[i + 1]; q++) {
-                size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
-                double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
-                double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
-                if (r2 >= sigma * sigma || r2 == 0)
-                    continue;
-                tot->n_pairs++;
-                if (contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), ct, dt, what, i, j, dx,
-                                 dy, sqrt(r2), tot) != DEM2D_OK)
-                    return DEM2D_ERUN;
-            }
+        off += v.n_pairs;
+    }
+    neighbours_block(nb, &nb->contact, b, &v);
+    return off + (v.start[i] - v.start[nb->block_row[b]]);
+}
+
+/* Add the totals of the parts [0, k), in their order (the first overlap
+ * past the blow-up limit: tot's own, else the first part's that has one). */
+static void add_totals(struct force_totals *tot, const struct force_totals *part, int k)
+{
+    int t;
+    for (t = 0; t < k; t++) {
+        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
+            tot->bad_i = part[t].bad_i;
+            tot->bad_j = part[t].bad_j;
+            tot->bad_overlap = part[t].bad_overlap;
+        }
+        tot->spring += part[t].spring;
+        tot->shear += part[t].shear;
+        tot->slip += part[t].slip;
+        tot->n_pairs += part[t].n_pairs;
+        tot->n_contacts += part[t].n_contacts;
+        tot->contact_force += part[t].contact_force;
+        tot->virial_xx += part[t].virial_xx;
+        tot->virial_yy += part[t].virial_yy;
+        tot->virial_xy += part[t].virial_xy;
+    }
+}
+
+static void clear_totals(struct force_totals *part, int k)
+{
+    int t;
+    for (t = 0; t < k; t++) {
+        memset(&part[t], 0, sizeof part[t]);
+        part[t].bad_i = part[t].bad_j = -1;
+    }
+}
+
+/* The records of the runs [0, k) into the table, run by run (in list
+ * order): each run's records from rec + off[r], count[r] of them. */
+static int put_records(struct contacts *ct, const struct contact_record *rec, const size_t *off, const size_t *count,
+                       int k)
+{
+    int r;
+    for (r = 0; r < k; r++) {
+        const struct contact_record *q = rec + off[r], *e = q + count[r];
+        for (; q < e; q++) {
+            contacts_mark(ct, q->slot);
+            if (q->fs != 0 && contacts_put(ct, q->a, q->b, q->fs, q->ks) != DEM2D_OK)
+                return DEM2D_ERUN;
         }
     }
     return DEM2D_OK;
+}
+
+static int reserve_records(struct contact_ws *c, size_t n_pairs)
+{
+    if (n_pairs > c->rec_cap) {
+        free(c->rec);
+        c->rec_cap = 0;
+        if (!(c->rec = util_calloc(n_pairs, sizeof *c->rec)))
+            return DEM2D_ERUN;
+        c->rec_cap = n_pairs;
+    }
+    return DEM2D_OK;
+}
+
+static void free_buffers(struct contact_ws *c)
+{
+    int k;
+    for (k = 0; k < N_FIELDS; k++) {
+        free(c->buf[k]);
+        c->buf[k] = NULL;
+    }
+    free(c->mark);
+    free(c->touched);
+    c->mark = NULL;
+    c->touched = NULL;
+    c->cap = 0;
+}
+
+/* The other threads' buffers for n particles, of the fields this step
+ * fills: pe with the energies, the stiffness sums when asked for. Zeroed
+ * when allocated, and kept so. */
+static int reserve_buffers(struct contact_ws *c, int T, size_t n, const struct particles *p, unsigned what)
+{
+    size_t len;
+    int k;
+    if (n > c->cap)
+        free_buffers(c);
+    if (c->cap == 0) {
+        len = (size_t)(T - 1) * n;
+        c->mark = util_calloc(len, sizeof *c->mark);
+        c->touched = util_calloc(len, sizeof *c->touched);
+        if (!c->mark || !c->touched) {
+            free_buffers(c);
+            return DEM2D_ERUN;
+        }
+        c->cap = n;
+    }
+    len = (size_t)(T - 1) * c->cap;
+    for (k = 0; k < N_FIELDS; k++)
+        if (wanted(k, what, p) && !c->buf[k] && !(c->buf[k] = util_calloc(len, sizeof(double))))
+            return DEM2D_ERUN;
+    return DEM2D_OK;
+}
+
+static struct contact_ws *workspace(struct forces_ws *ws)
+{
+    if (!ws->contact)
+        ws->contact = util_calloc(1, sizeof *ws->contact);
+    return ws->contact;
+}
+
+void contact_loop_free(struct forces_ws *ws)
+{
+    if (!ws->contact)
+        return;
+    free_buffers(ws->contact);
+    free(ws->contact->rec);
+    free(ws->contact);
+    ws->contact = NULL;
+}
+
+/* The particles' own arrays as a sink: pe, stiff and stiff_rot as the
+ * serial loop always wrote them (what a step does not ask for has no
+ * meaning, forces.h). */
+static struct sink own_arrays(struct particles *p)
+{
+    struct sink s;
+    memset(&s, 0, sizeof s);
+    s.f[F_FX] = p->fx;
+    s.f[F_FY] = p->fy;
+    s.f[F_FDX] = p->fdx;
+    s.f[F_FDY] = p->fdy;
+    s.f[F_TORQUE] = p->torque;
+    s.f[F_PE] = p->pe;
+    s.f[F_STIFF] = p->stiff;
+    s.f[F_STIFF_ROT] = p->stiff_rot;
+    return s;
+}
+
+/* Coloured bands: the even bands on the T threads, whichever thread takes
+ * which, then the odd ones. */
+static int bands(struct particles *p, const struct neighbours *nb, const struct materials *mt, struct contacts *ct,
+                 double dt, unsigned what, int T, struct contact_record *rec, struct force_totals *tot)
+{
+    struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
+    size_t off[NEIGHBOURS_MAX_BLOCKS], count[NEIGHBOURS_MAX_BLOCKS];
+    int B = nb->n_blocks, b;
+    clear_totals(part, B);
+    for (b = 0, off[0] = 0; b < B; b++) {
+        struct pair_list v;
+        neighbours_block(nb, &nb->contact, b, &v);
+        if (b + 1 < B)
+            off[b + 1] = off[b] + v.n_pairs;
+    }
+#pragma omp parallel num_threads(T) if (T > 1)
+    {
+        struct sink s = own_arrays(p);
+        int colour, c;
+        for (colour = 0; colour < 2; colour++) {
+#pragma omp for schedule(dynamic, 1)
+            for (c = colour; c < B; c += 2) {
+                struct history h;
+                h.ct = ct;
+                h.rec = rec + off[c];
+                h.n_rec = 0;
+                /* no failure: the look-ups allocate nothing */
+                (void)contact_rows(p, nb, mt, &h, dt, what, c, nb->block_row[c], nb->block_row[c + 1], &s, &part[c]);
+                count[c] = h.n_rec;
+            }
+        }
+    }
+    add_totals(tot, part, B);
+    return put_records(ct, rec, off, count, B);
+}
+
+/* Size classes on T > 1 threads: runs of rows with about the same number
+ * of contact pairs, thread t's the t-th, into its buffers for t > 0. */
+static int runs(struct particles *p, const struct neighbours *nb, const struct materials *mt, struct contacts *ct,
+                double dt, unsigned what, int T, struct contact_ws *c, struct force_totals *tot)
+{
+    struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
+    size_t rows[NEIGHBOURS_MAX_BLOCKS + 1], off[NEIGHBOURS_MAX_BLOCKS], count[NEIGHBOURS_MAX_BLOCKS];
+    size_t n_touched[NEIGHBOURS_MAX_BLOCKS];
+    size_t n = p->n, total = nb->contact.n_pairs;
+    int t;
+    rows[0] = 0;
+    for (t = 1; t < T; t++) {
+        size_t target = total / (size_t)T * (size_t)t, lo = rows[t - 1], hi = n;
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (pairs_before(nb, mid) < target)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        rows[t] = lo;
+    }
+    rows[T] = n;
+    for (t = 0; t < T; t++)
+        off[t] = pairs_before(nb, rows[t]);
+    clear_totals(part, T);
+#pragma omp parallel num_threads(T)
+    {
+        int me = omp_get_thread_num(), k, u;
+        struct sink s = own_arrays(p), own = own_arrays(p);
+        struct history h;
+        if (me) {
+            size_t at = (size_t)(me - 1) * c->cap;
+            /* a field this step does not fill is not written: a buffer left from another step stays zero */
+            for (k = 0; k < N_FIELDS; k++)
+                s.f[k] = wanted(k, what, p) ? c->buf[k] + at : NULL;
+            s.mark = c->mark + at;
+            s.touched = c->touched + at;
+        }
+        h.ct = ct;
+        h.rec = c->rec + off[me];
+        h.n_rec = 0;
+        (void)contact_span(p, nb, mt, &h, dt, what, rows[me], rows[me + 1], &s, &part[me]);
+        count[me] = h.n_rec;
+        n_touched[me] = s.n_touched;
+#pragma omp barrier
+        /* the buffers into the particles' arrays, in thread order (each
+         * particle's sum: thread 0's part, then 1's, 2's, ...), and zeroed */
+        for (u = 1; u < T; u++) {
+            size_t at = (size_t)(u - 1) * c->cap, q, m = n_touched[u];
+            const uint32_t *list = c->touched + at;
+#pragma omp for schedule(static)
+            for (q = 0; q < m; q++) {
+                size_t i = list[q];
+                for (k = 0; k < N_FIELDS; k++)
+                    if (wanted(k, what, p)) {
+                        double *b = c->buf[k] + at;
+                        own.f[k][i] += b[i];
+                        b[i] = 0;
+                    }
+                c->mark[at + i] = 0;
+            }
+        }
+    }
+    add_totals(tot, part, T);
+    return put_records(ct, c->rec, off, count, T);
+}
+
+int contact_loop_compute(struct particles *p, const struct neighbours *nb, const struct materials *mt,
+                         struct contacts *ct, double dt, unsigned what, struct forces_ws *ws, struct force_totals *tot)
+{
+    size_t total = nb->contact.n_pairs;
+    int T = ws ? ws->n_threads : 1;
+    T = T > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : T < 1 ? 1 : T;
+    if (total == 0)
+        return DEM2D_OK;
+    assert(p->fdx && p->fdy && p->torque);
+    if (nb->coloured) {
+        /* on one thread too: the bands' order, which any other count repeats */
+        struct contact_ws local, *c = ws ? workspace(ws) : &local;
+        int rc;
+        if (!ws)
+            memset(&local, 0, sizeof local);
+        rc = c && reserve_records(c, total) == DEM2D_OK
+                 ? bands(p, nb, mt, ct, dt, what, total < CONTACT_LOOP_MIN_PAIRS ? 1 : T, c->rec, tot)
+                 : DEM2D_ERUN;
+        if (!ws)
+            free(local.rec);
+        return rc;
+    }
+    /* size classes (a list in blocks that are not bands); a list in one piece stays on one thread: a
+     * system on one cell grid then gives the same bits on any thread count */
+    if (nb->n_blocks > 1 && T > 1 && total >= CONTACT_LOOP_MIN_PAIRS) {
+        struct contact_ws *c = workspace(ws);
+        if (!c || reserve_records(c, total) != DEM2D_OK || reserve_buffers(c, T, p->n, p, what) != DEM2D_OK)
+            return DEM2D_ERUN;
+        return runs(p, nb, mt, ct, dt, what, T, c, tot);
+    }
+    {
+        /* the serial loop */
+        struct sink s = own_arrays(p);
+        struct history h;
+        h.ct = ct;
+        h.rec = NULL;
+        h.n_rec = 0;
+        return contact_span(p, nb, mt, &h, dt, what, 0, p->n, &s, tot);
+    }
 }

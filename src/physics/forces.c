@@ -35,6 +35,7 @@ void forces_ws_free(struct forces_ws *ws)
     int k;
     for (k = 0; k < 6; k++)
         free(ws->buf[k]);
+    contact_loop_free(ws);
     memset(ws, 0, sizeof *ws);
 }
 
