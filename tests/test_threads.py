@@ -139,3 +139,111 @@ def test_grains_with_hydrate_other_thread_counts_agree_to_rounding(run_dem2d, tm
     np.testing.assert_allclose(two["x"], one["x"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(two["vx"], one["vx"], rtol=0, atol=1e-9 * np.abs(one["vx"]).max())
     np.testing.assert_allclose(e2["total"], e1["total"], rtol=1e-10)
+
+
+def contact_table(run_dir):
+    """The contact history of the run's last checkpoint: its slots (contacts/a, b, fs, ks) and cur_cap."""
+    import h5py
+    path = sorted((Path(run_dir) / "checkpoints").glob("ckpt_*.h5"))[-1]
+    with h5py.File(path, "r") as h:
+        return {k: h[f"contacts/{k}"][()] for k in ("a", "b", "fs", "ks", "cur_cap")}
+
+
+def assert_same_table(a, b):
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=f"contacts/{key}")
+
+
+# frictional grains on one cell grid (coloured bands): a dense random pack
+# (area fraction 0.84, 1688 disks) shaken, its contacts sliding and damped,
+# their shear history carried from step to step
+GRAINS = """\
+[run]
+steps = 300
+dt = 0.002
+seed = 7
+threads = {threads}
+max_overlap = 0
+
+[domain]
+xmin = 0.0
+xmax = 40.0
+ymin = 0.0
+ymax = 40.0
+periodic_x = true
+periodic_y = true
+
+[material.grain]
+density = 2650.0
+attraction = false
+kn = 100000.0
+ks = 50000.0
+friction = 0.3
+normal_damping = 0.1
+
+[particles.grains]
+generator = expand
+material = grain
+radius_min = 0.4
+radius_max = 0.6
+area_fraction = 0.84
+kinetic_energy = 0.5
+
+[output]
+snapshot_every = 100
+log_every = 50
+"""
+
+CONTACT_KEYS = ("x", "y", "vx", "vy", "omega", "fx", "fy", "pe")
+
+
+def run_text(run_dem2d, tmp_path, name, text):
+    (tmp_path / f"{name}.ini").write_text(text)
+    return run_config(run_dem2d, tmp_path, name, tmp_path / f"{name}.ini", "--quiet")
+
+
+def test_frictional_grains_give_the_same_bits_on_any_thread_count(run_dem2d, tmp_path):
+    res = {t: run_text(run_dem2d, tmp_path, f"t{t}", GRAINS.format(threads=t)) for t in (1, 2, 3)}
+    one, e1 = res[1]
+    assert len(one["x"]) == 1688
+    # the contacts act: the grains turn, slide and are damped, shear springs hold energy
+    assert np.abs(one["omega"]).max() > 0 and e1["shear"][-1] > 0
+    assert e1["dissipated_contact"][-1] > 0 and e1["dissipated_slip"][-1] > 0
+    table = contact_table(tmp_path / "t1")
+    assert np.count_nonzero(table["a"] != table["b"]) > 1000
+    for t in (2, 3):
+        other, e = res[t]
+        assert_same_bits(one, other, e1, e, keys=CONTACT_KEYS)
+        assert_same_table(table, contact_table(tmp_path / f"t{t}"))
+        # every snapshot, not only the last
+        for s1, s in zip(list_snapshots(tmp_path / "t1"), list_snapshots(tmp_path / f"t{t}"), strict=True):
+            a, b = read_snapshot(s1).particles, read_snapshot(s).particles
+            for key in CONTACT_KEYS:
+                np.testing.assert_array_equal(a[key], b[key], err_msg=f"{Path(s).name} {key}")
+
+
+# grains with hydrate disks 30 times smaller (the radius ratio of MODEL.md 9,
+# as bench/lammps_compare.py --mix): size classes, the grains' contact rows
+# all in the last block; the hydrate slides on the grains with friction of
+# its own (a grain-hydrate shear history)
+MIX30 = MIX.replace("radius_min = 0.045\nradius_max = 0.055\ncount = 2500\nkinetic_energy = 0.002",
+                    "radius_min = 0.0158\nradius_max = 0.0175\ncount = 20000\nkinetic_energy = 0.02").replace(
+    "[particles.grains]", "[pair.grain.hydrate]\nks = 300.0\nfriction = 0.2\n\n[particles.grains]")
+
+
+def test_grains_with_hydrate_30_times_smaller_repeat_and_agree_with_one_thread(run_dem2d, tmp_path):
+    assert "count = 20000" in MIX30 and "[pair.grain.hydrate]" in MIX30
+    one, e1 = run_text(run_dem2d, tmp_path, "one", MIX30.format(threads=1))
+    assert len(one["x"]) == 20060
+    assert np.abs(one["omega"]).max() > 0 and e1["dissipated_slip"][-1] > 0 and e1["shear"][-1] > 0
+    for t in (2, 3):
+        a, ea = run_text(run_dem2d, tmp_path, f"t{t}", MIX30.format(threads=t))
+        b, eb = run_text(run_dem2d, tmp_path, f"t{t}b", MIX30.format(threads=t))
+        assert_same_bits(a, b, ea, eb, keys=CONTACT_KEYS)
+        assert_same_table(contact_table(tmp_path / f"t{t}"), contact_table(tmp_path / f"t{t}b"))
+        np.testing.assert_array_equal(a["id"], one["id"])
+        for key in CONTACT_KEYS:
+            np.testing.assert_allclose(a[key], one[key], rtol=0, atol=1e-12 * np.abs(one[key]).max(), err_msg=key)
+        for key in ("total", "kinetic", "potential", "spring", "shear", "dissipated_contact", "dissipated_slip",
+                    "p_xx", "p_yy", "p_xy"):
+            np.testing.assert_allclose(ea[key], e1[key], rtol=0, atol=1e-12 * np.abs(e1[key]).max(), err_msg=key)
