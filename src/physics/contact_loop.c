@@ -188,6 +188,40 @@ static inline int contact_pair(const struct particles *p, const struct materials
     return DEM2D_OK;
 }
 
+/* The first row k in [i, i1) with contact pairs, i1 if none (rows i to
+ * k - 1 hold none: start[k] = start[i] < start[k + 1]). A galloping search:
+ * a few probes over a long run of empty rows (in size classes, the many
+ * small disks' rows), one where there is none. */
+static size_t next_row(const size_t *start, size_t i, size_t i1)
+{
+    size_t s, lo = i, hi, step = 1;
+    if (i >= i1)
+        return i1;
+    s = start[i];
+    if (start[i + 1] > s)
+        return i;
+    /* row lo is empty; find a row hi beyond it with pairs, or i1 */
+    for (;;) {
+        hi = i + step;
+        if (hi >= i1) {
+            hi = i1;
+            break;
+        }
+        if (start[hi + 1] > s)
+            break;
+        lo = hi;
+        step *= 2;
+    }
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (start[mid + 1] > s)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return hi;
+}
+
 /* The contact pairs of rows [i0, i1) of block b (rows of that block),
  * their totals added to *tot through a copy of it on this thread's stack
  * (the threads' totals lie side by side: adding to them pair by pair would
@@ -201,7 +235,7 @@ static int contact_rows(const struct particles *p, const struct neighbours *nb, 
     size_t i;
     int rc = DEM2D_OK;
     neighbours_block(nb, &nb->contact, b, &v);
-    for (i = i0; i < i1 && rc == DEM2D_OK; i++) {
+    for (i = next_row(v.start, i0, i1); i < i1 && rc == DEM2D_OK; i = next_row(v.start, i + 1, i1)) {
         size_t q;
         for (q = v.start[i]; q < v.start[i + 1] && rc == DEM2D_OK; q++) {
             size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
