@@ -26,10 +26,12 @@
  *   mix of bench/lammps_compare.py --mix all of them in the last of the Mie
  *   loop's blocks), so the rows are split afresh into runs of about the
  *   same number of contact pairs, one per thread. Thread 0 adds into the
- *   particles' arrays, thread t > 0 into buffers of its own; those touch
- *   few particles (the grains and the disks at their surface), so each
- *   thread lists the ones it touched, and only they are added, in thread
- *   order, and zeroed again. The same thread count gives the same bits.
+ *   particles' arrays; thread t > 0 touches few particles (the grains and
+ *   the disks at their surface), so it lists the ones it touched and keeps
+ *   one row of sums for each (its eight fields in one cache line: 2 rows a
+ *   pair at most, not a buffer the size of the system per field), added
+ *   into the particles' arrays afterwards in thread order. The same thread
+ *   count gives the same bits.
  * - One thread on a list that is not coloured (or few pairs in size
  *   classes): the serial loop, the history read and written pair by pair,
  *   the totals added as it goes.
@@ -63,23 +65,26 @@ struct contact_record {
     double fs, ks;
 };
 
+/* A run of pairs touches at most two particles a pair: the threads' sums
+ * and their lists of particles take, for the run from pair k of the list
+ * on, the room from 2 k on. */
 struct contact_ws {
-    size_t cap;                 /* particles per buffer */
-    double *buf[N_FIELDS];      /* per field: (n_threads - 1) x cap, allocated when a step first needs it */
-    unsigned char *mark;        /* (n_threads - 1) x cap: the particle is on the thread's touched list */
-    uint32_t *touched;          /* (n_threads - 1) x cap: the particles the thread's buffers hold */
-    /* Between calls the buffers and marks are all zero: a call zeroes
-     * what it touched. */
-    struct contact_record *rec; /* one per pair of the list at most */
-    size_t rec_cap;
+    size_t pair_cap;             /* pairs of the list the arrays below have room for */
+    struct contact_record *rec;  /* pair_cap, a run's records from its first pair on */
+    uint32_t *touched;           /* 2 pair_cap: the particles each thread's sums are for */
+    double *sums;                /* 2 pair_cap x N_FIELDS: their sums, a particle's N_FIELDS in one cache line */
+    size_t n_cap;                /* particles slot_of has room for */
+    uint32_t *slot_of;           /* (n_threads - 1) x n_cap: 1 + the particle's place in the thread's
+                                    list, 0 if not on it; all 0 between calls */
 };
 
-/* Where a run of pairs adds its forces: the particles' arrays, or a
- * thread's buffers (then each particle it touches is marked and listed). */
+/* Where a run of pairs adds its forces: the particles' arrays (f), or a
+ * thread's sums, one row of N_FIELDS for each particle it touched. */
 struct sink {
-    double *f[N_FIELDS];  /* pe, stiff and stiff_rot may be NULL: not wanted */
-    unsigned char *mark;  /* NULL for the particles' arrays */
+    double *f[N_FIELDS];  /* pe, stiff and stiff_rot may be NULL: not kept */
+    uint32_t *slot_of;    /* NULL for the particles' arrays */
     uint32_t *touched;
+    double *sums;
     size_t n_touched;
 };
 
@@ -100,12 +105,26 @@ static int wanted(int k, unsigned what, const struct particles *p)
            (k == F_STIFF_ROT && (what & FORCES_STIFFNESS) && p->stiff_rot);
 }
 
-static inline void touch(struct sink *s, size_t i)
+/* Add one pair's share v (a value per field) to particle i. */
+static inline void sink_add(struct sink *s, size_t i, const double *v)
 {
-    if (s->mark && !s->mark[i]) {
-        s->mark[i] = 1;
-        s->touched[s->n_touched++] = (uint32_t)i;
+    int k;
+    if (s->slot_of) {
+        double *row;
+        uint32_t at = s->slot_of[i];
+        if (!at) {
+            s->touched[s->n_touched] = (uint32_t)i;
+            at = s->slot_of[i] = (uint32_t)++s->n_touched;
+            memset(s->sums + (size_t)(at - 1) * N_FIELDS, 0, N_FIELDS * sizeof *s->sums);
+        }
+        row = s->sums + (size_t)(at - 1) * N_FIELDS;
+        for (k = 0; k < N_FIELDS; k++)
+            row[k] += v[k];
+        return;
     }
+    for (k = 0; k < N_FIELDS; k++)
+        if (k <= F_TORQUE || s->f[k])
+            s->f[k][i] += v[k];
 }
 
 /* A frictional (or spring-only) contact between disks i and j, the latter
@@ -124,8 +143,7 @@ static inline int contact_pair(const struct particles *p, const struct materials
     /* the pair's own kn, ks where [pair.A.B] gives them, else the disks' in series */
     double kn = materials_contact_kn(law, mi, ri, mj, rj);
     double ks = law->kind == PAIR_CONTACT || law->friction > 0 ? materials_contact_ks(law, mi, mj) : 0.0;
-    double c = 0, fsx, fsy, fs_old = 0;
-    double **f = s->f;
+    double c = 0, fsx, fsy, fs_old = 0, w, vi[N_FIELDS], vj[N_FIELDS];
     size_t slot = CONTACTS_NO_SLOT;
     struct contact_result res;
     if (law->damping > 0) {
@@ -149,30 +167,26 @@ static inline int contact_pair(const struct particles *p, const struct materials
         return DEM2D_ERUN;
     fsx = res.fn * nx + res.fs * tx;
     fsy = res.fn * ny + res.fs * ty;
-    touch(s, i);
-    touch(s, j);
-    f[F_FX][i] += fsx;
-    f[F_FY][i] += fsy;
-    f[F_FX][j] -= fsx;
-    f[F_FY][j] -= fsy;
-    f[F_FDX][i] += res.fd * nx;
-    f[F_FDY][i] += res.fd * ny;
-    f[F_FDX][j] -= res.fd * nx;
-    f[F_FDY][j] -= res.fd * ny;
-    f[F_TORQUE][i] -= ai * res.fs;
-    f[F_TORQUE][j] -= aj * res.fs;
-    if (f[F_PE]) {
-        f[F_PE][i] += 0.5 * (res.w_spring + res.w_shear);
-        f[F_PE][j] += 0.5 * (res.w_spring + res.w_shear);
-    }
-    if (f[F_STIFF]) {
-        f[F_STIFF][i] += kn;
-        f[F_STIFF][j] += kn;
-    }
-    if (f[F_STIFF_ROT]) {
-        f[F_STIFF_ROT][i] += ks * ri * ri;
-        f[F_STIFF_ROT][j] += ks * rj * rj;
-    }
+    /* what i gains, j loses (a - b and a + (-b) are the same double) */
+    w = 0.5 * (res.w_spring + res.w_shear);
+    vi[F_FX] = fsx;
+    vi[F_FY] = fsy;
+    vi[F_FDX] = res.fd * nx;
+    vi[F_FDY] = res.fd * ny;
+    vi[F_TORQUE] = -(ai * res.fs);
+    vi[F_PE] = w;
+    vi[F_STIFF] = kn;
+    vi[F_STIFF_ROT] = ks * ri * ri;
+    vj[F_FX] = -fsx;
+    vj[F_FY] = -fsy;
+    vj[F_FDX] = -vi[F_FDX];
+    vj[F_FDY] = -vi[F_FDY];
+    vj[F_TORQUE] = -(aj * res.fs);
+    vj[F_PE] = w;
+    vj[F_STIFF] = kn;
+    vj[F_STIFF_ROT] = ks * rj * rj;
+    sink_add(s, i, vi);
+    sink_add(s, j, vj);
     tot->spring += res.w_spring;
     tot->shear += res.w_shear;
     tot->slip += res.slip;
@@ -332,55 +346,34 @@ static int put_records(struct contacts *ct, const struct contact_record *rec, co
     return DEM2D_OK;
 }
 
-static int reserve_records(struct contact_ws *c, size_t n_pairs)
+/* Room for the records of n_pairs pairs, and with sums (T > 1 threads
+ * on n particles) for the threads' sums and lists. */
+static int reserve(struct contact_ws *c, size_t n_pairs, int sums, int T, size_t n)
 {
-    if (n_pairs > c->rec_cap) {
+    if (n_pairs > c->pair_cap) {
         free(c->rec);
-        c->rec_cap = 0;
+        free(c->touched);
+        free(c->sums);
+        c->touched = NULL;
+        c->sums = NULL;
+        c->pair_cap = 0;
         if (!(c->rec = util_calloc(n_pairs, sizeof *c->rec)))
             return DEM2D_ERUN;
-        c->rec_cap = n_pairs;
+        c->pair_cap = n_pairs;
     }
-    return DEM2D_OK;
-}
-
-static void free_buffers(struct contact_ws *c)
-{
-    int k;
-    for (k = 0; k < N_FIELDS; k++) {
-        free(c->buf[k]);
-        c->buf[k] = NULL;
-    }
-    free(c->mark);
-    free(c->touched);
-    c->mark = NULL;
-    c->touched = NULL;
-    c->cap = 0;
-}
-
-/* The other threads' buffers for n particles, of the fields this step
- * fills: pe with the energies, the stiffness sums when asked for. Zeroed
- * when allocated, and kept so. */
-static int reserve_buffers(struct contact_ws *c, int T, size_t n, const struct particles *p, unsigned what)
-{
-    size_t len;
-    int k;
-    if (n > c->cap)
-        free_buffers(c);
-    if (c->cap == 0) {
-        len = (size_t)(T - 1) * n;
-        c->mark = util_calloc(len, sizeof *c->mark);
-        c->touched = util_calloc(len, sizeof *c->touched);
-        if (!c->mark || !c->touched) {
-            free_buffers(c);
+    if (!sums)
+        return DEM2D_OK;
+    if ((!c->touched && !(c->touched = util_calloc(2 * c->pair_cap, sizeof *c->touched))) ||
+        (!c->sums && !(c->sums = util_calloc(2 * c->pair_cap * N_FIELDS, sizeof *c->sums))))
+        return DEM2D_ERUN;
+    if (n > c->n_cap) {
+        free(c->slot_of);
+        c->n_cap = 0;
+        /* zeroed, and kept so */
+        if (!(c->slot_of = util_calloc((size_t)(T - 1) * n, sizeof *c->slot_of)))
             return DEM2D_ERUN;
-        }
-        c->cap = n;
+        c->n_cap = n;
     }
-    len = (size_t)(T - 1) * c->cap;
-    for (k = 0; k < N_FIELDS; k++)
-        if (wanted(k, what, p) && !c->buf[k] && !(c->buf[k] = util_calloc(len, sizeof(double))))
-            return DEM2D_ERUN;
     return DEM2D_OK;
 }
 
@@ -395,8 +388,10 @@ void contact_loop_free(struct forces_ws *ws)
 {
     if (!ws->contact)
         return;
-    free_buffers(ws->contact);
     free(ws->contact->rec);
+    free(ws->contact->touched);
+    free(ws->contact->sums);
+    free(ws->contact->slot_of);
     free(ws->contact);
     ws->contact = NULL;
 }
@@ -487,12 +482,9 @@ static int runs(struct particles *p, const struct neighbours *nb, const struct m
         struct sink s = own_arrays(p), own = own_arrays(p);
         struct history h;
         if (me) {
-            size_t at = (size_t)(me - 1) * c->cap;
-            /* a field this step does not fill is not written: a buffer left from another step stays zero */
-            for (k = 0; k < N_FIELDS; k++)
-                s.f[k] = wanted(k, what, p) ? c->buf[k] + at : NULL;
-            s.mark = c->mark + at;
-            s.touched = c->touched + at;
+            s.slot_of = c->slot_of + (size_t)(me - 1) * c->n_cap;
+            s.touched = c->touched + 2 * off[me];
+            s.sums = c->sums + 2 * off[me] * N_FIELDS;
         }
         h.ct = ct;
         h.rec = c->rec + off[me];
@@ -501,21 +493,21 @@ static int runs(struct particles *p, const struct neighbours *nb, const struct m
         count[me] = h.n_rec;
         n_touched[me] = s.n_touched;
 #pragma omp barrier
-        /* the buffers into the particles' arrays, in thread order (each
-         * particle's sum: thread 0's part, then 1's, 2's, ...), and zeroed */
+        /* the sums into the particles' arrays, in thread order (each
+         * particle's sum: thread 0's part, then 1's, 2's, ...), those of the
+         * fields this step fills; the thread's slots zeroed again */
         for (u = 1; u < T; u++) {
-            size_t at = (size_t)(u - 1) * c->cap, q, m = n_touched[u];
-            const uint32_t *list = c->touched + at;
+            size_t q, m = n_touched[u];
+            const uint32_t *list = c->touched + 2 * off[u];
+            const double *sums = c->sums + 2 * off[u] * N_FIELDS;
+            uint32_t *slot_of = c->slot_of + (size_t)(u - 1) * c->n_cap;
 #pragma omp for schedule(static)
             for (q = 0; q < m; q++) {
                 size_t i = list[q];
                 for (k = 0; k < N_FIELDS; k++)
-                    if (wanted(k, what, p)) {
-                        double *b = c->buf[k] + at;
-                        own.f[k][i] += b[i];
-                        b[i] = 0;
-                    }
-                c->mark[at + i] = 0;
+                    if (wanted(k, what, p))
+                        own.f[k][i] += sums[q * N_FIELDS + (size_t)k];
+                slot_of[i] = 0;
             }
         }
     }
@@ -538,7 +530,7 @@ int contact_loop_compute(struct particles *p, const struct neighbours *nb, const
         int rc;
         if (!ws)
             memset(&local, 0, sizeof local);
-        rc = c && reserve_records(c, total) == DEM2D_OK
+        rc = c && reserve(c, total, 0, T, p->n) == DEM2D_OK
                  ? bands(p, nb, mt, ct, dt, what, total < CONTACT_LOOP_MIN_PAIRS ? 1 : T, c->rec, tot)
                  : DEM2D_ERUN;
         if (!ws)
@@ -549,7 +541,7 @@ int contact_loop_compute(struct particles *p, const struct neighbours *nb, const
      * system on one cell grid then gives the same bits on any thread count */
     if (nb->n_blocks > 1 && T > 1 && total >= CONTACT_LOOP_MIN_PAIRS) {
         struct contact_ws *c = workspace(ws);
-        if (!c || reserve_records(c, total) != DEM2D_OK || reserve_buffers(c, T, p->n, p, what) != DEM2D_OK)
+        if (!c || reserve(c, total, 1, T, p->n) != DEM2D_OK)
             return DEM2D_ERUN;
         return runs(p, nb, mt, ct, dt, what, T, c, tot);
     }
