@@ -105,26 +105,21 @@ static int wanted(int k, unsigned what, const struct particles *p)
            (k == F_STIFF_ROT && (what & FORCES_STIFFNESS) && p->stiff_rot);
 }
 
-/* Add one pair's share v (a value per field) to particle i. */
-static inline void sink_add(struct sink *s, size_t i, const double *v)
+/* Add one pair's share v (a value per field) to particle i's row of a
+ * thread's sums, which its first touch starts. */
+static inline void sink_row_add(struct sink *s, size_t i, const double *v)
 {
+    double *row;
+    uint32_t at = s->slot_of[i];
     int k;
-    if (s->slot_of) {
-        double *row;
-        uint32_t at = s->slot_of[i];
-        if (!at) {
-            s->touched[s->n_touched] = (uint32_t)i;
-            at = s->slot_of[i] = (uint32_t)++s->n_touched;
-            memset(s->sums + (size_t)(at - 1) * N_FIELDS, 0, N_FIELDS * sizeof *s->sums);
-        }
-        row = s->sums + (size_t)(at - 1) * N_FIELDS;
-        for (k = 0; k < N_FIELDS; k++)
-            row[k] += v[k];
-        return;
+    if (!at) {
+        s->touched[s->n_touched] = (uint32_t)i;
+        at = s->slot_of[i] = (uint32_t)++s->n_touched;
+        memset(s->sums + (size_t)(at - 1) * N_FIELDS, 0, N_FIELDS * sizeof *s->sums);
     }
+    row = s->sums + (size_t)(at - 1) * N_FIELDS;
     for (k = 0; k < N_FIELDS; k++)
-        if (k <= F_TORQUE || s->f[k])
-            s->f[k][i] += v[k];
+        row[k] += v[k];
 }
 
 /* A frictional (or spring-only) contact between disks i and j, the latter
@@ -143,7 +138,7 @@ static inline int contact_pair(const struct particles *p, const struct materials
     /* the pair's own kn, ks where [pair.A.B] gives them, else the disks' in series */
     double kn = materials_contact_kn(law, mi, ri, mj, rj);
     double ks = law->kind == PAIR_CONTACT || law->friction > 0 ? materials_contact_ks(law, mi, mj) : 0.0;
-    double c = 0, fsx, fsy, fs_old = 0, w, vi[N_FIELDS], vj[N_FIELDS];
+    double c = 0, fsx, fsy, fs_old = 0;
     size_t slot = CONTACTS_NO_SLOT;
     struct contact_result res;
     if (law->damping > 0) {
@@ -167,26 +162,54 @@ static inline int contact_pair(const struct particles *p, const struct materials
         return DEM2D_ERUN;
     fsx = res.fn * nx + res.fs * tx;
     fsy = res.fn * ny + res.fs * ty;
-    /* what i gains, j loses (a - b and a + (-b) are the same double) */
-    w = 0.5 * (res.w_spring + res.w_shear);
-    vi[F_FX] = fsx;
-    vi[F_FY] = fsy;
-    vi[F_FDX] = res.fd * nx;
-    vi[F_FDY] = res.fd * ny;
-    vi[F_TORQUE] = -(ai * res.fs);
-    vi[F_PE] = w;
-    vi[F_STIFF] = kn;
-    vi[F_STIFF_ROT] = ks * ri * ri;
-    vj[F_FX] = -fsx;
-    vj[F_FY] = -fsy;
-    vj[F_FDX] = -vi[F_FDX];
-    vj[F_FDY] = -vi[F_FDY];
-    vj[F_TORQUE] = -(aj * res.fs);
-    vj[F_PE] = w;
-    vj[F_STIFF] = kn;
-    vj[F_STIFF_ROT] = ks * rj * rj;
-    sink_add(s, i, vi);
-    sink_add(s, j, vj);
+    if (s->slot_of) {
+        /* what i gains, j loses (a - b and a + (-b) are the same double) */
+        double w = 0.5 * (res.w_spring + res.w_shear);
+        double vi[N_FIELDS], vj[N_FIELDS];
+        vi[F_FX] = fsx;
+        vi[F_FY] = fsy;
+        vi[F_FDX] = res.fd * nx;
+        vi[F_FDY] = res.fd * ny;
+        vi[F_TORQUE] = -(ai * res.fs);
+        vi[F_PE] = w;
+        vi[F_STIFF] = kn;
+        vi[F_STIFF_ROT] = ks * ri * ri;
+        vj[F_FX] = -fsx;
+        vj[F_FY] = -fsy;
+        vj[F_FDX] = -vi[F_FDX];
+        vj[F_FDY] = -vi[F_FDY];
+        vj[F_TORQUE] = -(aj * res.fs);
+        vj[F_PE] = w;
+        vj[F_STIFF] = kn;
+        vj[F_STIFF_ROT] = ks * rj * rj;
+        sink_row_add(s, i, vi);
+        sink_row_add(s, j, vj);
+    } else {
+        /* straight into the particles' arrays, as the serial loop always did */
+        double **f = s->f;
+        f[F_FX][i] += fsx;
+        f[F_FY][i] += fsy;
+        f[F_FX][j] -= fsx;
+        f[F_FY][j] -= fsy;
+        f[F_FDX][i] += res.fd * nx;
+        f[F_FDY][i] += res.fd * ny;
+        f[F_FDX][j] -= res.fd * nx;
+        f[F_FDY][j] -= res.fd * ny;
+        f[F_TORQUE][i] -= ai * res.fs;
+        f[F_TORQUE][j] -= aj * res.fs;
+        if (f[F_PE]) {
+            f[F_PE][i] += 0.5 * (res.w_spring + res.w_shear);
+            f[F_PE][j] += 0.5 * (res.w_spring + res.w_shear);
+        }
+        if (f[F_STIFF]) {
+            f[F_STIFF][i] += kn;
+            f[F_STIFF][j] += kn;
+        }
+        if (f[F_STIFF_ROT]) {
+            f[F_STIFF_ROT][i] += ks * ri * ri;
+            f[F_STIFF_ROT][j] += ks * rj * rj;
+        }
+    }
     tot->spring += res.w_spring;
     tot->shear += res.w_shear;
     tot->slip += res.slip;
