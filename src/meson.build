@@ -17,6 +17,7 @@ core_sources = files(
   'physics/materials.c',
   'physics/forces.c',
   'physics/kernels.c',
+  'physics/contact_loop.c',
   'physics/walls.c',
   'physics/integrate.c',
   'physics/thermostat.c',
