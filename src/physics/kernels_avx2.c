@@ -43,6 +43,16 @@ static inline km k_lanes(unsigned n)
     return _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x((long long)n), _mm256_setr_epi64x(0, 1, 2, 3)));
 }
 
+/* the lane sums of a and b at once: (a0 + a1) + (a2 + a3), the same for b */
+static inline void k_sum2(kd a, kd b, double *sa, double *sb)
+{
+    __m256d h = _mm256_hadd_pd(a, b); /* a0 + a1, b0 + b1, a2 + a3, b2 + b3 */
+    __m128d t = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
+    *sa = _mm_cvtsd_f64(t);
+    *sb = _mm_cvtsd_f64(_mm_unpackhi_pd(t, t));
+}
+#define k_sum2 k_sum2
+
 /* every lane, one after the other (a lane outside adds zero): no branch */
 static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned bits)
 {

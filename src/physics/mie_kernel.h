@@ -17,6 +17,8 @@
  *   k_lanes(n)              the mask of the first n lanes
  *   k_same(v, s)            are all lanes of the ki v equal to s?
  *   k_popcount(bits)        the number of lanes set
+ *   k_sum2(a, b, &sa, &sb)  optional: the lane sums of a and b at once (in a fixed
+ *                           order of its own; else each is summed lane by lane)
  *   k_sel(m, a, b)          m ? a : b lane by lane
  *   K_NEWTON, k_rsqrt0(x)   an estimate of 1 / sqrt(x) that K_NEWTON Newton steps
  *                           bring to about an ulp; or K_NEWTON 0 and k_sqrt(x),
@@ -342,8 +344,17 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
             else
                 K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, ev, jv, cv, n_in, 0, what, one_law, uniform, tot);
         }
+#ifdef k_sum2
+        {
+            double sx, sy;
+            k_sum2(acc.fxi, acc.fyi, &sx, &sy);
+            c.fx[i] += sx;
+            c.fy[i] += sy;
+        }
+#else
         c.fx[i] += K_NAME(sum)(acc.fxi);
         c.fy[i] += K_NAME(sum)(acc.fyi);
+#endif
         if (what & FORCES_ATTRACTIVE) {
             c.fxa[i] += K_NAME(sum)(acc.fxai);
             c.fya[i] += K_NAME(sum)(acc.fyai);
