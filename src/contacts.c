@@ -144,6 +144,25 @@ double contacts_get(struct contacts *c, int64_t a, int64_t b)
     return fs;
 }
 
+void contacts_prefetch_put(const struct contacts *c, int64_t a, int64_t b)
+{
+#if defined(__GNUC__)
+    const struct contact_table *t = &c->cur;
+    size_t i;
+    order(&a, &b);
+    i = (size_t)hash(a, b) & (t->cap - 1);
+    __builtin_prefetch(&t->a[i], 1);
+    __builtin_prefetch(&t->b[i], 1);
+    __builtin_prefetch(&t->fs[i], 1);
+    __builtin_prefetch(&t->ks[i], 1);
+    __builtin_prefetch(&t->seen[i], 1);
+#else
+    (void)c;
+    (void)a;
+    (void)b;
+#endif
+}
+
 int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks)
 {
     order(&a, &b);

@@ -50,6 +50,8 @@ void contacts_mark(struct contacts *c, size_t slot);
 /** Record this step's shear force of the pair and the contact's shear
  * stiffness; DEM2D_ERUN on memory failure. */
 int contacts_put(struct contacts *c, int64_t a, int64_t b, double fs, double ks);
+/** A hint that the pair is put soon: its slot's memory is fetched ahead. */
+void contacts_prefetch_put(const struct contacts *c, int64_t a, int64_t b);
 /** End a step: this step's table becomes the one to look up next step.
  * Returns the shear spring energy fs^2 / (2 ks) of the contacts that opened
  * (were not looked up in this step): it is lost with them. */

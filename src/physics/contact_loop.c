@@ -361,6 +361,8 @@ static int put_records(struct contacts *ct, const struct contact_record *rec, co
     for (r = 0; r < k; r++) {
         const struct contact_record *q = rec + off[r], *e = q + count[r];
         for (; q < e; q++) {
+            if (q + 16 < e)
+                contacts_prefetch_put(ct, q[16].a, q[16].b);
             contacts_mark(ct, q->slot);
             if (q->fs != 0 && contacts_put(ct, q->a, q->b, q->fs, q->ks) != DEM2D_OK)
                 return DEM2D_ERUN;

@@ -49,8 +49,10 @@ int main(void)
     CHECK(contacts_get(&c, 0, 1) == 0, "history dropped once the contact opened");
     /* a look-up in two halves: the read finds the force and marks nothing;
      * the mark of its slot then keeps the contact from opening */
-    for (i = 0; i < 4; i++)
+    for (i = 0; i < 4; i++) {
+        contacts_prefetch_put(&c, i + 10, i); /* a hint only */
         contacts_put(&c, i, i + 10, 1.0 + (double)i, 2.0);
+    }
     contacts_end(&c);
     contacts_begin(&c);
     {
