@@ -70,13 +70,12 @@ static inline kd k_sqrt(kd x)
 }
 #define k_sqrt k_sqrt
 
+/* both lanes, one after the other (a lane outside adds zero): no branch */
 static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned bits)
 {
-    while (bits) {
-        int k = __builtin_ctz(bits);
-        base[idx[k]] += v[k];
-        bits &= bits - 1;
-    }
+    (void)bits;
+    base[idx[0]] += v[0];
+    base[idx[1]] += v[1];
 }
 
 #include "mie_kernel.h"
