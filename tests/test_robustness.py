@@ -52,7 +52,8 @@ def test_overlap_blowup_names_the_pair_and_leaves_a_snapshot(run_dem2d, tmp_path
                   r"radius \(\[run\] max_overlap = 1.9\); the time step \(8 s\) is likely too large", res.stderr)
     assert m, res.stderr
     step, a, b, frac = int(m[1]), int(m[2]), int(m[3]), float(m[4])
-    assert 0 < step < 2000 and frac > 1.9
+    # printed to 3 digits: an overlap just past the limit shows as 1.9
+    assert 0 < step < 2000 and frac >= 1.9
     snap = io.read_snapshot(tmp_path / "out" / "snapshots" / f"snap_{step:010d}.h5")
     p = snap.particles
     ia, ib = (int(np.flatnonzero(p["id"] == k)[0]) for k in (a, b))
