@@ -73,9 +73,11 @@ struct contact_ws {
     struct contact_record *rec;  /* pair_cap, a run's records from its first pair on */
     uint32_t *touched;           /* 2 pair_cap: the particles each thread's sums are for */
     double *sums;                /* 2 pair_cap x N_FIELDS: their sums, a particle's N_FIELDS in one cache line */
-    size_t n_cap;                /* particles slot_of has room for */
-    uint32_t *slot_of;           /* (n_threads - 1) x n_cap: 1 + the particle's place in the thread's
-                                    list, 0 if not on it; all 0 between calls */
+    size_t n_cap;                /* particles slot_of has room for, on each of slot_threads threads */
+    int slot_threads;
+    uint32_t *slot_of;           /* slot_threads x n_cap, thread t's from (t - 1) n_cap on: 1 + the
+                                    particle's place in the thread's list, 0 if not on it; all 0
+                                    between calls */
 };
 
 /* Where a run of pairs adds its forces: the particles' arrays (f), or a
@@ -391,13 +393,15 @@ static int reserve(struct contact_ws *c, size_t n_pairs, int sums, int T, size_t
     if ((!c->touched && !(c->touched = util_calloc(2 * c->pair_cap, sizeof *c->touched))) ||
         (!c->sums && !(c->sums = util_calloc(2 * c->pair_cap * N_FIELDS, sizeof *c->sums))))
         return DEM2D_ERUN;
-    if (n > c->n_cap) {
+    if (n > c->n_cap || T - 1 > c->slot_threads) {
         free(c->slot_of);
         c->n_cap = 0;
+        c->slot_threads = 0;
         /* zeroed, and kept so */
         if (!(c->slot_of = util_calloc((size_t)(T - 1) * n, sizeof *c->slot_of)))
             return DEM2D_ERUN;
         c->n_cap = n;
+        c->slot_threads = T - 1;
     }
     return DEM2D_OK;
 }
@@ -476,7 +480,8 @@ static int bands(struct particles *p, const struct neighbours *nb, const struct 
 }
 
 /* Size classes on T > 1 threads: runs of rows with about the same number
- * of contact pairs, thread t's the t-th, into its buffers for t > 0. */
+ * of contact pairs, thread t's the t-th; thread 0 adds into the particles'
+ * arrays, thread t > 0 into its rows of sums. */
 static int runs(struct particles *p, const struct neighbours *nb, const struct materials *mt, struct contacts *ct,
                 double dt, unsigned what, int T, struct contact_ws *c, struct force_totals *tot)
 {

@@ -2,9 +2,9 @@
  * The loop over cell pairs that applies the pair kernels (pair.h): the Mie
  * law with its overlap spring (MODEL.md 2-3) and the linear frictional
  * contact (MODEL.md 4, its loop in contact_loop.c), chosen per material
- * pair; and the rigid,
- * non-attracting edges of the domain: F = wall_stiffness * overlap along
- * the edge normal, energy wall_stiffness * overlap^2 / 2 (spring energy).
+ * pair; and the rigid, non-attracting edges of the domain:
+ * F = wall_stiffness * overlap along the edge normal, energy
+ * wall_stiffness * overlap^2 / 2 (spring energy).
  * With the energies, the pair virial sum_pairs r_ij,a F_ij,b of the
  * pressure tensor (docs/model.md, "Pressure tensor"); the edges add
  * nothing to it, their stress is the walls'. */
