@@ -322,38 +322,6 @@ static size_t pairs_before(const struct neighbours *nb, size_t i)
     return off + (v.start[i] - v.start[nb->block_row[b]]);
 }
 
-/* Add the totals of the parts [0, k), in their order (the first overlap
- * past the blow-up limit: tot's own, else the first part's that has one). */
-static void add_totals(struct force_totals *tot, const struct force_totals *part, int k)
-{
-    int t;
-    for (t = 0; t < k; t++) {
-        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
-            tot->bad_i = part[t].bad_i;
-            tot->bad_j = part[t].bad_j;
-            tot->bad_overlap = part[t].bad_overlap;
-        }
-        tot->spring += part[t].spring;
-        tot->shear += part[t].shear;
-        tot->slip += part[t].slip;
-        tot->n_pairs += part[t].n_pairs;
-        tot->n_contacts += part[t].n_contacts;
-        tot->contact_force += part[t].contact_force;
-        tot->virial_xx += part[t].virial_xx;
-        tot->virial_yy += part[t].virial_yy;
-        tot->virial_xy += part[t].virial_xy;
-    }
-}
-
-static void clear_totals(struct force_totals *part, int k)
-{
-    int t;
-    for (t = 0; t < k; t++) {
-        memset(&part[t], 0, sizeof part[t]);
-        part[t].bad_i = part[t].bad_j = -1;
-    }
-}
-
 /* The records of the runs [0, k) into the table, run by run (in list
  * order): each run's records from rec + off[r], count[r] of them. */
 static int put_records(struct contacts *ct, const struct contact_record *rec, const size_t *off, const size_t *count,
@@ -451,7 +419,7 @@ static int bands(struct particles *p, const struct neighbours *nb, const struct 
     struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
     size_t off[NEIGHBOURS_MAX_BLOCKS], count[NEIGHBOURS_MAX_BLOCKS];
     int B = nb->n_blocks, b;
-    clear_totals(part, B);
+    forces_parts_clear(part, B);
     for (b = 0, off[0] = 0; b < B; b++) {
         struct pair_list v;
         neighbours_block(nb, &nb->contact, b, &v);
@@ -475,7 +443,7 @@ static int bands(struct particles *p, const struct neighbours *nb, const struct 
             }
         }
     }
-    add_totals(tot, part, B);
+    forces_parts_add(tot, part, B);
     return put_records(ct, rec, off, count, B);
 }
 
@@ -505,7 +473,7 @@ static int runs(struct particles *p, const struct neighbours *nb, const struct m
     rows[T] = n;
     for (t = 0; t < T; t++)
         off[t] = pairs_before(nb, rows[t]);
-    clear_totals(part, T);
+    forces_parts_clear(part, T);
 #pragma omp parallel num_threads(T)
     {
         int me = omp_get_thread_num(), k, u;
@@ -541,7 +509,7 @@ static int runs(struct particles *p, const struct neighbours *nb, const struct m
             }
         }
     }
-    add_totals(tot, part, T);
+    forces_parts_add(tot, part, T);
     return put_records(ct, c->rec, off, count, T);
 }
 

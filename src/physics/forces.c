@@ -158,35 +158,6 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
     k->mie_rows(&a, what, i0, i1, tot);
 }
 
-/* Add the pair totals of parts [0, k) to tot, in their order (the first
- * overlap past the blow-up limit: the first part's that has one). */
-static void add_parts(struct force_totals *tot, const struct force_totals *part, int k)
-{
-    int t;
-    for (t = 0; t < k; t++) {
-        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
-            tot->bad_i = part[t].bad_i;
-            tot->bad_j = part[t].bad_j;
-            tot->bad_overlap = part[t].bad_overlap;
-        }
-        tot->mie += part[t].mie;
-        tot->spring += part[t].spring;
-        tot->virial_xx += part[t].virial_xx;
-        tot->virial_yy += part[t].virial_yy;
-        tot->virial_xy += part[t].virial_xy;
-        tot->n_pairs += part[t].n_pairs;
-    }
-}
-
-static void clear_parts(struct force_totals *part, int k)
-{
-    int t;
-    for (t = 0; t < k; t++) {
-        memset(&part[t], 0, sizeof part[t]);
-        part[t].bad_i = part[t].bad_j = -1;
-    }
-}
-
 /* The Mie pairs of a list in coloured bands (struct neighbours): the even
  * bands on the T threads, whichever thread takes which, then the odd ones,
  * all straight into the particles' arrays. The same bits on any T: each
@@ -197,7 +168,7 @@ static void mie_bands(struct particles *p, const struct neighbours *nb, const st
 {
     struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
     int B = nb->n_blocks;
-    clear_parts(part, B);
+    forces_parts_clear(part, B);
 #pragma omp parallel num_threads(T) if (T > 1)
     {
         int colour, b;
@@ -211,7 +182,7 @@ static void mie_bands(struct particles *p, const struct neighbours *nb, const st
             }
         }
     }
-    add_parts(tot, part, B);
+    forces_parts_add(tot, part, B);
 }
 
 /* The Mie pairs, on threads: coloured bands (above); a list built in
@@ -266,7 +237,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         }
     }
     bounds[T] = n;
-    clear_parts(part, T);
+    forces_parts_clear(part, T);
 #pragma omp parallel num_threads(T)
     {
         int me = omp_get_thread_num();
@@ -319,7 +290,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
             }
         }
     }
-    add_parts(tot, part, T);
+    forces_parts_add(tot, part, T);
     return DEM2D_OK;
 }
 

@@ -1,11 +1,14 @@
 /** @file forces_internal.h
  * What the files of the force loop share: the note of an overlap past the
- * blow-up limit (both loops take it) and the loop over the contact pairs
+ * blow-up limit (both loops take it), the per-part totals of a loop on
+ * threads, and the loop over the contact pairs
  * (contact_loop.c), which forces_compute calls after the Mie pairs. Not
  * part of the library's interface.
  */
 #ifndef DEM2D_FORCES_INTERNAL_H
 #define DEM2D_FORCES_INTERNAL_H
+
+#include <string.h>
 
 #include "dem2d/forces.h"
 
@@ -21,6 +24,41 @@ static inline void note_overlap(struct force_totals *tot, const struct particles
         tot->bad_i = p->id[i];
         tot->bad_j = p->id[j];
         tot->bad_overlap = overlap / rmin;
+    }
+}
+
+/* Clear the totals of parts [0, k) of a loop on threads (bands or threads). */
+static inline void forces_parts_clear(struct force_totals *part, int k)
+{
+    int t;
+    for (t = 0; t < k; t++) {
+        memset(&part[t], 0, sizeof part[t]);
+        part[t].bad_i = part[t].bad_j = -1;
+    }
+}
+
+/* Add the totals of parts [0, k) to tot, in their order (the first overlap
+ * past the blow-up limit: tot's own, else the first part's that has one).
+ * A loop leaves the sums it does not make at zero, which add nothing. */
+static inline void forces_parts_add(struct force_totals *tot, const struct force_totals *part, int k)
+{
+    int t;
+    for (t = 0; t < k; t++) {
+        if (tot->bad_i < 0 && part[t].bad_i >= 0) {
+            tot->bad_i = part[t].bad_i;
+            tot->bad_j = part[t].bad_j;
+            tot->bad_overlap = part[t].bad_overlap;
+        }
+        tot->mie += part[t].mie;
+        tot->spring += part[t].spring;
+        tot->shear += part[t].shear;
+        tot->slip += part[t].slip;
+        tot->n_pairs += part[t].n_pairs;
+        tot->n_contacts += part[t].n_contacts;
+        tot->contact_force += part[t].contact_force;
+        tot->virial_xx += part[t].virial_xx;
+        tot->virial_yy += part[t].virial_yy;
+        tot->virial_xy += part[t].virial_xy;
     }
 }
 
