@@ -247,3 +247,15 @@ def test_grains_with_hydrate_30_times_smaller_repeat_and_agree_with_one_thread(r
         for key in ("total", "kinetic", "potential", "spring", "shear", "dissipated_contact", "dissipated_slip",
                     "p_xx", "p_yy", "p_xy"):
             np.testing.assert_allclose(ea[key], e1[key], rtol=0, atol=1e-12 * np.abs(e1[key]).max(), err_msg=key)
+
+
+def test_a_runtime_that_gives_fewer_threads_than_asked_skips_no_rows(run_dem2d, tmp_path, monkeypatch):
+    """threads = 3 with the OpenMP runtime limited to one thread
+    (OMP_THREAD_LIMIT, as a cluster's environment may set it): the lists
+    are built for three blocks, each of which one thread then takes in
+    turn, with the bits of three threads (Mie and contact loops alike)."""
+    three, e3 = run_text(run_dem2d, tmp_path, "three", MIX30.format(threads=3))
+    monkeypatch.setenv("OMP_THREAD_LIMIT", "1")
+    limited, el = run_text(run_dem2d, tmp_path, "limited", MIX30.format(threads=3))
+    assert_same_bits(three, limited, e3, el, keys=CONTACT_KEYS)
+    assert_same_table(contact_table(tmp_path / "three"), contact_table(tmp_path / "limited"))

@@ -476,20 +476,26 @@ static int runs(struct particles *p, const struct neighbours *nb, const struct m
     forces_parts_clear(part, T);
 #pragma omp parallel num_threads(T)
     {
-        int me = omp_get_thread_num(), k, u;
-        struct sink s = own_arrays(p), own = own_arrays(p);
-        struct history h;
-        if (me) {
-            s.slot_of = c->slot_of + (size_t)(me - 1) * c->n_cap;
-            s.touched = c->touched + 2 * off[me];
-            s.sums = c->sums + 2 * off[me] * N_FIELDS;
+        int me, k, u;
+        struct sink own = own_arrays(p);
+        /* part me on any thread: each part has its own sums (part 0: the
+         * particles' arrays), so a runtime that gives fewer threads than asked
+         * (OMP_THREAD_LIMIT, OMP_DYNAMIC) skips none and changes no bit */
+        for (me = omp_get_thread_num(); me < T; me += omp_get_num_threads()) {
+            struct sink s = own_arrays(p);
+            struct history h;
+            if (me) {
+                s.slot_of = c->slot_of + (size_t)(me - 1) * c->n_cap;
+                s.touched = c->touched + 2 * off[me];
+                s.sums = c->sums + 2 * off[me] * N_FIELDS;
+            }
+            h.ct = ct;
+            h.rec = c->rec + off[me];
+            h.n_rec = 0;
+            (void)contact_span(p, nb, mt, &h, dt, what, rows[me], rows[me + 1], &s, &part[me]);
+            count[me] = h.n_rec;
+            n_touched[me] = s.n_touched;
         }
-        h.ct = ct;
-        h.rec = c->rec + off[me];
-        h.n_rec = 0;
-        (void)contact_span(p, nb, mt, &h, dt, what, rows[me], rows[me + 1], &s, &part[me]);
-        count[me] = h.n_rec;
-        n_touched[me] = s.n_touched;
 #pragma omp barrier
         /* the sums into the particles' arrays, in thread order (each
          * particle's sum: thread 0's part, then 1's, 2's, ...), those of the

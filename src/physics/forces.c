@@ -240,31 +240,36 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     forces_parts_clear(part, T);
 #pragma omp parallel num_threads(T)
     {
-        int me = omp_get_thread_num();
-        size_t off = me ? (size_t)(me - 1) * ws->cap : 0;
-        /* a field this step does not fill may have no buffer: its pointer is then never used */
+        int me;
+        /* part me on any thread: each part has its own buffer (part 0: the
+         * particles' arrays), so a runtime that gives fewer threads than asked
+         * (OMP_THREAD_LIMIT, OMP_DYNAMIC) skips none and changes no bit */
+        for (me = omp_get_thread_num(); me < T; me += omp_get_num_threads()) {
+            size_t off = me ? (size_t)(me - 1) * ws->cap : 0;
+            /* a field this step does not fill may have no buffer: its pointer is then never used */
 #define WS(k, own) (me ? (ws->buf[k] ? ws->buf[k] + off : NULL) : (own))
-        double *fx = WS(0, p->fx), *fy = WS(1, p->fy), *fxa = WS(2, p->fxa), *fya = WS(3, p->fya);
-        double *pe = WS(4, p->pe), *stiff = WS(5, p->stiff);
+            double *fx = WS(0, p->fx), *fy = WS(1, p->fy), *fxa = WS(2, p->fxa), *fya = WS(3, p->fya);
+            double *pe = WS(4, p->pe), *stiff = WS(5, p->stiff);
 #undef WS
-        if (me) {
-            size_t len = n * sizeof(double);
-            memset(fx, 0, len);
-            memset(fy, 0, len);
-            if (what & FORCES_ATTRACTIVE) {
-                memset(fxa, 0, len);
-                memset(fya, 0, len);
+            if (me) {
+                size_t len = n * sizeof(double);
+                memset(fx, 0, len);
+                memset(fy, 0, len);
+                if (what & FORCES_ATTRACTIVE) {
+                    memset(fxa, 0, len);
+                    memset(fya, 0, len);
+                }
+                if (what & FORCES_ENERGY)
+                    memset(pe, 0, len);
+                if (what & FORCES_STIFFNESS)
+                    memset(stiff, 0, len);
             }
-            if (what & FORCES_ENERGY)
-                memset(pe, 0, len);
-            if (what & FORCES_STIFFNESS)
-                memset(stiff, 0, len);
-        }
-        {
-            struct pair_list v;
-            neighbours_block(nb, &nb->mie, nb->n_blocks > 1 ? me : 0, &v);
-            mie_dispatch(p, nb, &v, mt, k, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff,
-                         &part[me]);
+            {
+                struct pair_list v;
+                neighbours_block(nb, &nb->mie, nb->n_blocks > 1 ? me : 0, &v);
+                mie_dispatch(p, nb, &v, mt, k, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff,
+                             &part[me]);
+            }
         }
 #pragma omp barrier
         /* sum the buffers into the particles' arrays, in thread order (each

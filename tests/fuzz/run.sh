@@ -21,8 +21,20 @@ cflags="-std=c99 -D_POSIX_C_SOURCE=200809L -g -O1 -fno-omit-frame-pointer -fopen
 sanitize="-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined"
 printf '#define DEM2D_VERSION "fuzz"\n' > "$out/dem2d_version.h"
 libs="$(pkg-config --cflags --libs gsl hdf5 inih) -lm"
+# the x86-64 kernel sets with their own flags, as src/meson.build builds them
+kobjs="" kdefs=""
+if [ "$(uname -m)" = x86_64 ]; then
+    for k in "avx2:-mavx2 -mfma" "avx512:-mavx512f -mavx2 -mfma"; do
+        name=${k%%:*}
+        clang $cflags -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined ${k#*:} \
+            -c "src/physics/kernels_$name.c" -o "$out/kernels_$name.o" || exit 1
+        kobjs="$kobjs $out/kernels_$name.o"
+        kdefs="$kdefs -DDEM2D_KERNEL_$(echo "$name" | tr a-z A-Z)"
+    done
+fi
 for t in $targets; do
-    clang $cflags $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" $(find src -name "*.c" ! -name main.c | sort) $libs ||
+    clang $cflags $kdefs $sanitize -o "$out/fuzz_$t" "tests/fuzz/fuzz_$t.c" \
+        $(find src -name "*.c" ! -name main.c ! -name kernels_avx2.c ! -name kernels_avx512.c | sort) $kobjs $libs ||
         exit 1
     mkdir -p "$out/corpus_$t"
     cp "tests/fuzz/corpus_$t"/* "$out/corpus_$t"/
