@@ -792,7 +792,7 @@ static int set_images(struct neighbours *nb, const struct domain_params *dom, do
     size_t cap;
     long ix, iy;
     neighbours_images(dom, R, &im);
-    /* at least 16: a kernel may hold the table of a wide box in vector registers */
+    /* at least 16 entries, the unused ones 0 */
     cap = im.n_codes > 16 ? im.n_codes : 16;
     if (cap > nb->cap_codes) {
         double *sx = util_realloc(nb->shift_x, cap, sizeof *sx), *sy;

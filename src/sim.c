@@ -45,7 +45,8 @@ static int choose_kernels(struct sim *s, struct params *prm)
             params_error(prm, "environment", 0, NULL, NULL, "DEM2D_SIMD: %s", msg);
             return DEM2D_EINPUT;
         }
-        s->kernels_why = "forced by DEM2D_SIMD";
+        s->kernels_why = strcmp(env, "auto") == 0 ? "the best this processor runs (DEM2D_SIMD=auto)"
+                                                  : "forced by DEM2D_SIMD";
         s->nb.kernels = s->ws.kernels;
         return DEM2D_OK;
     }

@@ -5,11 +5,15 @@
  * DEM2D_SIMD (so that one machine can measure every path).
  *
  * Every path expands the same kernel (src/physics/mie_kernel.h) and the
- * same law (mie_law.h); they differ in the vector width, in how 1/r is
- * estimated before its Newton steps, and in rounding: forces agree between
- * paths to about 1e-15 relative, not bit for bit. One path gives the same
- * bits run after run, and the same force bits whether or not a step also
- * asks for energies, stiffness sums or attractive parts. */
+ * same law (mie_law.h); they differ in the vector width, in how 1/r is got
+ * (a correctly rounded square root and divide, or an estimate and Newton
+ * steps) and in rounding: a pair's force agrees between paths to about
+ * 1e-15 relative, a particle's sum of many to about 1e-15 of the largest
+ * force (the tests hold them to 1e-12), not bit for bit. One path gives the
+ * same bits run after run, and the same force bits whether or not a step
+ * also asks for energies, stiffness sums or attractive parts. Only an
+ * x86-64 build (with a compiler that takes -mavx2 and -mavx512f) has the
+ * avx2 and avx512 paths; every build has the portable one. */
 #ifndef DEM2D_KERNELS_H
 #define DEM2D_KERNELS_H
 

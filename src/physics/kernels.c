@@ -71,7 +71,12 @@ const struct kernel_set *kernels_choose(const char *name, char *msg, size_t size
         return NULL;
     }
     if (!kernels_compiled((enum kernel_isa)isa)) {
-        snprintf(msg, size, "this build of dem2d has no %s kernels (it has %s)", name, kernels_best()->name);
+        char have[64] = "";
+        int k;
+        for (k = 0; k < KERNEL_N_ISA; k++)
+            if (kernels_compiled((enum kernel_isa)k))
+                snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", *have ? ", " : "", isa_names[k]);
+        snprintf(msg, size, "this build of dem2d has no %s kernels (it has %s)", name, have);
         return NULL;
     }
     if (!kernels_supported((enum kernel_isa)isa)) {

@@ -210,7 +210,8 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
         if (c->mt->max_overlap > 0) {
             kd d = sigma - r2 * rinv, rmin = k_sel(k_lt(ri, rj), ri, rj);
             unsigned bad = k_bits(k_and(over, k_lt(c->lim_v * rmin, d)));
-            if (bad)
+            /* each bad lane until one is recorded (a pair of no free disk is not) */
+            for (; bad && tot->bad_i < 0; bad &= bad - 1)
                 K_NAME(bad_pair)(tot, p, nb, i, ev[__builtin_ctz(bad)]);
         }
     }
@@ -378,6 +379,9 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
  * are the scalar expressions, unfused, so every set builds the same lists.
  * out has room for e - b + KW entries: each lane is written, and the count
  * moves on only past those within reach. */
+#if KW > KERNELS_FILTER_SLACK
+#error "the filter writes KW lanes past its last candidate: KERNELS_FILTER_SLACK must be at least KW"
+#endif
 static size_t K_NAME(filter)(uint32_t *restrict out, const double *x, const double *y, const double *rad, double xi,
                              double yi, double ri, double cf, double skin, size_t b, size_t e, uint32_t entry_b)
 {
