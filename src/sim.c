@@ -35,27 +35,28 @@ static unsigned needed_fields(const struct sim *s)
  * processor cannot run is an error of the input, never a quiet fallback. */
 static int choose_kernels(struct sim *s, struct params *prm)
 {
-    static const char *const names[] = {"auto", "portable", "avx2", "avx512"};
     const struct run_params *run = params_run(prm);
     const char *env = getenv("DEM2D_SIMD");
+    const struct kernel_set *k;
     char msg[256];
     if (env && *env) {
         char shown[64]; /* a name with odd bytes is unknown all the same */
-        if (!(s->ws.kernels = kernels_choose(params_quote(shown, sizeof shown, env), msg, sizeof msg))) {
+        if (!(k = kernels_choose(params_quote(shown, sizeof shown, env), msg, sizeof msg))) {
             params_error(prm, "environment", 0, NULL, NULL, "DEM2D_SIMD: %s", msg);
             return DEM2D_EINPUT;
         }
         s->kernels_why = strcmp(env, "auto") == 0 ? "the best this processor runs (DEM2D_SIMD=auto)"
                                                   : "forced by DEM2D_SIMD";
-        s->nb.kernels = s->ws.kernels;
-        return DEM2D_OK;
+    } else {
+        /* [run] simd's choices: auto, then the sets in the order of enum kernel_isa */
+        const char *name = run->simd == RUN_SIMD_AUTO ? "auto" : kernels_isa_name((enum kernel_isa)(run->simd - 1));
+        if (!(k = kernels_choose(name, msg, sizeof msg))) {
+            params_key_error(prm, params_nth(prm, SECTION_RUN, 0), "simd", "%s", msg);
+            return DEM2D_EINPUT;
+        }
+        s->kernels_why = run->simd == RUN_SIMD_AUTO ? "the best this processor runs" : "forced by [run] simd";
     }
-    if (!(s->ws.kernels = kernels_choose(names[run->simd], msg, sizeof msg))) {
-        params_key_error(prm, params_nth(prm, SECTION_RUN, 0), "simd", "%s", msg);
-        return DEM2D_EINPUT;
-    }
-    s->kernels_why = run->simd == RUN_SIMD_AUTO ? "the best this processor runs" : "forced by [run] simd";
-    s->nb.kernels = s->ws.kernels;
+    s->ws.kernels = s->nb.kernels = k;
     return DEM2D_OK;
 }
 

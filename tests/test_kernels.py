@@ -10,7 +10,6 @@ error naming where it was asked for. The forces against a brute force on
 every set: test_forces_bruteforce.py; against the scalar law to 1e-12 and
 their bits under every request: tests/c/test_cells.c.
 """
-import h5py
 import numpy as np
 import pytest
 
@@ -76,11 +75,9 @@ def run(run_dem2d, tmp_path, name, threads=1):
 
 def particles(run_dir, k):
     """Snapshot k's particle arrays (in id order) and its kernels attribute."""
-    with h5py.File(io.list_snapshots(run_dir)[k], "r") as h:
-        order = np.argsort(h["particles/id"][()])
-        kernels = h.attrs["kernels"]
-        return ({key: h["particles"][key][()][order] for key in h["particles"]},
-                kernels.decode() if isinstance(kernels, bytes) else str(kernels))
+    snap = io.read_snapshot(io.list_snapshots(run_dir)[k])
+    order = np.argsort(snap.particles["id"])
+    return {key: v[order] for key, v in snap.particles.items()}, snap.kernels
 
 
 def assert_same_bits(a, b):

@@ -125,6 +125,13 @@ class Snapshot:
     groups: list = dataclasses.field(default_factory=list)
 
     @property
+    def kernels(self):
+        """The pair kernels' instruction set that computed it (portable,
+        avx2, avx512), None when the file does not record one."""
+        k = self.attrs.get("kernels")
+        return None if k is None else _as_str(k)
+
+    @property
     def n(self):
         """Number of particles."""
         return len(self.particles["id"])

@@ -75,15 +75,7 @@ def _kernels(run_dir):
     """The pair kernels' instruction set the last snapshot records (its
     ``kernels`` attribute: portable, avx2 or avx512), None without one."""
     snaps = io.list_snapshots(run_dir)
-    if not snaps:
-        return None
-    import h5py
-
-    with h5py.File(snaps[-1], "r") as h:
-        k = h.attrs.get("kernels")
-    if k is None:
-        return None
-    return k.decode() if isinstance(k, bytes) else str(k)
+    return io.read_snapshot(snaps[-1]).kernels if snaps else None
 
 
 def format_summary(s):

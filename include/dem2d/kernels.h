@@ -60,6 +60,8 @@ struct kernel_set {
     filter_fn filter;
 };
 
+/** The name of an instruction set, as DEM2D_SIMD and [run] simd spell it. */
+const char *kernels_isa_name(enum kernel_isa isa);
 /** The set of an instruction set, NULL when this build does not contain it
  * (not an x86-64 build, or a compiler without the flags). */
 const struct kernel_set *kernels_compiled(enum kernel_isa isa);

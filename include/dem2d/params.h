@@ -62,7 +62,7 @@ struct run_params {
     int simd;            /**< enum run_simd: the pair kernels' instruction set */
 };
 
-/** [run] simd: auto, or one instruction set (kernels.h), the order of its choices. */
+/** [run] simd: auto, or one instruction set in the order of enum kernel_isa (kernels.h). */
 enum run_simd { RUN_SIMD_AUTO, RUN_SIMD_PORTABLE, RUN_SIMD_AVX2, RUN_SIMD_AVX512 };
 
 struct domain_params {

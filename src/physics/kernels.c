@@ -15,6 +15,11 @@ extern const struct kernel_set kernels_avx512;
 
 static const char *const isa_names[KERNEL_N_ISA] = {"portable", "avx2", "avx512"};
 
+const char *kernels_isa_name(enum kernel_isa isa)
+{
+    return isa >= 0 && isa < KERNEL_N_ISA ? isa_names[isa] : "unknown";
+}
+
 const struct kernel_set *kernels_compiled(enum kernel_isa isa)
 {
     switch (isa) {
