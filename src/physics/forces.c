@@ -1,8 +1,8 @@
 /** @file forces.c
- * The loop over cell pairs that applies the pair kernels (pair.h): the Mie
- * law with its overlap spring (MODEL.md 2-3) and the linear frictional
- * contact (MODEL.md 4, its loop in contact_loop.c), chosen per material
- * pair; and the rigid, non-attracting edges of the domain:
+ * The loop over the lists' pairs: the Mie law with its overlap spring
+ * (MODEL.md 2-3) by the run's kernel set (kernels.h) and the linear
+ * frictional contact (MODEL.md 4, its loop in contact_loop.c), chosen per
+ * material pair; and the rigid, non-attracting edges of the domain:
  * F = wall_stiffness * overlap along the edge normal, energy
  * wall_stiffness * overlap^2 / 2 (spring energy).
  * With the energies, the pair virial sum_pairs r_ij,a F_ij,b of the
@@ -19,7 +19,6 @@
 #include <omp.h>
 
 #include "dem2d/kernels.h"
-#include "dem2d/pair.h"
 #include "forces_internal.h"
 
 int forces_ws_init(struct forces_ws *ws, int threads)
