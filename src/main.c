@@ -366,7 +366,7 @@ int main(int argc, char **argv)
     run.dir = params_output(&prm)->dir;
     run.config_text = ini.s;
     run.seed = params_run(&prm)->seed;
-    run.kernels = sim.ws.kernels->name;
+    run.kernels = sim.nb.kernels->name;
     run.mt = &sim.mt;
     run.group_names = groups;
     run.n_groups = sim.probes.n;

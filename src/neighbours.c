@@ -23,6 +23,7 @@ static void list_free(struct pair_list *l)
 {
     free(l->start);
     free(l->j);
+    free(l->mask);
     memset(l, 0, sizeof *l);
 }
 
@@ -182,12 +183,17 @@ static int reserve(struct pair_list *l, size_t n_rows, size_t n_pairs)
     if (n_pairs > l->cap_pairs) {
         size_t cap = l->cap_pairs ? l->cap_pairs : 1024;
         uint32_t *j;
+        uint8_t *m;
         while (cap < n_pairs)
             cap *= 2;
         j = util_realloc(l->j, cap, sizeof *j);
         if (!j)
             return DEM2D_ERUN;
         l->j = j;
+        m = util_realloc(l->mask, cap, sizeof *m);
+        if (!m)
+            return DEM2D_ERUN;
+        l->mask = m;
         l->cap_pairs = cap;
     }
     return DEM2D_OK;
@@ -435,6 +441,74 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
                             struct pair_list *con);
 static int ensure_parts(struct neighbours *nb, int B);
 
+/* The rows [0, n_rows) of the Mie list l, their pairs in build order, made
+ * windows of w consecutive j through one image code (struct pair_list), in
+ * place: each window starts at the first pair not yet covered and takes
+ * the pairs that follow it in the row and fall in it. reach: the particles
+ * the rows may update, one or two ranges [reach[0], reach[1]) and
+ * [reach[2], reach[3]); a window that would reach past the end of the
+ * range of its first j moves back to end there (where the range holds w). */
+static void make_windows(struct pair_list *l, size_t n_rows, unsigned w, int ib, const size_t reach[4])
+{
+    const uint32_t imask = (1u << ib) - 1u;
+    size_t r, q = l->start[0], out = q;
+    for (r = 0; r < n_rows; r++) {
+        size_t qe = l->start[r + 1];
+        l->start[r] = out;
+        while (q < qe) {
+            uint32_t cw = l->j[q] & ~imask;
+            size_t j0 = l->j[q] & imask, lo = 0, hi = 0, at = j0;
+            unsigned m = 1;
+            int k = j0 >= reach[0] && j0 < reach[1] ? 0 : j0 >= reach[2] && j0 < reach[3] ? 2 : -1;
+            if (k >= 0) {
+                lo = reach[k];
+                hi = reach[k + 1];
+            }
+            for (q++; q < qe && (l->j[q] & ~imask) == cw && (l->j[q] & imask) >= j0 && (l->j[q] & imask) - j0 < w &&
+                      (k < 0 || (l->j[q] & imask) < hi);
+                 q++)
+                m |= 1u << ((l->j[q] & imask) - j0);
+            if (k >= 0 && j0 + w > hi && hi - lo >= w)
+                at = hi - w;
+            l->j[out] = (uint32_t)at | cw;
+            l->mask[out] = (uint8_t)(m << (j0 - at));
+            out++;
+        }
+    }
+    l->start[n_rows] = out;
+    l->n_pairs = out;
+}
+
+/* The particles that the rows of cells [c0, c1) (whole cell rows) of a
+ * coloured band may update: those of its cells and of the sub rows above
+ * it (across the periodic edge: the first rows), as make_windows's ranges. */
+static void band_reach(const struct cells *c, size_t c0, size_t c1, size_t reach[4])
+{
+    size_t top = c1 + (size_t)c->sub * (size_t)c->nx, nc = c->n_cells;
+    reach[0] = c->start[c0];
+    reach[1] = c->start[top < nc ? top : nc];
+    reach[2] = 0;
+    reach[3] = top > nc ? c->start[top - nc < nc ? top - nc : nc] : 0;
+    if (reach[3] >= reach[0]) { /* the two meet: one range */
+        reach[0] = 0;
+        reach[3] = 0;
+    }
+}
+
+/* Does every band's reach hold a whole window of w where it holds any
+ * particle (make_windows: else a window could not be placed within it)? */
+static int bands_hold_windows(const struct cells *c, const size_t *bounds, int B, unsigned w)
+{
+    int b;
+    for (b = 0; b < B; b++) {
+        size_t r[4];
+        band_reach(c, bounds[b], bounds[b + 1], r);
+        if ((r[1] > r[0] && r[1] - r[0] < w) || (r[3] > r[2] && r[3] - r[2] < w))
+            return 0;
+    }
+    return 1;
+}
+
 /* The lists in B blocks, built on T threads (any thread may take any
  * block): block b holds the rows rows0[b] .. rows0[b + 1] in its part of
  * the pairs, and their starts straight in the shared start arrays (from
@@ -467,6 +541,13 @@ static int build_blocks(struct neighbours *nb, const struct particles *p, const 
         pm->cap_rows = pc->cap_rows = rows + 1;
         failed |= (multi ? build_rows_multi(nb, p, mt, dom, bounds[b], bounds[b + 1], pm, pc)
                          : build_rows(nb, p, c, mt, dom, bounds[b], bounds[b + 1], pm, pc)) != DEM2D_OK;
+        if (!failed) {
+            /* a thread's own buffers (size classes), or its band's reach */
+            size_t reach[4] = {0, p->n, 0, 0};
+            if (!multi)
+                band_reach(c, bounds[b], bounds[b + 1], reach);
+            make_windows(pm, rows, nb->kernels->width, nb->index_bits, reach);
+        }
         pm->start = pc->start = NULL;
         pm->cap_rows = pc->cap_rows = 0;
     }
@@ -823,7 +904,7 @@ static int set_images(struct neighbours *nb, const struct domain_params *dom, do
 int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c, const struct materials *mt,
                      const struct domain_params *dom)
 {
-    size_t i, n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
+    size_t i, n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1], all[4] = {0, p->n, 0, 0};
     double range, contact;
     int t, multi;
     int T = nb->n_threads > NEIGHBOURS_MAX_BLOCKS ? NEIGHBOURS_MAX_BLOCKS : nb->n_threads < 1 ? 1 : nb->n_threads;
@@ -884,6 +965,7 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         if (T == 1) {
             if (build_rows_multi(nb, p, mt, dom, 0, n, &nb->mie, &nb->contact) != DEM2D_OK)
                 return DEM2D_ERUN;
+            make_windows(&nb->mie, n, nb->kernels->width, nb->index_bits, all);
             return finish(nb, p);
         }
         for (t = 0; t <= T; t++)
@@ -894,14 +976,17 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
     }
     {
         int B = colour_bands(c, n);
+        /* bands of ny / B rows, the first ny % B a row higher */
+        for (t = 0, bounds[0] = 0; B > 1 && t < B; t++)
+            bounds[t + 1] = bounds[t] + (size_t)c->nx * (size_t)(c->ny / B + (t < c->ny % B));
+        if (B > 1 && !bands_hold_windows(c, bounds, B, nb->kernels->width))
+            B = 1; /* a band too sparse for a window (a gas): one piece, on buffers */
         if (B == 1) {
             if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
                 return DEM2D_ERUN;
+            make_windows(&nb->mie, n, nb->kernels->width, nb->index_bits, all);
             return finish(nb, p);
         }
-        /* bands of ny / B rows, the first ny % B a row higher */
-        for (t = 0, bounds[0] = 0; t < B; t++)
-            bounds[t + 1] = bounds[t] + (size_t)c->nx * (size_t)(c->ny / B + (t < c->ny % B));
         if (build_blocks(nb, p, c, mt, dom, bounds, B, T, 0) != DEM2D_OK)
             return DEM2D_ERUN;
         nb->coloured = 1;

@@ -56,7 +56,7 @@ static int choose_kernels(struct sim *s, struct params *prm)
         }
         s->kernels_why = run->simd == RUN_SIMD_AUTO ? "the best this processor runs" : "forced by [run] simd";
     }
-    s->ws.kernels = s->nb.kernels = k;
+    s->nb.kernels = k;
     return DEM2D_OK;
 }
 
@@ -352,7 +352,7 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
         return DEM2D_ERUN;
     e_logged = s->now.total;
     if (!ro->quiet)
-        fprintf(stderr, "dem2d: kernels %s (%s): %s\n", s->ws.kernels->name, s->ws.kernels->detail, s->kernels_why);
+        fprintf(stderr, "dem2d: kernels %s (%s): %s\n", s->nb.kernels->name, s->nb.kernels->detail, s->kernels_why);
     if (!ro->quiet)
         fprintf(stderr, "dem2d: %zu particles, %s step %lld to %lld, dt %g s, output in %s\n", s->p.n,
                 s->resumed ? "resuming at" : "from", s->step, last, s->dt, out->dir);

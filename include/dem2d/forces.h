@@ -62,8 +62,6 @@ struct contact_ws;
  * same bits run after run. */
 struct forces_ws {
     int n_threads;
-    const struct kernel_set *kernels;  /**< the Mie kernel's instruction set (kernels.h): the best
-                                            this processor runs, unless the run forces another */
     size_t cap;        /**< particles per buffer */
     double *buf[6];    /**< per field (fx, fy, fxa, fya, pe, stiff): (n_threads - 1) x cap, each
                             allocated when a step first needs that field */

@@ -28,7 +28,8 @@ struct force_totals;
 /** The instruction sets, lowest first. */
 enum kernel_isa { KERNEL_PORTABLE, KERNEL_AVX2, KERNEL_AVX512, KERNEL_N_ISA };
 
-/** One call of the Mie kernel: rows [i0, i1) of list l, forces on j into
+/** One call of the Mie kernel: rows [i0, i1) of list l (windows of the
+ * set's width: the list must have been built with this set), forces on j into
  * fx, fy (and fxa, fya, pe, stiff as requested), which may be a thread's
  * buffers. uniform: the common radius of all disks, 0 when they differ. */
 struct mie_args {
@@ -46,16 +47,20 @@ typedef void (*mie_rows_fn)(const struct mie_args *a, unsigned what, size_t i0, 
 /** The list build's candidates j of [b, e) (consecutive particles of a
  * cell) within cf (ri + r_j) + skin of (xi, yi): their entries
  * entry_b + (j - b) appended to out, which has room for e - b + KERNELS_FILTER_SLACK;
- * returns how many. The same lists on every set. */
+ * returns how many. The same entries on every set (the Mie list's
+ * windows, made of them, depend on the set's width). */
 typedef size_t (*filter_fn)(uint32_t *out, const double *x, const double *y, const double *rad, double xi,
                             double yi, double ri, double cf, double skin, size_t b, size_t e, uint32_t entry_b);
 /** Room a filter may write past its last candidate. */
 #define KERNELS_FILTER_SLACK 8
+/** The widest set's width: a window's mask fits a byte. */
+#define KERNELS_MAX_WIDTH 8
 
 struct kernel_set {
     const char *name;          /**< "portable", "avx2", "avx512": the values of DEM2D_SIMD */
     const char *detail;        /**< what it is built for, for the run's first lines */
     enum kernel_isa isa;
+    unsigned width;            /**< doubles a vector: the Mie list's windows are this many j (neighbours.h) */
     mie_rows_fn mie_rows;
     filter_fn filter;
 };

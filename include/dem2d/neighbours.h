@@ -33,11 +33,24 @@
 /** One half list in compressed rows: the neighbours of particle i are
  * the entries [start[i], start[i+1]), each the index of j in the low
  * index_bits bits (struct neighbours, 28 as a rule) and its image shift
- * code in the high ones: 4 bytes a pair. */
+ * code in the high ones: 4 bytes a pair.
+ *
+ * The Mie list holds windows instead: entry q stands for the pairs of i
+ * with j0 + k through its image code for every bit k of mask[q], j0 its
+ * index, k below the kernel set's width W (kernels.h), so that the
+ * kernel loads and updates W consecutive particles as they lie in memory
+ * rather than gathering them (5 bytes a window, about 3 pairs). The
+ * builder takes a row's pairs in their order, each window starting at the
+ * first j not yet covered, and moves a window back where it would reach
+ * past the particles its rows may update: every particle of a window is
+ * within the part of memory that the row's thread writes to (struct
+ * neighbours: coloured bands), and only a window of the last W - 1
+ * particles in a list of fewer than W reaches past the end. */
 struct pair_list {
     size_t *start;     /**< n + 1 (n + blocks: see struct neighbours) */
     uint32_t *j;
-    size_t n_pairs, cap_pairs, cap_rows;
+    uint8_t *mask;     /**< the Mie list's windows' (the contact list's are unused) */
+    size_t n_pairs, cap_pairs, cap_rows;  /**< n_pairs: entries (the Mie list's windows) */
 };
 
 /** The index bits of an entry while at most 16 image codes are needed (9
@@ -109,8 +122,9 @@ struct neighbours {
     size_t n_codes;
     long images_x, images_y;     /**< the largest |image index| along x and y (neighbours_images) */
     int wide;                    /**< the periodic sides are at least twice the reach (neighbours_images) */
-    const struct kernel_set *kernels;  /**< whose filter builds the lists (kernels.h): the best the
-                                            processor runs unless the run forces another */
+    const struct kernel_set *kernels;  /**< whose filter builds the lists and whose width their windows
+                                            have (kernels.h), the only set that may compute their forces:
+                                            the best the processor runs unless the run forces another */
     int index_bits;              /**< an entry's low index_bits bits hold j, the rest its image code */
     int repeats_j;               /**< some row holds a j more than once (a pair that interacts through
                                       several periodic images): a kernel may not then update the j of
@@ -173,6 +187,7 @@ static inline void neighbours_block(const struct neighbours *nb, const struct pa
 {
     v->start = l->start + b;
     v->j = nb->n_blocks > 1 ? nb->parts[2 * b + (l == &nb->contact)].j : l->j;
+    v->mask = nb->n_blocks > 1 ? nb->parts[2 * b + (l == &nb->contact)].mask : l->mask;
     v->n_pairs = nb->n_blocks > 1 ? nb->parts[2 * b + (l == &nb->contact)].n_pairs : l->n_pairs;
     v->cap_pairs = v->cap_rows = 0;
 }

@@ -25,7 +25,6 @@ int forces_ws_init(struct forces_ws *ws, int threads)
 {
     memset(ws, 0, sizeof *ws);
     ws->n_threads = threads > 0 ? threads : omp_get_max_threads();
-    ws->kernels = kernels_best();
     if (ws->n_threads < 1)
         ws->n_threads = 1;
     return DEM2D_OK;
@@ -136,7 +135,7 @@ static double uniform_radius(const struct particles *p, int threads)
 }
 
 /* Rows [i0, i1) of list l (the Mie list or one of its blocks), by the
- * kernel set of the run (kernels.h). */
+ * kernel set the list was built for (kernels.h). */
 static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
                          const struct materials *mt, const struct kernel_set *k, unsigned what, double uniform,
                          size_t i0, size_t i1, double *fx, double *fy, double *fxa, double *fya, double *pe,
@@ -195,7 +194,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     int T = ws ? ws->n_threads : 1, t;
     size_t n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
     struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
-    const struct kernel_set *k = ws && ws->kernels ? ws->kernels : kernels_best();
+    const struct kernel_set *k = nb->kernels; /* the set whose windows the list holds */
     double uniform = uniform_radius(p, T); /* a monodisperse system: the kernel reads no radii */
     if (nb->coloured) {
         mie_bands(p, nb, mt, k, what, uniform, T, tot);

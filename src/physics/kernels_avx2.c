@@ -33,14 +33,16 @@ typedef uint32_t ki __attribute__((vector_size(KW * sizeof(uint32_t))));
 #define k_sel(m, a, b) _mm256_blendv_pd((b), (a), (m))
 #define k_bits(m) ((unsigned)_mm256_movemask_pd(m))
 
-static inline int k_same(ki v, uint32_t s)
-{
-    return _mm_movemask_epi8(_mm_cmpeq_epi32((__m128i)v, _mm_set1_epi32((int)s))) == 0xffff;
-}
-
 static inline km k_lanes(unsigned n)
 {
     return _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x((long long)n), _mm256_setr_epi64x(0, 1, 2, 3)));
+}
+
+/* the lanes of the bits of m */
+static inline km k_mask(unsigned m)
+{
+    const __m256i bit = _mm256_setr_epi64x(1, 2, 4, 8);
+    return _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x((long long)m), bit), bit));
 }
 
 /* the lane sums of a and b at once: (a0 + a1) + (a2 + a3), the same for b */
@@ -65,5 +67,5 @@ static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned b
 
 #include "mie_kernel.h"
 
-const struct kernel_set kernels_avx2 = {"avx2", "AVX2 + FMA, 4 doubles", KERNEL_AVX2, kernels_avx2_mie_rows,
+const struct kernel_set kernels_avx2 = {"avx2", "AVX2 + FMA, 4 doubles", KERNEL_AVX2, KW, kernels_avx2_mie_rows,
                                         kernels_avx2_filter};

@@ -29,12 +29,8 @@ typedef uint32_t ki __attribute__((vector_size(KW * sizeof(uint32_t))));
 #define k_sel(m, a, b) _mm512_mask_blend_pd((m), (b), (a))
 #define k_bits(m) ((unsigned)(m))
 #define k_lanes(n) ((km)((n) >= 8 ? 0xffu : (1u << (n)) - 1u))
+#define k_mask(m) ((km)(m))
 #define k_rsqrt0(x) _mm512_rsqrt14_pd(x)
-
-static inline int k_same(ki v, uint32_t s)
-{
-    return _mm256_movemask_epi8(_mm256_cmpeq_epi32((__m256i)v, _mm256_set1_epi32((int)s))) == -1;
-}
 
 static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned bits)
 {
@@ -55,5 +51,5 @@ static inline void k_scatter_add_hw(double *restrict base, ki idx, kd v, unsigne
 
 #include "mie_kernel.h"
 
-const struct kernel_set kernels_avx512 = {"avx512", "AVX-512F, 8 doubles", KERNEL_AVX512, kernels_avx512_mie_rows,
+const struct kernel_set kernels_avx512 = {"avx512", "AVX-512F, 8 doubles", KERNEL_AVX512, KW, kernels_avx512_mie_rows,
                                           kernels_avx512_filter};

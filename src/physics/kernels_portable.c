@@ -49,11 +49,6 @@ static inline unsigned k_bits(km m)
     return (unsigned)(m[0] & 1) | (unsigned)(m[1] & 2);
 }
 
-static inline int k_same(ki v, uint32_t s)
-{
-    return v[0] == s && v[1] == s;
-}
-
 /* the lanes set in bits (no POPCNT instruction on a plain x86-64) */
 #define k_popcount(bits) ((int)((bits) & 1u) + (int)((bits) >> 1))
 
@@ -61,6 +56,13 @@ static inline km k_lanes(unsigned n)
 {
     const kd iota = {0, 1};
     return (km)(iota < (double)n);
+}
+
+/* the lanes of the bits of m */
+static inline km k_mask(unsigned m)
+{
+    km v = {-(long long)(m & 1u), -(long long)((m >> 1) & 1u)};
+    return v;
 }
 
 static inline kd k_sqrt(kd x)
@@ -80,6 +82,6 @@ static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned b
 
 #include "mie_kernel.h"
 
-const struct kernel_set kernels_portable = {"portable", "no intrinsics: 2-double GCC vectors", KERNEL_PORTABLE,
+const struct kernel_set kernels_portable = {"portable", "no intrinsics: 2-double GCC vectors", KERNEL_PORTABLE, KW,
                                             kernels_portable_mie_rows,
                                             kernels_portable_filter};

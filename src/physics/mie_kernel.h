@@ -15,7 +15,7 @@
  *                           same expression gives the same bits on a path)
  *   k_lt(a, b), k_and(m, n), k_andnot(m, n) (m and not n), k_bits(m)
  *   k_lanes(n)              the mask of the first n lanes
- *   k_same(v, s)            are all lanes of the ki v equal to s?
+ *   k_mask(m)               the mask of the lanes k of the bits k of m
  *   k_popcount(bits)        the number of lanes set
  *   k_sum2(a, b, &sa, &sb)  optional: the lane sums of a and b at once (in a fixed
  *                           order of its own; else each is summed lane by lane)
@@ -29,8 +29,8 @@
  *   K_HW_SCATTER            1 with a vector scatter (k_scatter_add_hw), valid
  *                           only for distinct indices
  *
- * One row i at a time, its neighbours KW at a time; a short last chunk is
- * padded with i itself (a valid address, masked out). The force of a pair
+ * One row i at a time, one window of its list at a time (neighbours.h: KW
+ * consecutive j through one image, a bit for each pair). The force of a pair
  * is the same expression whatever the step asks for besides (energies,
  * stiffness sums, attractive parts) and whatever the specialisation (one
  * law or a table, one radius or many): those only add work after it, so
@@ -130,19 +130,21 @@ static inline void K_NAME(add_run)(double *restrict base, size_t j0, kd v)
     memcpy(base + j0, &old, sizeof old);
 }
 
-/* One chunk of KW entries ev (n_in of them real) of row i. A run
- * (run = 1) is KW consecutive j through one image: its positions and
- * radii are loaded and its forces added as they lie in memory, not
- * gathered and scattered. The force is the same expression either way. */
+/* One window of row i: the j0 + k of the bits k of m, through image code
+ * (list entry e = j0 | code << index_bits). A window within the particles
+ * (run = 1, every window but one reaching past the last particle) is
+ * loaded and updated as it lies in memory, all KW lanes (those outside m
+ * add zero: the list builder places every window where the row's thread
+ * may write, neighbours.c); the other lanes by lane, those past the end
+ * replaced by i itself. The force is the same expression either way. */
 static inline __attribute__((always_inline)) void
 K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, kd xi, kd yi, kd ri, int lrow,
-              ki ev, ki jv, ki cv, unsigned n_in, const int run, const unsigned what, const int one_law,
-              const int uniform, struct force_totals *tot)
+              uint32_t e, size_t j0, size_t code, unsigned m, ki jv, const int run, const unsigned what,
+              const int one_law, const int uniform, struct force_totals *tot)
 {
     const struct particles *p = c->p;
     const struct neighbours *nb = c->nb;
     const kd zero = k_set1(0.0), one = k_set1(1.0);
-    const size_t j0 = jv[0];
     struct K_NAME(law) L;
     kd xj, yj, sx, sy, dx, dy, r2, sigma, rj, cut, rinv, s, u, s2, s6, s7, f, krep = zero, fdx, fdy;
     km in, over;
@@ -150,21 +152,24 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
     if (run) {
         memcpy(&xj, p->x + j0, sizeof xj);
         memcpy(&yj, p->y + j0, sizeof yj);
-        sx = k_set1(nb->shift_x[cv[0]]);
-        sy = k_set1(nb->shift_y[cv[0]]);
     } else {
         xj = k_gather(p->x, jv);
         yj = k_gather(p->y, jv);
-        sx = k_gather(nb->shift_x, cv);
-        sy = k_gather(nb->shift_y, cv);
     }
+    sx = k_set1(nb->shift_x[code]);
+    sy = k_set1(nb->shift_y[code]);
     dx = (xi - xj) - sx;
     dy = (yi - yj) - sy;
     r2 = k_fma(dx, dx, dy * dy);
     if (one_law)
         L = c->law1;
     else {
-        ki lv = (k_gatheri(p->material, jv) + (unsigned)lrow) * (unsigned)c->stride;
+        ki mj, lv;
+        if (run)
+            memcpy(&mj, p->material + j0, sizeof mj);
+        else
+            mj = k_gatheri(p->material, jv);
+        lv = (mj + (unsigned)lrow) * (unsigned)c->stride;
         L.g = k_gather(c->t_g, lv);
         L.kfg = k_gather(c->t_kf, lv) * L.g;
         L.c42g = k_set1(42.0) * L.g;
@@ -185,9 +190,7 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
         sigma = ri + rj;
         cut = L.cut2 * (sigma * sigma);
     }
-    in = k_lt(r2, cut);
-    if (!run)
-        in = k_and(in, k_lanes(n_in));
+    in = k_and(k_lt(r2, cut), k_mask(m));
     b_in = k_bits(in);
     if (!b_in)
         return;
@@ -212,7 +215,7 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
             unsigned bad = k_bits(k_and(over, k_lt(c->lim_v * rmin, d)));
             /* each bad lane until one is recorded (a pair of no free disk is not) */
             for (; bad && tot->bad_i < 0; bad &= bad - 1)
-                K_NAME(bad_pair)(tot, p, nb, i, ev[__builtin_ctz(bad)]);
+                K_NAME(bad_pair)(tot, p, nb, i, e + (uint32_t)__builtin_ctz(bad));
         }
     }
     f = k_sel(in, f, zero);
@@ -277,6 +280,7 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
     const struct materials *mt = a->mt;
     const int ib = nb->index_bits;
     const uint32_t imask = (1u << ib) - 1u;
+    const size_t n = p->n;
     const kd zero = k_set1(0.0);
     const char *tab = (const char *)mt->law;
     ki iota;
@@ -324,26 +328,18 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
         const int lrow = p->material[i] * (int)mt->n;
         size_t q = l->start[i], qe = l->start[i + 1];
         acc.fxi = acc.fyi = acc.fxai = acc.fyai = acc.pei = acc.kri = zero;
-        for (; q < qe; q += KW) {
-            unsigned n_in = qe - q < (size_t)KW ? (unsigned)(qe - q) : (unsigned)KW;
-            ki ev, jv, cv;
-            if (n_in == KW)
-                memcpy(&ev, l->j + q, sizeof ev);
-            else if (q + KW <= l->n_pairs) {
-                /* the row's last entries and the next row's first, these
-                 * replaced by i itself (no scatter may reach another row's j) */
-                ki keep = (ki)(iota < n_in);
-                memcpy(&ev, l->j + q, sizeof ev);
-                ev = (ev & keep) | (~keep & (uint32_t)i);
-            } else
-                for (k = 0; k < KW; k++)
-                    ev[k] = (unsigned)k < n_in ? l->j[q + k] : (uint32_t)i;
-            jv = ev & imask;
-            cv = ev >> ib;
-            if (n_in == KW && k_same(jv - iota, jv[0]) && k_same(cv, cv[0]))
-                K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, ev, jv, cv, n_in, 1, what, one_law, uniform, tot);
-            else
-                K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, ev, jv, cv, n_in, 0, what, one_law, uniform, tot);
+        for (; q < qe; q++) {
+            const uint32_t e = l->j[q];
+            const size_t j0 = e & imask, code = e >> ib;
+            const unsigned m = l->mask[q];
+            if (j0 + KW <= n)
+                K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, e, j0, code, m, iota, 1, what, one_law, uniform, tot);
+            else {
+                /* the last particles: lanes past them read and add to i (outside m) */
+                ki jv = (uint32_t)j0 + iota, keep = (ki)(jv < (uint32_t)n);
+                jv = (jv & keep) | (~keep & (uint32_t)i);
+                K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, e, j0, code, m, jv, 0, what, one_law, uniform, tot);
+            }
         }
 #ifdef k_sum2
         {

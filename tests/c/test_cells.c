@@ -163,9 +163,8 @@ static void compare_forces_with(const char *label, struct particles *p, const st
     double e_ref, w_ref[3], w_scale, fmax = 0, dfmax = 0, sum_fx = 0, sum_fy = 0, sum_abs = 0;
     struct force_totals tot;
     struct contacts ct;
-    struct forces_ws one; /* one thread, the kernel set k */
+    struct forces_ws one; /* one thread */
     forces_ws_init(&one, 1);
-    one.kernels = k;
     n_ref = brute(p, mt, d, fx, fy, pe, &e_ref, w_ref, NULL, 0);
     w_scale = fabs(w_ref[0]) > fabs(w_ref[1]) ? fabs(w_ref[0]) : fabs(w_ref[1]);
     w_scale = fabs(w_ref[2]) > w_scale ? fabs(w_ref[2]) : w_scale;
@@ -187,7 +186,6 @@ static void compare_forces_with(const char *label, struct particles *p, const st
          * thread; else, coloured bands or one piece, two) */
         struct forces_ws ws;
         forces_ws_init(&ws, nb->n_blocks > 1 && !nb->coloured ? nb->n_blocks : 2);
-        ws.kernels = k;
         forces_clear(p, 0);
         CHECK(forces_compute(p, nb, mt, d, &ct, 0.0, 0, &ws, &tot) == DEM2D_OK, "%s: forces on threads", label);
         dfmax = 0;
@@ -258,9 +256,31 @@ static void compare_forces_with(const char *label, struct particles *p, const st
     free(pe);
 }
 
+/* The list nb again for kernel set k (windows of its width): built from
+ * the positions of nb's build, which sort nothing, the positions now kept. */
+static void list_for(struct neighbours *out, const struct neighbours *nb, struct particles *p, struct cells *c,
+                     const struct materials *mt, const struct domain_params *d, const struct kernel_set *k)
+{
+    size_t bytes = p->n * sizeof(double);
+    double *x = malloc(bytes), *y = malloc(bytes);
+    uint64_t order = p->order;
+    memcpy(x, p->x, bytes);
+    memcpy(y, p->y, bytes);
+    memcpy(p->x, nb->x0, bytes);
+    memcpy(p->y, nb->y0, bytes);
+    neighbours_init(out, nb->skin, nb->n_threads);
+    out->kernels = k;
+    CHECK(neighbours_build(out, p, c, mt, d) == DEM2D_OK && p->order == order, "list for the %s kernels", k->name);
+    memcpy(p->x, x, bytes);
+    memcpy(p->y, y, bytes);
+    free(x);
+    free(y);
+}
+
 /* compare_forces_with every kernel set this build has and this processor
- * runs; the others are named as skipped. */
-static void compare_forces(const char *label, struct particles *p, const struct neighbours *nb,
+ * runs, each through the list nb built for it; the others are named as
+ * skipped. */
+static void compare_forces(const char *label, struct particles *p, const struct neighbours *nb, struct cells *c,
                            const struct materials *mt, const struct domain_params *d)
 {
     int isa;
@@ -270,8 +290,15 @@ static void compare_forces(const char *label, struct particles *p, const struct 
             printf("%s: kernel set %d skipped: not in this build\n", label, isa);
         else if (!kernels_supported((enum kernel_isa)isa))
             printf("%s: %s kernels skipped: this processor cannot run them\n", label, k->name);
-        else
+        else if (k == nb->kernels)
             compare_forces_with(label, p, nb, mt, d, k);
+        else {
+            struct neighbours nk;
+            list_for(&nk, nb, p, c, mt, d, k);
+            CHECK(nk.mie.n_pairs > 0 || nb->mie.n_pairs == 0, "%s: a list for the %s kernels", label, k->name);
+            compare_forces_with(label, p, &nk, mt, d, k);
+            neighbours_free(&nk);
+        }
     }
 }
 
@@ -387,7 +414,7 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
     skin = 0.2 * 0.02;
     neighbours_init(&nb, skin, 1);
     CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
-    compare_forces(label, &p, &nb, &mt, &d);
+    compare_forces(label, &p, &nb, &c, &mt, &d);
     if (nb.n_classes > 0)
         printf("%s: %d size classes\n", label, nb.n_classes);
     {
@@ -412,7 +439,7 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         CHECK(nb2.mie.n_pairs == n_mie && nb2.contact.n_pairs == n_con, "%s: %zu pairs on two threads, %zu on one",
               label, nb2.mie.n_pairs, n_mie);
         snprintf(what, sizeof what, "%s, list on two threads", label);
-        compare_forces(what, &p, &nb2, &mt, &d);
+        compare_forces(what, &p, &nb2, &c, &mt, &d);
         neighbours_free(&nb2);
         /* the list built on two threads holds, row by row, the list built on one */
         neighbours_init(&nb2, skin, 2);
@@ -441,7 +468,7 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
         neighbours_init(&nb2, skin, 3);
         CHECK(neighbours_build(&nb2, &p, &c, &mt, &d) == DEM2D_OK, "%s: list on three threads", label);
         snprintf(what, sizeof what, "%s, list on three threads", label);
-        compare_forces(what, &p, &nb2, &mt, &d);
+        compare_forces(what, &p, &nb2, &c, &mt, &d);
         neighbours_free(&nb2);
         CHECK(neighbours_build(&nb, &p, &c, &mt, &d) == DEM2D_OK, "%s: list", label);
     }
@@ -455,7 +482,7 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
     }
     CHECK(!neighbours_stale(&nb, &p), "%s: the list should still hold", label);
     snprintf(what, sizeof what, "%s, moved", label);
-    compare_forces(what, &p, &nb, &mt, &d);
+    compare_forces(what, &p, &nb, &c, &mt, &d);
     /* and one disk moved by more than half the skin makes it stale */
     p.x[n / 2] = nb.x0[n / 2] + 0.51 * skin;
     p.y[n / 2] = nb.y0[n / 2];
