@@ -479,17 +479,20 @@ static void make_windows(struct pair_list *l, size_t n_rows, unsigned w, int ib,
     l->n_pairs = out;
 }
 
-/* The particles that the rows of cells [c0, c1) (whole cell rows) of a
- * coloured band may update: those of its cells and of the sub rows above
- * it (across the periodic edge: the first rows), as make_windows's ranges. */
-static void band_reach(const struct cells *c, size_t c0, size_t c1, size_t reach[4])
+/* The particles that the rows of coloured band b of B (cells
+ * bounds[b] .. bounds[b + 1], struct neighbours) may update, as
+ * make_windows's ranges: its own and the next band's, the last band's and
+ * the first's across a periodic y. The next band has the other colour and
+ * never runs at the same time, and a band is at least the sub rows high
+ * that the pairs reach above it: the reaches of the bands of one colour
+ * are disjoint, and each holds its band's pairs. */
+static void band_reach(const struct cells *c, const size_t *bounds, int B, int b, int periodic_y, size_t reach[4])
 {
-    size_t top = c1 + (size_t)c->sub * (size_t)c->nx, nc = c->n_cells;
-    reach[0] = c->start[c0];
-    reach[1] = c->start[top < nc ? top : nc];
+    reach[0] = c->start[bounds[b]];
+    reach[1] = c->start[bounds[b + 2 <= B ? b + 2 : B]];
     reach[2] = 0;
-    reach[3] = top > nc ? c->start[top - nc < nc ? top - nc : nc] : 0;
-    if (reach[3] >= reach[0]) { /* the two meet: one range */
+    reach[3] = b == B - 1 && periodic_y ? c->start[bounds[1]] : 0;
+    if (reach[3] >= reach[0]) { /* the two meet (two bands): one range */
         reach[0] = 0;
         reach[3] = 0;
     }
@@ -497,12 +500,12 @@ static void band_reach(const struct cells *c, size_t c0, size_t c1, size_t reach
 
 /* Does every band's reach hold a whole window of w where it holds any
  * particle (make_windows: else a window could not be placed within it)? */
-static int bands_hold_windows(const struct cells *c, const size_t *bounds, int B, unsigned w)
+static int bands_hold_windows(const struct cells *c, const size_t *bounds, int B, int periodic_y, unsigned w)
 {
     int b;
     for (b = 0; b < B; b++) {
         size_t r[4];
-        band_reach(c, bounds[b], bounds[b + 1], r);
+        band_reach(c, bounds, B, b, periodic_y, r);
         if ((r[1] > r[0] && r[1] - r[0] < w) || (r[3] > r[2] && r[3] - r[2] < w))
             return 0;
     }
@@ -545,7 +548,7 @@ static int build_blocks(struct neighbours *nb, const struct particles *p, const 
             /* a thread's own buffers (size classes), or its band's reach */
             size_t reach[4] = {0, p->n, 0, 0};
             if (!multi)
-                band_reach(c, bounds[b], bounds[b + 1], reach);
+                band_reach(c, bounds, B, b, dom->periodic_y, reach);
             make_windows(pm, rows, nb->kernels->width, nb->index_bits, reach);
         }
         pm->start = pc->start = NULL;
@@ -979,8 +982,8 @@ int neighbours_build(struct neighbours *nb, struct particles *p, struct cells *c
         /* bands of ny / B rows, the first ny % B a row higher */
         for (t = 0, bounds[0] = 0; B > 1 && t < B; t++)
             bounds[t + 1] = bounds[t] + (size_t)c->nx * (size_t)(c->ny / B + (t < c->ny % B));
-        if (B > 1 && !bands_hold_windows(c, bounds, B, nb->kernels->width))
-            B = 1; /* a band too sparse for a window (a gas): one piece, on buffers */
+        if (B > 1 && !bands_hold_windows(c, bounds, B, dom->periodic_y, nb->kernels->width))
+            B = 1; /* two bands too sparse for a window (a gas): one piece, on buffers */
         if (B == 1) {
             if (build_rows(nb, p, c, mt, dom, 0, c->n_cells, &nb->mie, &nb->contact) != DEM2D_OK)
                 return DEM2D_ERUN;

@@ -58,7 +58,7 @@ struct sim {
     struct kinetic_totals kt;
     int resumed;                  /**< restored from a saved state: step 0 is not written again */
     struct textbuf notes;         /**< what the set-up reported besides errors (setup_particles), a line each */
-    const char *kernels_why;      /**< why the run has the pair kernels it has (s->ws.kernels) */
+    const char *kernels_why;      /**< why the run has the pair kernels it has (s->nb.kernels) */
 };
 
 /** How sim_run writes and when it stops. */

@@ -302,8 +302,9 @@ static void compare_forces(const char *label, struct particles *p, const struct 
     }
 }
 
-/* Row i of the Mie (kind 0) or contact (1) list, whichever block holds it. */
-static const uint32_t *list_row(const struct neighbours *nb, int kind, size_t i, size_t *len)
+/* Row i of the Mie (kind 0) or contact (1) list, whichever block holds it,
+ * and its windows' masks (the Mie list's). */
+static const uint32_t *list_row(const struct neighbours *nb, int kind, size_t i, size_t *len, const uint8_t **mask)
 {
     int b = 0;
     struct pair_list v;
@@ -311,6 +312,7 @@ static const uint32_t *list_row(const struct neighbours *nb, int kind, size_t i,
         b++;
     neighbours_block(nb, kind ? &nb->contact : &nb->mie, b, &v);
     *len = v.start[i + 1] - v.start[i];
+    *mask = v.mask + v.start[i];
     return v.j + v.start[i];
 }
 
@@ -455,8 +457,10 @@ static void run_case_n(const char *label, int px, int py, double lx, double ly, 
             int kind;
             for (kind = 0; kind < 2; kind++)
                 for (i = 0; i < n; i++) {
-                    const uint32_t *r1 = list_row(&nb, kind, i, &len1), *r2 = list_row(&nb2, kind, i, &len2);
-                    rows_differ += len1 != len2 || (len1 && memcmp(r1, r2, len1 * sizeof *r1));
+                    const uint8_t *m1, *m2;
+                    const uint32_t *r1 = list_row(&nb, kind, i, &len1, &m1), *r2 = list_row(&nb2, kind, i, &len2, &m2);
+                    rows_differ += len1 != len2 || (len1 && (memcmp(r1, r2, len1 * sizeof *r1) ||
+                                                             (kind == 0 && memcmp(m1, m2, len1))));
                 }
             CHECK(rows_differ == 0, "%s: %zu rows of the blocks differ from the list built on one thread", label,
                   rows_differ);
