@@ -59,6 +59,33 @@ static __attribute__((noinline, cold)) void K_NAME(bad_pair)(struct force_totals
     tot->bad_overlap = (p->radius[i] + p->radius[j] - sqrt(dx * dx + dy * dy)) / rmin;
 }
 
+/* Row i's windows [q, qe) of list l, one law and one radius (sigma and the
+ * squared cutoff cut2 for every pair), after an overlap: its pairs
+ * overlapping by more than [run] max_overlap, in order, until one is
+ * recorded (K_NAME(bad_pair)). */
+static __attribute__((noinline, cold)) void K_NAME(bad_row)(struct force_totals *tot, const struct particles *p,
+                                                           const struct neighbours *nb, const struct pair_list *l,
+                                                           double lim, double sigma, double cut2, size_t i,
+                                                           size_t q, size_t qe)
+{
+    const uint32_t imask = (1u << nb->index_bits) - 1u;
+    for (; q < qe && tot->bad_i < 0; q++) {
+        uint32_t e = l->j[q];
+        size_t j0 = e & imask, code = e >> nb->index_bits;
+        unsigned k;
+        for (k = 0; k < (unsigned)KW && tot->bad_i < 0; k++) {
+            double dx, dy, r2;
+            if (!((l->mask[q] >> k) & 1u))
+                continue;
+            dx = (p->x[i] - p->x[j0 + k]) - nb->shift_x[code];
+            dy = (p->y[i] - p->y[j0 + k]) - nb->shift_y[code];
+            r2 = dx * dx + dy * dy;
+            if (r2 < cut2 && sigma - sqrt(r2) > lim * p->radius[i])
+                K_NAME(bad_pair)(tot, p, nb, i, e + k);
+        }
+    }
+}
+
 static inline double K_NAME(sum)(kd v)
 {
     double t = v[0];
@@ -107,6 +134,8 @@ struct K_NAME(acc) {
     kd fxi, fyi, fxai, fyai, pei, kri;         /* row i's */
     kd e_mie, e_spring, w_xx, w_yy, w_xy;      /* the call's */
     long n_pairs;
+    unsigned over;                             /* row i's lanes that overlapped past [run] max_overlap
+                                                  (one law, one radius) */
 };
 
 /* What does not change over a call. */
@@ -116,18 +145,26 @@ struct K_NAME(fixed) {
     const struct materials *mt;
     double *restrict fx, *restrict fy, *restrict fxa, *restrict fya, *restrict pe, *restrict stiff;
     struct K_NAME(law) law1;
-    kd sig_u, cut_u, krep_u, lim_v;
+    kd sig_u, cut_u, krep_u, lim_v, lim_r;
     int repeats, stride;
     const double *t_g, *t_kf, *t_c2, *t_sh;
 };
 
-/* base[j0 + k] += v[k]: the contiguous update of a run of j */
+/* KW doubles in memory at any double's address. Unlike a memcpy or an
+ * intrinsic's type, it aliases doubles only, so that the compiler need not
+ * reload the kernel's pointers after each update. */
+typedef double K_NAME(du) __attribute__((vector_size(KW * sizeof(double)), aligned(sizeof(double))));
+
+static inline kd K_NAME(load)(const double *at)
+{
+    return (kd) * (const K_NAME(du) *)at;
+}
+
+/* base[j0 + k] += v[k]: the contiguous update of a window */
 static inline void K_NAME(add_run)(double *restrict base, size_t j0, kd v)
 {
-    kd old;
-    memcpy(&old, base + j0, sizeof old);
-    old += v;
-    memcpy(base + j0, &old, sizeof old);
+    K_NAME(du) *at = (K_NAME(du) *)(base + j0);
+    *at = *at + (K_NAME(du))v;
 }
 
 /* One window of row i: the j0 + k of the bits k of m, through image code
@@ -150,8 +187,8 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
     km in, over;
     unsigned b_in, b_over;
     if (run) {
-        memcpy(&xj, p->x + j0, sizeof xj);
-        memcpy(&yj, p->y + j0, sizeof yj);
+        xj = K_NAME(load)(p->x + j0);
+        yj = K_NAME(load)(p->y + j0);
     } else {
         xj = k_gather(p->x, jv);
         yj = k_gather(p->y, jv);
@@ -184,7 +221,7 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
         if (uniform)
             rj = ri;
         else if (run)
-            memcpy(&rj, p->radius + j0, sizeof rj);
+            rj = K_NAME(load)(p->radius + j0);
         else
             rj = k_gather(p->radius, jv);
         sigma = ri + rj;
@@ -204,11 +241,16 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
     f = MIE_LAW_FR_MIE(L.c42g, s7, u, rinv);
     over = k_and(in, k_lt(one, s));
     b_over = k_bits(over);
-    if (uniform && one_law)
+    if (uniform && one_law) {
+        /* no branch on the overlaps (rare, and known late): the spring
+         * everywhere, and the row checked for [run] max_overlap at its end */
         krep = c->krep_u;
-    else if (b_over || (what & (FORCES_ENERGY | FORCES_STIFFNESS)))
+        f = k_sel(over, MIE_LAW_FR_SPRING(krep, u), f);
+        if (c->mt->max_overlap > 0)
+            acc->over |= k_bits(k_and(over, k_lt(c->lim_r, sigma - r2 * rinv)));
+    } else if (b_over || (what & (FORCES_ENERGY | FORCES_STIFFNESS)))
         krep = L.kfg / sigma;
-    if (b_over) {
+    if (!(uniform && one_law) && b_over) {
         f = k_sel(over, MIE_LAW_FR_SPRING(krep, u), f);
         if (c->mt->max_overlap > 0) {
             kd d = sigma - r2 * rinv, rmin = k_sel(k_lt(ri, rj), ri, rj);
@@ -320,14 +362,17 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
             c.sig_u = k_set1(a->uniform) + k_set1(a->uniform);
             c.cut_u = c.law1.cut2 * (c.sig_u * c.sig_u);
             c.krep_u = c.law1.kfg / c.sig_u;
+            c.lim_r = c.lim_v * k_set1(a->uniform);
         }
     }
-    memset(&acc, 0, sizeof acc);
+    acc.e_mie = acc.e_spring = acc.w_xx = acc.w_yy = acc.w_xy = zero;
+    acc.n_pairs = 0;
     for (i = i0; i < i1; i++) {
         const kd xi = k_set1(p->x[i]), yi = k_set1(p->y[i]), ri = k_set1(p->radius[i]);
         const int lrow = p->material[i] * (int)mt->n;
         size_t q = l->start[i], qe = l->start[i + 1];
         acc.fxi = acc.fyi = acc.fxai = acc.fyai = acc.pei = acc.kri = zero;
+        acc.over = 0;
         for (; q < qe; q++) {
             const uint32_t e = l->j[q];
             const size_t j0 = e & imask, code = e >> ib;
@@ -341,6 +386,8 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
                 K_NAME(chunk)(&c, &acc, i, xi, yi, ri, lrow, e, j0, code, m, jv, 0, what, one_law, uniform, tot);
             }
         }
+        if (uniform && one_law && acc.over)
+            K_NAME(bad_row)(tot, p, nb, l, mt->max_overlap, c.sig_u[0], c.cut_u[0], i, l->start[i], qe);
 #ifdef k_sum2
         {
             double sx, sy;
