@@ -44,8 +44,8 @@
  * first j not yet covered, and moves a window back where it would reach
  * past the particles its rows may update: every particle of a window is
  * within the part of memory that the row's thread writes to (struct
- * neighbours: coloured bands), and only a window of the last W - 1
- * particles in a list of fewer than W reaches past the end. */
+ * neighbours: coloured bands), and a window reaches past the last particle
+ * only in a system of fewer than W (the kernel then goes lane by lane). */
 struct pair_list {
     size_t *start;     /**< n + 1 (n + blocks: see struct neighbours) */
     uint32_t *j;
@@ -152,7 +152,10 @@ struct neighbours {
      * periodic edge: the first rows), so the even bands can run at once
      * and then the odd ones, all adding straight into the particles'
      * arrays; each particle's sum has the same order on any number of
-     * threads. Otherwise (size classes) block t is thread t's. */
+     * threads. A band's Mie windows lie within its own and the next band's
+     * particles (the first band's, for the last across a periodic y); where
+     * two neighbouring bands hold fewer particles than a window (a gas), the
+     * list is not coloured. Otherwise (size classes) block t is thread t's. */
     int n_blocks;
     int coloured;
     size_t block_row[NEIGHBOURS_MAX_BLOCKS + 1];

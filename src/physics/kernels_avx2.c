@@ -1,7 +1,7 @@
 /** @file kernels_avx2.c
  * The Mie kernel (mie_kernel.h) for AVX2 with FMA: four doubles a
- * register, hardware gathers where the j are scattered, the squared
- * distance fused. 1/r is 1 / sqrt(r^2), both correctly rounded: on an AMD
+ * register, windows of four j (neighbours.h), hardware gathers only for a
+ * list of fewer than four disks, the squared distance fused. 1/r is 1 / sqrt(r^2), both correctly rounded: on an AMD
  * EPYC (Zen 3) that was 12 % faster than the exponent-halving estimate
  * (AVX2 has no double-precision one) and four fused Newton steps, whose
  * chain of dependent products the divider does not have (bench/README.md).

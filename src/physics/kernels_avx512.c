@@ -1,7 +1,8 @@
 /** @file kernels_avx512.c
  * The Mie kernel (mie_kernel.h) for AVX-512F: eight doubles a register,
- * lane masks in mask registers, hardware gathers and (for rows whose j are
- * distinct) scatters. 1/r starts from the 14-bit estimate and takes two
+ * windows of eight j (neighbours.h), lane masks in mask registers; hardware
+ * gathers and (for rows whose j are distinct) scatters only for a list of
+ * fewer than eight disks. 1/r starts from the 14-bit estimate and takes two
  * Newton steps. Compiled with -mavx512f -mavx2 -mfma whatever the building
  * machine (src/meson.build); run only where the processor has AVX-512F. */
 #include <immintrin.h>

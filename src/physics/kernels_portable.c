@@ -5,8 +5,9 @@
  * 1 / sqrt(r^2), both correctly rounded: on a plain x86-64 (AMD EPYC,
  * Zen 3) that was 14 % faster than the exponent-halving estimate and four
  * Newton steps, which without FMA form a long chain of dependent products
- * (bench/README.md). Four lanes were slower than two: a plain x86-64
- * emulates their 64-bit integer compares and shifts. */
+ * (bench/README.md). Windows of two j (neighbours.h). Four lanes were
+ * slower than two, with the windows too (1.9 times the time at 6 sigma):
+ * GCC lowers vectors wider than the target's registers through memory. */
 #include <math.h>
 #include <stddef.h>
 
