@@ -10,6 +10,7 @@ Modules:
     extraction     a probe's final work and E / (6 d gamma) (paper 3.2)
     distributions  sizes, Maxwell-Boltzmann velocities, coordination, contact forces, g(r)
     splitting      n children in a parent disk (figure 5b)
+    tension        a free liquid slab's surface tension from the pressure tensor (Kirkwood-Buff)
     stats          a correlated series: moving average, autocorrelation and its half-life,
                    the blocked error of the mean, a normal fit (paper figures 14, 15)
     figures        the paper's figures as PNG files
@@ -24,4 +25,4 @@ them from the shell; ``python -m dem2d_analysis.<layout|summary> DIR`` too.
 __version__ = "0.4.0"
 
 __all__ = ["io", "run", "box", "mie", "mie_family", "shells", "extraction", "distributions",
-           "splitting", "stats", "figures", "layout", "summary", "cli"]
+           "splitting", "stats", "tension", "figures", "layout", "summary", "cli"]

@@ -7,6 +7,7 @@ its figure where it has one):
     mie-family                                         stiffness and r_1/2 of the Mie laws (figure 1)
     extraction DIR [--probe NAME] [--d D] [--gamma G]  final probe work and E / (6 d gamma)
     distributions DIR [--step N]                       sizes, velocities, neighbours, forces, g(r)
+    slab-tension DIR [--normal x|y] [--from-step S]    a free slab's tension (Kirkwood-Buff) and its error
     figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
@@ -20,7 +21,7 @@ import sys
 
 import numpy as np
 
-from . import distributions, extraction, figures, layout, mie_family, shells, summary
+from . import distributions, extraction, figures, layout, mie_family, shells, summary, tension
 from .run import Run
 
 
@@ -131,6 +132,17 @@ def cmd_distributions(args):
     return 0
 
 
+def cmd_slab_tension(args):
+    t = tension.SlabTension(args.normal, args.from_step).compute(Run(args.dir))
+    if args.json:
+        _print_json(t.to_dict())
+        return 0
+    print(f"gamma = {t.gamma:.6g} +- {t.gamma_se:.2g} J/m^2 (blocked error; {t.gamma_se_naive:.2g} if the rows "
+          f"were independent), normal {t.normal_axis}, {t.n_samples} rows from step {t.from_step_used}, "
+          f"kinetic energy {t.kinetic_energy:.6g} J per disk")
+    return 0
+
+
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
     numbers = figures.figure(args.number, path, args.dirs)
@@ -191,6 +203,15 @@ def parser():
     c.add_argument("--neighbours", type=float, default=6.0,
                    help="neighbours lost (default 6, the paper's 3.2)")
     outputs(c)
+
+    c = command("slab-tension", cmd_slab_tension, "a free liquid slab's surface tension, "
+                "(L_n / 2) <p_nn - p_tt> (Kirkwood-Buff), with its blocked error")
+    c.add_argument("dir", metavar="DIR", help="run directory (both axes periodic)")
+    c.add_argument("--normal", choices=("x", "y"), help="the interfaces' normal (default: the axis "
+                   "across which the last snapshot's density varies)")
+    c.add_argument("--from-step", type=int, help="the first logged step that counts (default: the "
+                   "second half of the log)")
+    outputs(c, png=False)
 
     c = command("distributions", cmd_distributions, "disk sizes, velocities against "
                 "Maxwell-Boltzmann, coordination, grain contact forces and g(r) of a snapshot")

@@ -1,0 +1,94 @@
+"""The Kirkwood-Buff tension of a free slab (dem2d_analysis.tension,
+``dem2d-analysis slab-tension``) on runs of configs/paper/slab.ini:
+
+- a homogeneous fluid (no interface: the box filled, above the critical
+  temperature) has p_xx = p_yy, so no tension: zero within 4 blocked errors;
+- the liquid slab at a kinetic energy of 0.03 J per disk has a positive
+  tension, more than 3 blocked errors below the input
+  g = correction x gamma = 0.0624 J/m^2 (heat lowers it: MODEL.md 8,
+  docs/reproduction.md);
+- the normal is found from the density profile, along y or along x;
+- the blocked error exceeds the naive one (the rows are correlated);
+- a walled box and a log too short for blocking are refused with a reason.
+"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dem2d_analysis import tension
+from dem2d_analysis.run import Run
+
+SLAB = Path(__file__).resolve().parent.parent / "configs" / "paper" / "slab.ini"
+
+
+def run_slab(run_dem2d, tmp_path, name, *sets):
+    args = [SLAB, "-o", name, "--force", "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    res = run_dem2d(args, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    return tmp_path / name
+
+
+def test_a_homogeneous_fluid_has_no_tension(run_dem2d, tmp_path):
+    out = run_slab(run_dem2d, tmp_path, "fluid", "run.steps=20000", "domain.ymax=40", "particles.slab.ymin=0",
+                   "particles.slab.ymax=40", "particles.slab.spacing=1.35",
+                   "particles.slab.kinetic_energy=0.08", "thermostat.heat.kinetic_energy=0.08")
+    t = tension.SlabTension(normal="y").compute(out)
+    assert abs(t.gamma) < 4 * t.gamma_se, (t.gamma, t.gamma_se)
+    # the box is filled: the area fraction is flat across both axes
+    snap = Run(out).snapshots[-1]
+    for axis in ("x", "y"):
+        prof = tension.density_profile(snap, axis, 8)
+        assert np.ptp(prof) < 0.35 * prof.mean(), (axis, prof)  # a slab's is 2 times its mean
+    # x as the normal: the other sign, and L_x = 42 m for L_y = 40 m
+    assert tension.SlabTension(normal="x").compute(out).gamma == pytest.approx(-t.gamma * 42 / 40, rel=1e-12)
+
+
+def test_a_liquid_slab_has_a_tension_below_the_input(run_dem2d, tmp_path):
+    # 200 000 steps of one seed put it at 0.023 +- 0.003 J/m^2 (ten blocks of
+    # 20 000 steps: 0.007 to 0.033); a run of half that lies within about
+    # 0.01 of it on any trajectory (the kernel sets differ in their bits)
+    out = run_slab(run_dem2d, tmp_path, "slab", "run.steps=100000", "output.log_every=20")
+    t = tension.SlabTension().compute(out)
+    assert t.normal_axis == "y"
+    assert 0 < t.gamma < 0.8 * 0.078 - 3 * t.gamma_se, (t.gamma, t.gamma_se)
+    assert t.gamma_se > 1.5 * t.gamma_se_naive  # correlated rows
+    assert t.kinetic_energy == pytest.approx(0.03, rel=0.03)
+    assert t.from_step_used == 50000 and t.n_samples == 2501
+    # the slab is there: dense in the middle, vapour at the top and bottom
+    prof = tension.density_profile(Run(out).snapshots[-1], "y", 12)
+    assert prof[5:7].min() > 0.6 and max(prof[0], prof[-1]) < 0.1, prof
+    # the command prints the same numbers
+    res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "slab-tension", str(out), "--json"],
+                         capture_output=True, text=True, check=True)
+    d = json.loads(res.stdout)
+    assert {"gamma", "gamma_se", "normal_axis", "kinetic_energy", "n_blocks"} <= d.keys()
+    assert d["gamma"] == t.gamma and d["normal_axis"] == "y"
+
+
+def test_the_normal_is_found_along_x(run_dem2d, tmp_path):
+    out = run_slab(run_dem2d, tmp_path, "across", "run.steps=2000", "domain.xmax=60", "domain.ymax=42",
+                   "particles.slab.ymin=0", "particles.slab.ymax=42", "particles.slab.xmin=18",
+                   "particles.slab.xmax=42", "output.snapshot_every=1000")
+    t = tension.SlabTension().compute(out)
+    assert t.normal_axis == "x"
+
+
+def test_bad_runs_are_refused_with_a_reason(run_dem2d, tmp_path):
+    out = run_slab(run_dem2d, tmp_path, "short", "run.steps=200")
+    with pytest.raises(ValueError, match="logged rows"):
+        tension.SlabTension().compute(out)
+    walled = run_slab(run_dem2d, tmp_path, "walled", "run.steps=200", "domain.periodic_y=false",
+                      "domain.wall_stiffness=100")
+    with pytest.raises(ValueError, match="both axes periodic"):
+        tension.SlabTension().compute(walled)
+    with pytest.raises(ValueError, match="normal"):
+        tension.SlabTension(normal="z")
+    res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "slab-tension", str(walled)],
+                         capture_output=True, text=True)
+    assert res.returncode == 1 and "both axes periodic" in res.stderr
