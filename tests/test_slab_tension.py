@@ -47,12 +47,15 @@ def test_a_homogeneous_fluid_has_no_tension(run_dem2d, tmp_path):
         assert np.ptp(prof) < 0.35 * prof.mean(), (axis, prof)  # a slab's is 2 times its mean
     # x as the normal: the other sign, and L_x = 42 m for L_y = 40 m
     assert tension.SlabTension(normal="x").compute(out).gamma == pytest.approx(-t.gamma * 42 / 40, rel=1e-12)
+    # and without a slab the normal is not guessed
+    with pytest.raises(ValueError, match="give the normal"):
+        tension.SlabTension().compute(out)
 
 
 def test_a_liquid_slab_has_a_tension_below_the_input(run_dem2d, tmp_path):
     # 200 000 steps of one seed put it at 0.023 +- 0.003 J/m^2 (ten blocks of
-    # 20 000 steps: 0.007 to 0.033); a run of half that lies within about
-    # 0.01 of it on any trajectory (the kernel sets differ in their bits)
+    # 20 000 steps: 0.007 to 0.033, a spread of 0.009, so about 0.006 for the
+    # 50 000 steps counted here): both bounds lie about 4 of those away
     out = run_slab(run_dem2d, tmp_path, "slab", "run.steps=100000", "output.log_every=20")
     t = tension.SlabTension().compute(out)
     assert t.normal_axis == "y"
@@ -87,6 +90,18 @@ def test_bad_runs_are_refused_with_a_reason(run_dem2d, tmp_path):
                       "domain.wall_stiffness=100")
     with pytest.raises(ValueError, match="both axes periodic"):
         tension.SlabTension().compute(walled)
+    # a prescribed group pushes from outside the tensor
+    held = tmp_path / "held.ini"
+    held.write_text(SLAB.read_text() + "\n[group.plate]\nmotion = fixed\n[particles.plate]\ngenerator = hex\n"
+                    "material = fluid\nradius = 0.5\nspacing = 1.05\nxmin = 0\nxmax = 6\nymin = 50\n"
+                    "ymax = 52\ngroup = plate\n")
+    res = run_dem2d([held, "-o", "held", "--force", "--quiet", "--set", "run.steps=400"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    with pytest.raises(ValueError, match="forces from outside"):
+        tension.SlabTension(normal="y").compute(tmp_path / "held")
+    for bad in (dict(from_step=-1), dict(from_step=1.5), dict(min_blocks=1)):
+        with pytest.raises(ValueError):
+            tension.SlabTension(**bad)
     with pytest.raises(ValueError, match="normal"):
         tension.SlabTension(normal="z")
     res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "slab-tension", str(walled)],

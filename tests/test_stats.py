@@ -87,6 +87,17 @@ def test_block_error_is_the_ar1_error_of_the_mean_and_the_naive_one_is_not():
     # the chosen blocks are longer than the correlation time (9.5 steps)
     assert min(r["block_length"] for r in res) >= 16
     assert all(r["n_blocks"] >= 32 for r in res)
+    # and the error has levelled off in most series (0.88 of them here)
+    assert np.mean([r["levelled"] for r in res]) > 0.7
+
+
+def test_block_error_says_when_the_correlation_outlasts_the_blocks():
+    # tau = 1000 steps against blocks of at most 512: the error is too
+    # small, and said to be in every series
+    phi, n = 0.999, 1 << 14
+    res = [stats.block_error(x) for x in ar1(phi, n, np.random.default_rng(6), 16)]
+    assert not any(r["levelled"] for r in res)
+    assert np.mean([r["se"] for r in res]) < 0.7 * se_of_mean(phi, n)
 
 
 def test_block_error_of_independent_values_is_the_naive_one():

@@ -140,6 +140,9 @@ def cmd_slab_tension(args):
     print(f"gamma = {t.gamma:.6g} +- {t.gamma_se:.2g} J/m^2 (blocked error; {t.gamma_se_naive:.2g} if the rows "
           f"were independent), normal {t.normal_axis}, {t.n_samples} rows from step {t.from_step_used}, "
           f"kinetic energy {t.kinetic_energy:.6g} J per disk")
+    if not t.se_levelled:
+        print("the blocked error had not levelled off: the rows stay correlated over the longest blocks, and "
+              "the error is too small (run longer, or take the spread of several seeds)")
     return 0
 
 

@@ -6,7 +6,8 @@ histogram with a normal fit, and an autocorrelation with an exponential fit
 and its half-life. A series this correlated has an error of its mean well
 above ``std / sqrt(n)``; :func:`block_error` gives it by block averaging.
 
-* :func:`moving_average`: the trailing mean of ``n`` values (figure 14: 500).
+* :func:`moving_average`: the mean of each ``n`` consecutive values (figure
+  14: 500).
 * :func:`autocorrelation`: the sample autocorrelation (statsmodels' ``acf``).
 * :func:`exponential_fit`: ``exp(-lag / tau)`` fitted to an
   autocorrelation, and its half-life ``tau ln 2``, in lags and in time.
@@ -35,7 +36,8 @@ def _series(x, least=2):
 
 def moving_average(x, n):
     """The mean of each ``n`` consecutive values, ``len(x) - n + 1`` of them
-    (value k is the mean of ``x[k : k + n]``)."""
+    (value k is the mean of ``x[k : k + n]``: as a trailing average it
+    belongs to time ``t[k + n - 1]``)."""
     a = _series(x, 1)
     if not 1 <= n <= a.size:
         raise ValueError(f"window of {n} values for a series of {a.size}")
@@ -61,9 +63,11 @@ def exponential_fit(acf, dt=1.0, floor=0.05):
     autocorrelation from lag 0 up to the last lag before it first falls
     below ``floor`` (its noise beyond); at least lags 0 .. 2.
 
-    Returns ``{"tau_lags", "half_life_lags", "half_life_time", "fit_lags"}``:
-    tau, its half-life ``tau ln 2`` in lags and times ``dt``, and the number
-    of lags fitted."""
+    Returns ``{"tau_lags", "half_life_lags", "half_life_time", "fit_lags",
+    "reached_floor"}``: tau, its half-life ``tau ln 2`` in lags and times
+    ``dt``, the number of lags fitted, and whether the autocorrelation fell
+    below ``floor`` within them (if not, every lag given was fitted: give
+    more)."""
     from scipy.optimize import curve_fit
 
     r = _series(acf, 3)
@@ -77,7 +81,7 @@ def exponential_fit(acf, dt=1.0, floor=0.05):
                           bounds=(1e-12, np.inf))
     half = tau * math.log(2.0)
     return {"tau_lags": float(tau), "half_life_lags": float(half),
-            "half_life_time": float(half * dt), "fit_lags": end}
+            "half_life_time": float(half * dt), "fit_lags": end, "reached_floor": bool(below.size)}
 
 
 def block_error(x, min_blocks=32):
@@ -86,10 +90,16 @@ def block_error(x, min_blocks=32):
     naive error of the block means is taken; it rises while the blocks are
     shorter than the correlation and levels off beyond. The error returned
     is the largest over the levels with at least ``min_blocks`` blocks (its
-    own relative uncertainty about ``1 / sqrt(2 (blocks - 1))``).
+    own relative uncertainty about ``1 / sqrt(2 (blocks - 1))``; on the
+    plateau the largest of several is a few per cent high).
+
+    ``levelled`` says whether the error had levelled off: the last two
+    levels agree within the last one's uncertainty. If not, the correlation
+    outlasts the longest blocks and the error is too small: run longer, or
+    take the spread between independent runs.
 
     Returns ``{"mean", "se", "se_naive", "n_blocks", "block_length",
-    "levels"}``, levels being ``[(block_length, n_blocks, se), ...]``."""
+    "levelled", "levels"}``, levels being ``[(block_length, n_blocks, se), ...]``."""
     a = _series(x, 2 * min_blocks)
     if min_blocks < 2:
         raise ValueError(f"min_blocks must be at least 2, not {min_blocks}")
@@ -103,8 +113,10 @@ def block_error(x, min_blocks=32):
         b = 0.5 * (b[0:2 * m:2] + b[1:2 * m:2])
         length *= 2
     best = max(levels, key=lambda lv: lv[2])
+    (_, nb_last, se_last), (_, _, se_prev) = levels[-1], levels[-2]
+    levelled = abs(se_last - se_prev) <= se_last / math.sqrt(2.0 * (nb_last - 1))
     return {"mean": mean, "se": best[2], "se_naive": levels[0][2], "n_blocks": best[1],
-            "block_length": best[0], "levels": levels}
+            "block_length": best[0], "levelled": bool(levelled), "levels": levels}
 
 
 def normal_fit(x):

@@ -16,9 +16,12 @@ of the mean (:func:`dem2d_analysis.stats.block_error`), since consecutive
 rows are correlated.
 
 The normal is the axis along which the last snapshot's density varies (the
-slab fills the box across it), unless it is given. With the box's both axes
-periodic and no walls (walls and domain edges add nothing to the tensor),
-the formula holds as it stands.
+slab fills the box across it), unless it is given; where neither axis's
+profile varies twice as much as the other's (no slab left: a homogeneous
+fluid, a gas) it must be given. The formula needs the box periodic along
+both axes and nothing outside the disks pushing on them: walls, fixed and
+prescribed disks add forces the tensor leaves out, and such runs are
+refused.
 """
 import numpy as np
 
@@ -33,7 +36,7 @@ def density_profile(snapshot, axis, bins):
     area in the slice of its centre, the centres wrapped into the box)."""
     box = snapshot.box
     if box is None:
-        raise ValueError("the snapshot carries no [domain]")
+        raise ValueError(f"{getattr(snapshot, 'path', 'the snapshot')}: carries no [domain]")
     lo, hi, across = (box.xmin, box.xmax, box.Ly) if axis == "x" else (box.ymin, box.ymax, box.Lx)
     p = snapshot.particles
     at = lo + np.mod(p[axis] - lo, hi - lo)
@@ -41,11 +44,18 @@ def density_profile(snapshot, axis, bins):
     return h / ((hi - lo) / bins * across)
 
 
-def normal_axis(snapshot, bins=20):
+def normal_axis(snapshot, bins=20, contrast=2.0):
     """The axis ("x" or "y") across which the area fraction varies most:
-    the normal of a slab's interfaces."""
+    the normal of a slab's interfaces. ValueError where it varies less than
+    ``contrast`` times as much as along the other (no slab to tell it by)."""
     spread = {a: float(np.std(density_profile(snapshot, a, bins))) for a in ("x", "y")}
-    return max(spread, key=spread.get)
+    axis = max(spread, key=spread.get)
+    other = "y" if axis == "x" else "x"
+    if not spread[axis] >= contrast * spread[other]:
+        raise ValueError(f"{getattr(snapshot, 'path', 'the snapshot')}: no slab to find the normal by (the "
+                         f"area fraction's spread is {spread['x']:.3g} across x and {spread['y']:.3g} across "
+                         f"y): give the normal")
+    return axis
 
 
 class SlabTension:
@@ -54,20 +64,26 @@ class SlabTension:
     ``normal``: "x" or "y" (default: from the last snapshot's density);
     ``from_step``: the first logged step that counts (default: the second
     half of the log, the first being taken as the slab's settling; the
-    report gives the step). ``compute(run)`` fills:
+    report gives the step). ``compute(run)`` (a Run or its directory) fills:
 
-    gamma, gamma_se (blocked), gamma_se_naive, n_blocks, block_length,
-    n_samples, normal_axis, from_step, kinetic_energy (the mean kinetic
-    energy per disk over those rows, J: the tension depends on it),
-    series (the per-row values), steps.
+    gamma, gamma_se (blocked), gamma_se_naive, se_levelled (False: the
+    blocked error had not levelled off and is too small, stats.block_error),
+    n_blocks, block_length, n_samples, normal_axis, from_step_used,
+    kinetic_energy (the mean kinetic energy per disk over those rows, J,
+    translation and spin: the tension depends on it), series (the per-row
+    values), steps.
     """
 
     def __init__(self, normal=None, from_step=None, min_blocks=16):
         if normal not in (None, "x", "y"):
             raise ValueError(f"normal must be 'x' or 'y', not {normal!r}")
+        if from_step is not None and (int(from_step) != from_step or from_step < 0):
+            raise ValueError(f"from_step must be a step (an integer >= 0), not {from_step!r}")
+        if int(min_blocks) != min_blocks or min_blocks < 2:
+            raise ValueError(f"min_blocks must be an integer >= 2, not {min_blocks!r}")
         self.normal = normal
         self.from_step = from_step
-        self.min_blocks = min_blocks
+        self.min_blocks = int(min_blocks)
 
     def compute(self, run):
         if not isinstance(run, Run):
@@ -75,6 +91,16 @@ class SlabTension:
         box = Box.from_config(run.config)
         if not (box.periodic_x and box.periodic_y):
             raise ValueError(f"{run.path}: a free slab needs both axes periodic ([domain] periodic_x, periodic_y)")
+        held = [f"[wall.{w}]" for w in run.sections("wall")]
+        held += [f"[group.{g}] ({k.get('motion')})" for g, k in run.sections("group").items()
+                 if k.get("motion") in ("fixed", "prescribed")]
+        if not held and len(run.snapshots):
+            motion = run.snapshots[-1].particles.get("motion")
+            if motion is not None and np.any((motion == 1) | (motion == 2)):
+                held.append(f"{int(np.count_nonzero((motion == 1) | (motion == 2)))} fixed or prescribed disks")
+        if held:
+            raise ValueError(f"{run.path}: forces from outside the disks ({', '.join(held)}) are not in the "
+                             f"pressure tensor: the slab's tension needs none")
         e = run.energy
         for c in ("p_xx", "p_yy", "kinetic", "n_particles"):
             if c not in e.dtype.names:
@@ -93,8 +119,12 @@ class SlabTension:
         L = box.Ly if normal == "y" else box.Lx
         pn, pt = (e["p_yy"], e["p_xx"]) if normal == "y" else (e["p_xx"], e["p_yy"])
         g = 0.5 * L * (pn - pt)[keep]
-        b = stats.block_error(g, self.min_blocks)
+        try:
+            b = stats.block_error(g, self.min_blocks)
+        except ValueError as err:
+            raise ValueError(f"{run.path}: energy.csv p_xx, p_yy from step {start}: {err}") from None
         self.gamma, self.gamma_se, self.gamma_se_naive = b["mean"], b["se"], b["se_naive"]
+        self.se_levelled = b["levelled"]
         self.n_blocks, self.block_length = b["n_blocks"], b["block_length"]
         self.n_samples = int(g.size)
         self.normal_axis, self.from_step_used = normal, start
@@ -104,6 +134,7 @@ class SlabTension:
 
     def to_dict(self):
         return {"gamma": self.gamma, "gamma_se": self.gamma_se, "gamma_se_naive": self.gamma_se_naive,
+                "se_levelled": self.se_levelled,
                 "normal_axis": self.normal_axis, "kinetic_energy": self.kinetic_energy,
                 "n_blocks": self.n_blocks, "block_length": self.block_length,
                 "n_samples": self.n_samples, "from_step": self.from_step_used}
