@@ -364,13 +364,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                 xi = x[i] - sx;
                 yi = y[i] - sy;
                 code = image_code(nb, sx, sy);
-                if (one) {
-                    if (one->kind != PAIR_NONE &&
-                        filter_one_law(nb->kernels, one_list, x, y, rad, xi, yi, ri, one->cutoff_factor, skin,
-                                       k == 0 ? a + 1 : c->start[cj], c->start[cj + 1], code) != DEM2D_OK)
-                        return DEM2D_ERUN;
-                    continue;
-                }
+                /* (one law and no images took the ranges above) */
                 for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
                     size_t j = c->order[b];
                     double dx = xi - x[j], dy = yi - y[j], reach;
