@@ -318,8 +318,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
     for (ci = c0; ci < c1; ci++)
         for (a = c->start[ci]; a < c->start[ci + 1]; a++) {
             size_t i = c->order[a];
-            int k, rigid = p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0, fixed = p->motion[i] == MOTION_FIXED;
-            const struct pair_law *row = &mt->law[(size_t)p->material[i] * mt->n];
+            int k;
             double ri = rad[i];
             mie->start[i - i0] = mie->n_pairs;
             con->start[i - i0] = con->n_pairs;
@@ -367,8 +366,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                 /* (one law and no images took the ranges above) */
                 for (b = k == 0 ? a + 1 : c->start[cj]; b < c->start[cj + 1]; b++) {
                     size_t j = c->order[b];
-                    double dx = xi - x[j], dy = yi - y[j], reach;
-                    const struct pair_law *law = &row[p->material[j]];
+                    double dx = xi - x[j], dy = yi - y[j];
                     uint32_t cd = code;
                     if (c->brute) {
                         double mx = dom->periodic_x ? nearbyint(dx / lx) : 0, my = dom->periodic_y ? nearbyint(dy / ly) : 0;
@@ -376,12 +374,7 @@ static int build_rows(const struct neighbours *nb, const struct particles *p, co
                         dy -= my * ly;
                         cd = image_code(nb, mx, my);
                     }
-                    reach = law->cutoff_factor * (ri + rad[j]) + skin;
-                    if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
-                        continue;
-                    if ((rigid && p->group[j] == p->group[i]) || (fixed && p->motion[j] == MOTION_FIXED))
-                        continue;
-                    if (push(law->kind == PAIR_MIE ? mie : con, j, cd) != DEM2D_OK)
+                    if (consider(nb, p, mt, i, j, dx, dy, cd, mie, con) != DEM2D_OK)
                         return DEM2D_ERUN;
                 }
             }
