@@ -135,9 +135,10 @@ static double uniform_radius(const struct particles *p, int threads)
 }
 
 /* Rows [i0, i1) of list l (the Mie list or one of its blocks), by the
- * kernel set the list was built for (kernels.h). */
+ * kernel set the list was built for (nb->kernels: its windows have that
+ * set's width, kernels.h). */
 static void mie_dispatch(const struct particles *p, const struct neighbours *nb, const struct pair_list *l,
-                         const struct materials *mt, const struct kernel_set *k, unsigned what, double uniform,
+                         const struct materials *mt, unsigned what, double uniform,
                          size_t i0, size_t i1, double *fx, double *fy, double *fxa, double *fya, double *pe,
                          double *stiff, struct force_totals *tot)
 {
@@ -153,7 +154,7 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
     a.fya = fya;
     a.pe = pe;
     a.stiff = stiff;
-    k->mie_rows(&a, what, i0, i1, tot);
+    nb->kernels->mie_rows(&a, what, i0, i1, tot);
 }
 
 /* The Mie pairs of a list in coloured bands (struct neighbours): the even
@@ -161,8 +162,8 @@ static void mie_dispatch(const struct particles *p, const struct neighbours *nb,
  * all straight into the particles' arrays. The same bits on any T: each
  * particle gets its own band's pairs and the band's below in a fixed order,
  * and the totals are summed band by band. */
-static void mie_bands(struct particles *p, const struct neighbours *nb, const struct materials *mt,
-                      const struct kernel_set *k, unsigned what, double uniform, int T, struct force_totals *tot)
+static void mie_bands(struct particles *p, const struct neighbours *nb, const struct materials *mt, unsigned what,
+                      double uniform, int T, struct force_totals *tot)
 {
     struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
     int B = nb->n_blocks;
@@ -175,7 +176,7 @@ static void mie_bands(struct particles *p, const struct neighbours *nb, const st
             for (b = colour; b < B; b += 2) {
                 struct pair_list v;
                 neighbours_block(nb, &nb->mie, b, &v);
-                mie_dispatch(p, nb, &v, mt, k, what, uniform, nb->block_row[b], nb->block_row[b + 1], p->fx, p->fy,
+                mie_dispatch(p, nb, &v, mt, what, uniform, nb->block_row[b], nb->block_row[b + 1], p->fx, p->fy,
                              p->fxa, p->fya, p->pe, p->stiff, &part[b]);
             }
         }
@@ -194,10 +195,9 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
     int T = ws ? ws->n_threads : 1, t;
     size_t n = p->n, bounds[NEIGHBOURS_MAX_BLOCKS + 1];
     struct force_totals part[NEIGHBOURS_MAX_BLOCKS];
-    const struct kernel_set *k = nb->kernels; /* the set whose windows the list holds */
     double uniform = uniform_radius(p, T); /* a monodisperse system: the kernel reads no radii */
     if (nb->coloured) {
-        mie_bands(p, nb, mt, k, what, uniform, T, tot);
+        mie_bands(p, nb, mt, what, uniform, T, tot);
         return DEM2D_OK;
     }
     if (T > NEIGHBOURS_MAX_BLOCKS)
@@ -211,7 +211,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
         for (b = 0; b < nb->n_blocks; b++) {
             struct pair_list v;
             neighbours_block(nb, &nb->mie, b, &v);
-            mie_dispatch(p, nb, &v, mt, k, what, uniform, nb->block_row[b], nb->block_row[b + 1], p->fx, p->fy, p->fxa,
+            mie_dispatch(p, nb, &v, mt, what, uniform, nb->block_row[b], nb->block_row[b + 1], p->fx, p->fy, p->fxa,
                          p->fya, p->pe, p->stiff, tot);
         }
         return DEM2D_OK;
@@ -265,7 +265,7 @@ static int mie_pairs(struct particles *p, const struct neighbours *nb, const str
             {
                 struct pair_list v;
                 neighbours_block(nb, &nb->mie, nb->n_blocks > 1 ? me : 0, &v);
-                mie_dispatch(p, nb, &v, mt, k, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff,
+                mie_dispatch(p, nb, &v, mt, what, uniform, bounds[me], bounds[me + 1], fx, fy, fxa, fya, pe, stiff,
                              &part[me]);
             }
         }
