@@ -216,10 +216,16 @@ static inline uint32_t code_word(const struct neighbours *nb, long ix, long iy)
     return neighbours_entry(nb, 0, (size_t)((ix + nb->images_x) + (2 * nb->images_x + 1) * (iy + nb->images_y)));
 }
 
+/* The image index of a stencil's shift s along one axis: -1, 0 or 1 boxes. */
+static inline long shift_image(double s)
+{
+    return s > 0 ? 1 : s < 0 ? -1 : 0;
+}
+
 /* The code word of the image shift (sx, sy) of the second particle, by the shifts' signs. */
 static inline uint32_t image_code(const struct neighbours *nb, double sx, double sy)
 {
-    return code_word(nb, sx > 0 ? 1 : sx < 0 ? -1 : 0, sy > 0 ? 1 : sy < 0 ? -1 : 0);
+    return code_word(nb, shift_image(sx), shift_image(sy));
 }
 
 /* One law, no rigid groups, particles sorted (a cell's particles are the
@@ -269,7 +275,7 @@ static int image_pairs(const struct neighbours *nb, const struct particles *p, c
                        struct pair_list *con)
 {
     long mx0 = 0, mx1 = 0, my0 = 0, my1 = 0, mx, my;
-    long bx = sx > 0 ? 1 : sx < 0 ? -1 : 0, by = sy > 0 ? 1 : sy < 0 ? -1 : 0;
+    long bx = shift_image(sx), by = shift_image(sy);
     struct pair_list *one_list = one && one->kind == PAIR_MIE ? mie : con;
     if (g->image_x)
         cells_image_span(p->x[i] - dom->xmin, g->lx, g->range, nb->images_x, &mx0, &mx1);
@@ -739,8 +745,7 @@ static int cross_pairs(const struct neighbours *nb, const struct particles *p, c
                 for (ny = my0; ny <= my1; ny++)
                     for (nx = mx0; nx <= mx1; nx++) {
                         double ox = min_x ? (double)nx * lx : sx, oy = min_y ? (double)ny * ly : sy;
-                        uint32_t cw = code_word(nb, min_x ? nx : sx > 0 ? 1 : sx < 0 ? -1 : 0,
-                                                min_y ? ny : sy > 0 ? 1 : sy < 0 ? -1 : 0);
+                        uint32_t cw = code_word(nb, min_x ? nx : shift_image(sx), min_y ? ny : shift_image(sy));
                         if (consider(nb, p, mt, i, j, p->x[i] - (p->x[j] + ox), p->y[i] - (p->y[j] + oy), cw, mie,
                                      con) != DEM2D_OK)
                             return DEM2D_ERUN;
