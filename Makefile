@@ -13,12 +13,13 @@ STAMPS := .make
 # valgrind for the memory check of tests/test_valgrind.py
 DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv valgrind
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-HEADLINE := configs/melt.ini
+# the headline: hydrate growing in a silt pore under 30 kPa (the paper's 3.4)
+HEADLINE := configs/paper/hydrate_silt.ini
 # the tests of hostile inputs and failures, run a second time under ASan/UBSan/LSan
 HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_input.py tests/test_hostile_state.py \
     tests/test_checkpoint_integrity.py tests/test_robustness.py tests/test_config_errors.py \
     tests/test_growth.py
-HEADLINE_DIR := runs/melt
+HEADLINE_DIR := runs/hydrate_silt
 
 .PHONY: all build build-asan run test bench deps docs clean
 
@@ -60,7 +61,7 @@ build-asan: $(ASAN)/build.ninja
 
 run: build $(VENV)/.installed
 	./$(BUILD)/dem2d $(HEADLINE) -o $(HEADLINE_DIR) --force
-	$(PY) -m dem2d_analysis.summary $(HEADLINE_DIR)
+	$(PY) -m dem2d_analysis hydrate-texture $(HEADLINE_DIR) --png $(HEADLINE_DIR)/final.png
 
 test: build build-asan $(VENV)/.installed
 	meson test -C $(BUILD) --print-errorlogs

@@ -1,8 +1,12 @@
 """The make-style campaigns of configs/campaigns/Makefile: one run per point
 in its own directory, a .done stamp only after dem2d exits 0, nothing run
 again that is up to date, a failed point run again, any -j safe."""
+import json
 import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 from dem2d_analysis import io
 
@@ -62,3 +66,28 @@ def test_figure_7_draws_the_campaign_against_the_lattice_sums(tmp_path):
         assert abs(sim["200"][k] / uncut[k] - 1) < 0.01
         assert sim["20"][k] < 0.7 * uncut[k]
     assert png.stat().st_size > 10000
+
+
+def test_the_texture_campaign_makes_its_samples_and_maps_them(tmp_path):
+    # one size, two stresses, one packing, 5000 steps of growth: the chain
+    # packing -> pore-sample (sample and configuration) -> runs -> texture-map
+    res = make(tmp_path, "-j2", "texture", "TEX_SCALE=0.1", "TEX_STRESS=0 1e5", "TEX_SEEDS=1", "TEX_STEPS=15000",
+               f"ANALYSIS={sys.executable} -m dem2d_analysis")
+    assert res.returncode == 0, res.stderr
+    sample = json.loads((tmp_path / "texture" / "sample_d0.1_s1" / "sample.json").read_text())
+    assert sample["target_area"] == pytest.approx(0.8 * sample["pore_area"], rel=1e-12)
+    from dem2d_analysis import pore
+
+    tm = pore.texture_map(tmp_path / "texture")
+    assert sorted(r["stress"] for r in tm["runs"]) == [0.0, 1e5]
+    assert all(r["saturation_initial"] == pytest.approx(0.8, abs=0.02) for r in tm["runs"])
+    assert all(abs(r["grain_diameter"] - 9.165e-6) < 1e-8 for r in tm["runs"])
+    held = [r for r in tm["runs"] if r["stress"] == 1e5][0]
+    assert held["pi"] == pytest.approx(0.078 / (1e5 * held["grain_diameter"]), rel=1e-12)
+    # nothing is run twice
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "texture").rglob(".done")}
+    assert len(stamps) == 3                       # the packing and two runs
+    again = make(tmp_path, "texture", "TEX_SCALE=0.1", "TEX_STRESS=0 1e5", "TEX_SEEDS=1", "TEX_STEPS=15000",
+                 f"ANALYSIS={sys.executable} -m dem2d_analysis")
+    assert again.returncode == 0, again.stderr
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / "texture").rglob(".done")} == stamps

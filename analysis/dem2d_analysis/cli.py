@@ -8,6 +8,9 @@ its figure where it has one):
     extraction DIR [--probe NAME] [--d D] [--gamma G]  final probe work and E / (6 d gamma)
     distributions DIR [--step N]                       sizes, velocities, neighbours, forces, g(r)
     slab-tension DIR [--normal x|y] [--from-step S]    a free slab's tension (Kirkwood-Buff) and its error
+    pore-sample PACKING -o CSV [--scale S]             a grain packing with a hydrate seed in a pore
+    hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
+    texture-map DIR [--csv FILE]                       the texture campaign's table and map
     figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
@@ -21,7 +24,7 @@ import sys
 
 import numpy as np
 
-from . import distributions, extraction, figures, layout, mie_family, shells, summary, tension
+from . import distributions, extraction, figures, layout, mie_family, pore, shells, summary, tension
 from .run import Run
 
 
@@ -146,6 +149,86 @@ def cmd_slab_tension(args):
     return 0
 
 
+def cmd_pore_sample(args):
+    s = pore.make_sample(args.packing, args.scale, args.saturation)
+    pore.write_sample(s, args.output)
+    if (args.config is None) != (args.config_from is None):
+        raise ValueError("--config and --config-from go together")
+    if args.config:
+        import os
+
+        rel = os.path.relpath(os.path.abspath(args.output), os.path.dirname(os.path.abspath(args.config)))
+        from . import io
+
+        io.write_config(args.config, pore.sample_config(args.config_from, s, args.scale, rel))
+    out = {k: v for k, v in s.items() if k not in ("x", "y", "radius", "material")}
+    out["file"] = args.output
+    if args.json:
+        _print_json(out)
+        return 0
+    x, y, r = s["seed"]
+    print(f"{args.output}: {len(s['x']) - 1} grains (mean diameter {s['grain_diameter']:.6g} m) and a seed "
+          f"of radius {r:.6g} m at ({x:.6g}, {y:.6g}) m in a pore of {len(s['pore_grains'])} grains")
+    print(f"pore void area {s['pore_area']:.10g} m^2; [growth] target_area = {s['target_area']!r} "
+          f"for saturation {s['saturation']:g}; the packing's top (the lid) at y = {s['packing_top']:.10g} m")
+    return 0
+
+
+def cmd_hydrate_texture(args):
+    if args.png:
+        t = figures.plot_hydrate_pore(args.png, args.dir, args.hydrate)
+        t.pop("png")
+    else:
+        t = pore.texture(args.dir, args.hydrate, args.step, args.from_step)
+    if args.json:
+        _print_json(t)
+        return 0
+    d = t["grain_diameter"]
+    print(f"texture: {t['texture']} (the pore's grains moved {100 * t['opening']:.2f} % of a grain "
+          f"diameter away from their centre on average, the most {100 * t['opening_max']:.2f} %; "
+          f"{100 * pore.DISPLACING_OPENING:g} % divides the two)")
+    print(f"pore: {t['n_pore_grains']} grains of mean diameter {d:.4g} m, void area "
+          f"{t['pore_area_initial']:.4g} -> {t['pore_area']:.4g} m^2 ({100 * t['pore_area_change']:+.2f} %)")
+    print(f"hydrate: {t['n_hydrate']} disks, area {t['hydrate_area']:.4g} m^2, pore saturation "
+          f"{t['saturation']:.3f} (of the pore as it was: {t['saturation_initial']:.3f}), circularity "
+          f"{t['circularity']:.3f}, solidity {t['solidity']:.3f}; step {t['step']}")
+    if args.png:
+        print(f"picture: {args.png}")
+    return 0
+
+
+def cmd_texture_map(args):
+    tm = pore.texture_map(args.dir)
+    if args.png:
+        figures.plot_texture_map(args.png, tm)
+    if args.csv:
+        import csv
+
+        keys = ["run", "grain_diameter", "stress", "pi", "texture", "opening", "opening_max",
+                "pore_area_change", "saturation", "circularity", "solidity", "n_hydrate"]
+        with open(args.csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(keys)
+            for r in tm["runs"]:
+                w.writerow([r[k] for k in keys])
+    if args.json:
+        _print_json(tm)
+        return 0
+    print(f"{len(tm['runs'])} runs; opening [% of d] over the seeds, grain-displacing above "
+          f"{100 * tm['threshold']:g} %")
+    print("   d [um]   sigma' [Pa]   opening (sd)      displacing  circularity  texture")
+    for p in tm["points"]:
+        print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g}   {100 * p['opening']:6.2f} "
+              f"({100 * p['opening_sd']:4.2f})   {p['displacing_share'] * p['n']:3.0f}/{p['n']:<3d}"
+              f"       {p['circularity']:.3f}     {p['texture']}")
+    for b in tm["boundary"]:
+        where = (f"sigma'_c = {b['stress']:.3g} Pa, gamma / (sigma'_c d) = {b['pi']:.3g}" if b["stress"]
+                 else "all displacing" if b["all_displacing"] else "all filling" if b["all_filling"]
+                 else "no single crossing")
+        print(f"boundary at d = {1e6 * b['grain_diameter']:.3g} um: {where} (paper: {tm['pi_c_paper']:.3g})")
+    return 0
+
+
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
     numbers = figures.figure(args.number, path, args.dirs)
@@ -215,6 +298,35 @@ def parser():
     c.add_argument("--from-step", type=int, help="the first logged step that counts (default: the "
                    "second half of the log)")
     outputs(c, png=False)
+
+    c = command("pore-sample", cmd_pore_sample, "put a hydrate seed into the widest pore in the middle of "
+                "a grain packing (a run of configs/paper/pore_packing.ini) and write the particle file")
+    c.add_argument("packing", metavar="PACKING", help="run directory of the packing")
+    c.add_argument("-o", "--output", metavar="CSV", required=True, help="particle file to write")
+    c.add_argument("--scale", type=float, default=1.0,
+                   help="multiply every length by SCALE (0.1: the sand packing becomes silt; default 1)")
+    c.add_argument("--saturation", type=float, default=0.8,
+                   help="the pore saturation the target area is for (default 0.8)")
+    c.add_argument("--config-from", metavar="TEMPLATE", help="a growth configuration at the packing's "
+                   "scale (configs/paper/hydrate_sand.ini) to write a configuration for the sample from")
+    c.add_argument("--config", metavar="INI", help="the configuration to write (with --config-from): "
+                   "the template's domain and lid scaled, the target area and particle file the sample's")
+    outputs(c, png=False)
+
+    c = command("hydrate-texture", cmd_hydrate_texture, "the texture of hydrate grown in a pore: how far "
+                "it pushed the pore's grains, the pore's area, saturation and the hydrate's shape")
+    c.add_argument("dir", metavar="DIR", help="run directory (hydrate_sand.ini, hydrate_silt.ini)")
+    c.add_argument("--hydrate", default="hydrate", help="the growing material (default hydrate)")
+    c.add_argument("--step", type=int, help="the snapshot to measure (default: the last)")
+    c.add_argument("--from-step", type=int, help="the snapshot the pore is found in (default: the "
+                   "growth's start_step)")
+    outputs(c)
+
+    c = command("texture-map", cmd_texture_map, "tabulate the texture campaign (configs/campaigns "
+                "texture): opening, texture and boundary per grain size and effective stress")
+    c.add_argument("dir", metavar="DIR", help="the campaign's directory (runs/texture)")
+    c.add_argument("--csv", metavar="FILE", help="write one row per run into FILE")
+    outputs(c)
 
     c = command("distributions", cmd_distributions, "disk sizes, velocities against "
                 "Maxwell-Boltzmann, coordination, grain contact forces and g(r) of a snapshot")

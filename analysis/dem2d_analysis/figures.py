@@ -416,11 +416,157 @@ def figure_10(path, *dirs):
     return {"png": _save(fig, path), "sizes": rows}
 
 
+# ---------------------------------------------------------------- figure 16
+
+def _draw_disks(ax, p, hydrate_index, unit):
+    """Disks of a snapshot to scale: grains sand-coloured, hydrate blue."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    h = p["material"] == hydrate_index
+    for mask, face, lw in ((~h, "#d8c08f", 0.4), (h, "#2b6cb0", 0.1)):
+        patches = [Circle((x / unit, y / unit), r / unit)
+                   for x, y, r in zip(p["x"][mask], p["y"][mask], p["radius"][mask])]
+        ax.add_collection(PatchCollection(patches, facecolor=face, edgecolor="0.25", linewidth=lw))
+
+
+def plot_hydrate_pore(path, run_dir, hydrate="hydrate"):
+    """One hydrate-in-a-pore run (hydrate_sand.ini, hydrate_silt.ini): the
+    whole sample at the end, and the pore in detail at the hydrate's start
+    (its grains outlined) and at the end, with the texture numbers."""
+    from . import io, pore
+
+    t = pore.texture(run_dir, hydrate)
+    snaps = io.list_snapshots(run_dir)
+    first = io.read_snapshot([s for s in snaps if io.snapshot_step(s) == pore.growth_start(run_dir)][0])
+    last = io.read_snapshot(snaps[-1])
+    k = last.materials["name"].index(hydrate)
+    unit = 1e-6
+    fig, axes = _figure(1, 2, size=(11.0, 5.4))
+    ax, dx = axes[0]
+    _draw_disks(ax, last.particles, k, unit)
+    box = last.box
+    top = float(np.max(last.particles["y"] + last.particles["radius"]))
+    ax.set_xlim(box.xmin / unit, box.xmax / unit)
+    ax.set_ylim(box.ymin / unit, top / unit + 0.05 * (box.xmax - box.xmin) / unit)
+    ax.set_title(f"step {last.step}: {t['n_hydrate']} hydrate disks, {len(last.particles['x']) - t['n_hydrate']} grains")
+    _draw_disks(dx, last.particles, k, unit)
+    p0 = first.particles
+    from matplotlib.patches import Circle
+
+    g = p0["material"] != first.materials["name"].index(hydrate)
+    for x, y, r in zip(p0["x"][g], p0["y"][g], p0["radius"][g]):
+        dx.add_patch(Circle((x / unit, y / unit), r / unit, fill=False, edgecolor="k",
+                            linestyle=":", linewidth=0.8))
+    h = last.particles["material"] == k
+    cx, cy = np.mean(last.particles["x"][h]) / unit, np.mean(last.particles["y"][h]) / unit
+    half = 1.1 * t["grain_diameter"] / unit
+    dx.set_xlim(cx - half, cx + half)
+    dx.set_ylim(cy - half, cy + half)
+    dx.set_title(f"{t['texture']}: opening {100 * t['opening']:.2f} % of d, pore area "
+                 f"{100 * t['pore_area_change']:+.1f} %\nsaturation {t['saturation']:.2f}, "
+                 f"circularity {t['circularity']:.2f} (dotted: the grains when it began)", fontsize=9)
+    for a in (ax, dx):
+        a.set_aspect("equal")
+        a.set_xlabel("x [um]")
+        a.set_ylabel("y [um]")
+    return {"png": _save(fig, path), **t}
+
+
+def figure_16(path, *dirs):
+    """Paper figure 16: the hydrate in the sand's pore and in the silt's (runs
+    of hydrate_sand.ini and hydrate_silt.ini, in that order), each as its
+    sample and its pore in detail, the two samples on their own scales."""
+    if len(dirs) != 2:
+        raise NeedsCampaign("figure 16 needs two runs: hydrate_sand.ini's and hydrate_silt.ini's (DIR DIR)")
+    from . import io, pore
+
+    fig, axes = _figure(2, 2, size=(10.0, 10.0))
+    out = {}
+    for row, (d, name) in enumerate(zip(dirs, ("sand", "silt"))):
+        t = pore.texture(d)
+        last = io.read_snapshot(io.list_snapshots(d)[-1])
+        k = last.materials["name"].index("hydrate")
+        unit = 1e-6
+        ax, dx = axes[row]
+        for a in (ax, dx):
+            _draw_disks(a, last.particles, k, unit)
+            a.set_aspect("equal")
+            a.set_xlabel("x [um]")
+            a.set_ylabel("y [um]")
+        box = last.box
+        top = float(np.max(last.particles["y"] + last.particles["radius"]))
+        ax.set_xlim(box.xmin / unit, box.xmax / unit)
+        ax.set_ylim(box.ymin / unit, top / unit)
+        ax.set_title(f"({'ab'[row]}) {name}, d = {t['grain_diameter'] / unit:.3g} um")
+        h = last.particles["material"] == k
+        cx, cy = np.mean(last.particles["x"][h]) / unit, np.mean(last.particles["y"][h]) / unit
+        half = 1.1 * t["grain_diameter"] / unit
+        dx.set_xlim(cx - half, cx + half)
+        dx.set_ylim(cy - half, cy + half)
+        dx.set_title(f"({'cd'[row]}) {t['texture']}: opening {100 * t['opening']:.2f} % of d", fontsize=10)
+        out[name] = t
+    return {"png": _save(fig, path), **out}
+
+
+def plot_texture_map(path, tm):
+    """The texture map (:func:`pore.texture_map`): grain size against the
+    effective stress, each point coloured by its mean opening (the
+    unconfined runs in a row of their own), the seeds' share that displaced
+    written beside it, and the boundaries drawn: the paper's
+    sigma'_c = gamma / (PI_C d) and where each size's mean opening crossed
+    the threshold."""
+    import math
+
+    from matplotlib import colors
+
+    pts = tm["points"]
+    fig, axes = _figure(size=(7.2, 5.4))
+    ax = axes[0][0]
+    confined = [p for p in pts if p["stress"] > 0]
+    lowest = min(p["stress"] for p in confined) if confined else 1e3
+    zero_at = lowest / 10
+    xs = [p["grain_diameter"] * 1e6 for p in pts]
+    ys = [p["stress"] if p["stress"] > 0 else zero_at for p in pts]
+    op = [100 * p["opening"] for p in pts]
+    vmax = max(2.5, max(op))
+    norm = colors.TwoSlopeNorm(vmin=min(min(op), -0.1), vcenter=100 * tm["threshold"], vmax=vmax)
+    sc = ax.scatter(xs, ys, c=op, cmap="coolwarm", norm=norm, s=260, edgecolors="k", marker="s")
+    for x, y, p in zip(xs, ys, pts):
+        ax.annotate(f"{100 * p['opening']:.2f}\n{p['displacing_share'] * p['n']:.0f}/{p['n']}", (x, y),
+                    textcoords="offset points", xytext=(14, -8), fontsize=7)
+    cb = fig.colorbar(sc, ax=ax)
+    cb.set_label("mean opening [% of d]; white at the threshold")
+    d = np.geomspace(min(xs) / 1.5, max(xs) * 1.5, 50)
+    g = pts[0].get("gamma", 0.078) if pts else 0.078
+    gamma = tm["runs"][0]["gamma"]
+    ax.plot(d, gamma / (tm["pi_c_paper"] * d * 1e-6), "k--", lw=1,
+            label=f"paper: gamma / (sigma' d) = {tm['pi_c_paper']:.3g}")
+    bx = [b["grain_diameter"] * 1e6 for b in tm["boundary"] if b["stress"]]
+    by = [b["stress"] for b in tm["boundary"] if b["stress"]]
+    if bx:
+        ax.plot(bx, by, "g^-", label="measured: mean opening = threshold")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(zero_at / 3, max(ys) * 3)
+    ax.axhline(zero_at * math.sqrt(3), color="0.5", lw=0.5)
+    ax.set_yticks([zero_at] + sorted({p["stress"] for p in confined}))
+    ax.set_yticklabels(["0 (unconfined)"] + [f"{p['stress']:g}" for p in
+                                            sorted({p["stress"]: p for p in confined}.values(),
+                                                   key=lambda q: q["stress"])])
+    ax.set_xlabel("grain diameter d [um]")
+    ax.set_ylabel("effective stress sigma' [Pa]")
+    ax.set_title("hydrate texture at pore saturation 0.8: opening of the pore's grains", fontsize=10)
+    ax.legend(fontsize=7, loc="upper left")
+    del g
+    return _save(fig, path)
+
+
 # ---------------------------------------------------------------- registry
 
 #: figure name -> function(path, ...) returning the numbers plotted
 FIGURES = {"1": figure_1, "3": figure_3, "4": figure_4, "5b": figure_5b, "7": figure_7,
-           "8": figure_8, "9": figure_9, "10": figure_10}
+           "8": figure_8, "9": figure_9, "10": figure_10, "16": figure_16}
 
 
 def figure(name, path, runs=()):
@@ -433,7 +579,7 @@ def figure(name, path, runs=()):
     name = str(name)
     if name not in FIGURES:
         raise ValueError(f"no figure {name!r} (figures: {', '.join(FIGURES)})")
-    if name in ("8", "9", "10"):
+    if name in ("8", "9", "10", "16"):
         return FIGURES[name](path, *runs)
     if runs:
         if name == "7":

@@ -1,7 +1,7 @@
 """A few numbers that describe a dem2d run, from its energy.csv.
 
 Command line: ``python -m dem2d_analysis.summary DIR`` prints them in a few
-lines (``make run`` shows this after the headline run).
+lines.
 """
 import sys
 

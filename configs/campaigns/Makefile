@@ -82,3 +82,49 @@ blocks: $(BLOCKS_DONE)
 cutoff: $(CUTOFF_DONE)
 probe: $(PROBE_DONE)
 all: blocks cutoff probe
+
+# ------------------------------------------------------------------ 3.4
+# The texture map: hydrate grown to a pore saturation of 0.8 in packings of
+# grain size d (the sand packing of pore_packing.ini scaled by TEX_SCALE:
+# 91.7, 30.2 and 9.17 um mean diameter) under an effective stress held by the
+# servo lid (TEX_STRESS Pa; 0: unconfined, the paper's case), for TEX_SEEDS
+# packings each (the packing's seed and the growth's). A packing is made once
+# per seed; its sample (the seed in the widest middle pore, and the
+# configuration hydrate_sand.ini scaled to it) once per seed and size.
+#   make -C configs/campaigns -j2 texture
+#   dem2d-analysis texture-map configs/campaigns/runs/texture --png map.png
+TEX_SCALE  := 1 0.33 0.1
+TEX_STRESS := 0 1e3 1e4 1e5 1e6
+TEX_SEEDS  := 1 2 3
+TEX_STEPS  := 30000
+ANALYSIS   ?= $(ROOT)/.venv/bin/dem2d-analysis
+TEX        := $(OUT)/texture
+
+define tex_packing
+$(TEX)/pack_s$(1)/.done: $(PAPER)/pore_packing.ini $(DEM2D)
+	@mkdir -p $(TEX)
+	$(DEM2D) $(PAPER)/pore_packing.ini -o $(TEX)/pack_s$(1) --force --quiet --set run.seed=$(1)
+	@touch $$@
+endef
+define tex_sample
+$(TEX)/sample_d$(2)_s$(1)/sample.ini: $(TEX)/pack_s$(1)/.done $(PAPER)/hydrate_sand.ini
+	@mkdir -p $(TEX)/sample_d$(2)_s$(1)
+	$(ANALYSIS) pore-sample $(TEX)/pack_s$(1) --scale $(2) -o $(TEX)/sample_d$(2)_s$(1)/sample.csv \
+	    --config-from $(PAPER)/hydrate_sand.ini --config $$@.tmp --json > $(TEX)/sample_d$(2)_s$(1)/sample.json
+	@mv $$@.tmp $$@
+endef
+define tex_run
+$(TEX)/d$(2)_p$(3)_s$(1)/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
+	$(DEM2D) $(TEX)/sample_d$(2)_s$(1)/sample.ini -o $(TEX)/d$(2)_p$(3)_s$(1) --force --quiet \
+	    --set run.seed=$(1) --set wall.lid.target_stress=$(3) --set run.steps=$(TEX_STEPS) \
+	    --set output.snapshot_every=10000
+	@touch $$@
+TEX_DONE += $(TEX)/d$(2)_p$(3)_s$(1)/.done
+endef
+$(foreach s,$(TEX_SEEDS),$(eval $(call tex_packing,$(s))))
+$(foreach s,$(TEX_SEEDS),$(foreach d,$(TEX_SCALE),$(eval $(call tex_sample,$(s),$(d)))))
+$(foreach s,$(TEX_SEEDS),$(foreach d,$(TEX_SCALE),$(foreach p,$(TEX_STRESS),$(eval $(call tex_run,$(s),$(d),$(p))))))
+
+.PHONY: texture
+texture: $(TEX_DONE)
+all: texture

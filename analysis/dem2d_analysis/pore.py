@@ -1,0 +1,513 @@
+"""Hydrate in a pore (the paper's 3.4): the pore, its seed and the texture.
+
+A *pore* of a packing of grain disks is a set of Delaunay triangles of the
+grain centres: the triangle that holds the seed point, joined across every
+edge whose throat (the gap between the two grains' surfaces) is wider than
+``throat_fraction`` times the grains' mean radius. In a dense random
+packing most pores are one triangle (three grains) or two (four grains
+with a wide throat); the threshold keeps a loose packing from joining into
+one pore. The pore's *void area* is the triangles' area less the grains'
+sectors in them, exact for grains that do not overlap (the packings here
+overlap by 1e-4 of a radius).
+
+The pore is fixed by the grains' ids at the start, so it is followed as the
+grains move: its area at the end is the same triangles' void area at the
+end positions.
+
+Texture measures (:func:`texture`), each with the reason it is there:
+
+- ``opening``: the mean over the pore's grains of how far each moved away
+  from their centroid (the pore's centre, taken at the start and again at
+  the end: a drift of the whole pore does not count), over the mean grain
+  diameter. A grain-displacing
+  hydrate opens its pore (Clennell et al. 1999: lenses and nodules push
+  grains apart); a pore-filling one leaves the grains where they were.
+- ``pore_area_change``: the pore's void area at the end over the start,
+  minus 1.
+- ``saturation``: the hydrate area over the pore's void area at the end,
+  and ``saturation_initial`` over the start (what ``target_area`` sets).
+- ``circularity``: ``4 pi A / P^2`` of the convex hull of the hydrate disks:
+  1 for a disk, 0.60 for an equilateral triangle. A pore-filling hydrate
+  takes the pore's shape (three or four concave sides: its hull is the
+  pore's polygon), a displacing one stays round under its own tension.
+- ``solidity``: the hydrate's area over its hull's.
+
+``texture`` is ``"grain-displacing"`` when ``opening`` passes
+``DISPLACING_OPENING`` and ``"pore-filling"`` otherwise. The threshold is
+1 % of a grain diameter: a packing held at an effective stress sigma'
+between grains of stiffness kn closes by about ``sigma' / kn`` of a
+diameter (3e-5 at 1 MPa and 3.8e10 N/m), so an opening of 1 % is the
+hydrate's doing, not the grains' elasticity.
+"""
+import math
+
+import numpy as np
+
+from . import io
+
+#: a pore whose grains moved apart by more than this fraction of a grain
+#: diameter, on average, is called grain-displacing
+DISPLACING_OPENING = 0.01
+
+
+def _min_image(dx, length):
+    """``dx`` wrapped into [-length/2, length/2) (length None or 0: unchanged)."""
+    if not length:
+        return dx
+    return dx - length * np.round(dx / length)
+
+
+def _periodic_copies(x, y, box):
+    """Positions with their images across periodic edges (for a Delaunay
+    mesh that has no seam) and the index of the original of each."""
+    shifts = [0.0]
+    if box is not None and box.periodic_x:
+        shifts = [0.0, -(box.xmax - box.xmin), box.xmax - box.xmin]
+    yshifts = [0.0]
+    if box is not None and box.periodic_y:
+        yshifts = [0.0, -(box.ymax - box.ymin), box.ymax - box.ymin]
+    xs, ys, idx = [], [], []
+    for sx in shifts:
+        for sy in yshifts:
+            xs.append(x + sx)
+            ys.append(y + sy)
+            idx.append(np.arange(len(x)))
+    return np.concatenate(xs), np.concatenate(ys), np.concatenate(idx)
+
+
+def gap_field(px, py, x, y, r, box=None):
+    """Distance from each point (px, py) to the nearest grain surface [m]
+    (negative inside a grain), with the nearest image across periodic edges."""
+    from scipy.spatial import cKDTree
+
+    cx, cy, idx = _periodic_copies(x, y, box)
+    tree = cKDTree(np.column_stack([cx, cy]))
+    k = min(16, len(cx))
+    d, j = tree.query(np.column_stack([px, py]), k=k)
+    d = np.atleast_2d(d)
+    j = np.atleast_2d(j)
+    return np.min(d - r[idx[j]], axis=1)
+
+
+def widest_point(x, y, r, box, region, resolution=200):
+    """The point of ``region`` = (xmin, xmax, ymin, ymax) farthest from every
+    grain surface: the centre of the largest empty circle, to a grid of
+    ``resolution`` points a side refined once around the best. Returns
+    ``(px, py, gap)``."""
+    x0, x1, y0, y1 = region
+    best = None
+    for _ in range(2):
+        gx, gy = np.meshgrid(np.linspace(x0, x1, resolution),
+                             np.linspace(y0, y1, resolution))
+        g = gap_field(gx.ravel(), gy.ravel(), x, y, r, box)
+        k = int(np.argmax(g))
+        best = (float(gx.ravel()[k]), float(gy.ravel()[k]), float(g[k]))
+        hx = 2 * (x1 - x0) / resolution
+        hy = 2 * (y1 - y0) / resolution
+        x0, x1, y0, y1 = best[0] - hx, best[0] + hx, best[1] - hy, best[1] + hy
+    return best
+
+
+def _triangle_void(p, rad):
+    """Void area of the triangle of centres p (3 x 2) less the three grains'
+    sectors (radii rad) inside it."""
+    a, b, c = p
+    area = 0.5 * abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+    sectors = 0.0
+    for i in range(3):
+        u = p[(i + 1) % 3] - p[i]
+        v = p[(i + 2) % 3] - p[i]
+        cosang = np.dot(u, v) / (np.linalg.norm(u) * np.linalg.norm(v))
+        sectors += 0.5 * math.acos(max(-1.0, min(1.0, cosang))) * rad[i] ** 2
+    return area - sectors
+
+
+def find_pore(x, y, r, ids, point, box=None, throat_fraction=0.3):
+    """The pore that holds ``point``: its triangles, as a list of triples of
+    grain ids, and their void area [m^2].
+
+    Joins Delaunay triangles across edges whose throat (centre distance
+    minus the two radii) is wider than ``throat_fraction`` times the mean
+    radius. ValueError when the point is in no triangle or inside a grain.
+    """
+    from scipy.spatial import Delaunay
+
+    cx, cy, idx = _periodic_copies(x, y, box)
+    pts = np.column_stack([cx, cy])
+    tri = Delaunay(pts)
+    start = int(tri.find_simplex(np.array([point]))[0])
+    if start < 0:
+        raise ValueError(f"the point {point} is in no triangle of the grains' centres")
+    if gap_field([point[0]], [point[1]], x, y, r, box)[0] <= 0:
+        raise ValueError(f"the point {point} is inside a grain")
+    limit = throat_fraction * float(np.mean(r))
+    seen, todo = {start}, [start]
+    while todo:
+        s = todo.pop()
+        for k in range(3):
+            nb = int(tri.neighbors[s][k])
+            if nb < 0 or nb in seen:
+                continue
+            # the edge opposite vertex k is shared with neighbour k
+            e = [tri.simplices[s][m] for m in range(3) if m != k]
+            gap = np.hypot(*(pts[e[0]] - pts[e[1]])) - r[idx[e[0]]] - r[idx[e[1]]]
+            if gap > limit:
+                seen.add(nb)
+                todo.append(nb)
+    triangles = [tuple(int(ids[idx[v]]) for v in tri.simplices[s]) for s in sorted(seen)]
+    return triangles, pore_void_area(triangles, x, y, r, ids, box, point)
+
+
+def pore_void_area(triangles, x, y, r, ids, box=None, centre=None):
+    """Void area [m^2] of the pore made of ``triangles`` (triples of grain ids)
+    at the positions given, each vertex taken at its image nearest ``centre``
+    (the first vertex of the first triangle when None)."""
+    where = {int(i): k for k, i in enumerate(ids)}
+    lx = (box.xmax - box.xmin) if box is not None and box.periodic_x else None
+    ly = (box.ymax - box.ymin) if box is not None and box.periodic_y else None
+    if centre is None:
+        k0 = where[triangles[0][0]]
+        centre = (x[k0], y[k0])
+    total = 0.0
+    for t in triangles:
+        ks = [where[i] for i in t]
+        p = np.array([[centre[0] + _min_image(x[k] - centre[0], lx),
+                       centre[1] + _min_image(y[k] - centre[1], ly)] for k in ks])
+        total += _triangle_void(p, r[ks])
+    return total
+
+
+def hull_shape(x, y, r, points_per_disk=48):
+    """Convex hull of a set of disks: ``(area, perimeter, circularity)`` with
+    circularity ``4 pi area / perimeter^2``; a single disk gives 1."""
+    from scipy.spatial import ConvexHull
+
+    t = np.linspace(0.0, 2 * math.pi, points_per_disk, endpoint=False)
+    px = (x[:, None] + r[:, None] * np.cos(t)[None, :]).ravel()
+    py = (y[:, None] + r[:, None] * np.sin(t)[None, :]).ravel()
+    h = ConvexHull(np.column_stack([px, py]))
+    # in 2D scipy's "volume" is the area and "area" the perimeter
+    area, perim = float(h.volume), float(h.area)
+    return area, perim, 4 * math.pi * area / perim ** 2
+
+
+def _material_index(snap, name):
+    names = snap.materials.get("name", [])
+    if name not in names:
+        raise ValueError(f"{snap.path}: no material {name!r} (materials: {', '.join(names)})")
+    return names.index(name)
+
+
+def seed_pore(snap, hydrate="hydrate", throat_fraction=0.3):
+    """The pore of the first snapshot's hydrate seed(s): the seeds' centroid,
+    the pore's triangles and void area, the grains around it."""
+    p = snap.particles
+    h = p["material"] == _material_index(snap, hydrate)
+    if not np.any(h):
+        raise ValueError(f"{snap.path}: no {hydrate} disk to find the pore by")
+    g = ~h
+    box = snap.box
+    centre = (float(np.mean(p["x"][h])), float(np.mean(p["y"][h])))
+    tris, area = find_pore(p["x"][g], p["y"][g], p["radius"][g], p["id"][g],
+                           centre, box, throat_fraction)
+    return centre, tris, area
+
+
+def _snapshot_at(run_dir, snaps, step):
+    match = [s for s in snaps if io.snapshot_step(s) == step]
+    if not match:
+        raise ValueError(f"{run_dir}: no snapshot at step {step} (snapshots at "
+                         f"{', '.join(str(io.snapshot_step(s)) for s in snaps)})")
+    return io.read_snapshot(match[0])
+
+
+def growth_start(run_dir):
+    """``[growth] start_step`` of the run's configuration (0 when not set)."""
+    cfg = io.read_config(run_dir)
+    if "growth" not in cfg:
+        raise ValueError(f"{run_dir}: the configuration has no [growth]")
+    return int(float(cfg["growth"].get("start_step", "0")))
+
+
+def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fraction=0.3):
+    """Texture of the hydrate grown in ``run_dir`` (a dict; module docstring).
+
+    The pore is found around the hydrate seed of the snapshot at
+    ``from_step`` (default ``[growth] start_step``: what the grains did
+    before the hydrate grew, settling under a servo, is not the hydrate's
+    doing) and followed by its grains' ids to the snapshot at ``step``
+    (default the last). Keys: texture, opening, opening_max (the largest single grain's,
+    over the diameter; the most a grain moved towards the centre is the
+    negative opening_min), pore_area_initial, pore_area, pore_area_change,
+    hydrate_area, saturation_initial (the target's saturation: the final
+    hydrate area over the initial pore), saturation, circularity, solidity,
+    n_hydrate, n_pore_grains, grain_diameter, step, time.
+    """
+    snaps = io.list_snapshots(run_dir)
+    if from_step is None:
+        from_step = growth_start(run_dir)
+    first = _snapshot_at(run_dir, snaps, from_step)
+    last = io.read_snapshot(snaps[-1]) if step is None else _snapshot_at(run_dir, snaps, step)
+    if last.step <= first.step:
+        raise ValueError(f"{run_dir}: texture needs a snapshot after step {first.step}, "
+                         f"the hydrate's start")
+    centre, tris, area0 = seed_pore(first, hydrate, throat_fraction)
+    box = first.box
+    lx = (box.xmax - box.xmin) if box is not None and box.periodic_x else None
+    ly = (box.ymax - box.ymin) if box is not None and box.periodic_y else None
+    pore_ids = sorted({i for t in tris for i in t})
+
+    def positions(snap):
+        p = snap.particles
+        where = {int(i): k for k, i in enumerate(p["id"])}
+        missing = [i for i in pore_ids if i not in where]
+        if missing:
+            raise ValueError(f"{snap.path}: the pore's grains {missing} are gone")
+        ks = [where[i] for i in pore_ids]
+        return p["x"][ks], p["y"][ks], p["radius"][ks]
+
+    x0, y0, r0 = positions(first)
+    x1, y1, _ = positions(last)
+    p = last.particles
+    h = p["material"] == _material_index(last, hydrate)
+    hx, hy, hr = p["x"][h], p["y"][h], p["radius"][h]
+    # hydrate and pore centre at the end, on the image nearest the start
+    hx = centre[0] + _min_image(hx - centre[0], lx)
+    hy = centre[1] + _min_image(hy - centre[1], ly)
+    c1 = (float(np.sum(hx * hr ** 2) / np.sum(hr ** 2)),
+          float(np.sum(hy * hr ** 2) / np.sum(hr ** 2)))
+    # each grain's distance from the pore grains' own centroid (on the images
+    # nearest the seed): a measure of the pore's size that neither a shift of
+    # the whole pore nor where in it the hydrate sits changes
+    ux0, uy0 = centre[0] + _min_image(x0 - centre[0], lx), centre[1] + _min_image(y0 - centre[1], ly)
+    ux1, uy1 = centre[0] + _min_image(x1 - centre[0], lx), centre[1] + _min_image(y1 - centre[1], ly)
+    d0 = np.hypot(ux0 - ux0.mean(), uy0 - uy0.mean())
+    d1 = np.hypot(ux1 - ux1.mean(), uy1 - uy1.mean())
+    diameter = 2 * float(np.mean(first.particles["radius"][
+        first.particles["material"] != _material_index(first, hydrate)]))
+    opening = (d1 - d0) / diameter
+    gp = last.particles
+    g = gp["material"] != _material_index(last, hydrate)
+    area1 = pore_void_area(tris, gp["x"][g], gp["y"][g], gp["radius"][g],
+                           gp["id"][g], box, c1)
+    hydrate_area = float(np.sum(math.pi * hr ** 2))
+    _, _, circ = hull_shape(hx, hy, hr)
+    hull_area = hull_shape(hx, hy, hr)[0]
+    mean_open = float(np.mean(opening))
+    return {
+        "texture": "grain-displacing" if mean_open > DISPLACING_OPENING else "pore-filling",
+        "opening": mean_open,
+        "opening_max": float(np.max(opening)),
+        "opening_min": float(np.min(opening)),
+        "pore_area_initial": float(area0),
+        "pore_area": float(area1),
+        "pore_area_change": float(area1 / area0 - 1),
+        "hydrate_area": hydrate_area,
+        "saturation_initial": hydrate_area / float(area0),
+        "saturation": hydrate_area / float(area1),
+        "circularity": float(circ),
+        "solidity": hydrate_area / hull_area,
+        "n_hydrate": int(np.sum(h)),
+        "n_pore_grains": len(pore_ids),
+        "grain_diameter": diameter,
+        "step": int(last.step),
+        "time": float(last.time),
+    }
+
+
+#: a seed's radius as a fraction of the smallest grain radius: below the split
+#: radius of the paper's rule (1/30 of the grains around it, MODEL.md 9)
+SEED_FRACTION = 1.0 / 40.0
+
+
+def make_sample(packing_dir, scale=1.0, saturation=0.8, region=(0.3, 0.7),
+                seed_fraction=SEED_FRACTION, throat_fraction=0.3):
+    """A grain packing with a hydrate seed in one of its pores.
+
+    Takes the last snapshot of ``packing_dir`` (a run of
+    configs/paper/pore_packing.ini), finds the widest point of the middle
+    of the packing (``region``: that fraction of the box's width and of the
+    packing's height, away from the walls and the lid), puts a seed of
+    ``seed_fraction`` of the smallest grain radius there, and scales every
+    length by ``scale`` (0.1 turns the sand into the silt, the same
+    relative geometry). Returns a dict: x, y, radius, material (the grains
+    ``quartz``, the seed ``hydrate``), seed (x, y, radius), pore_area (its
+    void area, m^2), target_area (``saturation`` times it, for
+    ``[growth] target_area``), pore_grains, inscribed_radius (the seed
+    point's gap to the nearest grain surface), packing_top (the grains'
+    highest point: where the lid goes), all in the scaled lengths.
+    """
+    if not (scale > 0 and math.isfinite(scale)):
+        raise ValueError(f"scale must be a positive number, not {scale}")
+    if not (0 < saturation <= 1):
+        raise ValueError(f"saturation must be in (0, 1], not {saturation}")
+    if not (0 <= region[0] < region[1] <= 1):
+        raise ValueError(f"region must be 0 <= a < b <= 1, not {region}")
+    snaps = io.list_snapshots(packing_dir)
+    if not snaps:
+        raise ValueError(f"{packing_dir}: no snapshot (run configs/paper/pore_packing.ini there)")
+    snap = io.read_snapshot(snaps[-1])
+    p = snap.particles
+    box = snap.box
+    x, y, r, ids = p["x"], p["y"], p["radius"], p["id"]
+    top = float(np.max(y + r))
+    bottom = float(np.min(y - r))
+    w = box.xmax - box.xmin
+    a, b = region
+    reg = (box.xmin + a * w, box.xmin + b * w,
+           bottom + a * (top - bottom), bottom + b * (top - bottom))
+    px, py, gap = widest_point(x, y, r, box, reg)
+    tris, area = find_pore(x, y, r, ids, (px, py), box, throat_fraction)
+    seed_r = seed_fraction * float(np.min(r))
+    if seed_r >= gap:
+        raise ValueError(f"{packing_dir}: the widest pore ({gap:.3g} m) is too narrow for a seed "
+                         f"of {seed_r:.3g} m")
+    s = float(scale)
+    return {
+        "x": np.append(x, px) * s, "y": np.append(y, py) * s,
+        "radius": np.append(r, seed_r) * s,
+        "material": ["quartz"] * len(x) + ["hydrate"],
+        "seed": (px * s, py * s, seed_r * s),
+        "pore_area": float(area) * s * s, "target_area": saturation * float(area) * s * s,
+        "saturation": saturation, "pore_grains": sorted({i for t in tris for i in t}),
+        "inscribed_radius": gap * s, "packing_top": top * s,
+        "grain_diameter": 2 * float(np.mean(r)) * s,
+    }
+
+
+def write_sample(sample, path):
+    """Write :func:`make_sample`'s particles as a particle CSV (all free)."""
+    import os
+
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    return io.write_particles_csv(path, sample["x"], sample["y"], sample["radius"],
+                                  sample["material"])
+
+
+def sample_config(template, sample, scale, particle_file):
+    """A configuration for a sample of :func:`make_sample`, as ``{section:
+    {key: value}}`` for :func:`io.write_config`.
+
+    ``template`` is a growth configuration at the packing's own scale
+    (configs/paper/hydrate_sand.ini): its ``[domain]`` bounds and the
+    ``[wall.lid]`` ends are multiplied by ``scale``, the lid put at the
+    sample's top, ``[growth] target_area`` set to the sample's,
+    ``[particles] file`` to ``particle_file`` (relative to where the
+    configuration is written) and ``[output] dir`` dropped (give -o). The
+    stiffnesses, gamma, densities and the lid's stress stay as they are.
+    """
+    import configparser
+
+    cp = configparser.ConfigParser(interpolation=None, inline_comment_prefixes=(";", "#"))
+    cp.optionxform = str
+    if not cp.read(template):
+        raise ValueError(f"{template}: no such file")
+    for sec in ("domain", "growth", "particles", "wall.lid"):
+        if sec not in cp:
+            raise ValueError(f"{template}: a template needs [{sec}]")
+    sections = io.config_dict(cp)
+    for k in ("xmin", "xmax", "ymin", "ymax"):
+        sections["domain"][k] = float(sections["domain"][k]) * scale
+    lid = sections["wall.lid"]
+    lid["x1"] = float(lid["x1"]) * scale
+    lid["x2"] = float(lid["x2"]) * scale
+    lid["y1"] = lid["y2"] = float(sample["packing_top"])
+    sections["growth"]["target_area"] = float(sample["target_area"])
+    sections["particles"] = {"file": str(particle_file)}
+    sections.get("output", {}).pop("dir", None)
+    return sections
+
+
+#: the boundary the issue and the literature frame (Clennell et al. 1999; Dai
+#: et al. 2012): grain-displacing where the hydrate's capillary pressure,
+#: about gamma over the pore radius, beats the effective stress; with the
+#: paper's gamma near 11 kPa for its 91 um sand and 110 kPa for its silt,
+#: sigma'_c = gamma / (PI_C d) with PI_C = 0.078 / (11 kPa 91 um)
+PI_C_PAPER = 0.078 / (11e3 * 91e-6)
+
+
+def _run_point(run_dir):
+    cfg = io.read_config(run_dir)
+    stress = float(cfg["wall.lid"]["target_stress"]) if "wall.lid" in cfg else 0.0
+    gamma = float(cfg["material.hydrate"]["gamma"])
+    return stress, gamma
+
+
+def crossing_stress(stresses, openings, threshold=DISPLACING_OPENING):
+    """The first stress (ascending) at which the opening falls through
+    ``threshold``: linear in log stress between the two points around it;
+    None when it never falls through (all above, all below, or rising)."""
+    pairs = sorted(zip(stresses, openings))
+    for (sa, oa), (sb, ob) in zip(pairs, pairs[1:]):
+        if oa > threshold >= ob:
+            la, lb = math.log10(sa), math.log10(sb)
+            return 10 ** (la + (oa - threshold) / (oa - ob) * (lb - la))
+    return None
+
+
+def texture_map(campaign_dir, hydrate="hydrate"):
+    """Tabulate the texture of every finished run (``.done``) under
+    ``campaign_dir`` (the texture campaign of configs/campaigns/Makefile).
+
+    Returns a dict: ``runs`` (one row per run: run, grain_diameter, stress,
+    gamma, pi = gamma / (stress d) (inf unconfined), and the
+    :func:`texture` keys), ``points`` (one per grain size and stress: the
+    mean and standard deviation of the opening over the seeds, the share of
+    seeds that displaced, the texture of the mean) and ``boundary`` (per
+    grain size, the stress where the mean opening falls through
+    :data:`DISPLACING_OPENING`, interpolated in log stress between the two
+    stresses around it, and gamma / (stress d) there; None where it does
+    not cross).
+    """
+    import glob
+    import os
+
+    runs = []
+    for done in sorted(glob.glob(os.path.join(campaign_dir, "**", ".done"), recursive=True)):
+        d = os.path.dirname(done)
+        try:
+            cfg = io.read_config(d)
+        except ValueError:
+            continue
+        if "growth" not in cfg:
+            continue
+        stress, gamma = _run_point(d)
+        t = texture(d, hydrate)
+        dg = t["grain_diameter"]
+        runs.append({"run": os.path.relpath(d, campaign_dir), "stress": stress, "gamma": gamma,
+                     "pi": gamma / (stress * dg) if stress > 0 else math.inf, **t})
+    if not runs:
+        raise ValueError(f"{campaign_dir}: no finished growth run (.done) under it")
+    sizes = {}
+    for r in runs:
+        # the sizes of one scale agree to rounding across seeds' packings only
+        # roughly (each packing's mean radius): group by the scale's decade
+        key = round(math.log10(r["grain_diameter"]), 1)
+        sizes.setdefault(key, []).append(r)
+    points, boundary = [], []
+    for key in sorted(sizes):
+        rows = sizes[key]
+        d_mean = float(np.mean([r["grain_diameter"] for r in rows]))
+        by_stress = {}
+        for r in rows:
+            by_stress.setdefault(r["stress"], []).append(r)
+        pts = []
+        for s in sorted(by_stress):
+            o = np.array([r["opening"] for r in by_stress[s]])
+            pts.append({"grain_diameter": d_mean, "stress": s, "n": len(o),
+                        "opening": float(np.mean(o)),
+                        "opening_sd": float(np.std(o, ddof=1)) if len(o) > 1 else 0.0,
+                        "displacing_share": float(np.mean(o > DISPLACING_OPENING)),
+                        "circularity": float(np.mean([r["circularity"] for r in by_stress[s]])),
+                        "pore_area_change": float(np.mean([r["pore_area_change"] for r in by_stress[s]])),
+                        "texture": "grain-displacing" if np.mean(o) > DISPLACING_OPENING else "pore-filling"})
+        points += pts
+        confined = [p for p in pts if p["stress"] > 0]
+        crossing = crossing_stress([p["stress"] for p in confined], [p["opening"] for p in confined])
+        gamma = rows[0]["gamma"]
+        boundary.append({"grain_diameter": d_mean, "stress": crossing,
+                         "pi": gamma / (crossing * d_mean) if crossing else None,
+                         "all_displacing": all(p["opening"] > DISPLACING_OPENING for p in confined),
+                         "all_filling": all(p["opening"] <= DISPLACING_OPENING for p in confined)})
+    return {"runs": runs, "points": points, "boundary": boundary, "threshold": DISPLACING_OPENING,
+            "pi_c_paper": PI_C_PAPER}

@@ -1,0 +1,136 @@
+"""Hydrate growing in a pore (the paper's 3.4; dem2d_analysis.pore,
+configs/paper/pore_packing.ini, hydrate_sand.ini, hydrate_silt.ini).
+
+- The pore's geometry against exact values: the void of three touching equal
+  disks is (sqrt 3 - pi / 2) r^2; the gap to a disk is the distance less its
+  radius; the convex hull of one disk is a circle and of two touching ones a
+  stadium, 4 pi (pi + 4) / (2 pi + 4)^2.
+- The shipped samples are what pore-sample makes of pore_packing.ini's
+  packing, and the configurations' target areas are 0.8 of their pores.
+- The physics: confinement decides. The silt's hydrate with no effective
+  stress pushes its pore's grains apart by more than the threshold; the
+  sand's under 100 kPa (the shipped configuration, 35 times its capillary
+  pressure of about gamma / r = 2.8 kPa) leaves them within it, and its
+  pore grows by 5 % less.
+"""
+import configparser
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dem2d_analysis import io, pore
+
+PAPER = Path(__file__).resolve().parent.parent / "configs" / "paper"
+
+
+def test_three_touching_disks_leave_the_exact_void():
+    r = 1.5
+    x = np.array([0.0, 2 * r, r])
+    y = np.array([0.0, 0.0, r * math.sqrt(3)])
+    rad = np.full(3, r)
+    tris, area = pore.find_pore(x, y, rad, np.array([7, 8, 9]), (r, r / math.sqrt(3)))
+    assert len(tris) == 1 and sorted(tris[0]) == [7, 8, 9]
+    assert area == pytest.approx((math.sqrt(3) - math.pi / 2) * r * r, rel=1e-12)
+    # the widest point of that pore is its centroid, at 2 r / sqrt 3 - r from every surface
+    px, py, gap = pore.widest_point(x, y, rad, None, (0.5 * r, 1.5 * r, 0.2 * r, 1.0 * r), 101)
+    assert gap == pytest.approx(r * (2 / math.sqrt(3) - 1), rel=1e-3)
+    assert (px, py) == pytest.approx((r, r / math.sqrt(3)), abs=2e-3 * r)
+
+
+def test_gap_is_the_distance_less_the_radius_through_the_periodic_edge():
+    from dem2d_analysis.box import Box
+
+    box = Box(0.0, 10.0, 0.0, 10.0, periodic_x=True)
+    g = pore.gap_field([0.5, 5.0], [5.0, 5.0], np.array([9.5]), np.array([5.0]), np.array([0.25]), box)
+    assert g == pytest.approx([1.0 - 0.25, 4.5 - 0.25])
+
+
+def test_hull_circularity_of_a_disk_and_of_a_stadium():
+    t = pore.hull_shape(np.array([0.0]), np.array([0.0]), np.array([2.0]), points_per_disk=720)
+    assert t[2] == pytest.approx(1.0, abs=1e-4)
+    assert t[0] == pytest.approx(math.pi * 4.0, rel=1e-4)
+    a, p, c = pore.hull_shape(np.array([0.0, 2.0]), np.array([0.0, 0.0]), np.array([1.0, 1.0]), 720)
+    assert a == pytest.approx(math.pi + 4, rel=1e-4) and p == pytest.approx(2 * math.pi + 4, rel=1e-4)
+    assert c == pytest.approx(4 * math.pi * (math.pi + 4) / (2 * math.pi + 4) ** 2, rel=1e-4)
+
+
+def test_the_boundary_is_interpolated_in_log_stress():
+    # 2 % at 1 kPa, 0 % at 100 kPa: 1 % half way in log stress, at 10 kPa
+    assert pore.crossing_stress([1e3, 1e5, 1e6], [0.02, 0.0, -0.01]) == pytest.approx(1e4, rel=1e-12)
+    assert pore.crossing_stress([1e5, 1e3], [0.0, 0.02]) == pytest.approx(1e4, rel=1e-12)   # any order
+    assert pore.crossing_stress([1e3, 1e4], [0.02, 0.03]) is None        # never falls through
+    assert pore.crossing_stress([1e3, 1e4], [0.001, 0.002]) is None
+
+
+def test_the_shipped_samples_are_the_packings_pore(run_dem2d, tmp_path):
+    res = run_dem2d([PAPER / "pore_packing.ini", "-o", "pack", "--force", "--quiet"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    for name, scale in (("sand", "1"), ("silt", "0.1")):
+        csv = tmp_path / f"{name}.csv"
+        out = subprocess.run([sys.executable, "-m", "dem2d_analysis", "pore-sample", str(tmp_path / "pack"),
+                              "--scale", scale, "-o", str(csv), "--json",
+                              "--config-from", str(PAPER / "hydrate_sand.ini"),
+                              "--config", str(tmp_path / f"{name}.ini")],
+                             capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        s = json.loads(out.stdout)
+        assert csv.read_text() == (PAPER / f"hydrate_{name}.csv").read_text(), name
+        cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
+        cp.read(PAPER / f"hydrate_{name}.ini")
+        assert float(cp["growth"]["target_area"]) == pytest.approx(s["target_area"], rel=1e-15)
+        assert s["target_area"] == pytest.approx(0.8 * s["pore_area"], rel=1e-15)
+        # the lid sits on the packing, and the written configuration is the shipped one's numbers
+        assert float(cp["wall.lid"]["y1"]) == pytest.approx(s["packing_top"], rel=1e-12)
+        made = configparser.ConfigParser()
+        made.read(tmp_path / f"{name}.ini")
+        for sec, key in (("domain", "xmax"), ("domain", "ymax"), ("wall.lid", "x1"), ("growth", "target_area")):
+            assert float(made[sec][key]) == pytest.approx(float(cp[sec][key]), rel=1e-12), (name, sec, key)
+        # a seed below the split radius (1/30 of the smallest grain) in a pore wider than it
+        x, y, r = s["seed"]
+        assert r < s["inscribed_radius"] and r < min(io.read_snapshot(
+            io.list_snapshots(tmp_path / "pack")[-1]).particles["radius"]) * float(scale) / 30
+
+
+def grow(run_dem2d, tmp_path, name, stress, steps=30000):
+    res = run_dem2d([PAPER / f"hydrate_{name}.ini", "-o", f"{name}_{stress:g}", "--force", "--quiet",
+                     "--set", f"wall.lid.target_stress={stress}", "--set", f"run.steps={steps}",
+                     "--set", "output.snapshot_every=10000"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    return tmp_path / f"{name}_{stress:g}"
+
+
+def test_confinement_decides_whether_the_hydrate_pushes_the_grains(run_dem2d, tmp_path):
+    free = pore.texture(grow(run_dem2d, tmp_path, "silt", 0))
+    held = pore.texture(grow(run_dem2d, tmp_path, "sand", 1e5))
+    # measured (avx2): the silt free 1.87 % (its pore +15 %; the texture
+    # campaign's three packings 1.61-5.4 %), the sand at 100 kPa 0.38 % (+2.9 %)
+    assert free["texture"] == "grain-displacing" and free["opening"] > pore.DISPLACING_OPENING
+    assert held["texture"] == "pore-filling" and held["opening"] < pore.DISPLACING_OPENING
+    assert free["opening"] > 2 * held["opening"]
+    assert free["pore_area_change"] > held["pore_area_change"] + 0.05
+    for t in (free, held):
+        # grown to its target (0.8 of the pore) and stopped, each disk below its split radius
+        assert t["saturation_initial"] == pytest.approx(0.8, abs=0.01)
+        assert t["n_hydrate"] > 500
+        assert 0 < t["circularity"] <= 1 and 0 < t["solidity"] <= 1
+    # the command gives the same numbers
+    out = subprocess.run([sys.executable, "-m", "dem2d_analysis", "hydrate-texture",
+                          str(tmp_path / "silt_0"), "--json"], capture_output=True, text=True, check=True)
+    assert json.loads(out.stdout)["opening"] == free["opening"]
+
+
+def test_texture_refuses_a_run_without_growth_or_its_start(run_dem2d, tmp_path):
+    res = run_dem2d([PAPER / "pore_packing.ini", "-o", "pack", "--force", "--quiet"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    with pytest.raises(ValueError, match="no \\[growth\\]"):
+        pore.texture(tmp_path / "pack")
+    out = grow(run_dem2d, tmp_path, "silt", 0, steps=2000)
+    with pytest.raises(ValueError, match="no snapshot at step 10000"):
+        pore.texture(out)
+    with pytest.raises(ValueError, match="saturation"):
+        pore.make_sample(tmp_path / "pack", saturation=1.5)
