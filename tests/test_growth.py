@@ -418,3 +418,47 @@ def test_a_crafted_growth_state_is_refused_on_resume(run_dem2d, tmp_path, field,
     res = run_dem2d(["--resume", "out", "--set", "run.steps=90"], cwd=tmp_path)
     assert res.returncode == 2, res.stderr
     assert message in res.stderr
+
+
+@pytest.mark.parametrize("law", ["contact", "mie"])
+def test_max_pressure_stops_a_pressed_disk_where_its_overlaps_reach_it(run_dem2d, tmp_path, law):
+    # A hydrate disk between two fixed grains, 2 h apart: it follows the
+    # recursion until it touches them, and at the first step at whose start
+    # it presses them harder than max_pressure, with a force of K (r - h) on
+    # each over its width 2 r, it stops for good (nothing else moves: it is
+    # centred). K is the hydrate-grain pair's kn (a grain
+    # without attraction), or the Mie spring k_factor g / (r + R) (a grain
+    # that attracts, g = 0.078 J/m^2 by the mixing rule)
+    h, R, K, dt, steps = 0.1, 1.0, 1e3, 0.05, 1500
+    P = 30.0 if law == "contact" else 0.3         # the Mie spring is 84 times softer
+    rows = "x,y,radius,material,vx,vy,omega,motion\n" + "".join(
+        f"{x},5,{r},{m},0,0,0,{mo}\n" for x, r, m, mo in ((5.0, 0.09, "hydrate", "free"),
+                                                         (5.0 - R - h, R, "grain", "fixed"),
+                                                         (5.0 + R + h, R, "grain", "fixed")))
+    (tmp_path / "p.csv").write_text(rows)
+    if law == "contact":
+        extra = f"[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = {K}\n"
+    else:
+        extra = "[material.grain]\ndensity = 2650\ngamma = 0.078\ncutoff_factor = 2.5\n"
+    growth = "[growth]\nmaterial = hydrate\nmax_radius_fraction = 1\n"
+    (tmp_path / "c.ini").write_text(BOX.format(steps=steps, dt=dt, L=10.0, log_every=100, snap=0, seed=1)
+                                    + extra + growth + f"max_pressure = {P}\n")
+    out = run_ok(run_dem2d, tmp_path)
+    r = expected_radii(0.09, dt, steps)
+    k_pair = K if law == "contact" else K_FACTOR * GAMMA / (r + R)
+    pressure = np.where(r > h, 2 * k_pair * (r - h) / (2 * r), 0.0)
+    k = int(np.argmax(pressure > P))          # the first radius that presses past P
+    assert 0 < k < steps - 100
+    snap = snapshots(out)[-1]
+    last = snap.particles
+    hyd = snap.materials["name"].index("hydrate")
+    grown = last["radius"][last["material"] == hyd]
+    assert grown == pytest.approx([r[k]], rel=1e-12)
+    assert pressure[k - 1] <= P < pressure[k]
+    assert last["x"][last["material"] == hyd] == pytest.approx([5.0], abs=1e-9)
+    # without the key it grows on through the grains (the paper's rule)
+    (tmp_path / "c.ini").write_text(BOX.format(steps=steps, dt=dt, L=10.0, log_every=100, snap=0, seed=1)
+                                    + extra + growth)
+    free = snapshots(run_ok(run_dem2d, tmp_path, "--force"))[-1].particles
+    assert free["radius"][free["material"] == hyd] == pytest.approx([r[-1]], rel=1e-12)
+    assert r[-1] > r[k] * 1.05

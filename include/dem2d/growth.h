@@ -17,6 +17,16 @@
  * grain that counts, measured at the positions of the step, whenever it
  * was built.
  *
+ * With [growth] max_pressure no disk of the growing material expands in a
+ * step at whose start the material presses the grains harder than that:
+ * the repulsive normal forces of its disks' overlaps with the non-growing
+ * disks (a contact's kn times the overlap, or a Mie pair's spring), found
+ * through the grain grid, over the summed width 2 r of the disks that touch
+ * one. It is one rule for all the growing disks: the paper's growth expands
+ * every disk, inside the crystal as well as at its face, so a rule per disk
+ * lets the inner ones push the outer ones on into the grains (tried: it
+ * changed nothing).
+ *
  * The children's orientation is a keyed random number (thermostat.h), of
  * ([run] seed, the parent's id, the step): a resume continues it with
  * nothing saved, and disks that split in the same step take their new ids
@@ -49,6 +59,7 @@ struct growth {
     int on;                   /**< [growth] given */
     int32_t material;
     double fract, fraction, grain_search, max_radius, target_area;  /**< max_radius, target_area 0: none */
+    double max_pressure;      /**< crystallisation pressure [Pa]; 0: none */
     long long start, stop;    /**< grows in the steps from start to stop (-1: never stops) */
     int64_t done;             /**< 1 once target_area was reached: growth is over */
     double g, k_factor;       /**< the like pair's g and 42 stiffness_factor: D = k_factor g / (2 r) */

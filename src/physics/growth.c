@@ -89,6 +89,7 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
         g->fraction = gp->max_radius_fraction;
         g->max_radius = params_is_set(s, "max_radius") ? gp->max_radius : 0;
         g->target_area = params_is_set(s, "target_area") ? gp->target_area : 0;
+        g->max_pressure = params_is_set(s, "max_pressure") ? gp->max_pressure : 0;
         g->start = gp->start_step;
         g->stop = params_is_set(s, "stop_step") ? gp->stop_step : -1;
         for (i = 0; i < p->n; i++)
@@ -292,6 +293,78 @@ static double nearest_grains(const struct growth *g, const struct particles *p, 
     return best;
 }
 
+/* The repulsive normal forces of disk i's overlaps with the grains, summed
+ * [N]: a contact or repulsive law's kn times the overlap, or a Mie pair's
+ * spring. The grid may be as old as the last list build: its reach takes
+ * the skin in. */
+static double pressing(const struct growth *g, const struct particles *p, const struct materials *mt,
+                       const struct domain_params *d, size_t i)
+{
+    const struct grain_grid *G = &g->grid;
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, r = p->radius[i], sum = 0;
+    double reach = r + G->rmax + g->skin;
+    long cx, cy, sx, sy, fx, nx, fy, ny, a, b;
+    if (G->n == 0)
+        return 0;
+    cx = cell_of(p->x[i], d->xmin, lx, G->hx, G->nx, d->periodic_x);
+    cy = cell_of(p->y[i], d->ymin, ly, G->hy, G->ny, d->periodic_y);
+    sx = reach >= G->nx * G->hx ? G->nx : (long)ceil(reach / G->hx);
+    sy = reach >= G->ny * G->hy ? G->ny : (long)ceil(reach / G->hy);
+    span(cx - sx, cx + sx, G->nx, d->periodic_x, &fx, &nx);
+    span(cy - sy, cy + sy, G->ny, d->periodic_y, &fy, &ny);
+    for (b = 0; b < ny; b++) {
+        long row = ((fy + b) % G->ny + G->ny) % G->ny;
+        for (a = 0; a < nx; a++) {
+            size_t c = (size_t)row * (size_t)G->nx + (size_t)(((fx + a) % G->nx + G->nx) % G->nx), k;
+            for (k = G->start[c]; k < G->start[c + 1]; k++) {
+                size_t j = G->list[k];
+                double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i], dist, sigma, overlap;
+                const struct pair_law *law;
+                if (j == i || p->motion[j] == MOTION_DEAD)
+                    continue;
+                if (d->periodic_x)
+                    dx -= lx * nearbyint(dx / lx);
+                if (d->periodic_y)
+                    dy -= ly * nearbyint(dy / ly);
+                sigma = r + p->radius[j];
+                dist = sqrt(dx * dx + dy * dy);
+                if (dist >= sigma)
+                    continue;
+                overlap = sigma - dist;
+                law = materials_law(mt, p->material[i], p->material[j]);
+                if (law->kind == PAIR_MIE)
+                    sum += law->k_factor * law->g / sigma * overlap;
+                else if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
+                    sum += materials_contact_kn(law, &mt->m[p->material[i]], r, &mt->m[p->material[j]],
+                                                p->radius[j]) * overlap;
+            }
+        }
+    }
+    return sum;
+}
+
+/* Does the growing material press the grains harder than max_pressure?
+ * Its pressure on them: the repulsive normal forces of its disks' overlaps
+ * with grains, summed, over the summed width 2 r of the disks that touch
+ * one, at the positions and radii of the step's start. */
+static int pressed(const struct growth *g, const struct particles *p, const struct materials *mt,
+                   const struct domain_params *d)
+{
+    size_t i;
+    double force = 0, width = 0;
+    for (i = 0; i < p->n; i++) {
+        double f;
+        if (!of_material(p, i, g->material))
+            continue;
+        f = pressing(g, p, mt, d, i);
+        if (f > 0) {
+            force += f;
+            width += 2 * p->radius[i];
+        }
+    }
+    return width > 0 && force > g->max_pressure * width;
+}
+
 /* Does disk i, of radius r, split? The smaller of max_radius and fraction
  * times the smallest grain near it; no rule, no split. *near: that grain's
  * radius when it was searched (INFINITY: none near), else 0. */
@@ -401,10 +474,17 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
 {
     size_t i, n = p->n, n_split = 0;
     double near;
+    int held;
     if (g->target_area > 0 && growth_area(g, p) >= g->target_area) {
         g->done = 1;
         return DEM2D_OK;
     }
+    if (!g->grid.built || g->grid.builds != builds) {
+        if (grid_build(g, p, d) != DEM2D_OK)
+            return DEM2D_ERUN;
+        g->grid.builds = builds;
+    }
+    held = g->max_pressure > 0 && pressed(g, p, mt, d);
     for (i = 0; i < n; i++) {
         double r, sigma, D, drE, drt;
         if (!of_material(p, i, g->material))
@@ -414,12 +494,8 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
         D = g->k_factor * g->g / sigma;
         drE = sqrt(g->fract * g->g * sigma / (2 * D));
         drt = D * drE * dt * dt / (2 * p->mass[i]);
-        g->mass_grown += resize(p, mt, i, r + (drE < drt ? drE : drt), kinetic);
-        if (!g->grid.built || g->grid.builds != builds) {
-            if (grid_build(g, p, d) != DEM2D_OK)
-                return DEM2D_ERUN;
-            g->grid.builds = builds;
-        }
+        if (!held)
+            g->mass_grown += resize(p, mt, i, r + (drE < drt ? drE : drt), kinetic);
         if (passes(g, p, d, i, p->radius[i], &near)) {
             if (n_split == g->cap_split) {
                 size_t cap = g->cap_split ? 2 * g->cap_split : 16;
