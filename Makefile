@@ -13,7 +13,7 @@ STAMPS := .make
 # valgrind for the memory check of tests/test_valgrind.py
 DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv valgrind
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-# the headline: hydrate growing in a silt pore under 30 kPa (the paper's 3.4)
+# the headline: hydrate growing in a silt pore under 100 kPa (the paper's 3.4)
 HEADLINE := configs/paper/hydrate_silt.ini
 # the tests of hostile inputs and failures, run a second time under ASan/UBSan/LSan
 HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_input.py tests/test_hostile_state.py \
@@ -21,7 +21,7 @@ HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_input.py tests/te
     tests/test_growth.py
 HEADLINE_DIR := runs/hydrate_silt
 
-.PHONY: all build build-asan run test bench deps docs clean
+.PHONY: all build build-asan run test bench deps docs paper clean
 
 all: build
 
@@ -72,6 +72,14 @@ test: build build-asan $(VENV)/.installed
 
 bench: build $(VENV)/.installed
 	$(PY) bench/bench.py
+
+# every campaign of both parts of the paper (configs/campaigns/Makefile; in
+# parallel under make -j), then every figure into docs/figures and the numbers
+# into docs/paper_results.md (docs/reproduction.md says how long it takes)
+paper: build $(VENV)/.installed
+	$(MAKE) -C configs/campaigns shells blocks cutoff probe du_nouy slab hydrate texture
+	$(MAKE) -C configs/campaigns texture TEX_PMAX=1e6
+	$(PY) -m dem2d_analysis.paper configs/campaigns/runs docs
 
 # the documents generated from the engine's tables: every configuration key,
 # and the columns of energy.csv in docs/output.md (a test keeps them in sync)

@@ -107,3 +107,30 @@ def test_bad_runs_are_refused_with_a_reason(run_dem2d, tmp_path):
     res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "slab-tension", str(walled)],
                          capture_output=True, text=True)
     assert res.returncode == 1 and "both axes periodic" in res.stderr
+
+
+def test_the_correction_is_calibrated_against_the_tensions_fall_with_heat(tmp_path):
+    # a law whose slab ratio falls linearly, gamma_slab / g = 1 - T*: the
+    # correction c that gives the tension gamma at kT solves
+    # c (1 - kT / (c gamma sigma)) = 1, so c = 1 + kT / (gamma sigma)
+    pts = [(t, 1 - t) for t in (0.1, 0.2, 0.3)] + [(0.2, 0.8)]
+    cal = tension.calibrate_correction(pts, gamma=0.05, kinetic_energy=0.01, sigma=1.0)
+    assert cal["correction"] == pytest.approx(1.2, rel=1e-9)
+    assert cal["reduced_temperature"] == pytest.approx(0.01 / (1.2 * 0.05), rel=1e-9)
+    # asked for more than the liquid can give within the scan: refused with the most it gives
+    with pytest.raises(ValueError, match="the most is"):
+        tension.calibrate_correction(pts, gamma=0.05, kinetic_energy=0.1, sigma=1.0)
+    # a solid's surface stress (above g) is no tension
+    with pytest.raises(ValueError, match="surface stress"):
+        tension.calibrate_correction(pts + [(0.05, 5.3)], gamma=0.05, kinetic_energy=0.01, sigma=1.0)
+    # written into a copy of the configuration, its comments kept
+    out = tension.write_calibrated(SLAB, tmp_path / "cal.ini", "fluid", cal["correction"], "calibrated\nby a test")
+    text = out.read_text()
+    assert "; calibrated\n; by a test\ncorrection = 1.2" in text
+    assert text.count("\ncorrection =") == 1 and text.startswith("; The fluid's own surface tension")
+    import configparser
+
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
+    cp.read(out)
+    assert float(cp["material.fluid"]["correction"]) == pytest.approx(1.2, rel=1e-9)
+    assert cp["material.fluid"]["gamma"] == "0.078"

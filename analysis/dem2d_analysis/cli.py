@@ -8,6 +8,8 @@ its figure where it has one):
     extraction DIR [--probe NAME] [--d D] [--gamma G]  final probe work and E / (6 d gamma)
     distributions DIR [--step N]                       sizes, velocities, neighbours, forces, g(r)
     slab-tension DIR [--normal x|y] [--from-step S]    a free slab's tension (Kirkwood-Buff) and its error
+    calibrate-correction SLAB ... --config-from INI --config OUT   the correction that gives the input tension
+    surface-energy DIR [DIR ...] [--from-step S]       the Du Nouy probe's gamma = F/2 (paper 3.3), over seeds
     pore-sample PACKING -o CSV [--scale S]             a grain packing with a hydrate seed in a pore
     hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
@@ -24,7 +26,7 @@ import sys
 
 import numpy as np
 
-from . import distributions, extraction, figures, layout, mie_family, pore, shells, summary, tension
+from . import distributions, extraction, figures, layout, mie_family, pore, shells, summary, surface, tension
 from .run import Run
 
 
@@ -149,6 +151,78 @@ def cmd_slab_tension(args):
     return 0
 
 
+def cmd_calibrate_correction(args):
+    import configparser
+
+    cp = configparser.ConfigParser(interpolation=None, inline_comment_prefixes=(";", "#"))
+    cp.optionxform = str
+    if not cp.read(args.config_from):
+        raise ValueError(f"{args.config_from}: no such file")
+    material = args.material
+    if material is None:
+        mats = [s.split(".", 1)[1] for s in cp.sections() if s.startswith("material.") and "gamma" in cp[s]]
+        if len(mats) != 1:
+            raise ValueError(f"{args.config_from}: give --material (attracting materials: {', '.join(mats)})")
+        material = mats[0]
+    sec = cp[f"material.{material}"]
+    gamma = args.gamma if args.gamma is not None else float(sec["gamma"])
+    kt = args.kinetic_energy
+    if kt is None:
+        ths = [s for s in cp.sections() if s.startswith("thermostat.")]
+        if len(ths) != 1:
+            raise ValueError(f"{args.config_from}: give --kinetic-energy ({len(ths)} thermostats)")
+        kt = float(cp[ths[0]]["kinetic_energy"])
+    sigma = args.sigma
+    if sigma is None:
+        radii = [float(cp[s]["radius"]) for s in cp.sections() if s.startswith("particles.")
+                 and cp[s].get("material") == material and "radius" in cp[s]]
+        if not radii or len(set(radii)) != 1:
+            raise ValueError(f"{args.config_from}: give --sigma (the disks of {material!r} have no one radius)")
+        sigma = 2 * radii[0]
+    pts = tension.slab_points([Run(d) for d in args.slabs])
+    cal = tension.calibrate_correction(pts, gamma, kt, sigma)
+    note = (f"correction calibrated by dem2d-analysis calibrate-correction: a free slab of this law has the "
+            f"tension gamma = {gamma:g} J/m^2 at {kt:g} J per disk\n"
+            f"with it (kT / (g sigma) = {cal['reduced_temperature']:.4g}, gamma_slab / g = {cal['ratio']:.4g}), "
+            f"from {len(pts)} slab runs; was {sec.get('correction', '1')}")
+    tension.write_calibrated(args.config_from, args.config, material, cal["correction"], note)
+    out = {**cal, "gamma": gamma, "kinetic_energy": kt, "sigma": sigma, "n_runs": len(pts),
+           "config": args.config}
+    if args.json:
+        _print_json(out)
+        return 0
+    print(f"correction {cal['correction']:.6g} gives {material!r} the tension {gamma:g} J/m^2 at {kt:g} J "
+          f"(kT / (g sigma) = {cal['reduced_temperature']:.4g}, gamma_slab / g = {cal['ratio']:.4g}); "
+          f"written into {args.config}")
+    return 0
+
+
+def cmd_surface_energy(args):
+    layers = None if args.layers is None else tuple(args.layers)
+    se = surface.SurfaceEnergy(args.probe, args.from_step, args.skip, layers)
+    results = [se.compute(Run(d)) for d in args.dirs]
+    if len(results) == 1:
+        out = results[0].to_dict()
+    else:
+        out = surface.over_seeds(results)
+        out["runs"] = [r.to_dict() for r in results]
+    if args.json:
+        _print_json(out)
+        return 0
+    for r in results:
+        print(f"{r.run}: gamma = {r.gamma_mean:.5g} +- {r.gamma_se:.2g} J/m^2 (whole force; attractive part "
+              f"{r.attractive_mean:.5g} +- {r.attractive_se:.2g}), per-step sd {r.gamma_std:.3g}, "
+              f"{r.n_samples} steps from {r.from_step}, layers {r.layers[0]}-{r.layers[1]} of {r.n_layers}, "
+              f"half-life {r.half_life_steps:.3g} steps = {r.half_life_time:.3g} s, normality p {r.normal_pvalue:.2g}"
+              + ("" if r.se_levelled else " (the blocked error had not levelled off)"))
+    r = results[0]
+    print(f"input gamma {r.gamma_input:g} J/m^2, correction {r.correction:g}: g = {r.gamma_input * r.correction:.5g}")
+    if len(results) > 1:
+        print(f"over {out['n_runs']} runs: gamma = {out['gamma_mean']:.5g} +- {out['gamma_se']:.2g} "
+              f"(sd {out['gamma_sd']:.2g}); attractive part {out['attractive_mean']:.5g} +- {out['attractive_se']:.2g}")
+    return 0
+
+
 def cmd_pore_sample(args):
     s = pore.make_sample(args.packing, args.scale, args.saturation)
     pore.write_sample(s, args.output)
@@ -190,7 +264,8 @@ def cmd_hydrate_texture(args):
     print(f"pore: {t['n_pore_grains']} grains of mean diameter {d:.4g} m, void area "
           f"{t['pore_area_initial']:.4g} -> {t['pore_area']:.4g} m^2 ({100 * t['pore_area_change']:+.2f} %)")
     print(f"hydrate: {t['n_hydrate']} disks, area {t['hydrate_area']:.4g} m^2, pore saturation "
-          f"{t['saturation']:.3f} (of the pore as it was: {t['saturation_initial']:.3f}), circularity "
+          f"{t['saturation']:.3f} (of the pore as it was: {t['saturation_initial']:.3f}"
+          f"{'' if t['reached_target'] else ', short of its target area'}), circularity "
           f"{t['circularity']:.3f}, solidity {t['solidity']:.3f}; step {t['step']}")
     if args.png:
         print(f"picture: {args.png}")
@@ -205,7 +280,8 @@ def cmd_texture_map(args):
         import csv
 
         keys = ["run", "grain_diameter", "stress", "pi", "texture", "opening", "opening_max",
-                "pore_area_change", "saturation", "circularity", "solidity", "n_hydrate"]
+                "pore_area_change", "saturation_initial", "saturation", "reached_target", "circularity",
+                "solidity", "n_hydrate"]
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(keys)
@@ -216,11 +292,11 @@ def cmd_texture_map(args):
         return 0
     print(f"{len(tm['runs'])} runs; opening [% of d] over the seeds, grain-displacing above "
           f"{100 * tm['threshold']:g} %")
-    print("   d [um]   sigma' [Pa]   opening (sd)      displacing  circularity  texture")
+    print("   d [um]   sigma' [Pa]   opening (sd)      displacing  saturation  circularity  texture")
     for p in tm["points"]:
         print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g}   {100 * p['opening']:6.2f} "
               f"({100 * p['opening_sd']:4.2f})   {p['displacing_share'] * p['n']:3.0f}/{p['n']:<3d}"
-              f"       {p['circularity']:.3f}     {p['texture']}")
+              f"       {p['saturation_initial']:.3f}       {p['circularity']:.3f}     {p['texture']}")
     for b in tm["boundary"]:
         where = (f"sigma'_c = {b['stress']:.3g} Pa, gamma / (sigma'_c d) = {b['pi']:.3g}" if b["stress"]
                  else "all displacing" if b["all_displacing"] else "all filling" if b["all_filling"]
@@ -297,6 +373,30 @@ def parser():
                    "across which the last snapshot's density varies)")
     c.add_argument("--from-step", type=int, help="the first logged step that counts (default: the "
                    "second half of the log)")
+    outputs(c, png=False)
+
+    c = command("calibrate-correction", cmd_calibrate_correction, "the correction that gives a fluid its "
+                "input gamma as its true tension at its temperature, from slab runs of its law "
+                "(configs/paper/slab.ini at several kinetic energies), written into a copy of its configuration")
+    c.add_argument("slabs", metavar="SLAB", nargs="+", help="slab run directories")
+    c.add_argument("--config-from", metavar="INI", required=True, help="the run's configuration")
+    c.add_argument("--config", metavar="OUT", required=True, help="the calibrated configuration to write")
+    c.add_argument("--material", help="the fluid (default: the only attracting material)")
+    c.add_argument("--gamma", type=float, help="the tension wanted, J/m^2 (default: the material's gamma)")
+    c.add_argument("--kinetic-energy", type=float, help="kT per disk, J (default: the thermostat's)")
+    c.add_argument("--sigma", type=float, help="disk diameter, m (default: twice the blocks' radius)")
+    outputs(c, png=False)
+
+    c = command("surface-energy", cmd_surface_energy, "the Du Nouy probe's reading gamma = F / 2 from the "
+                "middle layers of its probe in the hold phase (configs/paper/du_nouy.ini); with several runs "
+                "(seeds), their mean and spread")
+    c.add_argument("dirs", metavar="DIR", nargs="+", help="run directories")
+    c.add_argument("--probe", help="the layered probe (when there are several)")
+    c.add_argument("--from-step", type=int, help="the first step that counts (default: the probe's stop_step)")
+    c.add_argument("--skip", type=int, default=surface.SKIP_LAYERS,
+                   help=f"layers left out at each end (default {surface.SKIP_LAYERS})")
+    c.add_argument("--layers", type=int, nargs=2, metavar=("FIRST", "LAST"),
+                   help="the middle section as layer indices, both kept (instead of --skip)")
     outputs(c, png=False)
 
     c = command("pore-sample", cmd_pore_sample, "put a hydrate seed into the widest pore in the middle of "

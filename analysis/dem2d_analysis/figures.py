@@ -535,10 +535,13 @@ def plot_texture_map(path, tm):
     for x, y, p in zip(xs, ys, pts):
         ax.annotate(f"{100 * p['opening']:.2f}\n{p['displacing_share'] * p['n']:.0f}/{p['n']}", (x, y),
                     textcoords="offset points", xytext=(14, -8), fontsize=7)
+    lim = [(x, y) for x, y, p in zip(xs, ys, pts) if p["texture"] == "growth-limited"]
+    if lim:
+        ax.plot([a for a, _ in lim], [b for _, b in lim], "kx", ms=14, mew=1.5,
+                label="growth-limited (stopped below its target area)")
     cb = fig.colorbar(sc, ax=ax)
     cb.set_label("mean opening [% of d]; white at the threshold")
     d = np.geomspace(min(xs) / 1.5, max(xs) * 1.5, 50)
-    g = pts[0].get("gamma", 0.078) if pts else 0.078
     gamma = tm["runs"][0]["gamma"]
     ax.plot(d, gamma / (tm["pi_c_paper"] * d * 1e-6), "k--", lw=1,
             label=f"paper: gamma / (sigma' d) = {tm['pi_c_paper']:.3g}")
@@ -556,17 +559,166 @@ def plot_texture_map(path, tm):
                                                    key=lambda q: q["stress"])])
     ax.set_xlabel("grain diameter d [um]")
     ax.set_ylabel("effective stress sigma' [Pa]")
-    ax.set_title("hydrate texture at pore saturation 0.8: opening of the pore's grains", fontsize=10)
+    limit = {r.get("max_pressure") for r in tm["runs"]}
+    extra = "" if limit == {None} else f", max_pressure {', '.join(f'{v:g}' for v in sorted(v for v in limit if v))} Pa"
+    ax.set_title(f"hydrate texture at pore saturation 0.8{extra}: opening of the pore's grains", fontsize=10)
     ax.legend(fontsize=7, loc="upper left")
-    del g
     return _save(fig, path)
+
+
+# ---------------------------------------------------------------- figures 11-15
+
+def _du_nouy(dirs, number):
+    from .surface import SurfaceEnergy
+
+    if len(dirs) != 1:
+        raise NeedsCampaign(f"figure {number} needs one run of configs/paper/du_nouy.ini (DIR)")
+    return SurfaceEnergy().compute(dirs[0])
+
+
+def figure_11(path, *dirs):
+    """Paper figure 11: the Du Nouy set-up at the start: the fluid (grey) and
+    the probe's disks shaded by layer, the middle section the reading uses
+    framed."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle, Rectangle
+
+    from .run import Run
+
+    r = _du_nouy(dirs, 11)
+    run = Run(dirs[0])
+    snap = run.snapshots[0]
+    p = snap.particles
+    mine = p["group"] == snap.groups.index(r.probe)
+    layer = np.clip(np.searchsorted(r.y_edges, p["y"], side="right") - 1, 0, r.n_layers - 1)
+    fig, ax = _figure(size=(6.0, 6.4))
+    ax = ax[0][0]
+    ax.add_collection(PatchCollection([Circle((x, y), q) for x, y, q in zip(p["x"][~mine], p["y"][~mine],
+                                                                        p["radius"][~mine])],
+                                      facecolor="0.8", edgecolor="0.5", linewidth=0.2))
+    shades = [str(0.25 + 0.5 * (k % 2)) for k in layer[mine]]
+    ax.add_collection(PatchCollection([Circle((x, y), q) for x, y, q in zip(p["x"][mine], p["y"][mine],
+                                                                        p["radius"][mine])],
+                                      facecolor=shades, edgecolor="k", linewidth=0.3))
+    lo, hi = r.layers
+    x0, x1 = float(np.min(p["x"][mine] - p["radius"][mine])), float(np.max(p["x"][mine] + p["radius"][mine]))
+    ax.add_patch(Rectangle((x0 - 0.3, r.y_edges[lo]), x1 - x0 + 0.6, r.y_edges[hi + 1] - r.y_edges[lo],
+                           fill=False, edgecolor="r", linewidth=1.2))
+    box = snap.box
+    ax.set_xlim(box.xmin, box.xmax)
+    ax.set_ylim(box.ymin, box.ymax)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{int(np.sum(~mine))} fluid disks, a probe of {int(np.sum(mine))} in {r.n_layers} layers "
+                 f"(red: layers {lo}-{hi})", fontsize=9)
+    return {"png": _save(fig, path), "layers": [lo, hi], "n_layers": r.n_layers}
+
+
+def figure_12(path, *dirs):
+    """Paper figure 12: the vertical force on each layer of the probe at each
+    step as a grey shade (layers up, steps across), the section and time
+    the reading uses framed."""
+    from matplotlib.patches import Rectangle
+
+    from .run import Run
+
+    r = _du_nouy(dirs, 12)
+    pr = Run(dirs[0]).probes[r.probe]
+    fy = np.asarray(pr["fy"])
+    step = np.asarray(pr["step"])
+    every = max(1, len(step) // 4000)
+    fig, ax = _figure(size=(8.0, 4.8))
+    ax = ax[0][0]
+    lim = float(np.percentile(np.abs(fy), 95))
+    im = ax.imshow(fy[::every].T, aspect="auto", origin="lower", cmap="gray", vmin=-lim, vmax=lim,
+                   extent=[step[0], step[-1], 0, fy.shape[1]], interpolation="nearest")
+    lo, hi = r.layers
+    ax.add_patch(Rectangle((r.from_step, lo), step[-1] - r.from_step, hi + 1 - lo, fill=False,
+                           edgecolor="r", linewidth=1.2))
+    fig.colorbar(im, ax=ax).set_label("fy on the layer [N]")
+    ax.set_xlabel("step")
+    ax.set_ylabel("layer (0: the probe's bottom)")
+    return {"png": _save(fig, path), "from_step": r.from_step, "layers": [lo, hi]}
+
+
+def _reference_lines(ax, r):
+    ax.axhline(r.gamma_input, color="k", lw=0.8, ls="--", label=f"input gamma {r.gamma_input:g}")
+    ax.axhline(r.gamma_input * r.correction, color="k", lw=0.8, ls=":",
+               label=f"g = correction x gamma = {r.gamma_input * r.correction:.4g}")
+
+
+def figure_13(path, *dirs):
+    """Paper figure 13: gamma = F / 2 at each step of the hold, from the whole
+    force and from its attractive part, with the input."""
+    r = _du_nouy(dirs, 13)
+    fig, ax = _figure(size=(8.0, 4.8))
+    ax = ax[0][0]
+    ax.plot(r.step, r.gamma, lw=0.2, color="0.5", label="whole force")
+    ax.plot(r.step, r.gamma_attractive, lw=0.2, color="tab:blue", label="attractive part")
+    _reference_lines(ax, r)
+    ax.set_xlabel("step")
+    ax.set_ylabel("gamma = F / 2 [J/m^2]")
+    ax.legend(fontsize=7, loc="upper right")
+    return {"png": _save(fig, path), "gamma_mean": r.gamma_mean, "attractive_mean": r.attractive_mean}
+
+
+def figure_14(path, *dirs):
+    """Paper figure 14: the moving average over 500 values of figure 13's
+    readings."""
+    from .stats import moving_average
+    from .surface import MOVING_AVERAGE
+
+    r = _du_nouy(dirs, 14)
+    n = min(MOVING_AVERAGE, len(r.gamma))
+    fig, ax = _figure(size=(8.0, 4.8))
+    ax = ax[0][0]
+    st = r.step[n - 1:]
+    ax.plot(st, moving_average(r.gamma, n), lw=0.8, color="0.3", label="whole force")
+    ax.plot(st, moving_average(r.gamma_attractive, n), lw=0.8, color="tab:blue", label="attractive part")
+    _reference_lines(ax, r)
+    ax.set_xlabel("step (the end of each window)")
+    ax.set_ylabel(f"gamma, moving average of {n} [J/m^2]")
+    ax.legend(fontsize=7)
+    return {"png": _save(fig, path), "window": n}
+
+
+def figure_15(path, *dirs):
+    """Paper figure 15: (a) the readings' histogram with the normal fitted to
+    them; (b) their autocorrelation with the exponential fitted and its
+    half-life."""
+    from scipy import stats as st
+
+    r = _du_nouy(dirs, 15)
+    fig, axes = _figure(1, 2, size=(10.0, 4.4))
+    ax, bx = axes[0]
+    ax.hist(r.gamma, bins=80, density=True, color="0.7")
+    x = np.linspace(np.min(r.gamma), np.max(r.gamma), 300)
+    ax.plot(x, st.norm.pdf(x, r.gamma_mean, r.gamma_std), "k-", lw=1,
+            label=f"normal: mean {r.gamma_mean:.4g}, sd {r.gamma_std:.3g}\nD'Agostino p = {r.normal_pvalue:.2g}")
+    ax.axvline(r.gamma_input, color="k", ls="--", lw=0.8, label=f"input {r.gamma_input:g}")
+    ax.set_xlabel("gamma = F / 2 [J/m^2] (whole force)")
+    ax.set_ylabel("probability density")
+    ax.legend(fontsize=7)
+    lags = np.arange(len(r.acf))
+    shown = lags <= max(10, int(10 * r.tau_steps))
+    bx.plot(lags[shown], r.acf[shown], "k.", ms=3, label="autocorrelation")
+    bx.plot(lags[shown], np.exp(-lags[shown] / r.tau_steps), "r-", lw=1,
+            label=f"exp(-lag / {r.tau_steps:.3g}): half-life {r.half_life_steps:.3g} steps = "
+                  f"{r.half_life_time:.3g} s")
+    bx.axhline(0, color="0.6", lw=0.5)
+    bx.set_xlabel("lag [steps]")
+    bx.set_ylabel("autocorrelation")
+    bx.legend(fontsize=7)
+    return {"png": _save(fig, path), "half_life_steps": r.half_life_steps, "normal_pvalue": r.normal_pvalue}
 
 
 # ---------------------------------------------------------------- registry
 
 #: figure name -> function(path, ...) returning the numbers plotted
 FIGURES = {"1": figure_1, "3": figure_3, "4": figure_4, "5b": figure_5b, "7": figure_7,
-           "8": figure_8, "9": figure_9, "10": figure_10, "16": figure_16}
+           "8": figure_8, "9": figure_9, "10": figure_10, "11": figure_11, "12": figure_12,
+           "13": figure_13, "14": figure_14, "15": figure_15, "16": figure_16}
 
 
 def figure(name, path, runs=()):
@@ -579,7 +731,7 @@ def figure(name, path, runs=()):
     name = str(name)
     if name not in FIGURES:
         raise ValueError(f"no figure {name!r} (figures: {', '.join(FIGURES)})")
-    if name in ("8", "9", "10", "16"):
+    if name in ("8", "9", "10", "11", "12", "13", "14", "15", "16"):
         return FIGURES[name](path, *runs)
     if runs:
         if name == "7":

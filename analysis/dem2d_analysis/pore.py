@@ -33,7 +33,9 @@ Texture measures (:func:`texture`), each with the reason it is there:
 - ``solidity``: the hydrate's area over its hull's.
 
 ``texture`` is ``"grain-displacing"`` when ``opening`` passes
-``DISPLACING_OPENING`` and ``"pore-filling"`` otherwise. The threshold is
+``DISPLACING_OPENING``, ``"pore-filling"`` otherwise, unless the hydrate
+stopped short of 95 % of its target area (``[growth] max_pressure`` held
+it): then ``"growth-limited"``. The threshold is
 1 % of a grain diameter: a packing held at an effective stress sigma'
 between grains of stiffness kn closes by about ``sigma' / kn`` of a
 diameter (3e-5 at 1 MPa and 3.8e10 N/m), so an opening of 1 % is the
@@ -291,11 +293,19 @@ def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fracti
     area1 = pore_void_area(tris, gp["x"][g], gp["y"][g], gp["radius"][g],
                            gp["id"][g], box, c1)
     hydrate_area = float(np.sum(math.pi * hr ** 2))
-    _, _, circ = hull_shape(hx, hy, hr)
-    hull_area = hull_shape(hx, hy, hr)[0]
+    hull_area, _, circ = hull_shape(hx, hy, hr)
     mean_open = float(np.mean(opening))
+    cfg = io.read_config(run_dir)
+    target = float(cfg["growth"]["target_area"]) if "target_area" in cfg["growth"] else None
+    reached = target is None or hydrate_area >= REACHED * target
+    if mean_open > DISPLACING_OPENING:
+        kind = "grain-displacing"
+    else:
+        kind = "pore-filling" if reached else "growth-limited"
     return {
-        "texture": "grain-displacing" if mean_open > DISPLACING_OPENING else "pore-filling",
+        "texture": kind,
+        "target_area": target,
+        "reached_target": bool(reached),
         "opening": mean_open,
         "opening_max": float(np.max(opening)),
         "opening_min": float(np.min(opening)),
@@ -314,6 +324,10 @@ def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fracti
         "time": float(last.time),
     }
 
+
+#: a run whose hydrate stopped below this fraction of its target area (held
+#: by [growth] max_pressure) and did not open its pore is growth-limited
+REACHED = 0.95
 
 #: a seed's radius as a fraction of the smallest grain radius: below the split
 #: radius of the paper's rule (1/30 of the grains around it, MODEL.md 9)
@@ -430,7 +444,8 @@ def _run_point(run_dir):
     cfg = io.read_config(run_dir)
     stress = float(cfg["wall.lid"]["target_stress"]) if "wall.lid" in cfg else 0.0
     gamma = float(cfg["material.hydrate"]["gamma"])
-    return stress, gamma
+    limit = float(cfg["growth"]["max_pressure"]) if "max_pressure" in cfg["growth"] else None
+    return stress, gamma, limit
 
 
 def crossing_stress(stresses, openings, threshold=DISPLACING_OPENING):
@@ -471,10 +486,11 @@ def texture_map(campaign_dir, hydrate="hydrate"):
             continue
         if "growth" not in cfg:
             continue
-        stress, gamma = _run_point(d)
+        stress, gamma, limit = _run_point(d)
         t = texture(d, hydrate)
         dg = t["grain_diameter"]
         runs.append({"run": os.path.relpath(d, campaign_dir), "stress": stress, "gamma": gamma,
+                     "max_pressure": limit,
                      "pi": gamma / (stress * dg) if stress > 0 else math.inf, **t})
     if not runs:
         raise ValueError(f"{campaign_dir}: no finished growth run (.done) under it")
@@ -498,9 +514,14 @@ def texture_map(campaign_dir, hydrate="hydrate"):
                         "opening": float(np.mean(o)),
                         "opening_sd": float(np.std(o, ddof=1)) if len(o) > 1 else 0.0,
                         "displacing_share": float(np.mean(o > DISPLACING_OPENING)),
+                        "limited_share": float(np.mean([r["texture"] == "growth-limited" for r in by_stress[s]])),
+                        "saturation_initial": float(np.mean([r["saturation_initial"] for r in by_stress[s]])),
                         "circularity": float(np.mean([r["circularity"] for r in by_stress[s]])),
                         "pore_area_change": float(np.mean([r["pore_area_change"] for r in by_stress[s]])),
-                        "texture": "grain-displacing" if np.mean(o) > DISPLACING_OPENING else "pore-filling"})
+                        "texture": ("grain-displacing" if np.mean(o) > DISPLACING_OPENING else
+                                    "growth-limited" if np.mean([r["texture"] == "growth-limited"
+                                                                 for r in by_stress[s]]) > 0.5 else
+                                    "pore-filling")})
         points += pts
         confined = [p for p in pts if p["stress"] > 0]
         crossing = crossing_stress([p["stress"] for p in confined], [p["opening"] for p in confined])

@@ -138,3 +138,90 @@ class SlabTension:
                 "normal_axis": self.normal_axis, "kinetic_energy": self.kinetic_energy,
                 "n_blocks": self.n_blocks, "block_length": self.block_length,
                 "n_samples": self.n_samples, "from_step": self.from_step_used}
+
+
+def calibrate_correction(points, gamma, kinetic_energy, sigma):
+    """The correction that gives a fluid the tension ``gamma`` at a kinetic
+    energy per disk ``kinetic_energy`` [J], from a slab scan of its law.
+
+    ``points`` are ``(reduced_temperature, ratio)`` pairs from slab runs of
+    one pair law: ``kT / (g sigma)`` and the measured ``gamma_slab / g``
+    (g = gamma x correction; the law is one curve in these units, whatever
+    g). The correction c must satisfy ``c ratio(kT / (c gamma sigma)) = 1``:
+    raising c raises g and also cools the fluid in its own units. The ratio
+    is interpolated linearly in the reduced temperature between the scan's
+    points (their means where several seeds share one), and only within the
+    scan: no extrapolation. Runs whose reduced temperatures agree to 0.005
+    (seeds of one scan point, whose measured kinetic energies differ a
+    little) count as one point.
+
+    Returns ``{"correction", "reduced_temperature", "ratio"}`` at the root;
+    ValueError when no correction within the scan gives ``gamma``, with the
+    largest tension it can give.
+    """
+    if not (gamma > 0 and kinetic_energy > 0 and sigma > 0):
+        raise ValueError("gamma, kinetic_energy and sigma must be positive")
+    by = {}
+    for t, f in points:
+        if not f < 1:
+            raise ValueError(f"a slab at kT / (g sigma) = {t:.3g} has gamma_slab / g = {f:.3g}: above the law's g, "
+                             f"a solid's surface stress rather than a liquid's tension; leave that run out")
+        by.setdefault(round(float(t), 2), []).append(float(f))
+    ts = np.array(sorted(by))
+    fs = np.array([np.mean(by[t]) for t in ts])
+    if len(ts) < 2:
+        raise ValueError("a calibration needs slab runs at two temperatures at least")
+    # c on a fine grid across the scan: T* = kT / (c gamma sigma) within [ts[0], ts[-1]]
+    c = np.geomspace(kinetic_energy / (gamma * sigma * ts[-1]), kinetic_energy / (gamma * sigma * ts[0]), 4001)
+    h = c * np.interp(kinetic_energy / (c * gamma * sigma), ts, fs)
+    above = np.flatnonzero(np.diff(np.sign(h - 1.0)) != 0)
+    if above.size == 0:
+        k = int(np.argmax(h))
+        raise ValueError(f"no correction within the scanned temperatures (kT / (g sigma) from {ts[0]:.3g} to "
+                         f"{ts[-1]:.3g}) gives a tension of {gamma:g} J/m^2 at {kinetic_energy:g} J: the most is "
+                         f"{h[k] * gamma:.3g} J/m^2, at correction {c[k]:.4g} (kT / (g sigma) = "
+                         f"{kinetic_energy / (c[k] * gamma * sigma):.3g}); cool the fluid, or scan further")
+    k = int(above[0])
+    # linear between the grid points around the root
+    c0 = c[k] + (1.0 - h[k]) * (c[k + 1] - c[k]) / (h[k + 1] - h[k])
+    t0 = kinetic_energy / (c0 * gamma * sigma)
+    return {"correction": float(c0), "reduced_temperature": float(t0),
+            "ratio": float(np.interp(t0, ts, fs))}
+
+
+def slab_points(runs):
+    """``(kT / (g sigma), gamma_slab / g)`` of slab runs (directories or
+    :class:`Run`), for :func:`calibrate_correction`; sigma is the mean disk
+    diameter of each run's first snapshot, g its attracting material's."""
+    out = []
+    for r in runs:
+        run = r if isinstance(r, Run) else Run(r)
+        t = SlabTension().compute(run)
+        mats = [k for k, v in run.config.items() if k.startswith("material.") and v.get("attraction", True)
+                is not False and "gamma" in v]
+        if len(mats) != 1:
+            raise ValueError(f"{run.path}: a calibration needs slabs of one attracting material, found {len(mats)}")
+        m = run.config[mats[0]]
+        g = float(m["gamma"]) * float(m.get("correction", 1.0))
+        sigma = 2 * float(np.mean(run.snapshots[0].particles["radius"]))
+        out.append((t.kinetic_energy / (g * sigma), t.gamma / g))
+    return out
+
+
+def write_calibrated(template, out_path, material, correction, note):
+    """Copy the configuration ``template`` to ``out_path`` with ``[material.NAME]
+    correction`` set to ``correction`` and ``note`` as a comment above it
+    (the rest, comments too, as it was)."""
+    with open(template) as f:
+        lines = f.read().splitlines()
+    header = f"[material.{material}]"
+    try:
+        start = next(k for k, s in enumerate(lines) if s.strip() == header)
+    except StopIteration:
+        raise ValueError(f"{template}: no {header}") from None
+    end = next((k for k in range(start + 1, len(lines)) if lines[k].strip().startswith("[")), len(lines))
+    body = [s for s in lines[start + 1:end] if not s.split("=")[0].strip() == "correction"]
+    new = [header] + [f"; {s}" for s in note.splitlines()] + [f"correction = {correction!r}"] + body
+    with open(out_path, "w") as f:
+        f.write("\n".join(lines[:start] + new + lines[end:]) + "\n")
+    return out_path

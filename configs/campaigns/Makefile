@@ -92,13 +92,16 @@ all: blocks cutoff probe
 # per seed; its sample (the seed in the widest middle pore, and the
 # configuration hydrate_sand.ini scaled to it) once per seed and size.
 #   make -C configs/campaigns -j2 texture
+#   make -C configs/campaigns -j2 texture TEX_PMAX=1e6     # with a crystallisation pressure
 #   dem2d-analysis texture-map configs/campaigns/runs/texture --png map.png
 TEX_SCALE  := 1 0.33 0.1
 TEX_STRESS := 0 1e3 1e4 1e5 1e6
 TEX_SEEDS  := 1 2 3
 TEX_STEPS  := 30000
+# TEX_PMAX=P adds [growth] max_pressure = P (Pa) to every run, into runs/texture_pP
+TEX_PMAX   :=
 ANALYSIS   ?= $(ROOT)/.venv/bin/dem2d-analysis
-TEX        := $(OUT)/texture
+TEX        := $(OUT)/texture$(if $(TEX_PMAX),_p$(TEX_PMAX))
 
 define tex_packing
 $(TEX)/pack_s$(1)/.done: $(PAPER)/pore_packing.ini $(DEM2D)
@@ -117,7 +120,7 @@ define tex_run
 $(TEX)/d$(2)_p$(3)_s$(1)/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
 	$(DEM2D) $(TEX)/sample_d$(2)_s$(1)/sample.ini -o $(TEX)/d$(2)_p$(3)_s$(1) --force --quiet \
 	    --set run.seed=$(1) --set wall.lid.target_stress=$(3) --set run.steps=$(TEX_STEPS) \
-	    --set output.snapshot_every=10000
+	    --set output.snapshot_every=10000 $(if $(TEX_PMAX),--set growth.max_pressure=$(TEX_PMAX))
 	@touch $$@
 TEX_DONE += $(TEX)/d$(2)_p$(3)_s$(1)/.done
 endef
@@ -128,3 +131,70 @@ $(foreach s,$(TEX_SEEDS),$(foreach d,$(TEX_SCALE),$(foreach p,$(TEX_STRESS),$(ev
 .PHONY: texture
 texture: $(TEX_DONE)
 all: texture
+
+# ------------------------------------------------------------------ 3.3
+# The Du Nouy probe (du_nouy.ini): DN_SEEDS seeds with the thermostat, and the
+# paper's brittle case without it (no thermostat, no initial velocities, and a
+# viscous damping at the Langevin friction rate, 0.01 /s, which removes the
+# heat the settling releases).
+#   make -C configs/campaigns -j2 du_nouy
+#   dem2d-analysis surface-energy configs/campaigns/runs/du_nouy/seed* --json
+DN_SEEDS := 1 2 3 4 5 6 7 8 9 10
+DN       := $(OUT)/du_nouy
+
+define dn_run
+$(DN)/$(1)/.done: $(PAPER)/du_nouy.ini $(DEM2D)
+	@mkdir -p $(DN)
+	$(DEM2D) $(PAPER)/du_nouy.ini -o $(DN)/$(1) --force --quiet $(2)
+	@touch $$@
+DN_DONE += $(DN)/$(1)/.done
+endef
+$(foreach s,$(DN_SEEDS),$(eval $(call dn_run,seed$(s),--set run.seed=$(s))))
+$(eval $(call dn_run,cold,--set thermostat.heat.start_step=1000000000 --set material.fluid.viscous_damping=0.01 $(foreach b,left right below above,--set particles.$(b).kinetic_energy=0)))
+
+.PHONY: du_nouy
+du_nouy: $(DN_DONE)
+all: du_nouy
+
+# ------------------------------------------------------------------ the slab
+# The free slab's Kirkwood-Buff tension (slab.ini) over a scan of kinetic
+# energies at the fluid's gamma = 0.078 J/m^2 (kT / (g sigma) from 0.32 to
+# 0.64), SLAB_SEEDS seeds each; the same at a 7 sigma cutoff (what the 6 sigma
+# one costs); and at the Du Nouy probe's state (gamma 0.039, 0.015 J: the
+# reduced temperature 0.48 of 0.03 J here).
+#   make -C configs/campaigns -j2 slab
+#   dem2d-analysis slab-tension configs/campaigns/runs/slab/kt0.03_s1 --json
+SLAB_KT    := 0.02 0.025 0.03 0.035 0.04
+SLAB_SEEDS := 1 2 3 4
+SLAB       := $(OUT)/slab
+
+define slab_run
+$(SLAB)/$(1)/.done: $(PAPER)/slab.ini $(DEM2D)
+	@mkdir -p $(SLAB)
+	$(DEM2D) $(PAPER)/slab.ini -o $(SLAB)/$(1) --force --quiet --set run.seed=$(2) \
+	    --set particles.slab.kinetic_energy=$(3) --set thermostat.heat.kinetic_energy=$(3) $(4)
+	@touch $$@
+SLAB_DONE += $(SLAB)/$(1)/.done
+endef
+$(foreach t,$(SLAB_KT),$(foreach s,$(SLAB_SEEDS),$(eval $(call slab_run,kt$(t)_s$(s),$(s),$(t),))))
+$(foreach s,$(SLAB_SEEDS),$(eval $(call slab_run,cut7_kt0.03_s$(s),$(s),0.03,--set material.fluid.cutoff_factor=7)))
+$(foreach s,$(SLAB_SEEDS),$(eval $(call slab_run,dunouy_s$(s),$(s),0.015,--set material.fluid.gamma=0.039)))
+
+.PHONY: slab
+slab: $(SLAB_DONE)
+all: slab
+
+# ------------------------------------------------------------------ figure 16
+# The shipped pore runs, sand and silt at 100 kPa.
+define hyd_run
+$(OUT)/hydrate/$(1)/.done: $(PAPER)/hydrate_$(1).ini $(PAPER)/hydrate_$(1).csv $(DEM2D)
+	@mkdir -p $(OUT)/hydrate
+	$(DEM2D) $(PAPER)/hydrate_$(1).ini -o $(OUT)/hydrate/$(1) --force --quiet
+	@touch $$@
+HYD_DONE += $(OUT)/hydrate/$(1)/.done
+endef
+$(foreach n,sand silt,$(eval $(call hyd_run,$(n))))
+
+.PHONY: hydrate
+hydrate: $(HYD_DONE)
+all: hydrate
