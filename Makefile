@@ -77,7 +77,7 @@ bench: build $(VENV)/.installed
 # parallel under make -j), then every figure into docs/figures and the numbers
 # into docs/paper_results.md (docs/reproduction.md says how long it takes)
 paper: build $(VENV)/.installed
-	$(MAKE) -C configs/campaigns shells blocks cutoff probe du_nouy slab hydrate texture
+	$(MAKE) -C configs/campaigns shells blocks cutoff probe du_nouy slab capillary hydrate texture
 	$(MAKE) -C configs/campaigns texture TEX_PMAX=1e6
 	$(PY) -m dem2d_analysis.paper configs/campaigns/runs docs
 

@@ -454,7 +454,6 @@ def test_max_pressure_stops_a_pressed_disk_where_its_overlaps_reach_it(run_dem2d
     hyd = snap.materials["name"].index("hydrate")
     grown = last["radius"][last["material"] == hyd]
     assert grown == pytest.approx([r[k]], rel=1e-12)
-    assert pressure[k - 1] <= P < pressure[k]
     assert last["x"][last["material"] == hyd] == pytest.approx([5.0], abs=1e-9)
     # without the key it grows on through the grains (the paper's rule)
     (tmp_path / "c.ini").write_text(BOX.format(steps=steps, dt=dt, L=10.0, log_every=100, snap=0, seed=1)

@@ -117,8 +117,16 @@ def test_the_correction_is_calibrated_against_the_tensions_fall_with_heat(tmp_pa
     cal = tension.calibrate_correction(pts, gamma=0.05, kinetic_energy=0.01, sigma=1.0)
     assert cal["correction"] == pytest.approx(1.2, rel=1e-9)
     assert cal["reduced_temperature"] == pytest.approx(0.01 / (1.2 * 0.05), rel=1e-9)
+    # seeds of one point at slightly different temperatures count as one, at their mean
+    near = [(0.1249, 0.8751), (0.1251, 0.8749), (0.2249, 0.7751), (0.2251, 0.7749), (0.3249, 0.6751),
+            (0.3251, 0.6749)]
+    assert tension.calibrate_correction(near, gamma=0.05, kinetic_energy=0.01, sigma=1.0)["correction"] == \
+        pytest.approx(1.2, rel=1e-9)
     # asked for more than the liquid can give within the scan: refused with the most it gives
-    with pytest.raises(ValueError, match="the most is"):
+    with pytest.raises(ValueError, match="the most is .* heat the fluid"):
+        tension.calibrate_correction(pts, gamma=0.05, kinetic_energy=0.001, sigma=1.0)
+    # and for less than it gives everywhere in the scan: the least it gives
+    with pytest.raises(ValueError, match="the least is .* cool the fluid"):
         tension.calibrate_correction(pts, gamma=0.05, kinetic_energy=0.1, sigma=1.0)
     # a solid's surface stress (above g) is no tension
     with pytest.raises(ValueError, match="surface stress"):
@@ -134,3 +142,41 @@ def test_the_correction_is_calibrated_against_the_tensions_fall_with_heat(tmp_pa
     cp.read(out)
     assert float(cp["material.fluid"]["correction"]) == pytest.approx(1.2, rel=1e-9)
     assert cp["material.fluid"]["gamma"] == "0.078"
+
+
+def test_capillary_heights_and_the_slope_of_the_width():
+    # a slab of a square lattice of disks (spacing 1, area fraction pi/4), 40
+    # long, its upper half 6 rows high in every column but 8 in columns 10-19:
+    # the Gibbs heights are the rows' extent, and their variance is exact
+    from dem2d_analysis import io
+
+    xs, ys = [], []
+    for i in range(40):
+        top = 8 if 10 <= i < 20 else 6
+        for j in range(-6, top):
+            xs.append(i + 0.5)
+            ys.append(30.5 + j)
+    n = len(xs)
+    cfg = "[domain]\nxmin = 0\nxmax = 40\nymin = 0\nymax = 60\nperiodic_x = true\nperiodic_y = true\n"
+    snap = io.Snapshot(path="synthetic", step=0, time=0.0, config=cfg, version="", seed=1, attrs={},
+                       particles={"x": np.array(xs), "y": np.array(ys), "radius": np.full(n, 0.5)},
+                       materials={}, units={})
+    up, down, w = tension.interface_heights(snap, column=2.0)
+    assert w == 2.0 and len(up) == 20
+    # the heights differ by the two extra rows where the columns are taller
+    # (to the liquid fraction's estimate from the rows in the slab's middle,
+    # 2 % here) and are equal elsewhere
+    assert np.allclose(up[5:10] - up[0:5], 2.0, rtol=0.03)
+    assert np.allclose(up[0:5], up[0]) and np.allclose(up[10:], up[0]) and np.allclose(down, down[0])
+    # the slope of w^2 over L gives gamma = kT / (12 slope)
+    class Fake(tension.CapillaryWaves):
+        def width(self, run):
+            L = run
+            return {"run": str(L), "length": L, "w2": 0.7 + 0.03 * L / (12 * 0.02) + (0.01 if L == 42 else -0.01),
+                    "w2_se": 0.0, "n_samples": 10, "kinetic_energy": 0.03}
+    c = Fake().compute([42.0, 84.0, 42.0, 84.0, 126.0])
+    assert c["gamma"] == pytest.approx(0.02, rel=0.02) and c["gamma_se"] > 0
+    with pytest.raises(ValueError, match="two box lengths"):
+        Fake().compute([42.0, 42.0, 42.0])
+    with pytest.raises(ValueError, match="three runs"):
+        Fake().compute([42.0, 84.0])

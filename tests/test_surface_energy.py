@@ -109,7 +109,7 @@ def test_bad_requests_are_refused(runs, run_dem2d, tmp_path):
         surface.SurfaceEnergy(skip=-1)
     with pytest.raises(ValueError, match="at least two runs"):
         surface.over_seeds([surface.SurfaceEnergy().compute(runs[0])])
-    # a run whose probe has no layers, and one without a hold
+    # a run whose probe has no layers
     res = run_dem2d([DU_NOUY, "-o", "flat", "--force", "--quiet", "--set", "run.steps=100",
                      "--set", "group.probe.layers=0"], cwd=tmp_path)
     assert res.returncode == 0, res.stderr

@@ -8,6 +8,7 @@ its figure where it has one):
     extraction DIR [--probe NAME] [--d D] [--gamma G]  final probe work and E / (6 d gamma)
     distributions DIR [--step N]                       sizes, velocities, neighbours, forces, g(r)
     slab-tension DIR [--normal x|y] [--from-step S]    a free slab's tension (Kirkwood-Buff) and its error
+    capillary-waves DIR ... [--column C]               the slab's tension from its interfaces' broadening
     calibrate-correction SLAB ... --config-from INI --config OUT   the correction that gives the input tension
     surface-energy DIR [DIR ...] [--from-step S]       the Du Nouy probe's gamma = F/2 (paper 3.3), over seeds
     pore-sample PACKING -o CSV [--scale S]             a grain packing with a hydrate seed in a pore
@@ -151,6 +152,20 @@ def cmd_slab_tension(args):
     return 0
 
 
+def cmd_capillary_waves(args):
+    c = tension.CapillaryWaves(args.from_step, args.column).compute([Run(d) for d in args.dirs])
+    if args.json:
+        _print_json(c)
+        return 0
+    for p in c["points"]:
+        print(f"{p['run']}: L = {p['length']:g} m, w^2 = {p['w2']:.4g} +- {p['w2_se']:.2g} m^2 "
+              f"({p['n_samples']} interface profiles)")
+    print(f"w^2 = {c['intercept']:.4g} + {c['slope']:.4g} L (slope +- {c['slope_se']:.2g}): gamma = kT / (12 slope) = "
+          f"{c['gamma']:.5g} +- {c['gamma_se']:.2g} J/m^2 at kT = {c['kinetic_energy']:.5g} J, columns of "
+          f"{c['column']:g} m")
+    return 0
+
+
 def cmd_calibrate_correction(args):
     import configparser
 
@@ -224,10 +239,10 @@ def cmd_surface_energy(args):
 
 
 def cmd_pore_sample(args):
-    s = pore.make_sample(args.packing, args.scale, args.saturation)
-    pore.write_sample(s, args.output)
     if (args.config is None) != (args.config_from is None):
         raise ValueError("--config and --config-from go together")
+    s = pore.make_sample(args.packing, args.scale, args.saturation)
+    pore.write_sample(s, args.output)
     if args.config:
         import os
 
@@ -250,7 +265,7 @@ def cmd_pore_sample(args):
 
 def cmd_hydrate_texture(args):
     if args.png:
-        t = figures.plot_hydrate_pore(args.png, args.dir, args.hydrate)
+        t = figures.plot_hydrate_pore(args.png, args.dir, args.hydrate, args.step, args.from_step)
         t.pop("png")
     else:
         t = pore.texture(args.dir, args.hydrate, args.step, args.from_step)
@@ -373,6 +388,13 @@ def parser():
                    "across which the last snapshot's density varies)")
     c.add_argument("--from-step", type=int, help="the first logged step that counts (default: the "
                    "second half of the log)")
+    outputs(c, png=False)
+
+    c = command("capillary-waves", cmd_capillary_waves, "a free slab's tension from the capillary broadening "
+                "of its interfaces, w^2 = w0^2 + kT L / (12 gamma), over slab runs of two box lengths or more")
+    c.add_argument("dirs", metavar="DIR", nargs="+", help="slab run directories (two lengths at least)")
+    c.add_argument("--column", type=float, default=2.0, help="column width for the heights, m (default 2)")
+    c.add_argument("--from-step", type=int, help="the first snapshot that counts (default: the second half)")
     outputs(c, png=False)
 
     c = command("calibrate-correction", cmd_calibrate_correction, "the correction that gives a fluid its "

@@ -430,16 +430,17 @@ def _draw_disks(ax, p, hydrate_index, unit):
         ax.add_collection(PatchCollection(patches, facecolor=face, edgecolor="0.25", linewidth=lw))
 
 
-def plot_hydrate_pore(path, run_dir, hydrate="hydrate"):
+def plot_hydrate_pore(path, run_dir, hydrate="hydrate", step=None, from_step=None):
     """One hydrate-in-a-pore run (hydrate_sand.ini, hydrate_silt.ini): the
     whole sample at the end, and the pore in detail at the hydrate's start
     (its grains outlined) and at the end, with the texture numbers."""
     from . import io, pore
 
-    t = pore.texture(run_dir, hydrate)
+    t = pore.texture(run_dir, hydrate, step, from_step)
     snaps = io.list_snapshots(run_dir)
-    first = io.read_snapshot([s for s in snaps if io.snapshot_step(s) == pore.growth_start(run_dir)][0])
-    last = io.read_snapshot(snaps[-1])
+    start = pore.growth_start(run_dir) if from_step is None else from_step
+    first = io.read_snapshot([s for s in snaps if io.snapshot_step(s) == start][0])
+    last = io.read_snapshot([s for s in snaps if io.snapshot_step(s) == t["step"]][0])
     k = last.materials["name"].index(hydrate)
     unit = 1e-6
     fig, axes = _figure(1, 2, size=(11.0, 5.4))

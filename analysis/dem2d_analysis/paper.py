@@ -3,7 +3,7 @@ runs, for ``make paper``.
 
 ``python -m dem2d_analysis.paper RUNS DOCS`` reads the runs of
 configs/campaigns/Makefile under RUNS (shells, blocks, du_nouy, slab,
-hydrate, texture, texture_p1e6), draws ``DOCS/figures/figure_N.png`` and the
+capillary, hydrate, texture, texture_p1e6), draws ``DOCS/figures/figure_N.png`` and the
 texture maps, and writes ``DOCS/paper_results.md``: the tables the report
 (docs/reproduction.md) quotes, each number with the runs it comes from.
 A campaign that is missing is named in the page and its figures are left as
@@ -37,10 +37,12 @@ def slab_table(runs):
     for d in _dirs(os.path.join(runs, "slab", "*")):
         name = os.path.basename(d)
         point = name.rsplit("_s", 1)[0]
-        t = tension.SlabTension().compute(Run(d))
-        cfg = Run(d).config
+        run = Run(d)
+        t = tension.SlabTension().compute(run)
+        cfg = run.config
         g = float(cfg["material.fluid"]["gamma"]) * float(cfg["material.fluid"].get("correction", 1.0))
-        by.setdefault(point, []).append((t.gamma, t.kinetic_energy, g))
+        sigma = 2 * float(np.mean(run.snapshots[0].particles["radius"]))
+        by.setdefault(point, []).append((t.gamma, t.kinetic_energy, g, sigma))
     rows = []
     for point in sorted(by):
         v = np.array(by[point])
@@ -49,7 +51,7 @@ def slab_table(runs):
         rows.append({"point": point, "n": n, "gamma": float(v[:, 0].mean()), "sd": sd,
                      "se": sd / np.sqrt(n) if n > 1 else float("nan"),
                      "kinetic_energy": float(v[:, 1].mean()), "g": float(v[0, 2]),
-                     "reduced_temperature": float(v[:, 1].mean() / v[0, 2])})
+                     "reduced_temperature": float(v[:, 1].mean() / (v[0, 2] * v[0, 3]))})
     return rows
 
 
@@ -116,6 +118,20 @@ def main(argv=None):
                            f"{r['se']:.4f}") for r in srows]), ""]
     else:
         missing.append("slab: no runs (make -C configs/campaigns slab)")
+    cap = _dirs(os.path.join(runs, "capillary", "L*"))
+    try:
+        c = tension.CapillaryWaves().compute([Run(d) for d in cap])
+        kb = [tension.SlabTension().compute(Run(d)).gamma for d in cap]
+        lines += ["## The slab's tension from capillary waves", "",
+                  _table(["run", "L [m]", "w^2 [m^2]", "error", "Kirkwood-Buff gamma"],
+                         [(os.path.basename(p["run"]), f"{p['length']:g}", f"{p['w2']:.3f}", f"{p['w2_se']:.3f}",
+                           f"{g:.4f}") for p, g in zip(c["points"], kb)]), "",
+                  f"w^2 = {c['intercept']:.3f} + {c['slope']:.4f} L (+- {c['slope_se']:.4f}): gamma = "
+                  f"{c['gamma']:.4f} +- {c['gamma_se']:.4f} J/m^2 at kT = {c['kinetic_energy']:.4f} J; "
+                  f"Kirkwood-Buff on the same runs {np.mean(kb):.4f} +- {np.std(kb, ddof=1) / np.sqrt(len(kb)):.4f}.",
+                  ""]
+    except ValueError as e:
+        missing.append(f"capillary: {e}")
     fig("16", _dirs(os.path.join(runs, "hydrate", "sand")) + _dirs(os.path.join(runs, "hydrate", "silt")))
     for name, png in (("texture", "texture_map.png"), ("texture_p1e6", "texture_map_p1e6.png")):
         d = os.path.join(runs, name)

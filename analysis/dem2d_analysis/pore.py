@@ -86,8 +86,8 @@ def gap_field(px, py, x, y, r, box=None):
     tree = cKDTree(np.column_stack([cx, cy]))
     k = min(16, len(cx))
     d, j = tree.query(np.column_stack([px, py]), k=k)
-    d = np.atleast_2d(d)
-    j = np.atleast_2d(j)
+    d = np.asarray(d).reshape(len(px), -1)
+    j = np.asarray(j).reshape(len(px), -1)
     return np.min(d - r[idx[j]], axis=1)
 
 
@@ -494,6 +494,10 @@ def texture_map(campaign_dir, hydrate="hydrate"):
                      "pi": gamma / (stress * dg) if stress > 0 else math.inf, **t})
     if not runs:
         raise ValueError(f"{campaign_dir}: no finished growth run (.done) under it")
+    limits = {r["max_pressure"] for r in runs}
+    if len(limits) > 1:
+        raise ValueError(f"{campaign_dir}: its runs have different [growth] max_pressure ({limits}); map each "
+                         f"on its own (the campaign puts them in texture_p<P>)")
     sizes = {}
     for r in runs:
         # the sizes of one scale agree to rounding across seeds' packings only

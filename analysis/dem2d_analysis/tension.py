@@ -151,7 +151,7 @@ def calibrate_correction(points, gamma, kinetic_energy, sigma):
     raising c raises g and also cools the fluid in its own units. The ratio
     is interpolated linearly in the reduced temperature between the scan's
     points (their means where several seeds share one), and only within the
-    scan: no extrapolation. Runs whose reduced temperatures agree to 0.005
+    scan: no extrapolation. Runs whose reduced temperatures agree to 0.02
     (seeds of one scan point, whose measured kinetic energies differ a
     little) count as one point.
 
@@ -161,14 +161,20 @@ def calibrate_correction(points, gamma, kinetic_energy, sigma):
     """
     if not (gamma > 0 and kinetic_energy > 0 and sigma > 0):
         raise ValueError("gamma, kinetic_energy and sigma must be positive")
-    by = {}
-    for t, f in points:
+    pts = sorted((float(t), float(f)) for t, f in points)
+    for t, f in pts:
         if not f < 1:
             raise ValueError(f"a slab at kT / (g sigma) = {t:.3g} has gamma_slab / g = {f:.3g}: above the law's g, "
                              f"a solid's surface stress rather than a liquid's tension; leave that run out")
-        by.setdefault(round(float(t), 2), []).append(float(f))
-    ts = np.array(sorted(by))
-    fs = np.array([np.mean(by[t]) for t in ts])
+    # neighbours within 0.02 of the group's first are one point: its mean temperature and ratio
+    groups = []
+    for t, f in pts:
+        if groups and t - groups[-1][0][0] <= 0.02:
+            groups[-1].append((t, f))
+        else:
+            groups.append([(t, f)])
+    ts = np.array([np.mean([t for t, _ in g]) for g in groups])
+    fs = np.array([np.mean([f for _, f in g]) for g in groups])
     if len(ts) < 2:
         raise ValueError("a calibration needs slab runs at two temperatures at least")
     # c on a fine grid across the scan: T* = kT / (c gamma sigma) within [ts[0], ts[-1]]
@@ -176,11 +182,17 @@ def calibrate_correction(points, gamma, kinetic_energy, sigma):
     h = c * np.interp(kinetic_energy / (c * gamma * sigma), ts, fs)
     above = np.flatnonzero(np.diff(np.sign(h - 1.0)) != 0)
     if above.size == 0:
-        k = int(np.argmax(h))
-        raise ValueError(f"no correction within the scanned temperatures (kT / (g sigma) from {ts[0]:.3g} to "
-                         f"{ts[-1]:.3g}) gives a tension of {gamma:g} J/m^2 at {kinetic_energy:g} J: the most is "
-                         f"{h[k] * gamma:.3g} J/m^2, at correction {c[k]:.4g} (kT / (g sigma) = "
-                         f"{kinetic_energy / (c[k] * gamma * sigma):.3g}); cool the fluid, or scan further")
+        scan = (f"no correction within the scanned temperatures (kT / (g sigma) from {ts[0]:.3g} to "
+                f"{ts[-1]:.3g}) gives a tension of {gamma:g} J/m^2 at {kinetic_energy:g} J")
+        if h.max() < 1:
+            k = int(np.argmax(h))
+            raise ValueError(f"{scan}: the most is {h[k] * gamma:.3g} J/m^2, at correction {c[k]:.4g} "
+                             f"(kT / (g sigma) = {kinetic_energy / (c[k] * gamma * sigma):.3g}); a larger g needs a "
+                             f"higher kinetic energy to stay liquid: heat the fluid, or scan colder")
+        k = int(np.argmin(h))
+        raise ValueError(f"{scan}: the least is {h[k] * gamma:.3g} J/m^2, at correction {c[k]:.4g} "
+                         f"(kT / (g sigma) = {kinetic_energy / (c[k] * gamma * sigma):.3g}); cool the fluid, or "
+                         f"scan hotter")
     k = int(above[0])
     # linear between the grid points around the root
     c0 = c[k] + (1.0 - h[k]) * (c[k + 1] - c[k]) / (h[k + 1] - h[k])
@@ -225,3 +237,103 @@ def write_calibrated(template, out_path, material, correction, note):
     with open(out_path, "w") as f:
         f.write("\n".join(lines[:start] + new + lines[end:]) + "\n")
     return out_path
+
+
+# ---------------------------------------------------------------- capillary waves
+
+def interface_heights(snapshot, column=2.0, normal="y"):
+    """The heights of a slab's two interfaces in columns along it.
+
+    The slab lies across ``normal`` in a box periodic along both axes. In
+    each column of width about ``column`` (the box's side split into whole
+    columns), each interface's height is its Gibbs dividing surface: the
+    slab's centre (the circular mean of the centres across ``normal``) plus
+    the disks' area in that half of the column over the liquid's area
+    fraction (taken in the middle fifth of the slab) and the column's width.
+    Returns ``(upper, lower)``, arrays of one height per column [m], lower
+    counted downwards, and the column width.
+    """
+    box = snapshot.box
+    p = snapshot.particles
+    if normal == "y":
+        a, n, la, ln = p["x"], p["y"], box.Lx, box.Ly
+        a0, n0 = box.xmin, box.ymin
+    else:
+        a, n, la, ln = p["y"], p["x"], box.Ly, box.Lx
+        a0, n0 = box.ymin, box.xmin
+    area = np.pi * p["radius"] ** 2
+    theta = 2 * np.pi * (n - n0) / ln
+    centre = n0 + ln * (np.arctan2(np.sum(area * np.sin(theta)), np.sum(area * np.cos(theta))) / (2 * np.pi)) % ln
+    rel = (n - centre + ln / 2) % ln - ln / 2          # in [-ln/2, ln/2): 0 at the slab's centre
+    ncol = max(1, int(round(la / column)))
+    w = la / ncol
+    col = np.minimum(((a - a0) % la / w).astype(int), ncol - 1)
+    half_thick = np.sum(area) / (la * 2)               # if it were all liquid of fraction 1
+    mid = np.abs(rel) < 0.2 * half_thick
+    if not np.any(mid):
+        raise ValueError(f"{snapshot.path}: no disks in the middle of the slab")
+    rho = np.sum(area[mid]) / (la * 0.4 * half_thick)
+    up = np.bincount(col[rel >= 0], weights=area[rel >= 0], minlength=ncol) / (rho * w)
+    down = np.bincount(col[rel < 0], weights=area[rel < 0], minlength=ncol) / (rho * w)
+    return up, down, w
+
+
+class CapillaryWaves:
+    """``CapillaryWaves(from_step=None, column=2.0).compute(runs)``: the
+    tension from the capillary broadening of a slab's interfaces.
+
+    In 2D an interface of length L between periodic edges has a mean square
+    width ``w^2 = w0^2 + kT L / (12 gamma)`` (each mode q of amplitude
+    kT / (gamma L q^2), summed: sum 1/n^2 = pi^2 / 6), w0 the part that does
+    not grow with L (the columns' own density noise, the interface's
+    intrinsic width). Each run gives w^2: the variance of its interfaces'
+    heights along them (:func:`interface_heights`), over both interfaces
+    and every snapshot from ``from_step`` (default: the second half of the
+    run). The slope of w^2 against L over runs of two lengths or more (a
+    least-squares line through every run) gives ``gamma = kT / (12 slope)``
+    with kT the runs' mean kinetic energy per disk; its error is the
+    slope's, from the runs' scatter about the line.
+    """
+
+    def __init__(self, from_step=None, column=2.0):
+        self.from_step, self.column = from_step, column
+
+    def width(self, run):
+        run = run if isinstance(run, Run) else Run(run)
+        snaps = run.snapshots
+        last = snaps[-1].step
+        start = self.from_step if self.from_step is not None else last // 2
+        w2 = []
+        for s in snaps:
+            if s.step < start:
+                continue
+            up, down, _ = interface_heights(s, self.column)
+            w2 += [float(np.var(up)), float(np.var(down))]
+        if len(w2) < 4:
+            raise ValueError(f"{run.path}: {len(w2) // 2} snapshots from step {start}; at least 2 are needed")
+        e = run.energy
+        keep = e["step"] >= start
+        kt = float(np.mean(e["kinetic"][keep] / e["n_particles"][keep]))
+        return {"run": str(run.path), "length": float(snaps[-1].box.Lx), "w2": float(np.mean(w2)),
+                "w2_se": float(np.std(w2, ddof=1) / np.sqrt(len(w2))), "n_samples": len(w2),
+                "kinetic_energy": kt}
+
+    def compute(self, runs):
+        pts = [self.width(r) for r in runs]
+        L = np.array([p["length"] for p in pts])
+        w2 = np.array([p["w2"] for p in pts])
+        if len(set(L)) < 2 or len(L) < 3:
+            raise ValueError("capillary waves need runs of two box lengths at least, and three runs for the "
+                             "slope's error")
+        A = np.column_stack([np.ones_like(L), L])
+        coef, res, _, _ = np.linalg.lstsq(A, w2, rcond=None)
+        dof = len(L) - 2
+        resid = w2 - A @ coef
+        s2 = float(resid @ resid / dof) if dof > 0 else float("nan")
+        cov = s2 * np.linalg.inv(A.T @ A)
+        slope, slope_se = float(coef[1]), float(np.sqrt(cov[1, 1]))
+        kt = float(np.mean([p["kinetic_energy"] for p in pts]))
+        gamma = kt / (12 * slope)
+        return {"gamma": gamma, "gamma_se": abs(gamma) * slope_se / abs(slope), "slope": slope,
+                "slope_se": slope_se, "intercept": float(coef[0]), "kinetic_energy": kt,
+                "column": self.column, "points": pts}

@@ -198,3 +198,29 @@ $(foreach n,sand silt,$(eval $(call hyd_run,$(n))))
 .PHONY: hydrate
 hydrate: $(HYD_DONE)
 all: hydrate
+
+# ------------------------------------------------------------------ capillary waves
+# The slab at 0.03 J in boxes 42 m and 84 m long: the interfaces' mean square
+# width grows as kT L / (12 gamma) in 2D, the second route to the tension
+# (dem2d-analysis capillary-waves DIR ...). The longest modes must reach their
+# thermal amplitude: under slab.ini's Langevin friction of 0.01 /s they take
+# about 1e6 s, so these runs have a friction of 0.001 /s and last 200 000
+# steps (8e4 s), snapshots every 5000.
+CAP_L     := 42 84
+CAP_SEEDS := 1 2
+CAP       := $(OUT)/capillary
+
+define cap_run
+$(CAP)/L$(1)_s$(2)/.done: $(PAPER)/slab.ini $(DEM2D)
+	@mkdir -p $(CAP)
+	$(DEM2D) $(PAPER)/slab.ini -o $(CAP)/L$(1)_s$(2) --force --quiet --set run.seed=$(2) \
+	    --set domain.xmax=$(1) --set run.steps=200000 --set thermostat.heat.damping=0.001 \
+	    --set output.snapshot_every=5000 --set output.log_every=100
+	@touch $$@
+CAP_DONE += $(CAP)/L$(1)_s$(2)/.done
+endef
+$(foreach l,$(CAP_L),$(foreach s,$(CAP_SEEDS),$(eval $(call cap_run,$(l),$(s)))))
+
+.PHONY: capillary
+capillary: $(CAP_DONE)
+all: capillary

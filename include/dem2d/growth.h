@@ -18,7 +18,8 @@
  * was built.
  *
  * With [growth] max_pressure no disk of the growing material expands in a
- * step at whose start the material presses the grains harder than that:
+ * step in which, at its positions and before any disk grows, the material
+ * presses the grains harder than that:
  * the repulsive normal forces of its disks' overlaps with the non-growing
  * disks (a contact's kn times the overlap, or a Mie pair's spring), found
  * through the grain grid, over the summed width 2 r of the disks that touch

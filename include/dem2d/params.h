@@ -151,7 +151,7 @@ struct growth_params {
     double grain_search;         /**< gap within which a grain counts as near [m]; 0: auto */
     double max_radius;           /**< absolute split radius [m]; 0: none */
     double target_area;          /**< growth stops when the material's area reaches it [m^2]; 0: none */
-    double max_pressure;         /**< a disk does not expand while its overlaps press it harder [Pa]; 0: none */
+    double max_pressure;         /**< no disk grows while the material presses the grains harder [Pa]; 0: none */
     long long start_step, stop_step;
 };
 

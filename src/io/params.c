@@ -251,10 +251,10 @@ static const struct param_key growth_keys[] = {
      "growth stops for good at the first step after which the growing material's total area is at least this "
      "(default: it grows until stop_step)"},
     {"max_pressure", PARAM_REAL, GR_OFF(max_pressure), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "Pa", NULL,
-     "crystallisation pressure: no disk of the growing material expands in a step at whose start the material "
-     "presses the other materials' disks harder than this (the repulsive normal forces of its overlaps with them "
-     "over the summed width 2 r of its disks that touch them; docs/model.md, \"Growth against confinement\"; "
-     "default: none, the paper's rule: a disk expands whatever presses on it)"},
+     "crystallisation pressure: no disk of the growing material expands in a step in which (before any grows) "
+     "the material presses the other materials' disks harder than this (the repulsive normal forces of its "
+     "overlaps with them over the summed width 2 r of its disks that touch them; docs/model.md, \"Growth against "
+     "confinement\"; default: none, the paper's rule: a disk expands whatever presses on it)"},
     {"start_step", PARAM_INT, GR_OFF(start_step), "0", 0, 1e15, 0, "1", NULL, "first step it grows at"},
     {"stop_step", PARAM_INT, GR_OFF(stop_step), NULL, 0, 1e15, PARAM_OPTIONAL, "1", NULL,
      "step from which it no longer grows (default: never)"},

@@ -346,7 +346,7 @@ static double pressing(const struct growth *g, const struct particles *p, const 
 /* Does the growing material press the grains harder than max_pressure?
  * Its pressure on them: the repulsive normal forces of its disks' overlaps
  * with grains, summed, over the summed width 2 r of the disks that touch
- * one, at the positions and radii of the step's start. */
+ * one, at the step's positions, before any disk grows in it. */
 static int pressed(const struct growth *g, const struct particles *p, const struct materials *mt,
                    const struct domain_params *d)
 {
