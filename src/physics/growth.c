@@ -257,57 +257,22 @@ static void span(long lo, long hi, int n, int periodic, long *first, long *count
     }
 }
 
-/* The smallest radius of the non-growing disks within grain_search of disk
- * i (the gap between the surfaces, minimum image), INFINITY if none. */
-static double nearest_grains(const struct growth *g, const struct particles *p, const struct domain_params *d,
-                             size_t i)
-{
-    const struct grain_grid *G = &g->grid;
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, r = p->radius[i];
-    double reach = g->grain_search + r + G->rmax + g->skin, best = INFINITY;
-    long cx = cell_of(p->x[i], d->xmin, lx, G->hx, G->nx, d->periodic_x);
-    long cy = cell_of(p->y[i], d->ymin, ly, G->hy, G->ny, d->periodic_y);
-    /* in cells, at most the grid's: reach may be any size (a huge grain_search) */
-    long sx = reach >= G->nx * G->hx ? G->nx : (long)ceil(reach / G->hx);
-    long sy = reach >= G->ny * G->hy ? G->ny : (long)ceil(reach / G->hy), fx, nx, fy, ny, a, b;
-    span(cx - sx, cx + sx, G->nx, d->periodic_x, &fx, &nx);
-    span(cy - sy, cy + sy, G->ny, d->periodic_y, &fy, &ny);
-    for (b = 0; b < ny; b++) {
-        long row = ((fy + b) % G->ny + G->ny) % G->ny;
-        for (a = 0; a < nx; a++) {
-            size_t c = (size_t)row * (size_t)G->nx + (size_t)(((fx + a) % G->nx + G->nx) % G->nx), k;
-            for (k = G->start[c]; k < G->start[c + 1]; k++) {
-                size_t j = G->list[k];
-                double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i];
-                if (p->motion[j] == MOTION_DEAD || p->radius[j] >= best)
-                    continue;
-                if (d->periodic_x)
-                    dx -= lx * nearbyint(dx / lx);
-                if (d->periodic_y)
-                    dy -= ly * nearbyint(dy / ly);
-                if (sqrt(dx * dx + dy * dy) - r - p->radius[j] <= g->grain_search)
-                    best = p->radius[j];
-            }
-        }
-    }
-    return best;
-}
+/* What a visit of the grains near a disk does with grain j, at the minimum
+ * image separation (dx, dy) from the disk. */
+typedef void (*grain_visit)(void *ctx, const struct particles *p, size_t j, double dx, double dy);
 
-/* The repulsive normal forces of disk i's overlaps with the grains, summed
- * [N]: a contact or repulsive law's kn times the overlap, or a Mie pair's
- * spring. The grid may be as old as the last list build: its reach takes
- * the skin in. */
-static double pressing(const struct growth *g, const struct particles *p, const struct materials *mt,
-                       const struct domain_params *d, size_t i)
+/* Visit every live grain of the grid in the cells within `reach` of disk i. */
+static void near_grains(const struct growth *g, const struct particles *p, const struct domain_params *d,
+                        size_t i, double reach, grain_visit visit, void *ctx)
 {
     const struct grain_grid *G = &g->grid;
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, r = p->radius[i], sum = 0;
-    double reach = r + G->rmax + g->skin;
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
     long cx, cy, sx, sy, fx, nx, fy, ny, a, b;
     if (G->n == 0)
-        return 0;
+        return;
     cx = cell_of(p->x[i], d->xmin, lx, G->hx, G->nx, d->periodic_x);
     cy = cell_of(p->y[i], d->ymin, ly, G->hy, G->ny, d->periodic_y);
+    /* in cells, at most the grid's: reach may be any size (a huge grain_search) */
     sx = reach >= G->nx * G->hx ? G->nx : (long)ceil(reach / G->hx);
     sy = reach >= G->ny * G->hy ? G->ny : (long)ceil(reach / G->hy);
     span(cx - sx, cx + sx, G->nx, d->periodic_x, &fx, &nx);
@@ -318,29 +283,72 @@ static double pressing(const struct growth *g, const struct particles *p, const 
             size_t c = (size_t)row * (size_t)G->nx + (size_t)(((fx + a) % G->nx + G->nx) % G->nx), k;
             for (k = G->start[c]; k < G->start[c + 1]; k++) {
                 size_t j = G->list[k];
-                double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i], dist, sigma, overlap;
-                const struct pair_law *law;
+                double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i];
                 if (j == i || p->motion[j] == MOTION_DEAD)
                     continue;
                 if (d->periodic_x)
                     dx -= lx * nearbyint(dx / lx);
                 if (d->periodic_y)
                     dy -= ly * nearbyint(dy / ly);
-                sigma = r + p->radius[j];
-                dist = sqrt(dx * dx + dy * dy);
-                if (dist >= sigma)
-                    continue;
-                overlap = sigma - dist;
-                law = materials_law(mt, p->material[i], p->material[j]);
-                if (law->kind == PAIR_MIE)
-                    sum += law->k_factor * law->g / sigma * overlap;
-                else if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
-                    sum += materials_contact_kn(law, &mt->m[p->material[i]], r, &mt->m[p->material[j]],
-                                                p->radius[j]) * overlap;
+                visit(ctx, p, j, dx, dy);
             }
         }
     }
-    return sum;
+}
+
+struct nearest { double r, search, best; };
+
+static void visit_nearest(void *ctx, const struct particles *p, size_t j, double dx, double dy)
+{
+    struct nearest *q = ctx;
+    if (p->radius[j] < q->best && sqrt(dx * dx + dy * dy) - q->r - p->radius[j] <= q->search)
+        q->best = p->radius[j];
+}
+
+/* The smallest radius of the non-growing disks within grain_search of disk
+ * i (the gap between the surfaces, minimum image), INFINITY if none. */
+static double nearest_grains(const struct growth *g, const struct particles *p, const struct domain_params *d,
+                             size_t i)
+{
+    struct nearest q;
+    q.r = p->radius[i];
+    q.search = g->grain_search;
+    q.best = INFINITY;
+    near_grains(g, p, d, i, g->grain_search + q.r + g->grid.rmax + g->skin, visit_nearest, &q);
+    return q.best;
+}
+
+struct pressing { const struct materials *mt; int32_t material; double r, sum; };
+
+static void visit_pressing(void *ctx, const struct particles *p, size_t j, double dx, double dy)
+{
+    struct pressing *q = ctx;
+    double sigma = q->r + p->radius[j], dist = sqrt(dx * dx + dy * dy), overlap = sigma - dist;
+    const struct pair_law *law;
+    if (overlap <= 0)
+        return;
+    law = materials_law(q->mt, q->material, p->material[j]);
+    if (law->kind == PAIR_MIE)
+        q->sum += law->k_factor * law->g / sigma * overlap;
+    else if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
+        q->sum += materials_contact_kn(law, &q->mt->m[q->material], q->r, &q->mt->m[p->material[j]],
+                                       p->radius[j]) * overlap;
+}
+
+/* The repulsive normal forces of disk i's overlaps with the grains, summed
+ * [N]: a contact or repulsive law's kn times the overlap, or a Mie pair's
+ * spring. The grid may be as old as the last list build: its reach takes
+ * the skin in. */
+static double pressing(const struct growth *g, const struct particles *p, const struct materials *mt,
+                       const struct domain_params *d, size_t i)
+{
+    struct pressing q;
+    q.mt = mt;
+    q.material = p->material[i];
+    q.r = p->radius[i];
+    q.sum = 0;
+    near_grains(g, p, d, i, q.r + g->grid.rmax + g->skin, visit_pressing, &q);
+    return q.sum;
 }
 
 /* Does the growing material press the grains harder than max_pressure?
