@@ -272,6 +272,8 @@ def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fracti
     x1, y1, _ = positions(last)
     p = last.particles
     h = p["material"] == _material_index(last, hydrate)
+    if not np.any(h):
+        raise ValueError(f"{last.path}: no {hydrate} disk is left to measure")
     hx, hy, hr = p["x"][h], p["y"][h], p["radius"][h]
     # hydrate and pore centre at the end, on the image nearest the start
     hx = centre[0] + _min_image(hx - centre[0], lx)
@@ -363,6 +365,10 @@ def make_sample(packing_dir, scale=1.0, saturation=0.8, region=(0.3, 0.7),
     snap = io.read_snapshot(snaps[-1])
     p = snap.particles
     box = snap.box
+    if len(set(int(m) for m in p["material"])) != 1 or np.any(p["motion"] != 0):
+        raise ValueError(f"{packing_dir}: a packing of free disks of one grain material is needed (it has "
+                         f"{len(set(int(m) for m in p['material']))} materials and "
+                         f"{int(np.count_nonzero(p['motion'] != 0))} disks that are not free)")
     x, y, r, ids = p["x"], p["y"], p["radius"], p["id"]
     top = float(np.max(y + r))
     bottom = float(np.min(y - r))
