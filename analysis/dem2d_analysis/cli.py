@@ -14,6 +14,7 @@ its figure where it has one):
     pore-sample PACKING -o CSV [--scale S]             a grain packing with a hydrate seed in a pore
     hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
+    render DIR [--step N] [--color C] [-o FILE]        a snapshot drawn as disks to scale (PNG)
     figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
@@ -27,7 +28,7 @@ import sys
 
 import numpy as np
 
-from . import distributions, extraction, figures, layout, mie_family, pore, shells, summary, surface, tension
+from . import distributions, extraction, figures, layout, mie_family, pore, render, shells, summary, surface, tension
 from .run import Run
 
 
@@ -320,6 +321,19 @@ def cmd_texture_map(args):
     return 0
 
 
+def cmd_render(args):
+    run = Run(args.dir)
+    snap = run.snapshots[-1] if args.step is None else run.snapshots.at_step(args.step)
+    path = args.output or f"{run.name}_{snap.step}.png"
+    info = render.render(snap, path, args.color, run_dir=args.dir, images=not args.no_images)
+    if args.json:
+        _print_json(info)
+    else:
+        print(f"{path}: step {snap.step}, {info['disks']} disks and {info['images']} periodic images, "
+              f"coloured by {args.color}")
+    return 0
+
+
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
     numbers = figures.figure(args.number, path, args.dirs)
@@ -461,6 +475,16 @@ def parser():
                    help="neighbours within (1 + TOLERANCE) of contact (default 0.1)")
     c.add_argument("--r-max", type=float, help="g(r) range, m (default: 5 mean diameters)")
     outputs(c)
+
+    c = command("render", cmd_render, "draw a snapshot as disks to scale, with their periodic images, the "
+                "walls and the probes (PNG)")
+    c.add_argument("dir", metavar="DIR", help="run directory")
+    c.add_argument("--step", type=int, help="the snapshot of this step (default: the last)")
+    c.add_argument("--color", default="material", choices=render.COLORINGS,
+                   help="colour by material (default), group, speed, pe, radius, omega or force")
+    c.add_argument("-o", "--output", metavar="FILE", help="PNG file (default RUN_STEP.png)")
+    c.add_argument("--no-images", action="store_true", help="leave the periodic images out")
+    outputs(c, png=False)
 
     c = command("figure", cmd_figure, "draw the paper's figure N "
                 f"({', '.join(figures.FIGURES)}; 8-10 from runs of configs/paper/random_block.ini)")

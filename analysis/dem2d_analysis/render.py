@@ -1,0 +1,161 @@
+"""A picture of one snapshot: the disks to scale, as PNG (matplotlib).
+
+:func:`render` draws every disk as a circle of its radius, coloured by
+``material`` (one colour each), ``group``, or a number per disk on a colour
+scale: ``speed`` (|v|, m/s), ``pe`` (J), ``radius`` (m), ``omega`` (rad/s),
+``force`` (|f|, N). A disk that crosses a periodic edge is drawn again on
+the other side, as its image, so the picture shows what the box holds.
+The domain's edges are drawn as thick lines where they are walls and thin
+dashed ones where the box is periodic; each ``[wall.NAME]`` segment at its
+position at that step (the configuration's ends moved by the log's
+``wall_NAME_dx, dy``, interpolated between logged steps); the disks of
+prescribed groups (probes) are outlined in black.
+"""
+import numpy as np
+
+from . import io
+
+#: the colourings by a number per disk: its unit and how to get it
+SCALARS = {
+    "speed": ("m/s", lambda p: np.hypot(p["vx"], p["vy"])),
+    "pe": ("J", lambda p: p["pe"]),
+    "radius": ("m", lambda p: p["radius"]),
+    "omega": ("rad/s", lambda p: p["omega"]),
+    "force": ("N", lambda p: np.hypot(p["fx"], p["fy"])),
+}
+COLORINGS = ("material", "group") + tuple(SCALARS)
+
+
+def _images(x, y, r, box):
+    """Indices and shifted centres of the disks and of their images across
+    the periodic edges they cross."""
+    idx, xs, ys = [np.arange(len(x))], [x], [y]
+    for axis, periodic, lo, hi in (("x", box.periodic_x, box.xmin, box.xmax),
+                                   ("y", box.periodic_y, box.ymin, box.ymax)):
+        if not periodic:
+            continue
+        L = hi - lo
+        cur_i, cur_x, cur_y = np.concatenate(idx), np.concatenate(xs), np.concatenate(ys)
+        c = cur_x if axis == "x" else cur_y
+        for shift, near in ((L, c - r[cur_i] < lo), (-L, c + r[cur_i] > hi)):
+            idx.append(cur_i[near])
+            xs.append(cur_x[near] + (shift if axis == "x" else 0.0))
+            ys.append(cur_y[near] + (shift if axis == "y" else 0.0))
+    return np.concatenate(idx), np.concatenate(xs), np.concatenate(ys)
+
+
+def _walls(run_dir, config, step):
+    """The [wall.NAME] segments at ``step``: ((x1, y1), (x2, y2)) by name."""
+    out = {}
+    names = [s.split(".", 1)[1] for s in config if s.startswith("wall.")]
+    if not names:
+        return out
+    try:
+        e = io.read_energy(run_dir)
+    except ValueError:
+        e = None
+    for name in names:
+        w = config[f"wall.{name}"]
+        dx = dy = 0.0
+        if e is not None and f"wall_{name}_dx" in e.dtype.names:
+            dx = float(np.interp(step, e["step"], e[f"wall_{name}_dx"]))
+            dy = float(np.interp(step, e["step"], e[f"wall_{name}_dy"]))
+        out[name] = ((float(w["x1"]) + dx, float(w["y1"]) + dy), (float(w["x2"]) + dx, float(w["y2"]) + dy))
+    return out
+
+
+def render(snapshot, path, color="material", run_dir=None, images=True, dpi=150, size=7.0, cmap="viridis"):
+    """Draw ``snapshot`` (an :class:`io.Snapshot`) into ``path``; returns a dict
+    of what was drawn (disks, images, walls, colour range). ``run_dir`` gives
+    the log the walls' displacement is read from (default: the snapshot's
+    run directory)."""
+    from matplotlib.figure import Figure
+
+    box = snapshot.box
+    if box is None:
+        raise ValueError(f"{snapshot.path}: the snapshot carries no [domain]")
+    aspect = (box.ymax - box.ymin) / (box.xmax - box.xmin)
+    fig = Figure(figsize=(size, max(2.0, min(3 * size, size * aspect)) + 0.8), layout="constrained")
+    ax = fig.subplots()
+    info = draw(ax, snapshot, color, run_dir, images, cmap)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"step {snapshot.step}, t = {snapshot.time:.6g} s, {info['disks']} disks", fontsize=9)
+    fig.savefig(path, dpi=dpi)
+    return {"png": str(path), **info}
+
+
+def draw(ax, snapshot, color="material", run_dir=None, images=True, cmap="viridis", colorbar=True):
+    """Draw ``snapshot`` into the matplotlib axes ``ax`` (limits the domain,
+    aspect equal); what :func:`render` draws, without the labels
+    (``colorbar``: the colour scale beside it, for a number per disk)."""
+    from matplotlib import colormaps, colors
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    if color not in COLORINGS:
+        raise ValueError(f"no colouring {color!r} (choose from {', '.join(COLORINGS)})")
+    box = snapshot.box
+    if box is None:
+        raise ValueError(f"{snapshot.path}: the snapshot carries no [domain]")
+    fig = ax.figure
+    p = snapshot.particles
+    r = p["radius"]
+    if images:
+        idx, xs, ys = _images(p["x"], p["y"], r, box)
+    else:
+        idx, xs, ys = np.arange(len(r)), p["x"], p["y"]
+    patches = [Circle((a, b), q) for a, b, q in zip(xs, ys, r[idx])]
+    info = {"disks": int(len(r)), "images": int(len(idx) - len(r)), "color": color}
+    if color in ("material", "group"):
+        if color == "material":
+            codes, names = p["material"], snapshot.materials.get("name", [])
+        else:
+            codes, names = p["group"], snapshot.groups
+        palette = colormaps["tab10"]
+        keys = sorted(set(int(c) for c in codes))
+        face = [palette(keys.index(int(codes[i])) % 10) if int(codes[i]) >= 0 else (0.85, 0.85, 0.85, 1.0)
+                for i in idx]
+        coll = PatchCollection(patches, facecolor=face, edgecolor="0.3", linewidth=0.2)
+        ax.add_collection(coll)
+        from matplotlib.patches import Patch
+
+        labels = [(names[k] if 0 <= k < len(names) else "none") for k in keys]
+        ax.legend(handles=[Patch(color=palette(j % 10) if k >= 0 else (0.85, 0.85, 0.85, 1.0), label=lab)
+                           for j, (k, lab) in enumerate(zip(keys, labels))], loc="upper right", fontsize=7)
+        info["legend"] = labels
+    else:
+        unit, get = SCALARS[color]
+        v = np.asarray(get(p), dtype=float)
+        lo, hi = float(np.min(v)), float(np.max(v))
+        norm = colors.Normalize(lo, hi if hi > lo else lo + 1.0)
+        coll = PatchCollection(patches, cmap=cmap, norm=norm, edgecolor="0.3", linewidth=0.2)
+        coll.set_array(v[idx])
+        ax.add_collection(coll)
+        if colorbar:
+            fig.colorbar(coll, ax=ax, shrink=0.8).set_label(f"{color} [{unit}]")
+        info["range"] = [lo, hi]
+    probes = p["motion"] == 2
+    if np.any(probes):
+        ax.add_collection(PatchCollection([Circle((a, b), q) for a, b, q in
+                                           zip(p["x"][probes], p["y"][probes], r[probes])],
+                                          facecolor="none", edgecolor="k", linewidth=0.8))
+    for (a0, a1, b0, b1, periodic) in ((box.xmin, box.xmin, box.ymin, box.ymax, box.periodic_x),
+                                       (box.xmax, box.xmax, box.ymin, box.ymax, box.periodic_x),
+                                       (box.xmin, box.xmax, box.ymin, box.ymin, box.periodic_y),
+                                       (box.xmin, box.xmax, box.ymax, box.ymax, box.periodic_y)):
+        ax.plot([a0, a1], [b0, b1], "k--" if periodic else "k-", lw=0.6 if periodic else 2.0)
+    cfg = io.config_dict(snapshot.config)
+    import os
+
+    walls = _walls(run_dir or os.path.dirname(os.path.dirname(str(snapshot.path))), cfg, snapshot.step) \
+        if cfg else {}
+    for name, ((x1, y1), (x2, y2)) in walls.items():
+        ax.plot([x1, x2], [y1, y2], color="tab:red", lw=2.5, solid_capstyle="butt")
+        ax.annotate(name, ((x1 + x2) / 2, (y1 + y2) / 2), color="tab:red", fontsize=7,
+                    textcoords="offset points", xytext=(0, 4), ha="center")
+    info["walls"] = sorted(walls)
+    ax.set_xlim(box.xmin, box.xmax)
+    ax.set_ylim(box.ymin, box.ymax)
+    ax.set_aspect("equal")
+    return info
