@@ -59,3 +59,24 @@ def test_a_number_per_disk_is_drawn_on_its_colour_scale(tmp_path):
     assert at(9.7, 2.0) == pytest.approx(cmap(1.0)[:3], abs=0.02)
     with pytest.raises(ValueError, match="no colouring"):
         render.draw(Figure().subplots(), snapshot(), color="mood")
+
+
+def test_a_movie_has_a_frame_per_snapshot(run_dem2d, tmp_path):
+    from pathlib import Path
+
+    melt = Path(__file__).resolve().parent.parent / "configs" / "melt.ini"
+    res = run_dem2d([melt, "-o", "run", "--force", "--quiet", "--set", "run.steps=400",
+                     "--set", "output.snapshot_every=100"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    info = render.movie(tmp_path / "run", tmp_path / "m.gif", color="speed", dpi=40)
+    assert info["frames"] == 5 and info["steps"] == [0, 100, 200, 300, 400]
+    gif = Image.open(tmp_path / "m.gif")
+    assert gif.n_frames == 5
+    frames = []
+    for k in range(gif.n_frames):
+        gif.seek(k)
+        frames.append(np.asarray(gif.convert("RGB"), dtype=float))
+    assert np.abs(frames[0] - frames[-1]).mean() > 1.0      # the disks moved (a melting lattice)
+    assert render.movie(tmp_path / "run", tmp_path / "m2.gif", every=2, dpi=40)["steps"] == [0, 200, 400]
+    with pytest.raises(ValueError, match="a .gif or an .mp4"):
+        render.movie(tmp_path / "run", tmp_path / "m.avi")

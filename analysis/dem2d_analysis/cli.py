@@ -15,6 +15,7 @@ its figure where it has one):
     hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
     render DIR [--step N] [--color C] [-o FILE]        a snapshot drawn as disks to scale (PNG)
+    movie DIR [-o FILE.gif|.mp4] [--every K]           the snapshots as an animation
     figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
@@ -334,6 +335,17 @@ def cmd_render(args):
     return 0
 
 
+def cmd_movie(args):
+    run = Run(args.dir)
+    path = args.output or f"{run.name}.gif"
+    info = render.movie(args.dir, path, args.color, args.every, args.fps)
+    if args.json:
+        _print_json(info)
+    else:
+        print(f"{path}: {info['frames']} frames, steps {info['steps'][0]} to {info['steps'][-1]}")
+    return 0
+
+
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
     numbers = figures.figure(args.number, path, args.dirs)
@@ -484,6 +496,14 @@ def parser():
                    help="colour by material (default), group, speed, pe, radius, omega or force")
     c.add_argument("-o", "--output", metavar="FILE", help="PNG file (default RUN_STEP.png)")
     c.add_argument("--no-images", action="store_true", help="leave the periodic images out")
+    outputs(c, png=False)
+
+    c = command("movie", cmd_movie, "the run's snapshots as an animation: a GIF, or an MP4 where ffmpeg is there")
+    c.add_argument("dir", metavar="DIR", help="run directory")
+    c.add_argument("-o", "--output", metavar="FILE", help="FILE.gif or FILE.mp4 (default RUN.gif)")
+    c.add_argument("--color", default="material", choices=render.COLORINGS, help="as for render")
+    c.add_argument("--every", type=int, default=1, help="every K-th snapshot (default 1)")
+    c.add_argument("--fps", type=float, default=10, help="frames per second (default 10)")
     outputs(c, png=False)
 
     c = command("figure", cmd_figure, "draw the paper's figure N "

@@ -85,10 +85,11 @@ def render(snapshot, path, color="material", run_dir=None, images=True, dpi=150,
     return {"png": str(path), **info}
 
 
-def draw(ax, snapshot, color="material", run_dir=None, images=True, cmap="viridis", colorbar=True):
+def draw(ax, snapshot, color="material", run_dir=None, images=True, cmap="viridis", colorbar=True, norm=None):
     """Draw ``snapshot`` into the matplotlib axes ``ax`` (limits the domain,
     aspect equal); what :func:`render` draws, without the labels
-    (``colorbar``: the colour scale beside it, for a number per disk)."""
+    (``colorbar``: the colour scale beside it, for a number per disk;
+    ``norm``: a matplotlib Normalize for it, default the snapshot's range)."""
     from matplotlib import colormaps, colors
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
@@ -127,14 +128,15 @@ def draw(ax, snapshot, color="material", run_dir=None, images=True, cmap="viridi
     else:
         unit, get = SCALARS[color]
         v = np.asarray(get(p), dtype=float)
-        lo, hi = float(np.min(v)), float(np.max(v))
-        norm = colors.Normalize(lo, hi if hi > lo else lo + 1.0)
+        if norm is None:
+            lo, hi = float(np.min(v)), float(np.max(v))
+            norm = colors.Normalize(lo, hi if hi > lo else lo + 1.0)
         coll = PatchCollection(patches, cmap=cmap, norm=norm, edgecolor="0.3", linewidth=0.2)
         coll.set_array(v[idx])
         ax.add_collection(coll)
         if colorbar:
             fig.colorbar(coll, ax=ax, shrink=0.8).set_label(f"{color} [{unit}]")
-        info["range"] = [lo, hi]
+        info["range"] = [float(norm.vmin), float(norm.vmax)]
     probes = p["motion"] == 2
     if np.any(probes):
         ax.add_collection(PatchCollection([Circle((a, b), q) for a, b, q in
@@ -159,3 +161,56 @@ def draw(ax, snapshot, color="material", run_dir=None, images=True, cmap="viridi
     ax.set_ylim(box.ymin, box.ymax)
     ax.set_aspect("equal")
     return info
+
+
+def movie(run_dir, path, color="material", every=1, fps=10, dpi=80, size=5.0):
+    """An animation of a run's snapshots (every ``every``-th), each drawn as
+    :func:`render` draws it: a GIF (Pillow) when ``path`` ends in .gif, an
+    MP4 when it ends in .mp4 (ffmpeg on the PATH). The colour scale of a
+    number per disk is the range over all the frames, so a colour means the
+    same in every frame. Returns ``{"path", "frames", "steps"}``."""
+    import os
+    import shutil
+    import subprocess
+    import tempfile
+
+    from matplotlib import colors
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    if every < 1:
+        raise ValueError(f"every must be at least 1, not {every}")
+    ext = os.path.splitext(str(path))[1].lower()
+    if ext not in (".gif", ".mp4"):
+        raise ValueError(f"{path}: a movie is a .gif or an .mp4")
+    if ext == ".mp4" and shutil.which("ffmpeg") is None:
+        raise ValueError("an .mp4 needs ffmpeg on the PATH; write a .gif instead")
+    snaps = io.list_snapshots(run_dir)[::every]
+    if len(snaps) < 2:
+        raise ValueError(f"{run_dir}: a movie needs two snapshots at least, found {len(snaps)}")
+    frames = [io.read_snapshot(s) for s in snaps]
+    norm = None
+    if color in SCALARS:
+        values = np.concatenate([np.asarray(SCALARS[color][1](f.particles), dtype=float) for f in frames])
+        lo, hi = float(np.min(values)), float(np.max(values))
+        norm = colors.Normalize(lo, hi if hi > lo else lo + 1.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        names = []
+        for k, snap in enumerate(frames):
+            box = snap.box
+            aspect = (box.ymax - box.ymin) / (box.xmax - box.xmin)
+            fig = Figure(figsize=(size, max(2.0, min(3 * size, size * aspect)) + 0.6), layout="constrained")
+            ax = fig.subplots()
+            draw(ax, snap, color, run_dir, True, norm=norm)
+            ax.set_title(f"step {snap.step}, t = {snap.time:.6g} s", fontsize=9)
+            name = os.path.join(tmp, f"frame_{k:06d}.png")
+            fig.savefig(name, dpi=dpi)
+            names.append(name)
+        if ext == ".gif":
+            images = [Image.open(n).convert("P", palette=Image.ADAPTIVE) for n in names]
+            images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+        else:
+            subprocess.run(["ffmpeg", "-y", "-loglevel", "error", "-framerate", str(fps), "-i",
+                            os.path.join(tmp, "frame_%06d.png"), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                            "-pix_fmt", "yuv420p", str(path)], check=True)
+    return {"path": str(path), "frames": len(frames), "steps": [f.step for f in frames]}
