@@ -84,6 +84,19 @@ def test_the_texture_campaign_makes_its_samples_and_maps_them(tmp_path):
     assert all(abs(r["grain_diameter"] - 9.165e-6) < 1e-8 for r in tm["runs"])
     held = [r for r in tm["runs"] if r["stress"] == 1e5][0]
     assert held["pi"] == pytest.approx(0.078 / (1e5 * held["grain_diameter"]), rel=1e-12)
+    # make paper's last step on this one campaign: its table is texture_map's, and every campaign it
+    # lacks is named, with exit status 1
+    from dem2d_analysis import paper
+
+    docs = tmp_path / "docs"
+    assert paper.main([str(tmp_path), str(docs)]) == 1
+    page = (docs / "paper_results.md").read_text()
+    for p in tm["points"]:
+        assert f"| {1e6 * p['grain_diameter']:.3g} | {p['stress']:g} | {100 * p['opening']:.2f} |" in page
+    for absent in ("du_nouy", "slab", "capillary", "texture_p1e6", "figure 16"):
+        assert absent in page.split("## Missing")[1], absent
+    assert (docs / "figures" / "texture_map.png").stat().st_size > 10000
+    assert (docs / "figures" / "figure_1.png").is_file()                  # the analytic ones need no runs
     # nothing is run twice
     stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "texture").rglob(".done")}
     assert len(stamps) == 3                       # the packing and two runs
