@@ -16,6 +16,7 @@ its figure where it has one):
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
     render DIR [--step N] [--color C] [-o FILE]        a snapshot drawn as disks to scale (PNG)
     movie DIR [-o FILE.gif|.mp4] [--every K]           the snapshots as an animation
+    report DIR [-o FILE.html]                          one self-contained HTML page for the run
     figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
@@ -29,7 +30,8 @@ import sys
 
 import numpy as np
 
-from . import distributions, extraction, figures, layout, mie_family, pore, render, shells, summary, surface, tension
+from . import distributions, extraction, figures, layout, mie_family, pore, render, report, shells, summary, \
+    surface, tension
 from .run import Run
 
 
@@ -346,6 +348,15 @@ def cmd_movie(args):
     return 0
 
 
+def cmd_report(args):
+    path = report.write(args.dir, args.output)
+    if args.json:
+        _print_json({"html": path})
+    else:
+        print(f"report: {path}")
+    return 0
+
+
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
     numbers = figures.figure(args.number, path, args.dirs)
@@ -504,6 +515,12 @@ def parser():
     c.add_argument("--color", default="material", choices=render.COLORINGS, help="as for render")
     c.add_argument("--every", type=int, default=1, help="every K-th snapshot (default 1)")
     c.add_argument("--fps", type=float, default=10, help="frames per second (default 10)")
+    outputs(c, png=False)
+
+    c = command("report", cmd_report, "one self-contained HTML page for a run: its summary, energies, last "
+                "snapshot, configuration, and its probe, slab or pore analysis where it has one")
+    c.add_argument("dir", metavar="DIR", help="run directory")
+    c.add_argument("-o", "--output", metavar="FILE", help="HTML file (default DIR/report.html)")
     outputs(c, png=False)
 
     c = command("figure", cmd_figure, "draw the paper's figure N "
