@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "dem2d/setup.h"
 
@@ -340,6 +341,32 @@ static double seconds(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* h:mm:ss of a duration in seconds, into buf. */
+static const char *clock_text(double t, char *buf, size_t size)
+{
+    long long u = t > 0 && t < 1e12 ? (long long)(t + 0.5) : 0;
+    snprintf(buf, size, "%lld:%02lld:%02lld", u / 3600, u / 60 % 60, u % 60);
+    return buf;
+}
+
+/* One progress record: percent, step rates, particles, elapsed and left
+ * (the steps to go at the mean rate so far), the last logged energy. On a
+ * terminal it rewrites one line (\r); elsewhere it is a line of its own. */
+static void progress(FILE *f, int tty, long long step, long long first, long long last, double wall, double work,
+                     size_t n, double energy, long long step_logged)
+{
+    char el[32], left[32];
+    double done = (double)(step - first), rate = wall > 0 ? done / wall : 0.0;
+    double frac = last > first ? done / (double)(last - first) : 1.0;
+    fprintf(f, "%sdem2d: step %lld/%lld %5.1f %%  %.4g steps/s  %.4g particle-steps/s  %zu particles  "
+            "elapsed %s  left %s  total energy %.10g J (step %lld)%s",
+            tty ? "\r" : "", step, last, 100.0 * frac, rate, wall > 0 ? work / wall : 0.0, n,
+            clock_text(wall, el, sizeof el),
+            rate > 0 ? clock_text((double)(last - step) / rate, left, sizeof left) : "?",
+            energy, step_logged, tty ? "\033[K" : "\n");
+    fflush(f);
+}
+
 int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
 {
     const struct run_params *run = params_run(s->prm);
@@ -347,6 +374,10 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     long long last = run->steps, report = last >= 10 ? last / 10 : 1, first = s->step, step_logged = s->step;
     double t0, t_steps = 0, e_logged = 0; /* t_steps: the step loop's time (none without a step) */
     double work = 0; /* particle-steps done: the count of each step summed (growth and decay change it) */
+    /* progress: on a terminal a line rewritten at most 5 times a second; elsewhere a record at each
+     * tenth of the run and at log rows at most every 10 s */
+    int tty = !ro->quiet && isatty(fileno(stderr));
+    double t_report = 0;
 
     if (!s->resumed && (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK))
         return DEM2D_ERUN;
@@ -409,11 +440,14 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
         if (((out->checkpoint_every > 0 && s->step % out->checkpoint_every == 0) || s->step == last) &&
             checkpoint(s, o, ro) != DEM2D_OK)
             return DEM2D_ERUN;
-        if (!ro->quiet && s->step % report == 0) {
+        if (!ro->quiet) {
             double wall = seconds() - t0;
-            fprintf(stderr, "dem2d: step %lld/%lld  %.4g particle-steps/s  total energy %.10g J (step %lld)\n",
-                    s->step, last, wall > 0 ? work / wall : 0.0, e_logged,
-                    step_logged);
+            int due = tty ? wall - t_report >= 0.2 || s->step == last
+                          : s->step % report == 0 || (step_logged == s->step && wall - t_report >= 10.0);
+            if (due) {
+                progress(stderr, tty, s->step, first, last, wall, work, s->p.n, e_logged, step_logged);
+                t_report = wall;
+            }
         }
     }
     if (s->step < last) {
@@ -428,6 +462,8 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
     }
     if (first == last && checkpoint(s, o, ro) != DEM2D_OK)
         return DEM2D_ERUN;
+    if (tty)
+        fputc('\n', stderr);
     if (!ro->quiet) {
         double wall = seconds() - t0;
         fprintf(stderr,
