@@ -37,7 +37,10 @@ def test_records_elsewhere_than_a_terminal(run_dem2d, tmp_path):
 
 @needs_plain_build
 def test_one_line_rewritten_on_a_terminal(dem2d, tmp_path):
-    master, slave = pty.openpty()
+    try:
+        master, slave = pty.openpty()
+    except OSError as e:                    # a chroot or container without /dev/pts
+        pytest.skip(f"no pseudo-terminal here ({e})")
     proc = subprocess.Popen([str(dem2d), str(MELT), *ARGS], cwd=tmp_path, stdin=subprocess.DEVNULL,
                             stdout=subprocess.DEVNULL, stderr=slave)
     os.close(slave)
