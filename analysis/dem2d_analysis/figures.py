@@ -430,47 +430,54 @@ def _draw_disks(ax, p, hydrate_index, unit):
         ax.add_collection(PatchCollection(patches, facecolor=face, edgecolor="0.25", linewidth=lw))
 
 
+def _pore_panels(ax, dx, last, t, hydrate, headroom, unit=1e-6):
+    """The sample at ``last`` in ``ax`` (to the grains' top plus ``headroom``
+    of the box's width) and its pore in ``dx`` (1.1 grain diameters around
+    the hydrate), in um."""
+    k = last.materials["name"].index(hydrate)
+    p = last.particles
+    box = last.box
+    top = float(np.max(p["y"] + p["radius"]))
+    for a in (ax, dx):
+        _draw_disks(a, p, k, unit)
+        a.set_aspect("equal")
+        a.set_xlabel("x [um]")
+        a.set_ylabel("y [um]")
+    ax.set_xlim(box.xmin / unit, box.xmax / unit)
+    ax.set_ylim(box.ymin / unit, top / unit + headroom * (box.xmax - box.xmin) / unit)
+    h = p["material"] == k
+    cx, cy = np.mean(p["x"][h]) / unit, np.mean(p["y"][h]) / unit
+    half = 1.1 * t["grain_diameter"] / unit
+    dx.set_xlim(cx - half, cx + half)
+    dx.set_ylim(cy - half, cy + half)
+
+
 def plot_hydrate_pore(path, run_dir, hydrate="hydrate", step=None, from_step=None):
     """One hydrate-in-a-pore run (hydrate_sand.ini, hydrate_silt.ini): the
     whole sample at the end, and the pore in detail at the hydrate's start
     (its grains outlined) and at the end, with the texture numbers."""
-    from . import io, pore
+    from matplotlib.patches import Circle
 
-    t = pore.texture(run_dir, hydrate, step, from_step)
-    snaps = io.list_snapshots(run_dir)
-    start = pore.growth_start(run_dir) if from_step is None else from_step
-    first = io.read_snapshot([s for s in snaps if io.snapshot_step(s) == start][0])
-    last = io.read_snapshot([s for s in snaps if io.snapshot_step(s) == t["step"]][0])
-    k = last.materials["name"].index(hydrate)
+    from . import pore
+    from .run import Run
+
+    run = Run(run_dir)
+    t = pore.texture(run, hydrate, step, from_step)
+    first = run.snapshots.at_step(pore.growth_start(run) if from_step is None else from_step)
+    last = run.snapshots.at_step(t["step"])
     unit = 1e-6
     fig, axes = _figure(1, 2, size=(11.0, 5.4))
     ax, dx = axes[0]
-    _draw_disks(ax, last.particles, k, unit)
-    box = last.box
-    top = float(np.max(last.particles["y"] + last.particles["radius"]))
-    ax.set_xlim(box.xmin / unit, box.xmax / unit)
-    ax.set_ylim(box.ymin / unit, top / unit + 0.05 * (box.xmax - box.xmin) / unit)
+    _pore_panels(ax, dx, last, t, hydrate, 0.05, unit)
     ax.set_title(f"step {last.step}: {t['n_hydrate']} hydrate disks, {len(last.particles['x']) - t['n_hydrate']} grains")
-    _draw_disks(dx, last.particles, k, unit)
     p0 = first.particles
-    from matplotlib.patches import Circle
-
     g = p0["material"] != first.materials["name"].index(hydrate)
     for x, y, r in zip(p0["x"][g], p0["y"][g], p0["radius"][g]):
         dx.add_patch(Circle((x / unit, y / unit), r / unit, fill=False, edgecolor="k",
                             linestyle=":", linewidth=0.8))
-    h = last.particles["material"] == k
-    cx, cy = np.mean(last.particles["x"][h]) / unit, np.mean(last.particles["y"][h]) / unit
-    half = 1.1 * t["grain_diameter"] / unit
-    dx.set_xlim(cx - half, cx + half)
-    dx.set_ylim(cy - half, cy + half)
     dx.set_title(f"{t['texture']}: opening {100 * t['opening']:.2f} % of d, pore area "
                  f"{100 * t['pore_area_change']:+.1f} %\nsaturation {t['saturation']:.2f}, "
                  f"circularity {t['circularity']:.2f} (dotted: the grains when it began)", fontsize=9)
-    for a in (ax, dx):
-        a.set_aspect("equal")
-        a.set_xlabel("x [um]")
-        a.set_ylabel("y [um]")
     return {"png": _save(fig, path), **t}
 
 
@@ -480,31 +487,17 @@ def figure_16(path, *dirs):
     sample and its pore in detail, the two samples on their own scales."""
     if len(dirs) != 2:
         raise NeedsCampaign("figure 16 needs two runs: hydrate_sand.ini's and hydrate_silt.ini's (DIR DIR)")
-    from . import io, pore
+    from . import pore
+    from .run import Run
 
     fig, axes = _figure(2, 2, size=(10.0, 10.0))
     out = {}
     for row, (d, name) in enumerate(zip(dirs, ("sand", "silt"))):
-        t = pore.texture(d)
-        last = io.read_snapshot(io.list_snapshots(d)[-1])
-        k = last.materials["name"].index("hydrate")
-        unit = 1e-6
+        run = Run(d)
+        t = pore.texture(run)
         ax, dx = axes[row]
-        for a in (ax, dx):
-            _draw_disks(a, last.particles, k, unit)
-            a.set_aspect("equal")
-            a.set_xlabel("x [um]")
-            a.set_ylabel("y [um]")
-        box = last.box
-        top = float(np.max(last.particles["y"] + last.particles["radius"]))
-        ax.set_xlim(box.xmin / unit, box.xmax / unit)
-        ax.set_ylim(box.ymin / unit, top / unit)
-        ax.set_title(f"({'ab'[row]}) {name}, d = {t['grain_diameter'] / unit:.3g} um")
-        h = last.particles["material"] == k
-        cx, cy = np.mean(last.particles["x"][h]) / unit, np.mean(last.particles["y"][h]) / unit
-        half = 1.1 * t["grain_diameter"] / unit
-        dx.set_xlim(cx - half, cx + half)
-        dx.set_ylim(cy - half, cy + half)
+        _pore_panels(ax, dx, run.snapshots[-1], t, "hydrate", 0.0)
+        ax.set_title(f"({'ab'[row]}) {name}, d = {t['grain_diameter'] / 1e-6:.3g} um")
         dx.set_title(f"({'cd'[row]}) {t['texture']}: opening {100 * t['opening']:.2f} % of d", fontsize=10)
         out[name] = t
     return {"png": _save(fig, path), **out}

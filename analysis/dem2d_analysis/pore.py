@@ -215,24 +215,33 @@ def seed_pore(snap, hydrate="hydrate", throat_fraction=0.3):
     return centre, tris, area
 
 
-def _snapshot_at(run_dir, snaps, step):
-    match = [s for s in snaps if io.snapshot_step(s) == step]
-    if not match:
-        raise ValueError(f"{run_dir}: no snapshot at step {step} (snapshots at "
-                         f"{', '.join(str(io.snapshot_step(s)) for s in snaps)})")
-    return io.read_snapshot(match[0])
+def _run(run):
+    from .run import Run
+
+    return run if isinstance(run, Run) else Run(run)
 
 
-def growth_start(run_dir):
-    """``[growth] start_step`` of the run's configuration (0 when not set)."""
-    cfg = io.read_config(run_dir)
-    if "growth" not in cfg:
-        raise ValueError(f"{run_dir}: the configuration has no [growth]")
-    return int(float(cfg["growth"].get("start_step", "0")))
+def _snapshot_at(run, step):
+    """The run's snapshot at ``step`` (through its cache), the error naming the run."""
+    try:
+        return run.snapshots.at_step(step)
+    except ValueError as e:
+        raise ValueError(f"{run.path}: {e}") from None
+
+
+def growth_start(run):
+    """``[growth] start_step`` of a run's configuration (a directory or a
+    :class:`Run`; 0 when not set)."""
+    run = _run(run)
+    if "growth" not in run.config:
+        raise ValueError(f"{run.path}: the configuration has no [growth]")
+    return int(run.config["growth"].get("start_step", 0))
 
 
 def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fraction=0.3):
-    """Texture of the hydrate grown in ``run_dir`` (a dict; module docstring).
+    """Texture of the hydrate grown in ``run_dir`` (a directory or a
+    :class:`Run`, whose snapshot cache a caller may go on using; a dict,
+    module docstring).
 
     The pore is found around the hydrate seed of the snapshot at
     ``from_step`` (default ``[growth] start_step``: what the grains did
@@ -245,11 +254,14 @@ def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fracti
     hydrate area over the initial pore), saturation, circularity, solidity,
     n_hydrate, n_pore_grains, grain_diameter, step, time.
     """
-    snaps = io.list_snapshots(run_dir)
+    run = _run(run_dir)
+    run_dir = run.path
     if from_step is None:
-        from_step = growth_start(run_dir)
-    first = _snapshot_at(run_dir, snaps, from_step)
-    last = io.read_snapshot(snaps[-1]) if step is None else _snapshot_at(run_dir, snaps, step)
+        from_step = growth_start(run)
+    first = _snapshot_at(run, from_step)
+    if step is None and len(run.snapshots) == 0:
+        raise ValueError(f"{run_dir}: no snapshot")
+    last = run.snapshots[-1] if step is None else _snapshot_at(run, step)
     if last.step <= first.step:
         raise ValueError(f"{run_dir}: texture needs a snapshot after step {first.step}, "
                          f"the hydrate's start")
@@ -297,8 +309,8 @@ def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fracti
     hydrate_area = float(np.sum(math.pi * hr ** 2))
     hull_area, _, circ = hull_shape(hx, hy, hr)
     mean_open = float(np.mean(opening))
-    cfg = io.read_config(run_dir)
-    target = float(cfg["growth"]["target_area"]) if "target_area" in cfg["growth"] else None
+    growth = run.config["growth"]
+    target = float(growth["target_area"]) if "target_area" in growth else None
     reached = target is None or hydrate_area >= REACHED * target
     if mean_open > DISPLACING_OPENING:
         kind = "grain-displacing"
