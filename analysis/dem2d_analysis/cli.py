@@ -171,48 +171,14 @@ def cmd_capillary_waves(args):
 
 
 def cmd_calibrate_correction(args):
-    import configparser
-
-    cp = configparser.ConfigParser(interpolation=None, inline_comment_prefixes=(";", "#"))
-    cp.optionxform = str
-    if not cp.read(args.config_from):
-        raise ValueError(f"{args.config_from}: no such file")
-    material = args.material
-    if material is None:
-        mats = [s.split(".", 1)[1] for s in cp.sections() if s.startswith("material.") and "gamma" in cp[s]]
-        if len(mats) != 1:
-            raise ValueError(f"{args.config_from}: give --material (attracting materials: {', '.join(mats)})")
-        material = mats[0]
-    sec = cp[f"material.{material}"]
-    gamma = args.gamma if args.gamma is not None else float(sec["gamma"])
-    kt = args.kinetic_energy
-    if kt is None:
-        ths = [s for s in cp.sections() if s.startswith("thermostat.")]
-        if len(ths) != 1:
-            raise ValueError(f"{args.config_from}: give --kinetic-energy ({len(ths)} thermostats)")
-        kt = float(cp[ths[0]]["kinetic_energy"])
-    sigma = args.sigma
-    if sigma is None:
-        radii = [float(cp[s]["radius"]) for s in cp.sections() if s.startswith("particles.")
-                 and cp[s].get("material") == material and "radius" in cp[s]]
-        if not radii or len(set(radii)) != 1:
-            raise ValueError(f"{args.config_from}: give --sigma (the disks of {material!r} have no one radius)")
-        sigma = 2 * radii[0]
-    pts = tension.slab_points([Run(d) for d in args.slabs])
-    cal = tension.calibrate_correction(pts, gamma, kt, sigma)
-    note = (f"correction calibrated by dem2d-analysis calibrate-correction: a free slab of this law has the "
-            f"tension gamma = {gamma:g} J/m^2 at {kt:g} J per disk\n"
-            f"with it (kT / (g sigma) = {cal['reduced_temperature']:.4g}, gamma_slab / g = {cal['ratio']:.4g}), "
-            f"from {len(pts)} slab runs; was {sec.get('correction', '1')}")
-    tension.write_calibrated(args.config_from, args.config, material, cal["correction"], note)
-    out = {**cal, "gamma": gamma, "kinetic_energy": kt, "sigma": sigma, "n_runs": len(pts),
-           "config": args.config}
+    out = tension.calibrate_config(args.slabs, args.config_from, args.config, args.material, args.gamma,
+                                   args.kinetic_energy, args.sigma)
     if args.json:
-        _print_json(out)
+        _print_json({k: v for k, v in out.items() if k != "material"})
         return 0
-    print(f"correction {cal['correction']:.6g} gives {material!r} the tension {gamma:g} J/m^2 at {kt:g} J "
-          f"(kT / (g sigma) = {cal['reduced_temperature']:.4g}, gamma_slab / g = {cal['ratio']:.4g}); "
-          f"written into {args.config}")
+    print(f"correction {out['correction']:.6g} gives {out['material']!r} the tension {out['gamma']:g} J/m^2 at "
+          f"{out['kinetic_energy']:g} J (kT / (g sigma) = {out['reduced_temperature']:.4g}, gamma_slab / g = "
+          f"{out['ratio']:.4g}); written into {args.config}")
     return 0
 
 

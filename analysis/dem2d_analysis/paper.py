@@ -37,12 +37,8 @@ def slab_table(runs):
     for d in _dirs(os.path.join(runs, "slab", "*")):
         name = os.path.basename(d)
         point = name.rsplit("_s", 1)[0]
-        run = Run(d)
-        t = tension.SlabTension().compute(run)
-        cfg = run.config
-        g = float(cfg["material.fluid"]["gamma"]) * float(cfg["material.fluid"].get("correction", 1.0))
-        sigma = 2 * float(np.mean(run.snapshots[0].particles["radius"]))
-        by.setdefault(point, []).append((t.gamma, t.kinetic_energy, g, sigma))
+        st = tension.slab_state(Run(d))
+        by.setdefault(point, []).append((st["gamma"], st["kinetic_energy"], st["g"], st["sigma"]))
     rows = []
     for point in sorted(by):
         v = np.array(by[point])

@@ -201,22 +201,32 @@ def calibrate_correction(points, gamma, kinetic_energy, sigma):
             "ratio": float(np.interp(t0, ts, fs))}
 
 
+def slab_state(run):
+    """A slab run's tension in its law's own units: a dict of ``gamma`` (its
+    Kirkwood-Buff tension), ``kinetic_energy`` (per disk), ``g`` (gamma x
+    correction of its one attracting material), ``sigma`` (the first
+    snapshot's mean disk diameter), ``reduced_temperature`` (kT / (g sigma))
+    and ``ratio`` (gamma / g)."""
+    run = run if isinstance(run, Run) else Run(run)
+    t = SlabTension().compute(run)
+    mats = [k for k, v in run.config.items() if k.startswith("material.") and v.get("attraction", True)
+            is not False and "gamma" in v]
+    if len(mats) != 1:
+        raise ValueError(f"{run.path}: a slab of one attracting material is needed, found {len(mats)}")
+    m = run.config[mats[0]]
+    g = float(m["gamma"]) * float(m.get("correction", 1.0))
+    sigma = 2 * float(np.mean(run.snapshots[0].particles["radius"]))
+    return {"gamma": t.gamma, "kinetic_energy": t.kinetic_energy, "g": g, "sigma": sigma,
+            "reduced_temperature": t.kinetic_energy / (g * sigma), "ratio": t.gamma / g}
+
+
 def slab_points(runs):
     """``(kT / (g sigma), gamma_slab / g)`` of slab runs (directories or
-    :class:`Run`), for :func:`calibrate_correction`; sigma is the mean disk
-    diameter of each run's first snapshot, g its attracting material's."""
+    :class:`Run`), for :func:`calibrate_correction` (:func:`slab_state`)."""
     out = []
     for r in runs:
-        run = r if isinstance(r, Run) else Run(r)
-        t = SlabTension().compute(run)
-        mats = [k for k, v in run.config.items() if k.startswith("material.") and v.get("attraction", True)
-                is not False and "gamma" in v]
-        if len(mats) != 1:
-            raise ValueError(f"{run.path}: a calibration needs slabs of one attracting material, found {len(mats)}")
-        m = run.config[mats[0]]
-        g = float(m["gamma"]) * float(m.get("correction", 1.0))
-        sigma = 2 * float(np.mean(run.snapshots[0].particles["radius"]))
-        out.append((t.kinetic_energy / (g * sigma), t.gamma / g))
+        st = slab_state(r)
+        out.append((st["reduced_temperature"], st["ratio"]))
     return out
 
 
@@ -337,3 +347,46 @@ class CapillaryWaves:
         return {"gamma": gamma, "gamma_se": abs(gamma) * slope_se / abs(slope), "slope": slope,
                 "slope_se": slope_se, "intercept": float(coef[0]), "kinetic_energy": kt,
                 "column": self.column, "points": pts}
+
+
+def calibrate_config(slabs, template, out_path, material=None, gamma=None, kinetic_energy=None, sigma=None):
+    """:func:`calibrate_correction` for the run configured by ``template``,
+    from the slab runs ``slabs``, written into ``out_path``
+    (:func:`write_calibrated`). Unless given: the material is the only
+    attracting one, gamma its gamma, the kinetic energy its one
+    thermostat's, sigma twice the one radius its blocks give. Returns the
+    calibration with ``material, gamma, kinetic_energy, sigma, n_runs,
+    config``."""
+    import configparser
+
+    cp = configparser.ConfigParser(interpolation=None, inline_comment_prefixes=(";", "#"))
+    cp.optionxform = str
+    if not cp.read(template):
+        raise ValueError(f"{template}: no such file")
+    if material is None:
+        mats = [s.split(".", 1)[1] for s in cp.sections() if s.startswith("material.") and "gamma" in cp[s]]
+        if len(mats) != 1:
+            raise ValueError(f"{template}: give --material (attracting materials: {', '.join(mats)})")
+        material = mats[0]
+    sec = cp[f"material.{material}"]
+    gamma = gamma if gamma is not None else float(sec["gamma"])
+    if kinetic_energy is None:
+        ths = [s for s in cp.sections() if s.startswith("thermostat.")]
+        if len(ths) != 1:
+            raise ValueError(f"{template}: give --kinetic-energy ({len(ths)} thermostats)")
+        kinetic_energy = float(cp[ths[0]]["kinetic_energy"])
+    if sigma is None:
+        radii = [float(cp[s]["radius"]) for s in cp.sections() if s.startswith("particles.")
+                 and cp[s].get("material") == material and "radius" in cp[s]]
+        if not radii or len(set(radii)) != 1:
+            raise ValueError(f"{template}: give --sigma (the disks of {material!r} have no one radius)")
+        sigma = 2 * radii[0]
+    pts = slab_points(slabs)
+    cal = calibrate_correction(pts, gamma, kinetic_energy, sigma)
+    note = (f"correction calibrated by dem2d-analysis calibrate-correction: a free slab of this law has the "
+            f"tension gamma = {gamma:g} J/m^2 at {kinetic_energy:g} J per disk\n"
+            f"with it (kT / (g sigma) = {cal['reduced_temperature']:.4g}, gamma_slab / g = {cal['ratio']:.4g}), "
+            f"from {len(pts)} slab runs; was {sec.get('correction', '1')}")
+    write_calibrated(template, out_path, material, cal["correction"], note)
+    return {**cal, "material": material, "gamma": gamma, "kinetic_energy": kinetic_energy, "sigma": sigma,
+            "n_runs": len(pts), "config": str(out_path)}
