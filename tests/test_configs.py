@@ -11,7 +11,9 @@ import pytest
 
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
-NAMES = sorted(str(p.relative_to(CONFIGS)) for p in CONFIGS.rglob("*.ini") if p.name != "reference.ini")
+# the shipped ones: not what a campaign wrote into configs/campaigns/runs (make paper)
+NAMES = sorted(str(p.relative_to(CONFIGS)) for p in CONFIGS.rglob("*.ini")
+               if p.name != "reference.ini" and "runs" not in p.relative_to(CONFIGS).parts[:2])
 
 
 def resolved(name, run_dem2d, tmp_path):
