@@ -18,7 +18,7 @@ HEADLINE := configs/paper/hydrate_silt.ini
 # the tests of hostile inputs and failures, run a second time under ASan/UBSan/LSan
 HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_input.py tests/test_hostile_state.py \
     tests/test_checkpoint_integrity.py tests/test_robustness.py tests/test_config_errors.py \
-    tests/test_growth.py
+    tests/test_growth.py tests/test_viewers.py
 HEADLINE_DIR := runs/hydrate_silt
 
 .PHONY: all build build-asan run test bench deps docs paper clean
@@ -49,6 +49,11 @@ $(VENV)/.installed: requirements.txt analysis/pyproject.toml $(STAMPS)/deb
 $(BUILD)/build.ninja: $(STAMPS)/deb
 	@if [ -f $@ ]; then touch $@; else meson setup $(BUILD) -Dwerror=true; fi
 
+# the viewers' readers and Snakemake (requirements-tools.txt), for the tests
+$(VENV)/.tools-installed: requirements-tools.txt $(VENV)/.installed
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r requirements-tools.txt
+	@touch $@
+
 build: $(BUILD)/build.ninja
 	@meson compile -C $(BUILD) >/dev/null || meson compile -C $(BUILD)
 
@@ -63,7 +68,7 @@ run: build $(VENV)/.installed
 	./$(BUILD)/dem2d $(HEADLINE) -o $(HEADLINE_DIR) --force
 	$(PY) -m dem2d_analysis hydrate-texture $(HEADLINE_DIR) --png $(HEADLINE_DIR)/final.png
 
-test: build build-asan $(VENV)/.installed
+test: build build-asan $(VENV)/.installed $(VENV)/.tools-installed
 	meson test -C $(BUILD) --print-errorlogs
 	meson test -C $(ASAN) --print-errorlogs
 	$(PY) -m pytest

@@ -367,6 +367,7 @@ int main(int argc, char **argv)
     run.config_text = ini.s;
     run.seed = params_run(&prm)->seed;
     run.kernels = sim.nb.kernels->name;
+    run.formats = params_output(&prm)->format;
     run.mt = &sim.mt;
     run.group_names = groups;
     run.n_groups = sim.probes.n;

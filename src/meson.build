@@ -33,6 +33,7 @@ core_sources = files(
   'io/output.c',
   'io/output_hdf5.c',
   'io/output_csv.c',
+  'io/output_views.c',
   'io/checkpoint.c',
 )
 # The Mie kernel once more for each x86-64 vector instruction set, each

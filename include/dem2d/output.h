@@ -8,6 +8,7 @@
 #define DEM2D_OUTPUT_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include "dem2d/materials.h"
 #include "dem2d/particles.h"
 
@@ -18,6 +19,7 @@ struct output_run {
     long long seed;
     const char *version;
     const char *kernels;      /**< the pair kernels' instruction set (kernels.h), e.g. "avx2" */
+    int formats;              /**< the snapshot formats (OUTPUT_* bits of params.h; 0: hdf5) */
     const struct materials *mt;
     const char *const *group_names;  /**< the [group.NAME]s, by group index */
     size_t n_groups;
@@ -37,6 +39,21 @@ struct output_frame {
     int wrap_x, wrap_y;             /**< ... along its periodic axes */
     double gravity_x, gravity_y;    /**< [m/s^2]: the written force includes m g */
 };
+
+/** The real-valued fields of a frame's particles, as every snapshot format
+ * writes them. */
+enum output_field {
+    OUTPUT_X, OUTPUT_Y, OUTPUT_VX, OUTPUT_VY, OUTPUT_OMEGA, OUTPUT_RADIUS, OUTPUT_PE, OUTPUT_FX, OUTPUT_FY
+};
+/** One field of the frame's n particles, in the frame's order, into out:
+ * positions wrapped into the box along its periodic axes (between list
+ * builds a disk moves on across a periodic edge), the force that of pairs,
+ * walls and edges (elastic, shear and contact damping) and gravity (the
+ * local and viscous damping that the kicks apply from the velocity are not
+ * in it). */
+void output_frame_field(const struct output_frame *f, enum output_field which, double *out);
+/** The particle of the frame's k-th place. */
+#define OUTPUT_AT(f, k) ((f)->order ? (f)->order[k] : (k))
 
 /** One row of the energy log: a value per column of output_run. */
 struct output_log_row {
@@ -71,13 +88,15 @@ struct output_backend {
 
 extern const struct output_backend output_hdf5_backend;
 extern const struct output_backend output_csv_backend;
+extern const struct output_backend output_vtk_backend;
+extern const struct output_backend output_xyz_backend;
 
 struct output {
     struct output_run run;
     char *dir;
     size_t n;
-    const struct output_backend *backend[4];
-    void *state[4];
+    const struct output_backend *backend[5];
+    void *state[5];
     long long last_log_step;  /**< the step of the last log row written (-1: none) */
 };
 
@@ -139,4 +158,16 @@ int output_log_scan(const char *dir, const char *want_header, long long upto, st
 /** Write a file atomically: a temporary name beside it, fsync, rename,
  * fsync of the directory. Used by backends for small files. */
 int output_write_file_atomic(const char *dir, const char *name, const char *text);
+/** The same, streamed: begin opens DIR/.NAME.<pid>.tmp (NULL, with an
+ * error, when it cannot), the caller writes to the FILE, commit makes it
+ * DIR/NAME (DEM2D_ERUN, with an error naming the file, when any write
+ * failed: a full disk leaves the earlier file), abort removes it. */
+struct output_atomic {
+    FILE *f;
+    const char *dir;
+    struct textbuf tmp, fin;
+};
+FILE *output_atomic_begin(struct output_atomic *a, const char *dir, const char *name);
+int output_atomic_commit(struct output_atomic *a);
+void output_atomic_abort(struct output_atomic *a);
 #endif

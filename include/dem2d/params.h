@@ -10,7 +10,7 @@
 #include <stddef.h>
 #include "dem2d/util.h"
 
-enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE };
+enum param_type { PARAM_INT, PARAM_REAL, PARAM_BOOL, PARAM_STRING, PARAM_CHOICE, PARAM_SET };
 
 /** Key flags. */
 #define PARAM_REQUIRED 1u   /**< must be given; no default */
@@ -29,7 +29,8 @@ struct param_key {
     double min, max;      /**< numeric range */
     unsigned flags;
     const char *unit;     /**< SI unit, "1" for pure numbers, "" for text */
-    const char *choices;  /**< "a|b|c" for PARAM_CHOICE (stored as index) */
+    const char *choices;  /**< "a|b|c" for PARAM_CHOICE (stored as index) and PARAM_SET (a
+                             comma-separated list of them, stored as the bits 1 << index) */
     const char *help;
 };
 
@@ -72,12 +73,13 @@ struct domain_params {
     double gravity_x, gravity_y;
 };
 
-enum output_format { OUTPUT_HDF5 };
+/** The snapshot formats, bits of output_params.format (PARAM_SET). */
+enum output_format { OUTPUT_HDF5 = 1, OUTPUT_VTK = 2, OUTPUT_XYZ = 4 };
 
 struct output_params {
     char *dir;
     long long snapshot_every, log_every, checkpoint_every;
-    int format;
+    int format;             /**< the formats written: OUTPUT_* bits */
 };
 
 struct particles_params {

@@ -5,6 +5,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/file.h>
@@ -12,6 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "dem2d/params.h"
 #include "dem2d_version.h"
 
 static int remove_in(const char *dir, const char *name)
@@ -33,11 +35,14 @@ static int remove_in(const char *dir, const char *name)
  * the names' prefixes). The temporary files beside them are named
  * ".NAME.<pid>.tmp" (unique per process); older versions' too. */
 static const char *const run_files[] = {
-    "config.ini", "energy.csv", "energy_columns.csv", "probes.h5", "energy.csv.resume.tmp",
+    "config.ini", "energy.csv", "energy_columns.csv", "probes.h5", "energy.csv.resume.tmp", "snapshots.pvd",
 };
 static const struct {
     const char *folder, *prefix[2];
-} run_folders[] = {{"snapshots", {"snap_", ".snap_"}}, {"checkpoints", {"ckpt_", ".ckpt_"}}};
+} run_folders[] = {{"snapshots", {"snap_", ".snap_"}},
+                   {"checkpoints", {"ckpt_", ".ckpt_"}},
+                   {"vtk", {"snap_", ".snap_"}},
+                   {"xyz", {"snap_", ".snap_"}}};
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
 
 /* What a sweep does. */
@@ -292,37 +297,70 @@ static int make_dirs(const char *dir)
     return rc;
 }
 
-int output_write_file_atomic(const char *dir, const char *name, const char *text)
+FILE *output_atomic_begin(struct output_atomic *a, const char *dir, const char *name)
 {
-    struct textbuf tmp = {0}, fin = {0};
-    FILE *f;
+    memset(a, 0, sizeof *a);
+    a->dir = dir;
+    textbuf_printf(&a->tmp, "%s/.%s.%ld.tmp", dir, name, (long)getpid());
+    textbuf_printf(&a->fin, "%s/%s", dir, name);
+    if (!a->tmp.s || !a->fin.s) {
+        output_atomic_abort(a);
+        return NULL;
+    }
+    if (!(a->f = fopen(a->tmp.s, "wb"))) {
+        DEM2D_ERROR("%s: cannot write: %s", a->tmp.s, strerror(errno));
+        output_atomic_abort(a);
+    }
+    return a->f;
+}
+
+int output_atomic_commit(struct output_atomic *a)
+{
     int rc = DEM2D_ERUN;
-    textbuf_printf(&tmp, "%s/.%s.%ld.tmp", dir, name, (long)getpid());
-    textbuf_printf(&fin, "%s/%s", dir, name);
-    if (!tmp.s || !fin.s)
+    if (!a->f)
         goto done;
-    f = fopen(tmp.s, "w");
-    if (!f) {
-        DEM2D_ERROR("%s: cannot write: %s", tmp.s, strerror(errno));
+    if (ferror(a->f) || fflush(a->f) != 0 || fsync(fileno(a->f)) != 0) {
+        DEM2D_ERROR("%s: write failed: %s", a->tmp.s, errno ? strerror(errno) : "an I/O error");
         goto done;
     }
-    if (fputs(text, f) < 0 || fflush(f) != 0 || fsync(fileno(f)) != 0) {
-        DEM2D_ERROR("%s: write failed: %s", tmp.s, strerror(errno));
-        fclose(f);
-        unlink(tmp.s);
+    if (fclose(a->f) != 0) {
+        a->f = NULL;
+        DEM2D_ERROR("%s: write failed: %s", a->tmp.s, strerror(errno));
         goto done;
     }
-    if (fclose(f) != 0 || rename(tmp.s, fin.s) != 0) {
-        DEM2D_ERROR("%s: write failed: %s", fin.s, strerror(errno));
-        unlink(tmp.s);
+    a->f = NULL;
+    if (rename(a->tmp.s, a->fin.s) != 0) {
+        DEM2D_ERROR("%s: cannot rename into place: %s", a->fin.s, strerror(errno));
         goto done;
     }
-    util_fsync_path(dir);
+    util_fsync_path(a->dir);
     rc = DEM2D_OK;
 done:
-    textbuf_free(&tmp);
-    textbuf_free(&fin);
+    output_atomic_abort(a);
     return rc;
+}
+
+void output_atomic_abort(struct output_atomic *a)
+{
+    if (a->f) {
+        fclose(a->f);
+        a->f = NULL;
+    }
+    if (a->tmp.s)
+        unlink(a->tmp.s); /* after a commit the name is gone: ENOENT */
+    textbuf_free(&a->tmp);
+    textbuf_free(&a->fin);
+}
+
+int output_write_file_atomic(const char *dir, const char *name, const char *text)
+{
+    struct output_atomic a;
+    FILE *f = output_atomic_begin(&a, dir, name);
+    if (!f)
+        return DEM2D_ERUN;
+    errno = 0;
+    fputs(text, f);
+    return output_atomic_commit(&a);
 }
 
 int output_open(struct output *o, const struct output_run *run)
@@ -338,6 +376,10 @@ int output_open(struct output *o, const struct output_run *run)
     o->run.version = DEM2D_VERSION;
     o->backend[o->n++] = &output_hdf5_backend;
     o->backend[o->n++] = &output_csv_backend;
+    if (run->formats & OUTPUT_VTK)
+        o->backend[o->n++] = &output_vtk_backend;
+    if (run->formats & OUTPUT_XYZ)
+        o->backend[o->n++] = &output_xyz_backend;
     for (i = 0; i < o->n; i++)
         if (!(o->state[i] = util_calloc(1, o->backend[i]->state_size)))
             return DEM2D_ERUN;
@@ -369,6 +411,35 @@ int output_open(struct output *o, const struct output_run *run)
             return DEM2D_ERUN;
         }
     return DEM2D_OK;
+}
+
+void output_frame_field(const struct output_frame *f, enum output_field which, double *out)
+{
+    const struct particles *p = f->p;
+    size_t k, n = p->n;
+    switch (which) {
+    case OUTPUT_FX:
+    case OUTPUT_FY: {
+        int c = which == OUTPUT_FY;
+        const double *fc = c ? p->fy : p->fx, *fd = c ? p->fdy : p->fdx, g = c ? f->gravity_y : f->gravity_x;
+        for (k = 0; k < n; k++) {
+            size_t i = OUTPUT_AT(f, k);
+            out[k] = fc[i] + (fd ? fd[i] : 0.0) + p->mass[i] * g;
+        }
+        return;
+    }
+    default: {
+        const double *const src[] = {p->x, p->y, p->vx, p->vy, p->omega, p->radius, p->pe};
+        const double *v = src[which];
+        int wrap = (which == OUTPUT_X && f->wrap_x) || (which == OUTPUT_Y && f->wrap_y);
+        double lo = which == OUTPUT_X ? f->xmin : f->ymin, hi = which == OUTPUT_X ? f->xmax : f->ymax;
+        for (k = 0; k < n; k++)
+            out[k] = v[OUTPUT_AT(f, k)];
+        for (k = 0; k < n && wrap; k++)
+            out[k] = isfinite(out[k]) ? util_wrap(out[k], lo, hi) : out[k];
+        return;
+    }
+    }
 }
 
 int output_snapshot(struct output *o, const struct output_frame *f)

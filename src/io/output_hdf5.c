@@ -245,12 +245,11 @@ static int write_particles(hid_t file, const struct output_frame *f)
     double *buf = util_calloc(n, sizeof(double) > sizeof(int64_t) ? sizeof(double) : sizeof(int64_t));
     static const struct {
         const char *name, *units;
-        size_t offset;
+        enum output_field field;
     } fields[] = {
-        {"x", "m", offsetof(struct particles, x)},          {"y", "m", offsetof(struct particles, y)},
-        {"vx", "m/s", offsetof(struct particles, vx)},      {"vy", "m/s", offsetof(struct particles, vy)},
-        {"omega", "rad/s", offsetof(struct particles, omega)}, {"radius", "m", offsetof(struct particles, radius)},
-        {"pe", "J", offsetof(struct particles, pe)},
+        {"x", "m", OUTPUT_X},          {"y", "m", OUTPUT_Y},   {"vx", "m/s", OUTPUT_VX},
+        {"vy", "m/s", OUTPUT_VY},      {"omega", "rad/s", OUTPUT_OMEGA}, {"radius", "m", OUTPUT_RADIUS},
+        {"pe", "J", OUTPUT_PE},        {"fx", "N", OUTPUT_FX}, {"fy", "N", OUTPUT_FY},
     };
     if (g < 0 || !buf) {
         free(buf);
@@ -261,35 +260,12 @@ static int write_particles(hid_t file, const struct output_frame *f)
     {
         int64_t *ids = (int64_t *)(void *)buf;
         for (k = 0; k < n; k++)
-            ids[k] = p->id[f->order ? f->order[k] : k];
+            ids[k] = p->id[OUTPUT_AT(f, k)];
         err |= dataset(g, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, n, ids, NULL);
     }
     for (k = 0; k < sizeof fields / sizeof fields[0]; k++) {
-        const double *src = *(double *const *)(const void *)((const char *)p + fields[k].offset);
-        size_t i;
-        int wrap = (src == p->x && f->wrap_x) || (src == p->y && f->wrap_y);
-        double lo = src == p->x ? f->xmin : f->ymin, hi = src == p->x ? f->xmax : f->ymax;
-        for (i = 0; i < n; i++)
-            buf[i] = src[f->order ? f->order[i] : i];
-        /* between list builds a disk moves on across a periodic edge */
-        for (i = 0; i < n && wrap; i++)
-            buf[i] = isfinite(buf[i]) ? util_wrap(buf[i], lo, hi) : buf[i];
+        output_frame_field(f, fields[k].field, buf);
         err |= dataset(g, fields[k].name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, buf, fields[k].units);
-    }
-    {
-        /* the force on each particle: pairs, walls and edges (elastic, shear
-         * and contact damping) and gravity; the local and viscous damping the
-         * kicks apply from the velocity are not in it */
-        const double *fd[2] = {p->fdx, p->fdy}, *fc[2] = {p->fx, p->fy}, grav[2] = {f->gravity_x, f->gravity_y};
-        static const char *const name[2] = {"fx", "fy"};
-        int c;
-        for (c = 0; c < 2; c++) {
-            for (k = 0; k < n; k++) {
-                size_t i = f->order ? f->order[k] : k;
-                buf[k] = fc[c][i] + (fd[c] ? fd[c][i] : 0.0) + p->mass[i] * grav[c];
-            }
-            err |= dataset(g, name[c], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, buf, "N");
-        }
     }
     {
         int32_t *b32 = (int32_t *)(void *)buf;

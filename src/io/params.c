@@ -86,8 +86,10 @@ static const struct param_key output_keys[] = {
      "1", NULL,
      "write a checkpoint (for --resume) every N-th step; one is always written at the end and on SIGINT or "
      "SIGTERM; 0: only those"},
-    {"format", PARAM_CHOICE, OFF(output_params, format), "hdf5", 0, 0, 0, "", "hdf5",
-     "snapshot format"},
+    {"format", PARAM_SET, OFF(output_params, format), "hdf5", 0, 0, 0, "", "hdf5|vtk|xyz",
+     "snapshot formats, a comma-separated list that holds hdf5 (what --resume, --from and dem2d-analysis "
+     "read): vtk adds VTK XML PolyData for ParaView (DIR/vtk/snap_<step>.vtp and the time index "
+     "DIR/snapshots.pvd), xyz extended XYZ for OVITO (DIR/xyz/snap_<step>.xyz)"},
 };
 
 /* the help of a PARAM_PATH key; a resumed run reads its particles from the
@@ -699,8 +701,11 @@ static void allowed_text(const struct param_key *k, char *out, size_t size)
     case PARAM_BOOL:
         snprintf(out, size, "true, false");
         return;
-    case PARAM_CHOICE: {
+    case PARAM_CHOICE:
+    case PARAM_SET: {
         size_t i, n = 0;
+        if (k->type == PARAM_SET)
+            n = (size_t)snprintf(out, size, "a comma-separated list of ");
         for (i = 0; k->choices[i] && n + 3 < size; i++)
             if (k->choices[i] == '|') {
                 out[n++] = ',';
@@ -776,6 +781,46 @@ static int choice_name(const char *choices, int idx, char *out, size_t size)
     return 0;
 }
 
+/* A comma-separated list of choices as bits 1 << index; 0, or -1 with
+ * what is wrong in why. */
+static int parse_set(const char *choices, const char *v, int *bits, char *why, size_t size)
+{
+    *bits = 0;
+    for (;;) {
+        const char *e = strchr(v, ','), *end = e ? e : v + strlen(v);
+        char word[64];
+        size_t len;
+        int c;
+        while (v < end && (*v == ' ' || *v == '\t'))
+            v++;
+        while (end > v && (end[-1] == ' ' || end[-1] == '\t'))
+            end--;
+        len = (size_t)(end - v);
+        if (len == 0) {
+            snprintf(why, size, "has an empty item");
+            return -1;
+        }
+        if (len >= sizeof word) {
+            snprintf(why, size, "has an item of %zu characters, none is known", len);
+            return -1;
+        }
+        memcpy(word, v, len);
+        word[len] = '\0';
+        if ((c = parse_choice(choices, word)) < 0) {
+            snprintf(why, size, "names '%s', which is not a known choice", word);
+            return -1;
+        }
+        if (*bits & (1 << c)) {
+            snprintf(why, size, "names '%s' twice", word);
+            return -1;
+        }
+        *bits |= 1 << c;
+        if (!e)
+            return 0;
+        v = e + 1;
+    }
+}
+
 static int parse_bool(const char *v)
 {
     static const char *const yes[] = {"true", "yes", "on", "1"}, *const no[] = {"false", "no", "off", "0"};
@@ -795,7 +840,7 @@ static int set_value(struct params *p, struct param_section *s, const struct par
                      const char *file, int line)
 {
     void *field = (char *)s->data + k->offset;
-    char allowed[256];
+    char allowed[256], bad[160];
     allowed_text(k, allowed, sizeof allowed);
     if (*value == '\0') {
         params_error(p, file, line, s->name, k->key, "empty value (allowed: %s)", allowed);
@@ -865,6 +910,17 @@ static int set_value(struct params *p, struct param_section *s, const struct par
             return DEM2D_OK;
         }
         *(int *)field = c;
+        break;
+    }
+    case PARAM_SET: {
+        int bits = 0;
+        if (parse_set(k->choices, value, &bits, bad, sizeof bad) != 0) {
+            char shown[96];
+            params_error(p, file, line, s->name, k->key, "'%s' %s (allowed: %s)",
+                         params_quote(shown, sizeof shown, value), bad, allowed);
+            return DEM2D_OK;
+        }
+        *(int *)field = bits;
         break;
     }
     case PARAM_STRING: {
@@ -1460,6 +1516,13 @@ static void validate(struct params *p)
     size_t i, j, n_mat = params_count(p, SECTION_MATERIAL);
     const struct param_origin *o;
 
+    {
+        const struct param_section *out = params_nth(p, SECTION_OUTPUT, 0);
+        if (!(((const struct output_params *)out->data)->format & OUTPUT_HDF5))
+            params_key_error(p, out, "format",
+                             "leaves out hdf5, which every run writes: its snapshots are what --resume, --from "
+                             "and dem2d-analysis read (write format = hdf5, ...)");
+    }
     if (params_is_set(dom, "xmin") && params_is_set(dom, "xmax") && !(d->xmax > d->xmin)) {
         o = params_origin(dom, "xmax");
         params_error(p, o->file, o->line, "domain", "xmax", "must be larger than xmin");
@@ -1839,6 +1902,20 @@ static void format_value(const struct param_section *s, const struct param_key *
     case PARAM_CHOICE:
         choice_name(k->choices, *(const int *)field, out, size);
         break;
+    case PARAM_SET: {
+        int bits = *(const int *)field, c;
+        size_t n = 0;
+        out[0] = '\0';
+        for (c = 0; bits >> c && n + 1 < size; c++)
+            if (bits & (1 << c)) {
+                if (n)
+                    n += (size_t)snprintf(out + n, size - n, ", ");
+                if (n < size)
+                    choice_name(k->choices, c, out + n, size - n);
+                n += strlen(out + n);
+            }
+        break;
+    }
     case PARAM_STRING: {
         const char *v = *(char *const *)field;
         snprintf(out, size, "%s", v ? v : "");
@@ -1971,7 +2048,7 @@ void params_write_markdown(FILE *f)
                    "|---|---|---|---|---|---|\n", d->pattern, d->help);
         for (k = 0; k < d->n_keys; k++) {
             const struct param_key *key = &d->keys[k];
-            static const char *const tn[] = {"integer", "number", "boolean", "text", "choice"};
+            static const char *const tn[] = {"integer", "number", "boolean", "text", "choice", "list"};
             char allowed[256];
             allowed_text(key, allowed, sizeof allowed);
             fprintf(f, "| `%s` | %s | %s | %s | %s | %s |\n", key->key, tn[key->type],
