@@ -21,6 +21,7 @@
 #include "dem2d/output.h"
 #include "dem2d/params.h"
 #include "dem2d/sim.h"
+#include "dem2d/summary.h"
 #include "dem2d_version.h"
 
 static const char usage[] =
@@ -391,8 +392,25 @@ int main(int argc, char **argv)
     ro.stop = &stop_signal;
     ro.save = save_checkpoint;
     ro.save_ctx = &saver;
-    if (rc == DEM2D_OK)
+    if (rc == DEM2D_OK) {
+        struct summary_info si;
         rc = sim_run(&sim, &out, &ro);
+        memset(&si, 0, sizeof si);
+        si.dir = params_output(&prm)->dir;
+        si.config_text = ini.s;
+        si.version = DEM2D_VERSION;
+        si.kernels = sim.nb.kernels->name;
+        si.status = rc == DEM2D_OK ? "complete" : rc == SIM_STOPPED ? "stopped" : "failed";
+        si.seed = params_run(&prm)->seed;
+        si.resume_step = run.resume_step;
+        si.threads = sim.ws.n_threads;
+        si.formats = params_output(&prm)->format;
+        /* last of all: a summary says the run's files are all there */
+        if (summary_write(&sim, &si) != DEM2D_OK && rc == DEM2D_OK)
+            rc = DEM2D_ERUN;
+        if (rc == DEM2D_OK && !opt.quiet)
+            summary_print(&sim, &si, stderr);
+    }
     if (rc == SIM_STOPPED) {
         int sig = stop_signal;
         fprintf(stderr,

@@ -5,6 +5,7 @@
 # folders of their own.
 core_sources = files(
   'util.c',
+  'sha256.c',
   'particles.c',
   'cells.c',
   'contacts.c',
@@ -34,6 +35,7 @@ core_sources = files(
   'io/output_hdf5.c',
   'io/output_csv.c',
   'io/output_views.c',
+  'io/summary.c',
   'io/checkpoint.c',
 )
 # The Mie kernel once more for each x86-64 vector instruction set, each

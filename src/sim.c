@@ -12,6 +12,13 @@
 
 #include "dem2d/setup.h"
 
+static double seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 /* ------------------------------------------------------------ prologue */
 
 /* The optional particle fields this run needs: attractive parts for
@@ -160,15 +167,19 @@ static int refresh_lists(struct sim *s)
 int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild, unsigned what)
 {
     const struct domain_params *d = params_domain(s->prm);
+    double t0 = seconds(), t1;
     /* killed particles changed the store's version: the lists are stale then */
     if ((force_rebuild || neighbours_stale(&s->nb, &s->p)) && refresh_lists(s) != DEM2D_OK)
         return DEM2D_ERUN;
+    t1 = seconds();
+    s->timing.lists += t1 - t0;
     if (contacts_begin(&s->contacts) != DEM2D_OK)
         return DEM2D_ERUN;
     forces_clear(&s->p, what);
     if (forces_compute(&s->p, &s->nb, &s->mt, d, &s->contacts, dt_shear, what, &s->ws, &s->ft) != DEM2D_OK ||
         walls_forces(&s->walls, &s->p, &s->mt, &s->contacts, dt_shear, &s->ft) != DEM2D_OK)
         return DEM2D_ERUN;
+    s->timing.forces += seconds() - t1;
     /* a contact that opened with shear force left loses its spring energy */
     s->ft.slip += contacts_end(&s->contacts);
     s->ledger.dissipated_slip += s->ft.slip;
@@ -197,14 +208,20 @@ int sim_step(struct sim *s, unsigned what)
     double dt = s->dt, work, removed;
     int rebuild = run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0;
 
+    double t0;
+
     walls_begin_step(&s->walls);
     probes_begin_step(&s->probes, &s->p, s->step);
+    t0 = seconds();
     integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->ledger, s->ws.n_threads, plain_kick(s));
     integrate_drift(&s->p, dt, s->ws.n_threads);
     walls_drift(&s->walls, dt);
+    s->timing.integrate += seconds() - t0;
     if (sim_compute_forces(s, dt, rebuild, what) != DEM2D_OK)
         return DEM2D_ERUN;
+    t0 = seconds();
     integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->ledger, s->ws.n_threads, plain_kick(s));
+    s->timing.integrate += seconds() - t0;
     s->ledger.work_walls += walls_add_work(&s->walls, dt);
     s->ledger.work_probes += probes_add_work(&s->probes, dt);
     if (thermostats_apply(&s->thermo, &s->p, s->step, dt, &work) != DEM2D_OK)
@@ -276,10 +293,15 @@ int sim_prepare(struct sim *s, int quiet)
 static int log_row(struct sim *s, struct output *o)
 {
     struct output_log_row r;
+    double t0 = seconds();
+    int rc;
     sim_log(s);
     r.step = s->step;
     r.values = s->values;
-    return output_log(o, &r);
+    rc = output_log(o, &r);
+    s->timing.output += seconds() - t0;
+    s->timing.log_rows += rc == DEM2D_OK;
+    return rc;
 }
 
 static int write_layers(void *o, const struct output_layers *rows)
@@ -295,6 +317,7 @@ static int snapshot(struct sim *s, struct output *o)
     const struct domain_params *d = params_domain(s->prm);
     struct output_frame f;
     size_t *order;
+    double t0 = seconds();
     int rc;
     if (probes_flush(&s->probes, write_layers, o) != DEM2D_OK || !(order = util_calloc(s->p.n, sizeof *order)))
         return DEM2D_ERUN;
@@ -312,6 +335,8 @@ static int snapshot(struct sim *s, struct output *o)
     f.order = order;
     rc = particles_order_by_id(&s->p, order) == DEM2D_OK ? output_snapshot(o, &f) : DEM2D_ERUN;
     free(order);
+    s->timing.output += seconds() - t0;
+    s->timing.snapshots += rc == DEM2D_OK;
     return rc;
 }
 
@@ -319,9 +344,14 @@ static int snapshot(struct sim *s, struct output *o)
  * far are written first, so that the checkpoint owes nothing to memory. */
 static int checkpoint(struct sim *s, struct output *o, const struct sim_run_options *ro)
 {
+    double t0 = seconds();
+    int rc;
     if (probes_flush(&s->probes, write_layers, o) != DEM2D_OK)
         return DEM2D_ERUN;
-    return ro->save ? ro->save(s, ro->save_ctx) : DEM2D_OK;
+    rc = ro->save ? ro->save(s, ro->save_ctx) : DEM2D_OK;
+    s->timing.output += seconds() - t0;
+    s->timing.checkpoints += rc == DEM2D_OK && ro->save;
+    return rc;
 }
 
 /* [run] stop_ratio: the mean unbalanced force against the mean contact force now. */
@@ -332,13 +362,6 @@ static int settled(struct sim *s, double ratio)
         return 0;
     unbalanced = integrate_unbalanced(&s->p, params_domain(s->prm), s->ws.n_threads);
     return unbalanced < ratio * contact;
-}
-
-static double seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 /* h:mm:ss of a duration in seconds, into buf. */
@@ -367,7 +390,7 @@ static void progress(FILE *f, int tty, long long step, long long first, long lon
     fflush(f);
 }
 
-int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
+static int run_loop(struct sim *s, struct output *o, const struct sim_run_options *ro)
 {
     const struct run_params *run = params_run(s->prm);
     const struct output_params *out = params_output(s->prm);
@@ -397,6 +420,7 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
         if (ro->stop && *ro->stop)
             break;
         work += (double)s->p.n;
+        s->timing.particle_steps = work;
         if (sim_step(s, (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u) |
                             (s->probes.n_prescribed ? FORCES_ATTRACTIVE : 0u)) != DEM2D_OK)
             return DEM2D_ERUN;
@@ -427,7 +451,7 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
          * snapshot and checkpoint (as LAMMPS's loop time ends before what
          * follows `run`); those are timed apart */
         if (s->step == last)
-            t_steps = seconds() - t0;
+            s->timing.loop = t_steps = seconds() - t0;
         if (s->step % out->log_every == 0 || s->step == last) {
             if (log_row(s, o) != DEM2D_OK)
                 return DEM2D_ERUN;
@@ -464,15 +488,25 @@ int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
         return DEM2D_ERUN;
     if (tty)
         fputc('\n', stderr);
-    if (!ro->quiet) {
-        double wall = seconds() - t0;
-        fprintf(stderr,
-                "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s); "
-                "the final log row, snapshot and checkpoint took %.3f s\n",
-                last - first, s->p.n, t_steps,
-                t_steps > 0 ? work / t_steps : 0.0, wall - t_steps);
-    }
+    s->timing.end_writes = seconds() - t0 - t_steps;
     return DEM2D_OK;
+}
+
+int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
+{
+    double t0 = seconds();
+    int64_t builds = s->nb.n_builds;
+    int rc;
+    memset(&s->timing, 0, sizeof s->timing);
+    s->timing.first_step = s->step;
+    s->timing.first_particles = s->p.n;
+    rc = run_loop(s, o, ro);
+    s->timing.total = seconds() - t0;
+    s->timing.steps = s->step - s->timing.first_step;
+    s->timing.builds = s->nb.n_builds - builds;
+    if (s->timing.loop == 0 && s->timing.steps > 0) /* stopped before its last step */
+        s->timing.loop = s->timing.total;
+    return rc;
 }
 
 void sim_free(struct sim *s)

@@ -60,6 +60,7 @@ def test_one_line_rewritten_on_a_terminal(dem2d, tmp_path):
     assert bar, text
     assert all("\n" not in r.split("\033[K")[0] for r in bar)         # each rewrite stays on its line
     assert bar[-1].startswith("dem2d: step 1000/1000 100.0 %")
-    # the bar is closed by a newline (the terminal adds its carriage return) before the run's last line
-    assert re.search(r"dem2d: step 1000/1000 100\.0 %[^\r\n]*\033\[K\r?\n\r?dem2d: 1000 steps of 1040 particles in ",
+    # the bar is closed by a newline (the terminal adds its carriage return) before the run summary
+    assert re.search(r"dem2d: step 1000/1000 100\.0 %[^\r\n]*\033\[K\r?\n\r?dem2d: where the time went: ",
                      text), text[-400:]
+    assert text.rstrip().splitlines()[-1].startswith("dem2d: 1000 steps of 1040 particles in ")

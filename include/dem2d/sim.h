@@ -31,6 +31,22 @@
 #include "dem2d/thermostat.h"
 #include "dem2d/walls.h"
 
+/** Where a run's time went in this process (CLOCK_MONOTONIC seconds) and
+ * what it wrote: the run summary (summary.h). */
+struct sim_timings {
+    double lists;         /**< neighbour-list builds (with the compaction of the dead before them) */
+    double forces;        /**< pair, contact and wall forces */
+    double integrate;     /**< the kicks and drifts */
+    double output;        /**< log rows, snapshots and checkpoints, the final ones included */
+    double loop;          /**< the step loop, from its first step to its last (the headline's time) */
+    double end_writes;    /**< the final log row, snapshot and checkpoint after it */
+    double total;         /**< sim_run from start to end */
+    double particle_steps;
+    long long first_step, steps, builds;
+    long long log_rows, snapshots, checkpoints;
+    size_t first_particles;
+};
+
 struct sim {
     struct params *prm;
     struct materials mt;
@@ -59,6 +75,7 @@ struct sim {
     int resumed;                  /**< restored from a saved state: step 0 is not written again */
     struct textbuf notes;         /**< what the set-up reported besides errors (setup_particles), a line each */
     const char *kernels_why;      /**< why the run has the pair kernels it has (s->nb.kernels) */
+    struct sim_timings timing;    /**< of sim_run (zeroed by it) */
 };
 
 /** How sim_run writes and when it stops. */
@@ -93,7 +110,8 @@ int sim_compute_forces(struct sim *s, double dt_shear, int force_rebuild, unsign
 /** One velocity-Verlet step. */
 int sim_step(struct sim *s, unsigned what);
 /** Run to the configured step (or to stop_ratio), writing through o:
- * DEM2D_OK, DEM2D_ERUN (a write error or a blow-up, reported) or SIM_STOPPED. */
+ * DEM2D_OK, DEM2D_ERUN (a write error or a blow-up, reported) or SIM_STOPPED;
+ * s->timing says where the time went (the run summary prints it). */
 int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro);
 /** The energy log row of the present state, into s->now and s->values. */
 void sim_log(struct sim *s);

@@ -59,6 +59,9 @@ double util_wrap(double x, double lo, double hi);
 /** fsync a path (a file or a directory); 0 or -1. */
 int util_fsync_path(const char *path);
 
+/** The SHA-256 of n bytes as 64 lowercase hex digits (sha256.c). */
+void util_sha256_hex(const void *data, size_t n, char out[65]);
+
 /** Levenshtein distance, for did-you-mean suggestions. */
 size_t util_edit_distance(const char *a, const char *b);
 

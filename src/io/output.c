@@ -36,6 +36,7 @@ static int remove_in(const char *dir, const char *name)
  * ".NAME.<pid>.tmp" (unique per process); older versions' too. */
 static const char *const run_files[] = {
     "config.ini", "energy.csv", "energy_columns.csv", "probes.h5", "energy.csv.resume.tmp", "snapshots.pvd",
+    "summary.json",
 };
 static const struct {
     const char *folder, *prefix[2];
