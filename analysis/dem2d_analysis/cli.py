@@ -17,6 +17,7 @@ its figure where it has one):
     render DIR [--step N] [--color C] [-o FILE]        a snapshot drawn as disks to scale (PNG)
     movie DIR [-o FILE.gif|.mp4] [--every K]           the snapshots as an animation
     report DIR [-o FILE.html]                          one self-contained HTML page for the run
+    campaign DIR [--column NAME[:STAT]] [-o FILE]      a table of every run under DIR (CSV or JSON)
     figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
@@ -30,7 +31,7 @@ import sys
 
 import numpy as np
 
-from . import distributions, extraction, figures, layout, mie_family, pore, render, report, shells, summary, \
+from . import campaign, distributions, extraction, figures, layout, mie_family, pore, render, report, shells, summary, \
     surface, tension
 from .run import Run
 
@@ -323,6 +324,18 @@ def cmd_report(args):
     return 0
 
 
+def cmd_campaign(args):
+    rows = campaign.table(args.dir, columns=args.column or ["total"], keys=args.key)
+    if args.output:
+        campaign.write(rows, args.output)
+        print(f"{args.output}: {len(rows)} runs, {len(rows[0])} columns")
+    elif args.json:
+        _print_json(rows)
+    else:
+        campaign.write_csv(rows, sys.stdout)
+    return 0
+
+
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
     numbers = figures.figure(args.number, path, args.dirs)
@@ -487,6 +500,19 @@ def parser():
                 "snapshot, configuration, and its probe, slab or pore analysis where it has one")
     c.add_argument("dir", metavar="DIR", help="run directory")
     c.add_argument("-o", "--output", metavar="FILE", help="HTML file (default DIR/report.html)")
+    outputs(c, png=False)
+
+    c = command("campaign", cmd_campaign, "tabulate every run under DIR: its summary.json (status, steps, "
+                "particles, times, rates, seed, hash), the configuration keys that differ between the runs, "
+                "and chosen energy.csv values; CSV on stdout, or FILE.csv / FILE.json")
+    c.add_argument("dir", metavar="DIR", help="a folder of run directories, at any depth")
+    c.add_argument("--column", action="append", metavar="NAME[:STAT]",
+                   help="an energy.csv column, its last value or STAT: last, first, mean or std (over the "
+                   "second half of the rows), min, max; repeatable (default: total)")
+    c.add_argument("--key", action="append", metavar="SECTION.KEY",
+                   help="a configuration key to tabulate; repeatable (default: every key that differs "
+                   "between the runs)")
+    c.add_argument("-o", "--output", metavar="FILE", help="write FILE.csv or FILE.json instead")
     outputs(c, png=False)
 
     c = command("figure", cmd_figure, "draw the paper's figure N "
