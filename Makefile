@@ -10,8 +10,9 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMPS := .make
 # Debian 12 packages: compiler and build tools, the three C libraries, venv;
-# valgrind for the memory check of tests/test_valgrind.py
-DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv valgrind
+# valgrind for the memory check of tests/test_valgrind.py; groff for the man page's test
+DEB_PACKAGES := gcc libc6-dev pkg-config meson ninja-build libgsl-dev libhdf5-dev libinih-dev python3-venv valgrind \
+    groff-base
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 # the headline: hydrate growing in a silt pore under 100 kPa (the paper's 3.4)
 HEADLINE := configs/paper/hydrate_silt.ini

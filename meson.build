@@ -32,4 +32,10 @@ deps = [gsl, hdf5, inih, openmp, m]
 subdir('src')
 # at the top of the build directory: build/dem2d
 dem2d = executable('dem2d', 'src/main.c', dependencies : dem2d_core_dep, install : true)
+# meson install: the binary into bindir, the man page, and the example
+# configurations with their particle files and the campaigns (not the runs
+# a campaign leaves in configs/campaigns/runs) into datadir/dem2d/configs
+install_man('docs/dem2d.1')
+install_subdir('configs', install_dir : get_option('datadir') / 'dem2d',
+  exclude_directories : ['campaigns/runs', 'campaigns/.snakemake'])
 subdir('tests')

@@ -1,6 +1,7 @@
 """Regenerate the documents made from the engine's tables (`make docs`):
 configs/reference.ini and docs/config.md from the configuration's
-descriptor table, and the column tables of docs/output.md from the
+descriptor table, the man page docs/dem2d.1 from the command line's and
+the configuration's tables, and the column tables of docs/output.md from the
 ledger's (between its two generated-block markers). A test
 (tests/test_generated_docs.py) keeps them in step with the program.
 
@@ -22,6 +23,7 @@ def output_of(binary, option):
 def main(binary):
     (REPO / "configs" / "reference.ini").write_text(output_of(binary, "--reference"))
     (REPO / "docs" / "config.md").write_text(output_of(binary, "--doc-config"))
+    (REPO / "docs" / "dem2d.1").write_text(output_of(binary, "--doc-man"))
     page = (REPO / "docs" / "output.md").read_text()
     if page.count(BEGIN) != 1 or page.count(END) != 1:
         sys.exit("docs/output.md: the generated-block markers are missing or repeated")

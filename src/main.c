@@ -24,26 +24,137 @@
 #include "dem2d/summary.h"
 #include "dem2d_version.h"
 
-static const char usage[] =
-    "usage: dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--check] [--force] [--quiet]\n"
-    "       dem2d --resume DIR [CONFIG.ini] [--set SECTION.KEY=VALUE ...] [--quiet]\n"
-    "       dem2d --help | --version | --reference | --doc-config | --doc-columns\n"
-    "\n"
-    "  -o DIR         write results to DIR (overrides [output] dir)\n"
-    "  --set S.K=V    override key K of section S, e.g. --set run.steps=1000,\n"
-    "                 --set material.fluid.gamma=0.039 (repeatable, checked like the file)\n"
-    "  --check        validate, print the resolved configuration with units, and exit\n"
-    "  --force        replace the results in an existing output directory\n"
-    "  --quiet        print nothing but errors\n"
-    "  --resume DIR   go on from the newest checkpoint in DIR to [run] steps, appending to its\n"
-    "                 results; the configuration is DIR/config.ini (or CONFIG.ini) and may differ\n"
-    "                 only in run.steps, run.threads, the output intervals and input file paths\n"
-    "  --reference    print every section and key with its default (configs/reference.ini)\n"
-    "  --doc-config   print the same as Markdown (docs/config.md)\n"
-    "  --doc-columns  print the columns of energy.csv as Markdown (docs/output.md)\n"
-    "\n"
-    "Exit status: 0 success, 1 failure while running, 2 bad usage or bad input,\n"
-    "130 / 143 stopped by SIGINT / SIGTERM after writing a checkpoint.\n";
+/* The command line, once: --help prints it, --doc-man makes the man page
+ * (docs/dem2d.1) of it and of the configuration's tables. */
+static const char *const synopsis[] = {
+    "dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--check] [--force] [--quiet]",
+    "dem2d --resume DIR [CONFIG.ini] [--set SECTION.KEY=VALUE ...] [--quiet]",
+    "dem2d --help | --version | --reference | --doc-config | --doc-columns | --doc-man",
+};
+static const struct {
+    const char *flag, *arg, *help; /* help: lines of the terminal's text ('\n' between them) */
+} option_doc[] = {
+    {"-o", "DIR", "write results to DIR (overrides [output] dir)"},
+    {"--set", "S.K=V", "override key K of section S, e.g. --set run.steps=1000,\n"
+                       "--set material.fluid.gamma=0.039 (repeatable, checked like the file)"},
+    {"--check", NULL, "validate, print the resolved configuration with units, and exit"},
+    {"--force", NULL, "replace the results in an existing output directory"},
+    {"--quiet", NULL, "print nothing but errors"},
+    {"--resume", "DIR", "go on from the newest checkpoint in DIR to [run] steps, appending to its\n"
+                        "results; the configuration is DIR/config.ini (or CONFIG.ini) and may differ\n"
+                        "only in run.steps, run.threads, the output intervals and input file paths"},
+    {"--reference", NULL, "print every section and key with its default (configs/reference.ini)"},
+    {"--doc-config", NULL, "print the same as Markdown (docs/config.md)"},
+    {"--doc-columns", NULL, "print the columns of energy.csv as Markdown (docs/output.md)"},
+    {"--doc-man", NULL, "print the manual page (docs/dem2d.1)"},
+    {"--version", NULL, "print the version"},
+};
+static const struct {
+    const char *code, *brief, *meaning;
+} exit_doc[] = {
+    {"0", "success", "success"},
+    {"1", "failure while running",
+     "failure while running (a write failed, a blow-up); what was written before is complete"},
+    {"2", "bad usage or bad input", "bad usage or bad input: nothing was run and no output directory was created"},
+    {"130 / 143", "stopped by SIGINT / SIGTERM after writing a checkpoint",
+     "stopped by SIGINT / SIGTERM after writing a checkpoint and a snapshot; go on with --resume"},
+};
+#define N_OF(a) (sizeof(a) / sizeof((a)[0]))
+
+static void usage(FILE *f)
+{
+    size_t k;
+    for (k = 0; k < N_OF(synopsis); k++)
+        fprintf(f, "%s%s\n", k ? "       " : "usage: ", synopsis[k]);
+    fputc('\n', f);
+    for (k = 0; k < N_OF(option_doc); k++) {
+        char head[32];
+        const char *h = option_doc[k].help;
+        snprintf(head, sizeof head, "%s%s%s", option_doc[k].flag, option_doc[k].arg ? " " : "",
+                 option_doc[k].arg ? option_doc[k].arg : "");
+        fprintf(f, "  %-14s ", head);
+        for (; *h; h++) {
+            fputc(*h, f);
+            if (*h == '\n')
+                fprintf(f, "%17s", "");
+        }
+        fputc('\n', f);
+    }
+    fprintf(f, "\nExit status:");
+    for (k = 0; k < N_OF(exit_doc); k++)
+        fprintf(f, "%s%s %s", k ? ", " : " ", exit_doc[k].code, exit_doc[k].brief);
+    fprintf(f, ".\nThe manual: man dem2d (docs/dem2d.1); every key: docs/config.md.\n");
+}
+
+/* roff text: what groff would read as an escape or a request, escaped */
+static void roff(FILE *f, const char *s)
+{
+    util_roff(f, s);
+}
+
+static void write_man(FILE *f)
+{
+    size_t k;
+    fprintf(f, ".\\\" Generated by `dem2d --doc-man` from the tables of src/main.c and src/io/params.c;\n"
+               ".\\\" a test keeps it in step with the program. Read it with: man -l docs/dem2d.1\n"
+               ".TH DEM2D 1 \"\" \"dem2d %s\" \"User Commands\"\n"
+               ".SH NAME\ndem2d \\- distinct element simulation of disks with surface tension\n"
+               ".SH SYNOPSIS\n", DEM2D_VERSION);
+    for (k = 0; k < N_OF(synopsis); k++) {
+        fprintf(f, ".PP\n.B ");
+        roff(f, synopsis[k]);
+        fputc('\n', f);
+    }
+    fprintf(f, ".SH DESCRIPTION\n"
+               "dem2d reads one INI configuration, runs a cell\\-list distinct element model of disks with\n"
+               "Mie attraction, spring contacts, frictional rotating grains, walls, probes, thermostats and\n"
+               "hydrate growth, and writes HDF5 snapshots, a CSV energy log, checkpoints and a run summary\n"
+               "into one directory. Nothing is written before the whole input is checked; a bad value is\n"
+               "an error naming the file, the line, the section and the key. A run stopped by a signal,\n"
+               "killed or cut short by a full disk leaves every file it finished complete, and\n"
+               ".B \\-\\-resume\n"
+               "goes on from its newest checkpoint bit for bit.\n"
+               ".SH OPTIONS\n");
+    for (k = 0; k < N_OF(option_doc); k++) {
+        fprintf(f, ".TP\n.%s \"", option_doc[k].arg ? "BI" : "B");
+        roff(f, option_doc[k].flag);
+        fprintf(f, "%s\"", option_doc[k].arg ? " " : "");
+        if (option_doc[k].arg)
+            roff(f, option_doc[k].arg);
+        fputc('\n', f);
+        roff(f, option_doc[k].help);
+        fputc('\n', f);
+    }
+    fprintf(f, ".SH CONFIGURATION\n"
+               "Sections and keys, with their type, unit, default and allowed values (the same table as\n"
+               "docs/config.md and configs/reference.ini).\n");
+    params_write_man(f);
+    fprintf(f, ".SH FILES\n"
+               "A run directory holds config.ini (the resolved configuration), energy.csv and\n"
+               "energy_columns.csv (the energy log and its columns), snapshots/snap_<step>.h5, with\n"
+               "[output] format also vtk/snap_<step>.vtp, snapshots.pvd (ParaView) and\n"
+               "xyz/snap_<step>.xyz (OVITO), checkpoints/ckpt_<step>.h5 (for \\-\\-resume), probes.h5\n"
+               "(layered probe forces) and summary.json (what the run did and where its time went).\n"
+               "docs/output.md describes every file.\n"
+               ".SH ENVIRONMENT\n.TP\n.B DEM2D_SIMD\n"
+               "portable, avx2 or avx512: the pair kernels' instruction set instead of [run] simd.\n"
+               ".SH EXIT STATUS\n");
+    for (k = 0; k < N_OF(exit_doc); k++) {
+        fprintf(f, ".TP\n.B ");
+        roff(f, exit_doc[k].code);
+        fputc('\n', f);
+        roff(f, exit_doc[k].meaning);
+        fputc('\n', f);
+    }
+    fprintf(f, ".SH EXAMPLES\n.nf\n"
+               "dem2d configs/melt.ini \\-o runs/melt\n"
+               "dem2d configs/melt.ini \\-o runs/g2 \\-\\-set material.fluid.gamma=0.02\n"
+               "dem2d \\-\\-resume runs/melt \\-\\-set run.steps=200000\n"
+               "dem2d\\-analysis report runs/melt\n.fi\n"
+               ".SH SEE ALSO\n"
+               ".BR dem2d\\-analysis (1)\n"
+               "(its \\-\\-help), README.md, docs/model.md, docs/config.md, docs/output.md.\n");
+}
 
 struct options {
     const char *config, *dir, *resume;
@@ -62,7 +173,7 @@ static int parse_args(int argc, char **argv, struct options *opt)
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            fputs(usage, stdout);
+            usage(stdout);
             exit(0);
         } else if (strcmp(a, "--version") == 0) {
             printf("dem2d %s\n", DEM2D_VERSION);
@@ -76,9 +187,13 @@ static int parse_args(int argc, char **argv, struct options *opt)
         } else if (strcmp(a, "--doc-columns") == 0) {
             ledger_write_markdown(stdout);
             exit(0);
+        } else if (strcmp(a, "--doc-man") == 0) {
+            write_man(stdout);
+            exit(0);
         } else if (strcmp(a, "-o") == 0 || strcmp(a, "--set") == 0 || strcmp(a, "--resume") == 0) {
             if (i + 1 >= argc) {
-                fprintf(stderr, "dem2d: error: %s needs a value\n%s", a, usage);
+                fprintf(stderr, "dem2d: error: %s needs a value\n", a);
+                usage(stderr);
                 return DEM2D_EINPUT;
             }
             if (a[1] == 'o')
@@ -96,21 +211,24 @@ static int parse_args(int argc, char **argv, struct options *opt)
         else if (strcmp(a, "--quiet") == 0)
             opt->quiet = 1;
         else if (a[0] == '-' && a[1] != '\0') {
-            fprintf(stderr, "dem2d: error: unknown option %s\n%s", a, usage);
+            fprintf(stderr, "dem2d: error: unknown option %s\n", a);
+            usage(stderr);
             return DEM2D_EINPUT;
         } else if (opt->config) {
-            fprintf(stderr, "dem2d: error: more than one configuration file (%s, %s)\n%s", opt->config, a, usage);
+            fprintf(stderr, "dem2d: error: more than one configuration file (%s, %s)\n", opt->config, a);
+            usage(stderr);
             return DEM2D_EINPUT;
         } else
             opt->config = a;
     }
     if (opt->resume && (opt->dir || opt->force || opt->check)) {
-        fprintf(stderr, "dem2d: error: --resume DIR writes into DIR; it takes neither -o, --force nor --check\n%s",
-                usage);
+        fprintf(stderr, "dem2d: error: --resume DIR writes into DIR; it takes neither -o, --force nor --check\n");
+        usage(stderr);
         return DEM2D_EINPUT;
     }
     if (!opt->config && !opt->resume) {
-        fprintf(stderr, "dem2d: error: no configuration file given\n%s", usage);
+        fprintf(stderr, "dem2d: error: no configuration file given\n");
+        usage(stderr);
         return DEM2D_EINPUT;
     }
     return DEM2D_OK;

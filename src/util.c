@@ -195,3 +195,19 @@ int util_fsync_path(const char *path)
     close(fd);
     return rc;
 }
+
+void util_roff(FILE *f, const char *s)
+{
+    int start = 1;
+    for (; *s; s++) {
+        if (start && (*s == '.' || *s == '\''))
+            fputs("\\&", f);
+        start = *s == '\n';
+        if (*s == '\\')
+            fputs("\\e", f);
+        else if (*s == '-')
+            fputs("\\-", f);
+        else
+            fputc(*s, f);
+    }
+}

@@ -11,7 +11,8 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.mark.parametrize("option, path", [("--reference", "configs/reference.ini"),
-                                          ("--doc-config", "docs/config.md")])
+                                          ("--doc-config", "docs/config.md"),
+                                          ("--doc-man", "docs/dem2d.1")])
 def test_generated_file_matches_program(option, path, run_dem2d, tmp_path):
     res = run_dem2d([option], cwd=tmp_path)
     assert res.returncode == 0
@@ -58,3 +59,29 @@ def test_a_run_writes_the_documented_columns(run_dem2d, tmp_path):
     for c in cols:
         name = c["name"].replace("wall_top_", "wall_NAME_")
         assert f"| `{name}` | {c['unit']} |" in doc, name
+
+
+def test_the_man_page_renders_and_says_everything_help_says(run_dem2d, tmp_path):
+    """groff reads docs/dem2d.1 without a warning (-ww), and the page it
+    renders names every option of --help and every key of the configuration."""
+    import re
+    import shutil
+    import subprocess
+    groff = shutil.which("groff")
+    assert groff, "groff is not installed (make test installs groff-base)"
+    res = subprocess.run([groff, "-man", "-Tutf8", "-ww", "-z", str(REPO / "docs" / "dem2d.1")],
+                         capture_output=True, text=True)
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+    page = subprocess.run([groff, "-man", "-Tascii", "-P-c", "-P-b", "-P-u", str(REPO / "docs" / "dem2d.1")],
+                          capture_output=True, text=True, check=True).stdout
+    text = " ".join(page.split())
+    helptext = run_dem2d(["--help"], cwd=tmp_path).stdout
+    options = set(re.findall(r"(?<![\w-])(--?[a-z][a-z-]*)", helptext))
+    assert {"-o", "--set", "--resume", "--doc-man", "--check"} <= options
+    for opt in options:
+        assert opt in text, opt
+    reference = run_dem2d(["--reference"], cwd=tmp_path).stdout
+    for section in re.findall(r"^\[([^\]]+)\]", reference, re.M):
+        assert f"[{section.split('.')[0]}" in text, section
+    for key in re.findall(r"^;?\s*([a-z_0-9]+) = ", reference, re.M):
+        assert re.search(rf"(?<![\w]){key}(?![\w])", text), key

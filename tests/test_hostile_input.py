@@ -465,8 +465,17 @@ def reference_keys(dem2d):
             section = m[1]
         m = re.match(r"\| `(\w+)` \| (\w+) \| [^|]* \| [^|]* \| ([^|]*) \|", line)
         if m and section:
-            keys.append((section, m[1], m[2], [c.strip() for c in m[3].split(",")] if m[2] == "choice" else []))
+            allowed = m[3].split("a comma-separated list of ")[-1]
+            keys.append((section, m[1], m[2], [c.strip() for c in allowed.split(",")]
+                         if m[2] in ("choice", "list") else []))
     return keys
+
+
+def list_values(choices):
+    """Lists of choices, well and badly formed."""
+    return [", ".join(choices), ",".join(reversed(choices)), f" {choices[0]} ,\t{choices[-1]} ", choices[0],
+            f"{choices[0]},", f",{choices[0]}", f"{choices[0]},{choices[0]}", f"{choices[0]};{choices[-1]}",
+            f"{choices[0]} {choices[-1]}"]
 
 
 def test_every_key_refuses_or_reads_back_what_it_takes(dem2d, tmp_path):
@@ -490,7 +499,7 @@ def test_every_key_refuses_or_reads_back_what_it_takes(dem2d, tmp_path):
     for section, key, kind, choices in keys:
         concrete = TARGETS.get(section, lambda k: section)(key)
         values = (NAMES if key in ("material", "group") else TEXTS) if kind == "text" else \
-            choices if kind == "choice" else NUMBERS[kind]
+            choices if kind == "choice" else list_values(choices) if kind == "list" else NUMBERS[kind]
         cases += [(concrete, key, v) for v in values]
 
     def one(case):

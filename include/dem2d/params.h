@@ -280,5 +280,7 @@ int params_resume_diff(const char *old_ini, const char *new_ini, struct textbuf 
 void params_write_reference(FILE *f);
 /** The same as a Markdown table: docs/config.md. */
 void params_write_markdown(FILE *f);
+/** The same as the CONFIGURATION section of a man page (roff): docs/dem2d.1. */
+void params_write_man(FILE *f);
 
 #endif

@@ -62,6 +62,10 @@ int util_fsync_path(const char *path);
 /** The SHA-256 of n bytes as 64 lowercase hex digits (sha256.c). */
 void util_sha256_hex(const void *data, size_t n, char out[65]);
 
+/** Text for a roff (man page) source: backslashes and hyphens escaped,
+ * a line that would start with '.' or '\'' guarded with \&. */
+void util_roff(FILE *f, const char *s);
+
 /** Levenshtein distance, for did-you-mean suggestions. */
 size_t util_edit_distance(const char *a, const char *b);
 

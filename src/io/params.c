@@ -87,7 +87,7 @@ static const struct param_key output_keys[] = {
      "write a checkpoint (for --resume) every N-th step; one is always written at the end and on SIGINT or "
      "SIGTERM; 0: only those"},
     {"format", PARAM_SET, OFF(output_params, format), "hdf5", 0, 0, 0, "", "hdf5|vtk|xyz",
-     "snapshot formats, a comma-separated list that holds hdf5 (what --resume, --from and dem2d-analysis "
+     "snapshot formats, a comma-separated list that holds hdf5 (what --resume, [particles] from and dem2d-analysis "
      "read): vtk adds VTK XML PolyData for ParaView (DIR/vtk/snap_<step>.vtp and the time index "
      "DIR/snapshots.pvd), xyz extended XYZ for OVITO (DIR/xyz/snap_<step>.xyz)"},
 };
@@ -2055,6 +2055,41 @@ void params_write_markdown(FILE *f)
                     key->unit && *key->unit ? key->unit : "-",
                     key->def ? key->def : (key->flags & PARAM_REQUIRED ? "required" : "optional"), allowed,
                     key->help);
+        }
+    }
+}
+
+void params_write_man(FILE *f)
+{
+    int o;
+    size_t k;
+    for (o = 0; o < SECTION_N; o++) {
+        const struct section_desc *d = &sections[section_order[o]];
+        fprintf(f, ".SS [");
+        util_roff(f, d->pattern);
+        fprintf(f, "]\n");
+        util_roff(f, d->help);
+        fprintf(f, ".\n");
+        for (k = 0; k < d->n_keys; k++) {
+            const struct param_key *key = &d->keys[k];
+            static const char *const tn[] = {"integer", "number", "boolean", "text", "choice", "list"};
+            char allowed[256];
+            allowed_text(key, allowed, sizeof allowed);
+            fprintf(f, ".TP\n.B ");
+            util_roff(f, key->key);
+            fprintf(f, "\n");
+            util_roff(f, key->help);
+            fprintf(f, ".\n.br\n%s", tn[key->type]);
+            if (key->unit && *key->unit && strcmp(key->unit, "1") != 0) {
+                fprintf(f, " [");
+                util_roff(f, key->unit);
+                fprintf(f, "]");
+            }
+            fprintf(f, "; %s", key->def ? "default " : "");
+            util_roff(f, key->def ? key->def : (key->flags & PARAM_REQUIRED ? "required" : "optional"));
+            fprintf(f, "; ");
+            util_roff(f, allowed);
+            fprintf(f, "\n");
         }
     }
 }
