@@ -7,32 +7,39 @@
 #   make -C configs/campaigns clean
 #
 # A run's target is its directory's .done stamp, written only after dem2d
-# exits 0: a run that failed or was killed is run again (with --force) on
-# the next make, and one that is done is run again only when its
-# configuration or the dem2d binary is newer than it. Runs never share a
+# exits 0: a run that failed or was killed is taken up again on the next
+# make (from its newest checkpoint when it has one: dem2d-run), and one that
+# is done is run again (from the start) only when its configuration or the
+# dem2d binary is newer than it. Runs never share a
 # directory, so any -j is safe (and dem2d's lock refuses a second writer).
 # OUT (default runs/, under this folder) and DEM2D may be given on the
 # command line: make -C configs/campaigns OUT=/scratch/me/runs shells
 
+MAKEFLAGS += --no-builtin-rules
+.SUFFIXES:
 HERE   := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
 ROOT   := $(abspath $(HERE)/../..)
-DEM2D  ?= $(ROOT)/build/dem2d
+# the checkout's build, or (for the copy meson install puts in
+# share/dem2d/configs/campaigns) the dem2d on the PATH
+DEM2D  ?= $(if $(wildcard $(ROOT)/build/dem2d),$(ROOT)/build/dem2d,$(shell command -v dem2d))
 OUT    ?= $(HERE)/runs
 PAPER  := $(ROOT)/configs/paper
+# one run: its directory, its configuration, then dem2d's --set arguments;
+# a run a kill or a signal stopped goes on from its checkpoint (dem2d-run)
+RUN     = $(HERE)/dem2d-run $(DEM2D)
+include $(HERE)/grids.mk
 
 .PHONY: all shells clean
 all: shells
 
 # ------------------------------------------------------------------ 3.1
 # The probe is pulled to 10 d = 5 m in S steps of 1 ms: vx = 5 / (S 1e-3).
-SHELLS_K := 1 2 3 4 5 6 7 8 9 10
-SHELLS_S := 20 200 2000 20000
 shells_dir = $(OUT)/shells/k$(1)_s$(2)
 
 define shells_run
 $(call shells_dir,$(1),$(2))/.done: $(PAPER)/shells.ini $(DEM2D)
 	@mkdir -p $(OUT)/shells
-	$(DEM2D) $(PAPER)/shells.ini -o $(call shells_dir,$(1),$(2)) --force --quiet \
+	$(RUN) $(call shells_dir,$(1),$(2)) $(PAPER)/shells.ini \
 	    --set particles.block.shells=$(1) --set run.steps=$(2) \
 	    --set group.probe.vx=$$$$(awk 'BEGIN { printf "%.10g", 5.0 / ($(2) * 1e-3) }') \
 	    --set output.log_every=$$$$(awk 'BEGIN { n = int($(2) / 100); print n < 1 ? 1 : n }') \
@@ -51,17 +58,13 @@ clean:
 # A probe moved out of a fixed random block (generator = expand, radii 1 to
 # 1.3 mm, area fraction 0.70) of side L mm, at 20 mm/s in steps of 0.1 ms
 # for L/2 + 16 mm (past the cutoff): steps = (L/2 + 16) / 0.002.
-BLOCK_L     := 12 16 24 32 48 64
-BLOCK_SEEDS := 1 2 3 4 5
-CUTOFFS     := 2 3 4 6 8
-PROBES      := small large
 block_dir = $(OUT)/$(1)
 
 # $(1) directory name, $(2) L [mm], $(3) seed, $(4) extra --set arguments
 define block_run
 $(OUT)/$(1)/.done: $(PAPER)/random_block.ini $(wildcard $(PAPER)/random_probe*.csv) $(DEM2D)
 	@mkdir -p $(OUT)
-	$(DEM2D) $(PAPER)/random_block.ini -o $(OUT)/$(1) --force --quiet --set run.seed=$(3) \
+	$(RUN) $(OUT)/$(1) $(PAPER)/random_block.ini --set run.seed=$(3) \
 	    --set particles.block.xmin=-$$$$(awk 'BEGIN { printf "%.10g", $(2) / 2000 }') \
 	    --set particles.block.xmax=$$$$(awk 'BEGIN { printf "%.10g", $(2) / 2000 }') \
 	    --set particles.block.ymin=-$$$$(awk 'BEGIN { printf "%.10g", $(2) / 2000 }') \
@@ -94,10 +97,6 @@ all: blocks cutoff probe
 #   make -C configs/campaigns -j2 texture
 #   make -C configs/campaigns -j2 texture TEX_PMAX=1e6     # with a crystallisation pressure
 #   dem2d-analysis texture-map configs/campaigns/runs/texture --png map.png
-TEX_SCALE  := 1 0.33 0.1
-TEX_STRESS := 0 1e3 1e4 1e5 1e6
-TEX_SEEDS  := 1 2 3
-TEX_STEPS  := 30000
 # TEX_PMAX=P adds [growth] max_pressure = P (Pa) to every run, into runs/texture_pP
 TEX_PMAX   :=
 ANALYSIS   ?= $(ROOT)/.venv/bin/dem2d-analysis
@@ -106,7 +105,7 @@ TEX        := $(OUT)/texture$(if $(TEX_PMAX),_p$(TEX_PMAX))
 define tex_packing
 $(TEX)/pack_s$(1)/.done: $(PAPER)/pore_packing.ini $(DEM2D)
 	@mkdir -p $(TEX)
-	$(DEM2D) $(PAPER)/pore_packing.ini -o $(TEX)/pack_s$(1) --force --quiet --set run.seed=$(1)
+	$(RUN) $(TEX)/pack_s$(1) $(PAPER)/pore_packing.ini --set run.seed=$(1)
 	@touch $$@
 endef
 define tex_sample
@@ -118,7 +117,7 @@ $(TEX)/sample_d$(2)_s$(1)/sample.ini: $(TEX)/pack_s$(1)/.done $(PAPER)/hydrate_s
 endef
 define tex_run
 $(TEX)/d$(2)_p$(3)_s$(1)/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
-	$(DEM2D) $(TEX)/sample_d$(2)_s$(1)/sample.ini -o $(TEX)/d$(2)_p$(3)_s$(1) --force --quiet \
+	$(RUN) $(TEX)/d$(2)_p$(3)_s$(1) $(TEX)/sample_d$(2)_s$(1)/sample.ini \
 	    --set run.seed=$(1) --set wall.lid.target_stress=$(3) --set run.steps=$(TEX_STEPS) \
 	    --set output.snapshot_every=10000 $(if $(TEX_PMAX),--set growth.max_pressure=$(TEX_PMAX))
 	@touch $$@
@@ -139,13 +138,12 @@ all: texture
 # heat the settling releases).
 #   make -C configs/campaigns -j2 du_nouy
 #   dem2d-analysis surface-energy configs/campaigns/runs/du_nouy/seed* --json
-DN_SEEDS := 1 2 3 4 5 6 7 8 9 10
 DN       := $(OUT)/du_nouy
 
 define dn_run
 $(DN)/$(1)/.done: $(PAPER)/du_nouy.ini $(DEM2D)
 	@mkdir -p $(DN)
-	$(DEM2D) $(PAPER)/du_nouy.ini -o $(DN)/$(1) --force --quiet $(2)
+	$(RUN) $(DN)/$(1) $(PAPER)/du_nouy.ini $(2)
 	@touch $$@
 DN_DONE += $(DN)/$(1)/.done
 endef
@@ -164,14 +162,12 @@ all: du_nouy
 # reduced temperature 0.48 of 0.03 J here).
 #   make -C configs/campaigns -j2 slab
 #   dem2d-analysis slab-tension configs/campaigns/runs/slab/kt0.03_s1 --json
-SLAB_KT    := 0.02 0.025 0.03 0.035 0.04
-SLAB_SEEDS := 1 2 3 4
 SLAB       := $(OUT)/slab
 
 define slab_run
 $(SLAB)/$(1)/.done: $(PAPER)/slab.ini $(DEM2D)
 	@mkdir -p $(SLAB)
-	$(DEM2D) $(PAPER)/slab.ini -o $(SLAB)/$(1) --force --quiet --set run.seed=$(2) \
+	$(RUN) $(SLAB)/$(1) $(PAPER)/slab.ini --set run.seed=$(2) \
 	    --set particles.slab.kinetic_energy=$(3) --set thermostat.heat.kinetic_energy=$(3) $(4)
 	@touch $$@
 SLAB_DONE += $(SLAB)/$(1)/.done
@@ -189,7 +185,7 @@ all: slab
 define hyd_run
 $(OUT)/hydrate/$(1)/.done: $(PAPER)/hydrate_$(1).ini $(PAPER)/hydrate_$(1).csv $(DEM2D)
 	@mkdir -p $(OUT)/hydrate
-	$(DEM2D) $(PAPER)/hydrate_$(1).ini -o $(OUT)/hydrate/$(1) --force --quiet
+	$(RUN) $(OUT)/hydrate/$(1) $(PAPER)/hydrate_$(1).ini
 	@touch $$@
 HYD_DONE += $(OUT)/hydrate/$(1)/.done
 endef
@@ -206,14 +202,12 @@ all: hydrate
 # thermal amplitude: under slab.ini's Langevin friction of 0.01 /s they take
 # about 1e6 s, so these runs have a friction of 0.001 /s and last 200 000
 # steps (8e4 s), snapshots every 5000.
-CAP_L     := 42 84
-CAP_SEEDS := 1 2
 CAP       := $(OUT)/capillary
 
 define cap_run
 $(CAP)/L$(1)_s$(2)/.done: $(PAPER)/slab.ini $(DEM2D)
 	@mkdir -p $(CAP)
-	$(DEM2D) $(PAPER)/slab.ini -o $(CAP)/L$(1)_s$(2) --force --quiet --set run.seed=$(2) \
+	$(RUN) $(CAP)/L$(1)_s$(2) $(PAPER)/slab.ini --set run.seed=$(2) \
 	    --set domain.xmax=$(1) --set run.steps=200000 --set thermostat.heat.damping=0.001 \
 	    --set output.snapshot_every=5000 --set output.log_every=100
 	@touch $$@

@@ -1,0 +1,19 @@
+# The campaigns' grids: which points each campaign runs. The Makefile
+# (make -j on one machine) and the Snakefile (Snakemake on one machine or a
+# cluster) both read this file, so that they run the same campaigns; a test
+# (tests/test_snakemake.py) checks that their dem2d commands are the same.
+SHELLS_K := 1 2 3 4 5 6 7 8 9 10
+SHELLS_S := 20 200 2000 20000
+BLOCK_L := 12 16 24 32 48 64
+BLOCK_SEEDS := 1 2 3 4 5
+CUTOFFS := 2 3 4 6 8
+PROBES := small large
+TEX_SCALE := 1 0.33 0.1
+TEX_STRESS := 0 1e3 1e4 1e5 1e6
+TEX_SEEDS := 1 2 3
+TEX_STEPS := 30000
+DN_SEEDS := 1 2 3 4 5 6 7 8 9 10
+SLAB_KT := 0.02 0.025 0.03 0.035 0.04
+SLAB_SEEDS := 1 2 3 4
+CAP_L := 42 84
+CAP_SEEDS := 1 2
