@@ -158,6 +158,14 @@ int output_log_scan(const char *dir, const char *want_header, long long upto, st
 /** Write a file atomically: a temporary name beside it, fsync, rename,
  * fsync of the directory. Used by backends for small files. */
 int output_write_file_atomic(const char *dir, const char *name, const char *text);
+/** A resumed run: remove from folder the snapshots snap_<S><ext> of a step
+ * S after step, and the temporary files (.snap_*.tmp) a killed writer left
+ * there; DEM2D_ERUN, naming the file, when one cannot go. */
+int output_remove_after(const char *folder, const char *ext, long long step);
+/** A snapshot folder DIR/folder, created (or there) and, for a resumed
+ * run, emptied of what output_remove_after removes; its path (to free) in
+ * *path. */
+int output_open_folder(const struct output_run *run, const char *folder, const char *ext, char **path);
 /** The same, streamed: begin opens DIR/.NAME.<pid>.tmp (NULL, with an
  * error, when it cannot), the caller writes to the FILE, commit makes it
  * DIR/NAME (DEM2D_ERUN, with an error naming the file, when any write

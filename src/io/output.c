@@ -353,6 +353,58 @@ void output_atomic_abort(struct output_atomic *a)
     textbuf_free(&a->fin);
 }
 
+int output_remove_after(const char *folder, const char *ext, long long step)
+{
+    DIR *d = opendir(folder);
+    struct dirent *e;
+    struct textbuf path = {0};
+    int rc = DEM2D_OK;
+    if (!d) {
+        DEM2D_ERROR("%s: cannot read: %s", folder, strerror(errno));
+        return DEM2D_ERUN;
+    }
+    while ((e = readdir(d)) && rc == DEM2D_OK) {
+        long long at;
+        char tail[16];
+        int tmp = strncmp(e->d_name, ".snap_", 6) == 0 && ends_tmp(e->d_name);
+        if (!tmp && (sscanf(e->d_name, "snap_%lld%15s", &at, tail) != 2 || strcmp(tail, ext) != 0 || at <= step))
+            continue;
+        path.len = 0;
+        textbuf_printf(&path, "%s/%s", folder, e->d_name);
+        if (!path.s || unlink(path.s) != 0) {
+            DEM2D_ERROR("%s: cannot remove a snapshot written after the checkpoint: %s", path.s ? path.s : "",
+                        strerror(errno));
+            rc = DEM2D_ERUN;
+        }
+    }
+    closedir(d);
+    textbuf_free(&path);
+    return rc;
+}
+
+int output_open_folder(const struct output_run *run, const char *folder, const char *ext, char **path)
+{
+    struct textbuf b = {0};
+    int rc = DEM2D_OK;
+    textbuf_printf(&b, "%s/%s", run->dir, folder);
+    if (!b.s)
+        return DEM2D_ERUN;
+    if (mkdir(b.s, 0777) == 0)
+        util_fsync_path(run->dir);
+    else if (errno != EEXIST) {
+        DEM2D_ERROR("%s: cannot create directory: %s", b.s, strerror(errno));
+        rc = DEM2D_ERUN;
+    }
+    if (rc == DEM2D_OK && run->resume_step >= 0)
+        rc = output_remove_after(b.s, ext, run->resume_step);
+    if (rc != DEM2D_OK) {
+        textbuf_free(&b);
+        return rc;
+    }
+    *path = b.s;
+    return DEM2D_OK;
+}
+
 int output_write_file_atomic(const char *dir, const char *name, const char *text)
 {
     struct output_atomic a;

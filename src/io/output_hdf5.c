@@ -7,7 +7,6 @@
  * reader can tell a damaged one. */
 #include "dem2d/output.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -100,52 +99,12 @@ static int hdf5_check(void *state, const struct output_run *run)
     return rc;
 }
 
-/* A resumed run: the snapshots after the resume step go (the run writes
- * them again). */
-static int hdf5_resume(struct hdf5_state *s, const struct output_run *run)
-{
-    DIR *d = opendir(s->snap_dir);
-    struct dirent *e;
-    struct textbuf path = {0};
-    int rc = DEM2D_OK;
-    if (!d) {
-        DEM2D_ERROR("%s: cannot read: %s", s->snap_dir, strerror(errno));
-        return DEM2D_ERUN;
-    }
-    while ((e = readdir(d)) && rc == DEM2D_OK) {
-        long long step;
-        int tmp = e->d_name[0] == '.' && strstr(e->d_name, ".tmp") != NULL;
-        if (!tmp && (sscanf(e->d_name, "snap_%lld.h5", &step) != 1 || step <= run->resume_step))
-            continue;
-        path.len = 0;
-        textbuf_printf(&path, "%s/%s", s->snap_dir, e->d_name);
-        if (!path.s || unlink(path.s) != 0) {
-            DEM2D_ERROR("%s: cannot remove a snapshot written after the checkpoint: %s", path.s ? path.s : "",
-                        strerror(errno));
-            rc = DEM2D_ERUN;
-        }
-    }
-    closedir(d);
-    textbuf_free(&path);
-    return rc;
-}
-
+/* DIR/snapshots; for a resumed run the snapshots after the resume step go
+ * (the run writes them again). */
 static int hdf5_open(void *state, const struct output_run *run)
 {
     struct hdf5_state *s = state;
-    struct textbuf b = {0};
-    textbuf_printf(&b, "%s/snapshots", run->dir);
-    if (!b.s)
-        return DEM2D_ERUN;
-    if (mkdir(b.s, 0777) == 0)
-        util_fsync_path(run->dir);
-    else if (errno != EEXIST) {
-        DEM2D_ERROR("%s: cannot create directory: %s", b.s, strerror(errno));
-        textbuf_free(&b);
-        return DEM2D_ERUN;
-    }
-    s->snap_dir = b.s;
-    return run->resume_step >= 0 ? hdf5_resume(s, run) : DEM2D_OK;
+    return output_open_folder(run, "snapshots", ".h5", &s->snap_dir);
 }
 
 static int dataset(hid_t loc, const char *name, hid_t file_type, hid_t mem_type, size_t n, const void *data,

@@ -26,55 +26,17 @@
 
 /* ------------------------------------------------------- shared helpers */
 
-/* DIR/folder created (or there), and for a resumed run emptied of the
- * files after its step and of the temporary files a killed writer left;
- * the folder's path in *path. */
-static int open_folder(const struct output_run *run, const char *folder, const char *ext, char **path)
+/* A snapshot's file DIR/folder/snap_<step><ext>, begun (output_atomic_begin). */
+static FILE *begin_snapshot(struct output_atomic *at, const char *folder, long long step, const char *ext)
 {
-    struct textbuf b = {0}, f = {0};
-    DIR *d;
-    struct dirent *e;
-    int rc = DEM2D_OK;
-    textbuf_printf(&b, "%s/%s", run->dir, folder);
-    if (!b.s)
-        return DEM2D_ERUN;
-    if (mkdir(b.s, 0777) == 0)
-        util_fsync_path(run->dir);
-    else if (errno != EEXIST) {
-        DEM2D_ERROR("%s: cannot create directory: %s", b.s, strerror(errno));
-        textbuf_free(&b);
-        return DEM2D_ERUN;
-    }
-    if (run->resume_step >= 0) {
-        if (!(d = opendir(b.s))) {
-            DEM2D_ERROR("%s: cannot read: %s", b.s, strerror(errno));
-            textbuf_free(&b);
-            return DEM2D_ERUN;
-        }
-        while ((e = readdir(d)) && rc == DEM2D_OK) {
-            long long step;
-            char tail[16];
-            int tmp = strncmp(e->d_name, ".snap_", 6) == 0 && strstr(e->d_name, ".tmp") != NULL;
-            if (!tmp && (sscanf(e->d_name, "snap_%lld%15s", &step, tail) != 2 || strcmp(tail, ext) != 0 ||
-                         step <= run->resume_step))
-                continue;
-            f.len = 0;
-            textbuf_printf(&f, "%s/%s", b.s, e->d_name);
-            if (!f.s || unlink(f.s) != 0) {
-                DEM2D_ERROR("%s: cannot remove a file written after the checkpoint: %s", f.s ? f.s : "",
-                            strerror(errno));
-                rc = DEM2D_ERUN;
-            }
-        }
-        closedir(d);
-        textbuf_free(&f);
-    }
-    if (rc != DEM2D_OK) {
-        textbuf_free(&b);
-        return rc;
-    }
-    *path = b.s;
-    return DEM2D_OK;
+    struct textbuf name = {0};
+    FILE *f;
+    textbuf_printf(&name, "snap_%010lld%s", step, ext);
+    if (!name.s)
+        return NULL;
+    f = output_atomic_begin(at, folder, name.s);
+    textbuf_free(&name);
+    return f;
 }
 
 /* A resumed run: DIR/folder, if there, must be a folder. */
@@ -194,7 +156,7 @@ static int pvd_read_back(struct vtk_state *s)
 static int vtk_open(void *state, const struct output_run *run)
 {
     struct vtk_state *s = state;
-    int rc = open_folder(run, "vtk", ".vtp", &s->dir);
+    int rc = output_open_folder(run, "vtk", ".vtp", &s->dir);
     s->run_dir = run->dir;
     if (rc == DEM2D_OK && run->resume_step >= 0)
         rc = pvd_read_back(s);
@@ -234,7 +196,6 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
     const struct particles *p = fr->p;
     size_t n = p->n, k, i;
     struct output_atomic at;
-    struct textbuf name = {0};
     uint64_t offset = 0;
     int a, rc;
     FILE *f;
@@ -247,13 +208,8 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
     }
     v = s->buf;
     w = s->buf + 3 * n; /* the x and y fields of a 3-vector, beside it */
-    textbuf_printf(&name, "snap_%010lld.vtp", fr->step);
-    if (!name.s)
+    if (!(f = begin_snapshot(&at, s->dir, fr->step, ".vtp")))
         return DEM2D_ERUN;
-    if (!(f = output_atomic_begin(&at, s->dir, name.s))) {
-        textbuf_free(&name);
-        return DEM2D_ERUN;
-    }
     fprintf(f,
             "<?xml version=\"1.0\"?>\n"
             "<!-- dem2d %s snapshot: SI units; step %lld -->\n"
@@ -327,7 +283,6 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
     }
     fprintf(f, "\n  </AppendedData>\n</VTKFile>\n");
     rc = output_atomic_commit(&at);
-    textbuf_free(&name);
     if (rc != DEM2D_OK || (rc = pvd_put(s, fr->step, fr->time)) != DEM2D_OK)
         return rc;
     /* the index after the file: a kill between the two leaves an index
@@ -374,7 +329,7 @@ static int xyz_check(void *state, const struct output_run *run)
 static int xyz_open(void *state, const struct output_run *run)
 {
     struct xyz_state *s = state;
-    return open_folder(run, "xyz", ".xyz", &s->dir);
+    return output_open_folder(run, "xyz", ".xyz", &s->dir);
 }
 
 static int xyz_snapshot(void *state, const struct output_run *run, const struct output_frame *fr)
@@ -386,10 +341,8 @@ static int xyz_snapshot(void *state, const struct output_run *run, const struct 
     const struct particles *p = fr->p;
     size_t n = p->n, k, c;
     struct output_atomic at;
-    struct textbuf name = {0};
     double *v[NF], depth = 0.0;
     FILE *f;
-    int rc;
     if (s->buf_n < n || !s->buf) {
         free(s->buf);
         s->buf_n = n > 16 ? n : 16;
@@ -407,13 +360,8 @@ static int xyz_snapshot(void *state, const struct output_run *run, const struct 
             depth = 2.0 * v[4][k];
     if (!(depth > 0.0))
         depth = fmax(fr->xmax - fr->xmin, fr->ymax - fr->ymin);
-    textbuf_printf(&name, "snap_%010lld.xyz", fr->step);
-    if (!name.s)
+    if (!(f = begin_snapshot(&at, s->dir, fr->step, ".xyz")))
         return DEM2D_ERUN;
-    if (!(f = output_atomic_begin(&at, s->dir, name.s))) {
-        textbuf_free(&name);
-        return DEM2D_ERUN;
-    }
     fprintf(f,
             "%zu\nLattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Origin=\"%.17g %.17g %.17g\" "
             "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:omega:R:3:force:R:3:pe:R:1:material:I:1%s "
@@ -429,9 +377,7 @@ static int xyz_snapshot(void *state, const struct output_run *run, const struct 
             fprintf(f, " %" PRId32, p->group[i]);
         fputc('\n', f);
     }
-    rc = output_atomic_commit(&at);
-    textbuf_free(&name);
-    return rc;
+    return output_atomic_commit(&at);
 }
 
 static int xyz_close(void *state)
