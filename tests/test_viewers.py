@@ -101,6 +101,11 @@ def check_xyz(xyz, h5, periodic):
     assert_allclose(np.asarray(p["Angular Velocity"])[:, 2], h["omega"], rtol=1e-15, atol=0)
     assert_allclose(np.asarray(p["Force"])[:, :2], np.column_stack([h["fx"], h["fy"]]), rtol=1e-15, atol=0)
     assert_array_equal(np.asarray(p["material"]), h["material"])
+    # the species column: OVITO's particle types, named after the materials
+    with h5py.File(h5, "r") as f:
+        names = [n.decode() for n in f["materials"]["name"][()]]
+    types = p.particle_types
+    assert [types.type_by_id(t).name for t in np.asarray(types)] == [names[m] for m in h["material"]]
     cell = np.asarray(data.cell[...])
     dom = configparser.ConfigParser(inline_comment_prefixes=(";",))
     dom.read(Path(h5).parent.parent / "config.ini")

@@ -364,15 +364,17 @@ static int xyz_snapshot(void *state, const struct output_run *run, const struct 
         return DEM2D_ERUN;
     fprintf(f,
             "%zu\nLattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Origin=\"%.17g %.17g %.17g\" "
-            "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:omega:R:3:force:R:3:pe:R:1:material:I:1%s "
+            "Properties=id:I:1:species:S:1:pos:R:3:velo:R:3:radius:R:1:omega:R:3:force:R:3:pe:R:1:material:I:1%s "
             "Timestep=%lld Time=%.17g pbc=\"%c %c F\" dem2d=\"%s\"\n",
             n, fr->xmax - fr->xmin, fr->ymax - fr->ymin, depth, fr->xmin, fr->ymin, -0.5 * depth,
             run->n_groups ? ":group:I:1" : "", fr->step, fr->time, fr->wrap_x ? 'T' : 'F', fr->wrap_y ? 'T' : 'F',
             run->version ? run->version : "");
     for (k = 0; k < n; k++) {
         size_t i = OUTPUT_AT(fr, k);
-        fprintf(f, "%" PRId64 " %.17g %.17g 0 %.17g %.17g 0 %.17g 0 0 %.17g %.17g %.17g 0 %.17g %" PRId32, p->id[i],
-                v[0][k], v[1][k], v[2][k], v[3][k], v[4][k], v[5][k], v[6][k], v[7][k], v[8][k], p->material[i]);
+        /* species: the material's name ([A-Za-z0-9_-]+: params.c), OVITO's particle type */
+        fprintf(f, "%" PRId64 " %s %.17g %.17g 0 %.17g %.17g 0 %.17g 0 0 %.17g %.17g %.17g 0 %.17g %" PRId32,
+                p->id[i], run->mt->m[p->material[i]].name, v[0][k], v[1][k], v[2][k], v[3][k], v[4][k], v[5][k],
+                v[6][k], v[7][k], v[8][k], p->material[i]);
         if (run->n_groups)
             fprintf(f, " %" PRId32, p->group[i]);
         fputc('\n', f);
