@@ -394,11 +394,11 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
 {
     const struct run_params *run = params_run(s->prm);
     const struct output_params *out = params_output(s->prm);
-    long long last = run->steps, report = last >= 10 ? last / 10 : 1, first = s->step, step_logged = s->step;
+    long long last = run->steps, first = s->step, step_logged = s->step;
     double t0, t_steps = 0, e_logged = 0; /* t_steps: the step loop's time (none without a step) */
     double work = 0; /* particle-steps done: the count of each step summed (growth and decay change it) */
-    /* progress: on a terminal a line rewritten at most 5 times a second; elsewhere a record at each
-     * tenth of the run and at log rows at most every 10 s */
+    /* progress: on a terminal a line rewritten at most 5 times a second; elsewhere (a batch log, a
+     * pipe) a record per log row of energy.csv, so [output] log_every sets how often */
     int tty = !ro->quiet && isatty(fileno(stderr));
     double t_report = 0;
 
@@ -466,8 +466,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
             return DEM2D_ERUN;
         if (!ro->quiet) {
             double wall = seconds() - t0;
-            int due = tty ? wall - t_report >= 0.2 || s->step == last
-                          : s->step % report == 0 || (step_logged == s->step && wall - t_report >= 10.0);
+            int due = tty ? wall - t_report >= 0.2 || s->step == last : step_logged == s->step;
             if (due) {
                 progress(stderr, tty, s->step, first, last, wall, work, s->p.n, e_logged, step_logged);
                 t_report = wall;

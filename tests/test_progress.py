@@ -1,5 +1,5 @@
 """The progress records on stderr (src/sim.c): elsewhere than a terminal a
-line at each tenth of the run, with the step, its percent, the rates, the
+line at each log row (every [output] log_every steps), with the step, its percent, the rates, the
 particles, the time elapsed and left; on a terminal one line rewritten in
 place and closed before the run's last line; nothing with --quiet."""
 import os
@@ -33,6 +33,20 @@ def test_records_elsewhere_than_a_terminal(run_dem2d, tmp_path):
     assert res.stderr.splitlines()[-1].startswith("dem2d: 1000 steps of 1040 particles in ")
     quiet = run_dem2d([MELT, *ARGS, "--quiet"], cwd=tmp_path)
     assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+@pytest.mark.parametrize("steps,log_every", [(1000, 25), (1001, 300), (50, 1000)])
+def test_one_record_per_log_interval(run_dem2d, tmp_path, steps, log_every):
+    """A record at each row of energy.csv after step 0: every log_every-th
+    step and the last, however fast the rows come."""
+    res = run_dem2d([MELT, "-o", "run", "--force", "--set", f"run.steps={steps}",
+                     "--set", f"output.log_every={log_every}"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    recs = [RECORD.fullmatch(line) for line in res.stderr.splitlines() if line.startswith("dem2d: step ")]
+    assert all(recs), res.stderr
+    from dem2d_analysis import io
+    rows = [int(s) for s in io.read_energy(tmp_path / "run")["step"][1:]]
+    assert [int(m.group(1)) for m in recs] == rows == sorted(set(range(log_every, steps + 1, log_every)) | {steps})
 
 
 @needs_plain_build
