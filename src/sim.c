@@ -207,7 +207,6 @@ int sim_step(struct sim *s, unsigned what)
     const struct run_params *run = params_run(s->prm);
     double dt = s->dt, work, removed;
     int rebuild = run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0;
-
     double t0;
 
     walls_begin_step(&s->walls);
@@ -395,8 +394,10 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
     const struct run_params *run = params_run(s->prm);
     const struct output_params *out = params_output(s->prm);
     long long last = run->steps, first = s->step, step_logged = s->step;
-    double t0, t_steps = 0, e_logged = 0; /* t_steps: the step loop's time (none without a step) */
-    double work = 0; /* particle-steps done: the count of each step summed (growth and decay change it) */
+    /* s->timing (zeroed by sim_run): loop, the step loop's time (none without a step);
+     * particle_steps, the count of each step summed (growth and decay change it) */
+    struct sim_timings *tm = &s->timing;
+    double t0, e_logged = 0;
     /* progress: on a terminal a line rewritten at most 5 times a second; elsewhere (a batch log, a
      * pipe) a record per log row of energy.csv, so [output] log_every sets how often */
     int tty = !ro->quiet && isatty(fileno(stderr));
@@ -419,8 +420,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
                      (out->snapshot_every > 0 && next % out->snapshot_every == 0);
         if (ro->stop && *ro->stop)
             break;
-        work += (double)s->p.n;
-        s->timing.particle_steps = work;
+        tm->particle_steps += (double)s->p.n;
         if (sim_step(s, (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u) |
                             (s->probes.n_prescribed ? FORCES_ATTRACTIVE : 0u)) != DEM2D_OK)
             return DEM2D_ERUN;
@@ -451,7 +451,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
          * snapshot and checkpoint (as LAMMPS's loop time ends before what
          * follows `run`); those are timed apart */
         if (s->step == last)
-            s->timing.loop = t_steps = seconds() - t0;
+            tm->loop = seconds() - t0;
         if (s->step % out->log_every == 0 || s->step == last) {
             if (log_row(s, o) != DEM2D_OK)
                 return DEM2D_ERUN;
@@ -468,7 +468,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
             double wall = seconds() - t0;
             int due = tty ? wall - t_report >= 0.2 || s->step == last : step_logged == s->step;
             if (due) {
-                progress(stderr, tty, s->step, first, last, wall, work, s->p.n, e_logged, step_logged);
+                progress(stderr, tty, s->step, first, last, wall, tm->particle_steps, s->p.n, e_logged, step_logged);
                 t_report = wall;
             }
         }
@@ -487,7 +487,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
         return DEM2D_ERUN;
     if (tty)
         fputc('\n', stderr);
-    s->timing.end_writes = seconds() - t0 - t_steps;
+    tm->end_writes = seconds() - t0 - tm->loop;
     return DEM2D_OK;
 }
 
