@@ -162,6 +162,9 @@ int output_write_file_atomic(const char *dir, const char *name, const char *text
  * S after step, and the temporary files (.snap_*.tmp) a killed writer left
  * there; DEM2D_ERUN, naming the file, when one cannot go. */
 int output_remove_after(const char *folder, const char *ext, long long step);
+/** A resumed run's check: DIR/folder, if there, is a folder (DEM2D_EINPUT,
+ * with an error, when not). */
+int output_check_folder(const struct output_run *run, const char *folder);
 /** A snapshot folder DIR/folder, created (or there) and, for a resumed
  * run, emptied of what output_remove_after removes; its path (to free) in
  * *path. */

@@ -382,6 +382,22 @@ int output_remove_after(const char *folder, const char *ext, long long step)
     return rc;
 }
 
+int output_check_folder(const struct output_run *run, const char *folder)
+{
+    struct textbuf b = {0};
+    struct stat st;
+    int rc = DEM2D_OK;
+    textbuf_printf(&b, "%s/%s", run->dir, folder);
+    if (!b.s)
+        return DEM2D_ERUN;
+    if (stat(b.s, &st) == 0 && !S_ISDIR(st.st_mode)) {
+        DEM2D_ERROR("%s: is not a directory; not resuming", b.s);
+        rc = DEM2D_EINPUT;
+    }
+    textbuf_free(&b);
+    return rc;
+}
+
 int output_open_folder(const struct output_run *run, const char *folder, const char *ext, char **path)
 {
     struct textbuf b = {0};

@@ -11,7 +11,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include "dem2d/h5util.h"
@@ -69,15 +68,9 @@ static int hdf5_check(void *state, const struct output_run *run)
 {
     struct hdf5_state *s = state;
     struct textbuf path = {0};
-    int rc = DEM2D_OK;
-    struct stat st;
-    textbuf_printf(&path, "%s/snapshots", run->dir);
-    if (path.s && stat(path.s, &st) == 0 && !S_ISDIR(st.st_mode)) {
-        DEM2D_ERROR("%s: is not a directory; not resuming", path.s);
-        textbuf_free(&path);
-        return DEM2D_EINPUT;
-    }
-    path.len = 0;
+    int rc = output_check_folder(run, "snapshots");
+    if (rc != DEM2D_OK)
+        return rc;
     textbuf_printf(&path, "%s/probes.h5", run->dir);
     if (!path.s)
         return DEM2D_ERUN;
@@ -229,13 +222,13 @@ static int write_particles(hid_t file, const struct output_frame *f)
     {
         int32_t *b32 = (int32_t *)(void *)buf;
         for (k = 0; k < n; k++)
-            b32[k] = p->material[f->order ? f->order[k] : k];
+            b32[k] = p->material[OUTPUT_AT(f, k)];
         err |= dataset(g, "material", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
         for (k = 0; k < n; k++)
-            b32[k] = p->motion[f->order ? f->order[k] : k];
+            b32[k] = p->motion[OUTPUT_AT(f, k)];
         err |= dataset(g, "motion", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
         for (k = 0; k < n; k++)
-            b32[k] = p->group[f->order ? f->order[k] : k];
+            b32[k] = p->group[OUTPUT_AT(f, k)];
         err |= dataset(g, "group", H5T_STD_I32LE, H5T_NATIVE_INT32, n, b32, NULL);
     }
     free(buf);

@@ -21,10 +21,20 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 /* ------------------------------------------------------- shared helpers */
+
+/* A writer's scratch of `per` doubles a particle for n particles, grown
+ * (never shrunk) as the count grows; NULL, with an error, without memory. */
+static double *scratch(double **buf, size_t *cap, size_t n, size_t per)
+{
+    if (!*buf || *cap < n) {
+        free(*buf);
+        *cap = n > 16 ? n : 16;
+        *buf = util_calloc(per * *cap, sizeof **buf);
+    }
+    return *buf;
+}
 
 /* A snapshot's file DIR/folder/snap_<step><ext>, begun (output_atomic_begin). */
 static FILE *begin_snapshot(struct output_atomic *at, const char *folder, long long step, const char *ext)
@@ -37,23 +47,6 @@ static FILE *begin_snapshot(struct output_atomic *at, const char *folder, long l
     f = output_atomic_begin(at, folder, name.s);
     textbuf_free(&name);
     return f;
-}
-
-/* A resumed run: DIR/folder, if there, must be a folder. */
-static int check_folder(const struct output_run *run, const char *folder)
-{
-    struct textbuf b = {0};
-    struct stat st;
-    int rc = DEM2D_OK;
-    textbuf_printf(&b, "%s/%s", run->dir, folder);
-    if (!b.s)
-        return DEM2D_ERUN;
-    if (stat(b.s, &st) == 0 && !S_ISDIR(st.st_mode)) {
-        DEM2D_ERROR("%s: is not a directory; not resuming", b.s);
-        rc = DEM2D_EINPUT;
-    }
-    textbuf_free(&b);
-    return rc;
 }
 
 /* ------------------------------------------------------------------ vtk */
@@ -76,7 +69,7 @@ struct vtk_state {
 static int vtk_check(void *state, const struct output_run *run)
 {
     (void)state;
-    return check_folder(run, "vtk");
+    return output_check_folder(run, "vtk");
 }
 
 /* Put (step, time) in the index, in its place by step (a step written
@@ -181,6 +174,12 @@ static void block(FILE *f, const void *data, uint64_t bytes)
 enum vtp_array { A_ID, A_RADIUS, A_VELOCITY, A_FORCE, A_OMEGA, A_PE, A_MATERIAL, A_GROUP, A_POINTS, A_CONN,
                  A_OFFSETS, A_N };
 
+/* Whether a .vtp has array a: group only where the run has groups. */
+static int has_array(int a, const struct output_run *run)
+{
+    return a != A_GROUP || run->n_groups > 0;
+}
+
 static int vtk_snapshot(void *state, const struct output_run *run, const struct output_frame *fr)
 {
     static const struct {
@@ -200,13 +199,8 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
     int a, rc;
     FILE *f;
     double *v, *w;
-    if (s->buf_n < n || !s->buf) {
-        free(s->buf);
-        s->buf_n = n > 16 ? n : 16;
-        if (!(s->buf = util_calloc(5 * s->buf_n, sizeof *s->buf)))
-            return DEM2D_ERUN;
-    }
-    v = s->buf;
+    if (!(v = scratch(&s->buf, &s->buf_n, n, 5)))
+        return DEM2D_ERUN;
     w = s->buf + 3 * n; /* the x and y fields of a 3-vector, beside it */
     if (!(f = begin_snapshot(&at, s->dir, fr->step, ".vtp")))
         return DEM2D_ERUN;
@@ -228,7 +222,7 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
             run->version ? run->version : "", fr->step, byte_order(), fr->time, fr->step, fr->xmin, fr->xmax,
             fr->ymin, fr->ymax, n, n);
     for (a = 0; a < A_N; a++) {
-        if (a == A_GROUP && run->n_groups == 0)
+        if (!has_array(a, run))
             continue;
         if (a == A_POINTS)
             fprintf(f, "      </PointData>\n      <Points>\n");
@@ -241,6 +235,8 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
     fprintf(f, "      </Verts>\n    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _");
     for (a = 0; a < A_N; a++) {
         uint64_t bytes = (uint64_t)n * (uint64_t)(arr[a].comps * arr[a].size);
+        if (!has_array(a, run))
+            continue;
         switch (a) {
         case A_ID:
         case A_CONN:
@@ -254,8 +250,6 @@ static int vtk_snapshot(void *state, const struct output_run *run, const struct 
         case A_MATERIAL:
         case A_GROUP: {
             int32_t *q = (int32_t *)(void *)v;
-            if (a == A_GROUP && run->n_groups == 0)
-                continue;
             for (k = 0; k < n; k++)
                 q[k] = (a == A_GROUP ? p->group : p->material)[OUTPUT_AT(fr, k)];
             block(f, q, bytes);
@@ -323,7 +317,7 @@ struct xyz_state {
 static int xyz_check(void *state, const struct output_run *run)
 {
     (void)state;
-    return check_folder(run, "xyz");
+    return output_check_folder(run, "xyz");
 }
 
 static int xyz_open(void *state, const struct output_run *run)
@@ -343,12 +337,8 @@ static int xyz_snapshot(void *state, const struct output_run *run, const struct 
     struct output_atomic at;
     double *v[NF], depth = 0.0;
     FILE *f;
-    if (s->buf_n < n || !s->buf) {
-        free(s->buf);
-        s->buf_n = n > 16 ? n : 16;
-        if (!(s->buf = util_calloc(NF * s->buf_n, sizeof *s->buf)))
-            return DEM2D_ERUN;
-    }
+    if (!scratch(&s->buf, &s->buf_n, n, NF))
+        return DEM2D_ERUN;
     for (c = 0; c < NF; c++) {
         v[c] = s->buf + c * n;
         output_frame_field(fr, order[c], v[c]);
