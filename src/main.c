@@ -86,12 +86,6 @@ static void usage(FILE *f)
     fprintf(f, ".\nThe manual: man dem2d (docs/dem2d.1); every key: docs/config.md.\n");
 }
 
-/* roff text: what groff would read as an escape or a request, escaped */
-static void roff(FILE *f, const char *s)
-{
-    util_roff(f, s);
-}
-
 static void write_man(FILE *f)
 {
     size_t k;
@@ -102,7 +96,7 @@ static void write_man(FILE *f)
                ".SH SYNOPSIS\n", DEM2D_VERSION);
     for (k = 0; k < N_OF(synopsis); k++) {
         fprintf(f, ".PP\n.B ");
-        roff(f, synopsis[k]);
+        util_roff(f, synopsis[k]);
         fputc('\n', f);
     }
     fprintf(f, ".SH DESCRIPTION\n"
@@ -117,12 +111,12 @@ static void write_man(FILE *f)
                ".SH OPTIONS\n");
     for (k = 0; k < N_OF(option_doc); k++) {
         fprintf(f, ".TP\n.%s \"", option_doc[k].arg ? "BI" : "B");
-        roff(f, option_doc[k].flag);
+        util_roff(f, option_doc[k].flag);
         fprintf(f, "%s\"", option_doc[k].arg ? " " : "");
         if (option_doc[k].arg)
-            roff(f, option_doc[k].arg);
+            util_roff(f, option_doc[k].arg);
         fputc('\n', f);
-        roff(f, option_doc[k].help);
+        util_roff(f, option_doc[k].help);
         fputc('\n', f);
     }
     fprintf(f, ".SH CONFIGURATION\n"
@@ -141,9 +135,9 @@ static void write_man(FILE *f)
                ".SH EXIT STATUS\n");
     for (k = 0; k < N_OF(exit_doc); k++) {
         fprintf(f, ".TP\n.B ");
-        roff(f, exit_doc[k].code);
+        util_roff(f, exit_doc[k].code);
         fputc('\n', f);
-        roff(f, exit_doc[k].meaning);
+        util_roff(f, exit_doc[k].meaning);
         fputc('\n', f);
     }
     fprintf(f, ".SH EXAMPLES\n.nf\n"
@@ -513,16 +507,9 @@ int main(int argc, char **argv)
     if (rc == DEM2D_OK) {
         struct summary_info si;
         rc = sim_run(&sim, &out, &ro);
-        memset(&si, 0, sizeof si);
-        si.dir = params_output(&prm)->dir;
-        si.config_text = ini.s;
-        si.version = DEM2D_VERSION;
-        si.kernels = sim.nb.kernels->name;
+        si.run = &out.run;
         si.status = rc == DEM2D_OK ? "complete" : rc == SIM_STOPPED ? "stopped" : "failed";
-        si.seed = params_run(&prm)->seed;
-        si.resume_step = run.resume_step;
         si.threads = sim.ws.n_threads;
-        si.formats = params_output(&prm)->format;
         /* last of all: a summary says the run's files are all there */
         if (summary_write(&sim, &si) != DEM2D_OK && rc == DEM2D_OK)
             rc = DEM2D_ERUN;

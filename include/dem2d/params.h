@@ -73,8 +73,10 @@ struct domain_params {
     double gravity_x, gravity_y;
 };
 
-/** The snapshot formats, bits of output_params.format (PARAM_SET). */
+/** The snapshot formats, bits of output_params.format (PARAM_SET): bit k
+ * is the k-th name of OUTPUT_FORMAT_NAMES. */
 enum output_format { OUTPUT_HDF5 = 1, OUTPUT_VTK = 2, OUTPUT_XYZ = 4 };
+#define OUTPUT_FORMAT_NAMES "hdf5|vtk|xyz"
 
 struct output_params {
     char *dir;

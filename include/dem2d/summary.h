@@ -6,18 +6,17 @@
 
 #include <stdio.h>
 
+#include "dem2d/output.h"
 #include "dem2d/sim.h"
 
-/** What the summary says besides the sim. */
+/** What the summary says besides the sim: the run as the writers know it
+ * (its directory, config.ini text, whose SHA-256 is the config's hash,
+ * version, kernels, seed, resume step and snapshot formats), how it ended
+ * and its thread count. */
 struct summary_info {
-    const char *dir;          /**< the run directory */
-    const char *config_text;  /**< the text of DIR/config.ini (its SHA-256 is the config's hash) */
-    const char *version, *kernels;
+    const struct output_run *run;
     const char *status;       /**< "complete", "stopped" (a signal; resumable) or "failed" */
-    long long seed;
-    long long resume_step;    /**< -1: a new run */
     int threads;
-    int formats;              /**< the snapshot formats, OUTPUT_* bits */
 };
 
 /** Write DIR/summary.json atomically: DEM2D_ERUN, with an error, when it cannot. */

@@ -86,7 +86,7 @@ static const struct param_key output_keys[] = {
      "1", NULL,
      "write a checkpoint (for --resume) every N-th step; one is always written at the end and on SIGINT or "
      "SIGTERM; 0: only those"},
-    {"format", PARAM_SET, OFF(output_params, format), "hdf5", 0, 0, 0, "", "hdf5|vtk|xyz",
+    {"format", PARAM_SET, OFF(output_params, format), "hdf5", 0, 0, 0, "", OUTPUT_FORMAT_NAMES,
      "snapshot formats, a comma-separated list that holds hdf5 (what --resume, [particles] from and dem2d-analysis "
      "read): vtk adds VTK XML PolyData for ParaView (DIR/vtk/snap_<step>.vtp and the time index "
      "DIR/snapshots.pvd), xyz extended XYZ for OVITO (DIR/xyz/snap_<step>.xyz)"},
@@ -2033,6 +2033,9 @@ void params_write_reference(FILE *f)
     textbuf_free(&b);
 }
 
+/* The name of each enum param_type in the docs. */
+static const char *const type_names[] = {"integer", "number", "boolean", "text", "choice", "list"};
+
 void params_write_markdown(FILE *f)
 {
     int o;
@@ -2048,10 +2051,9 @@ void params_write_markdown(FILE *f)
                    "|---|---|---|---|---|---|\n", d->pattern, d->help);
         for (k = 0; k < d->n_keys; k++) {
             const struct param_key *key = &d->keys[k];
-            static const char *const tn[] = {"integer", "number", "boolean", "text", "choice", "list"};
             char allowed[256];
             allowed_text(key, allowed, sizeof allowed);
-            fprintf(f, "| `%s` | %s | %s | %s | %s | %s |\n", key->key, tn[key->type],
+            fprintf(f, "| `%s` | %s | %s | %s | %s | %s |\n", key->key, type_names[key->type],
                     key->unit && *key->unit ? key->unit : "-",
                     key->def ? key->def : (key->flags & PARAM_REQUIRED ? "required" : "optional"), allowed,
                     key->help);
@@ -2072,14 +2074,13 @@ void params_write_man(FILE *f)
         fprintf(f, ".\n");
         for (k = 0; k < d->n_keys; k++) {
             const struct param_key *key = &d->keys[k];
-            static const char *const tn[] = {"integer", "number", "boolean", "text", "choice", "list"};
             char allowed[256];
             allowed_text(key, allowed, sizeof allowed);
             fprintf(f, ".TP\n.B ");
             util_roff(f, key->key);
             fprintf(f, "\n");
             util_roff(f, key->help);
-            fprintf(f, ".\n.br\n%s", tn[key->type]);
+            fprintf(f, ".\n.br\n%s", type_names[key->type]);
             if (key->unit && *key->unit && strcmp(key->unit, "1") != 0) {
                 fprintf(f, " [");
                 util_roff(f, key->unit);

@@ -11,7 +11,6 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "dem2d/output.h"
 #include "dem2d/params.h"
 
 /* The peak resident memory of this process [bytes]; 0 if unknown. Linux's
@@ -70,38 +69,52 @@ static void json_number(FILE *f, double x)
         fputs("null", f);
 }
 
-static const char *const format_names[] = {"hdf5", "vtk", "xyz"};
+/* The names of the formats in bits, each between quote marks, with sep
+ * between them, into out. */
+static void format_list(int bits, const char *quote, const char *sep, char *out, size_t size)
+{
+    const char *name = OUTPUT_FORMAT_NAMES;
+    size_t len = 0;
+    int k;
+    out[0] = '\0';
+    for (k = 0; *name && len < size; k++) {
+        size_t w = strcspn(name, "|");
+        if (bits & (1 << k))
+            len += (size_t)snprintf(out + len, size - len, "%s%s%.*s%s", len ? sep : "", quote, (int)w, name, quote);
+        name += w + (name[w] == '|');
+    }
+}
 
 int summary_write(const struct sim *s, const struct summary_info *in)
 {
     const struct sim_timings *t = &s->timing;
+    const struct output_run *run = in->run;
     struct output_atomic at;
-    char sha[65], host[256] = "", when[32] = "";
+    char sha[65], host[256] = "", when[32] = "", formats[64];
     time_t now = time(NULL);
     struct tm utc;
-    size_t k, n_formats = 0;
     FILE *f;
-    util_sha256_hex(in->config_text, strlen(in->config_text), sha);
+    util_sha256_hex(run->config_text, strlen(run->config_text), sha);
     gethostname(host, sizeof host - 1);
     if (gmtime_r(&now, &utc))
         strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &utc);
-    if (!(f = output_atomic_begin(&at, in->dir, "summary.json")))
+    if (!(f = output_atomic_begin(&at, run->dir, "summary.json")))
         return DEM2D_ERUN;
     fprintf(f, "{\n  \"dem2d_version\": ");
-    json_string(f, in->version);
+    json_string(f, run->version);
     fprintf(f, ",\n  \"status\": ");
     json_string(f, in->status);
     fprintf(f, ",\n  \"finished\": ");
     json_string(f, when);
     fprintf(f, ",\n  \"host\": ");
     json_string(f, host);
-    fprintf(f, ",\n  \"config\": \"config.ini\",\n  \"config_sha256\": \"%s\",\n  \"seed\": %lld,\n", sha, in->seed);
+    fprintf(f, ",\n  \"config\": \"config.ini\",\n  \"config_sha256\": \"%s\",\n  \"seed\": %lld,\n", sha, run->seed);
     fprintf(f, "  \"kernels\": ");
-    json_string(f, in->kernels);
+    json_string(f, run->kernels);
     fprintf(f, ",\n  \"threads\": %d,\n", in->threads);
     fprintf(f, "  \"resumed_from_step\": ");
-    if (in->resume_step >= 0)
-        fprintf(f, "%lld", in->resume_step);
+    if (run->resume_step >= 0)
+        fprintf(f, "%lld", run->resume_step);
     else
         fputs("null", f);
     fprintf(f, ",\n  \"first_step\": %lld,\n  \"last_step\": %lld,\n  \"steps\": %lld,\n", t->first_step, s->step,
@@ -131,11 +144,9 @@ int summary_write(const struct sim *s, const struct summary_info *in)
     fprintf(f, ", \"other\": ");
     json_number(f, other_time(t));
     fprintf(f, "},\n  \"neighbour_list_builds\": %lld,\n  \"peak_memory_bytes\": %.0f,\n", t->builds, peak_memory());
-    fprintf(f, "  \"files\": {\"snapshots\": %lld, \"snapshot_formats\": [", t->snapshots);
-    for (k = 0; k < sizeof format_names / sizeof format_names[0]; k++)
-        if (in->formats & (1 << k))
-            fprintf(f, "%s\"%s\"", n_formats++ ? ", " : "", format_names[k]);
-    fprintf(f, "], \"log_rows\": %lld, \"checkpoints\": %lld}\n}\n", t->log_rows, t->checkpoints);
+    format_list(run->formats, "\"", ", ", formats, sizeof formats);
+    fprintf(f, "  \"files\": {\"snapshots\": %lld, \"snapshot_formats\": [%s], \"log_rows\": %lld, "
+               "\"checkpoints\": %lld}\n}\n", t->snapshots, formats, t->log_rows, t->checkpoints);
     return output_atomic_commit(&at);
 }
 
@@ -143,13 +154,8 @@ void summary_print(const struct sim *s, const struct summary_info *in, FILE *f)
 {
     const struct sim_timings *t = &s->timing;
     double total = t->total > 0 ? t->total : 1.0;
-    size_t k, n_formats = 0;
-    char formats[64] = "";
-    for (k = 0; k < sizeof format_names / sizeof format_names[0]; k++)
-        if (in->formats & (1 << k)) {
-            size_t len = strlen(formats);
-            snprintf(formats + len, sizeof formats - len, "%s%s", n_formats++ ? ", " : "", format_names[k]);
-        }
+    char formats[64];
+    format_list(in->run->formats, "", ", ", formats, sizeof formats);
     fprintf(f,
             "dem2d: where the time went: forces %.3g s (%.1f %%), neighbour lists %.3g s (%.1f %%, %lld builds), "
             "integration %.3g s (%.1f %%), output %.3g s (%.1f %%), other %.3g s (%.1f %%); peak memory %.1f MB\n",
@@ -158,7 +164,7 @@ void summary_print(const struct sim *s, const struct summary_info *in, FILE *f)
             100 * other_time(t) / total, peak_memory() / 1e6);
     fprintf(f, "dem2d: wrote %lld snapshot%s (%s), %lld log row%s and %lld checkpoint%s into %s; summary.json\n",
             t->snapshots, t->snapshots == 1 ? "" : "s", formats, t->log_rows, t->log_rows == 1 ? "" : "s",
-            t->checkpoints, t->checkpoints == 1 ? "" : "s", in->dir);
+            t->checkpoints, t->checkpoints == 1 ? "" : "s", in->run->dir);
     fprintf(f,
             "dem2d: %lld steps of %zu particles in %.3f s (%.4g particle-steps/s); "
             "the final log row, snapshot and checkpoint took %.3f s\n",
