@@ -38,15 +38,13 @@ def check_against_files(run, s):
     snaps = io.list_snapshots(run)
     assert s["config"] == "config.ini"
     assert s["config_sha256"] == hashlib.sha256((run / "config.ini").read_bytes()).hexdigest()
-    with h5py.File(snaps[-1], "r") as h:
-        assert s["seed"] == int(h.attrs["seed"])
-        assert s["kernels"] == h.attrs["kernels"].decode() if isinstance(h.attrs["kernels"], bytes) \
-            else s["kernels"] == h.attrs["kernels"]
-        assert s["dem2d_version"] == (h.attrs["version"].decode() if isinstance(h.attrs["version"], bytes)
-                                      else h.attrs["version"])
-        assert s["last_step"] == int(h.attrs["step"])
-        assert s["time"] == float(h.attrs["time"])
-        assert s["particles_last"] == len(h["particles"]["id"])
+    last = io.read_snapshot(snaps[-1])
+    assert s["seed"] == last.seed
+    assert s["kernels"] == last.kernels
+    assert s["dem2d_version"] == last.version
+    assert s["last_step"] == last.step
+    assert s["time"] == last.time
+    assert s["particles_last"] == last.n
     assert s["last_step"] == int(e["step"][-1])
     assert s["total_energy_last_log_row"] == float(e["total"][-1])
     assert s["particles_last"] == int(e["n_particles"][-1])

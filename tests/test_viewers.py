@@ -20,7 +20,6 @@ import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
@@ -58,11 +57,11 @@ def read_vtp(path):
 
 
 def read_h5(path):
-    with h5py.File(path, "r") as h:
-        p = {k: h["particles"][k][()] for k in h["particles"]}
-        p["time"], p["step"] = float(h.attrs["time"]), int(h.attrs["step"])
-        p["groups"] = len(h["groups"]["name"]) if "groups" in h else 0
-    return p
+    """The HDF5 snapshot's particle arrays, with its time, step, group count
+    and material names (io.read_snapshot)."""
+    snap = io.read_snapshot(path)
+    return {**snap.particles, "time": snap.time, "step": snap.step, "groups": len(snap.groups),
+            "materials": snap.materials["name"]}
 
 
 def check_vtp(vtp, h5):
@@ -102,10 +101,8 @@ def check_xyz(xyz, h5, periodic):
     assert_allclose(np.asarray(p["Force"])[:, :2], np.column_stack([h["fx"], h["fy"]]), rtol=1e-15, atol=0)
     assert_array_equal(np.asarray(p["material"]), h["material"])
     # the species column: OVITO's particle types, named after the materials
-    with h5py.File(h5, "r") as f:
-        names = [n.decode() for n in f["materials"]["name"][()]]
     types = p.particle_types
-    assert [types.type_by_id(t).name for t in np.asarray(types)] == [names[m] for m in h["material"]]
+    assert [types.type_by_id(t).name for t in np.asarray(types)] == [h["materials"][m] for m in h["material"]]
     cell = np.asarray(data.cell[...])
     dom = configparser.ConfigParser(inline_comment_prefixes=(";",))
     dom.read(Path(h5).parent.parent / "config.ini")
