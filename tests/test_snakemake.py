@@ -13,7 +13,6 @@ with Snakemake's own local executor.
 """
 import os
 import re
-import shlex
 import signal
 import subprocess
 import sys

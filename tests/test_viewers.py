@@ -216,7 +216,7 @@ def test_bad_format_lists(run_dem2d, tmp_path, value, message):
     cfg = write_grains(tmp_path, 10)
     res = run_dem2d([cfg, "-o", "out", "--set", f"output.format={value}"], cwd=tmp_path)
     assert res.returncode == 2
-    assert f"[output] format: " in res.stderr and message in res.stderr, res.stderr
+    assert "[output] format: " in res.stderr and message in res.stderr, res.stderr
     assert not (tmp_path / "out").exists()
 
 
