@@ -88,7 +88,8 @@ paper: build $(VENV)/.installed
 	$(PY) -m dem2d_analysis.paper configs/campaigns/runs docs
 
 # the documents generated from the engine's tables: every configuration key,
-# and the columns of energy.csv in docs/output.md (a test keeps them in sync)
+# the man page docs/dem2d.1, and the columns of energy.csv in docs/output.md
+# (a test keeps them in sync)
 docs: build
 	python3 docs/generate.py ./$(BUILD)/dem2d
 
