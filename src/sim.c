@@ -205,7 +205,8 @@ int sim_step(struct sim *s, unsigned what)
 {
     const struct domain_params *d = params_domain(s->prm);
     const struct run_params *run = params_run(s->prm);
-    double dt = s->dt, work, removed;
+    double dt = s->dt, work;
+    struct growth_energy ge;
     int rebuild = run->rebuild_every > 0 && (s->step + 1) % run->rebuild_every == 0;
     double t0;
 
@@ -218,6 +219,8 @@ int sim_step(struct sim *s, unsigned what)
     s->timing.integrate += seconds() - t0;
     if (sim_compute_forces(s, dt, rebuild, what) != DEM2D_OK)
         return DEM2D_ERUN;
+    /* the first forces at the radii of the last step's growth: its pair energy joins the ledger now */
+    s->ledger.work_growth += growth_take_pending(&s->growth);
     t0 = seconds();
     integrate_kick(&s->p, &s->mt, d, 0.5 * dt, &s->ledger, s->ws.n_threads, plain_kick(s));
     s->timing.integrate += seconds() - t0;
@@ -226,10 +229,11 @@ int sim_step(struct sim *s, unsigned what)
     if (thermostats_apply(&s->thermo, &s->p, s->step, dt, &work) != DEM2D_OK)
         return DEM2D_ERUN;
     s->ledger.work_thermostat += work;
-    if (growth_apply(&s->growth, &s->p, &s->mt, d, s->nb.n_builds, s->step, dt, &work, &removed) != DEM2D_OK)
+    if (growth_apply(&s->growth, &s->p, &s->mt, d, &s->walls, s->nb.n_builds, s->step, dt, &ge) != DEM2D_OK)
         return DEM2D_ERUN;
-    s->ledger.kinetic_growth += work;
-    s->ledger.removed += removed;
+    s->ledger.kinetic_growth += ge.kinetic;
+    s->ledger.removed += ge.removed;
+    s->ledger.work_growth += ge.work;
     s->step++;
     s->time += dt;
     if (what & FORCES_STIFFNESS)

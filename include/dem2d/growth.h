@@ -39,21 +39,43 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "dem2d/disk_grid.h"
 #include "dem2d/materials.h"
 #include "dem2d/params.h"
 #include "dem2d/particles.h"
 #include "dem2d/state.h"
+#include "dem2d/walls.h"
 
 /** The grid of the non-growing disks for the split radius (growth.c). */
 struct grain_grid {
     int built;
     int64_t builds;           /**< the lists' build count it was made after */
-    int nx, ny;
-    double hx, hy;            /**< cell sides [m] */
-    double rmax, rmin;        /**< largest and smallest radius binned [m] */
-    size_t n, cap, cap_cells;
-    size_t *start;            /**< nx ny + 1 */
-    size_t *list;             /**< the binned disks' indices, by cell */
+    struct disk_grid d;
+};
+
+/** The most size classes the book sorts disks into (the last takes the rest). */
+#define GROWTH_BOOK_CLASSES 12
+
+/** What a step's growth, splits and decay changed, for the energy they
+ * put in at fixed positions (growth_book.c): the disks before the changes. */
+struct growth_book {
+    size_t n, cap;            /**< the particles before the changes */
+    double *r0, *m0;          /**< their radii and masses */
+    unsigned char *live0;     /**< 1: alive before */
+    /* every disk by size class (radii within a factor of 4), each class in a grid of its own */
+    unsigned char *class_of;
+    size_t cap_class;
+    int n_classes;
+    double rmax[GROWTH_BOOK_CLASSES];
+    uint64_t materials[GROWTH_BOOK_CLASSES];  /**< bit m: material m is in the class (all past 63) */
+    struct disk_grid grid[GROWTH_BOOK_CLASSES];
+};
+
+/** What a step of growth and decay gave the ledger. */
+struct growth_energy {
+    double kinetic;           /**< kinetic energy the changes of mass brought [J] */
+    double removed;           /**< kinetic energy of the deleted disks [J] */
+    double work;              /**< potential energy the changes put in now: gravity's -dm g.x [J] */
 };
 
 struct growth {
@@ -77,6 +99,12 @@ struct growth {
     struct grain_grid grid;
     struct growth_split { int64_t id; size_t i; } *split;  /**< the disks that split in a step */
     size_t cap_split;
+    /** The pair, wall and edge energy the last step's changes put in at
+     * its positions [J]: the next force evaluation is the first at the
+     * new radii, so it goes to the ledger then (growth_take_pending);
+     * saved in checkpoints. */
+    double pending_work;
+    struct growth_book book;
 };
 
 /** From [growth] and [decay]; the particles give grain_search = auto its
@@ -97,10 +125,23 @@ void growth_set_skin(struct growth *g, double skin);
 double growth_auto_radius(const struct growth *g, const struct particles *p);
 
 /** Act on the step from `step` to step + 1 with its dt, after `builds`
- * list builds: growth (with its splits), then decay. *kinetic: the kinetic energy the changes of mass
- * brought [J]; *removed: the kinetic energy of the deleted disks [J]. */
+ * list builds: growth (with its splits), then decay, and the energy they
+ * put in at the step's positions: U(new radii) - U(old radii) of the pairs
+ * of every disk they changed, its walls and edges (pending_work, booked
+ * after the next force evaluation), and gravity's change (e->work, now). */
 int growth_apply(struct growth *g, struct particles *p, const struct materials *mt, const struct domain_params *d,
-                 int64_t builds, long long step, double dt, double *kinetic, double *removed);
+                 const struct walls *ws, int64_t builds, long long step, double dt, struct growth_energy *e);
+
+/** The pending work of the last step's changes, now taken (0 after). */
+double growth_take_pending(struct growth *g);
+
+/** The book's two halves (growth_book.c): the disks before the changes,
+ * then the energy the changes put in, pairs (with walls and edges) and
+ * gravity apart. */
+int growth_book_begin(struct growth_book *b, const struct particles *p);
+int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                    const struct domain_params *d, const struct walls *ws, double *pairs, double *gravity);
+void growth_book_free(struct growth_book *b);
 
 /** The total area of the growing material's disks [m^2] (0 without growth). */
 double growth_area(const struct growth *g, const struct particles *p);

@@ -43,8 +43,11 @@
       "their contacts")                                                                                             \
     X(kinetic_growth, "J", LEDGER_IN,                                                                               \
       "kinetic energy brought so far by the changes of mass of growth, splits and decay (1/2 dm v^2 + 1/2 dI "       \
-      "omega^2); the pair energy of the changing radii is not booked, so balance drifts while disks grow or "      \
-      "shrink (docs/model.md)")
+      "omega^2)")                                                                                                   \
+    X(work_growth, "J", LEDGER_IN,                                                                                  \
+      "potential energy put in so far by growth, splits and decay at fixed positions: U(new radii) - U(old radii) " \
+      "of the pairs, walls and edges of the disks they changed, and gravity's -dm g.x (docs/model.md, Growth's "    \
+      "energy)")
 
 /* X(name, unit, meaning): the state at a logged step, in column order */
 #define LEDGER_STATE(X)                                                                                             \

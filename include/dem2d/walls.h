@@ -57,6 +57,17 @@ struct walls {
 int walls_init(struct walls *ws, const struct params *prm);
 void walls_free(struct walls *ws);
 
+/** The vector (*qx, *qy) from the nearest point of wall w to (x, y), and
+ * its squared length: the disk there touches the wall when it is below r^2. */
+static inline double walls_gap(const struct wall *w, double x, double y, double *qx, double *qy)
+{
+    double ex = x - w->x1, ey = y - w->y1, along = ex * w->ux + ey * w->uy;
+    along = along < 0 ? 0 : along > w->length ? w->length : along;
+    *qx = ex - along * w->ux;
+    *qy = ey - along * w->uy;
+    return *qx * *qx + *qy * *qy;
+}
+
 /** Contact forces between every wall and every disk, added to the disks'
  * fx, fy (elastic and shear), fdx, fdy (damping), torque, pe and stiffness
  * sums; energies, slip and the contact count and force sum added to tot,

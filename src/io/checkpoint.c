@@ -27,7 +27,7 @@
 #include "dem2d/util.h"
 #include "dem2d_version.h"
 
-#define FORMAT "dem2d checkpoint 4"
+#define FORMAT "dem2d checkpoint 5"
 #define KEEP 2
 
 static hid_t mem_type(enum state_type t)

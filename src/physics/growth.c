@@ -123,8 +123,8 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
 
 void growth_free(struct growth *g)
 {
-    free(g->grid.start);
-    free(g->grid.list);
+    disk_grid_free(&g->grid.d);
+    growth_book_free(&g->book);
     free(g->split);
     memset(g, 0, sizeof *g);
 }
@@ -160,140 +160,45 @@ double growth_area(const struct growth *g, const struct particles *p)
 
 /* ------------------------------------------------------- the grain grid */
 
-/* Cell of a coordinate along one axis: wrapped when periodic, clamped
- * otherwise. */
-static long cell_of(double x, double lo, double len, double h, int n, int periodic)
+/* The grain grid's disks. */
+static int keep_grain(const void *ctx, const struct particles *p, size_t i)
 {
-    long c;
-    double u = x - lo;
-    if (periodic)
-        u -= len * floor(u / len);
-    c = (long)floor(u / h);
-    return c < 0 ? 0 : c >= n ? n - 1 : c;
-}
-
-/* The grid's cell of a point. */
-static size_t grain_cell(const struct grain_grid *G, const struct domain_params *d, double x, double y)
-{
-    return (size_t)cell_of(y, d->ymin, d->ymax - d->ymin, G->hy, G->ny, d->periodic_y) * (size_t)G->nx +
-           (size_t)cell_of(x, d->xmin, d->xmax - d->xmin, G->hx, G->nx, d->periodic_x);
+    return is_grain(ctx, p, i);
 }
 
 /* Bin the non-growing disks in cells no smaller than grain_search plus the
  * largest of their radii plus the skin, at most about two per disk. */
 static int grid_build(struct growth *g, const struct particles *p, const struct domain_params *d)
 {
-    struct grain_grid *G = &g->grid;
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, h;
-    size_t i, n = 0, c, n_cells;
-    long nx, ny;
-    G->rmax = 0;
-    G->rmin = INFINITY;
-    for (i = 0; i < p->n; i++)
-        if (is_grain(g, p, i)) {
-            n++;
-            G->rmax = p->radius[i] > G->rmax ? p->radius[i] : G->rmax;
-            G->rmin = p->radius[i] < G->rmin ? p->radius[i] : G->rmin;
-        }
-    h = g->grain_search + G->rmax + g->skin;
-    nx = (long)fmax(1.0, fmin(4096.0, floor(lx / h)));
-    ny = (long)fmax(1.0, fmin(4096.0, floor(ly / h)));
-    while ((size_t)nx * (size_t)ny > 2 * n + 16) {
-        nx = nx > 1 ? (nx + 1) / 2 : 1;
-        ny = ny > 1 ? (ny + 1) / 2 : 1;
-    }
-    n_cells = (size_t)nx * (size_t)ny;
-    if (n_cells + 1 > G->cap_cells) {
-        size_t *q = util_realloc(G->start, n_cells + 1, sizeof *q);
-        if (!q)
-            return DEM2D_ERUN;
-        G->start = q;
-        G->cap_cells = n_cells + 1;
-    }
-    if (n > G->cap) {
-        size_t *q = util_realloc(G->list, n, sizeof *q);
-        if (!q)
-            return DEM2D_ERUN;
-        G->list = q;
-        G->cap = n;
-    }
-    G->nx = (int)nx;
-    G->ny = (int)ny;
-    G->hx = lx / (double)nx;
-    G->hy = ly / (double)ny;
-    G->n = n;
-    memset(G->start, 0, (n_cells + 1) * sizeof *G->start);
-    /* counting sort: counts, prefix sums, then placement in index order */
-    for (i = 0; i < p->n; i++)
-        if (is_grain(g, p, i))
-            G->start[grain_cell(G, d, p->x[i], p->y[i]) + 1]++;
-    for (c = 0; c < n_cells; c++)
-        G->start[c + 1] += G->start[c];
-    for (i = 0; i < p->n; i++)
-        if (is_grain(g, p, i))
-            G->list[G->start[grain_cell(G, d, p->x[i], p->y[i])]++] = i;
-    for (c = n_cells; c > 0; c--)
-        G->start[c] = G->start[c - 1];
-    G->start[0] = 0;
-    G->built = 1;
+    if (disk_grid_build(&g->grid.d, p, d, g->grain_search, g->skin, 2, 16, keep_grain, g) != DEM2D_OK)
+        return DEM2D_ERUN;
+    g->grid.built = 1;
     return DEM2D_OK;
-}
-
-/* The cells [lo, hi] along an axis of n cells, as at most n distinct
- * cells: *first and *count, to be taken modulo n when periodic. */
-static void span(long lo, long hi, int n, int periodic, long *first, long *count)
-{
-    if (!periodic) {
-        lo = lo < 0 ? 0 : lo;
-        hi = hi >= n ? n - 1 : hi;
-        *first = lo;
-        *count = hi >= lo ? hi - lo + 1 : 0;
-    } else if (hi - lo + 1 >= n) {
-        *first = 0;
-        *count = n;
-    } else {
-        *first = lo;
-        *count = hi - lo + 1;
-    }
 }
 
 /* What a visit of the grains near a disk does with grain j, at the minimum
  * image separation (dx, dy) from the disk. */
 typedef void (*grain_visit)(void *ctx, const struct particles *p, size_t j, double dx, double dy);
 
+struct grain_visit_ctx { size_t i; grain_visit visit; void *ctx; };
+
+/* A grain of the grid other than the disk itself that has not died since the build. */
+static void visit_live(void *ctx, const struct particles *p, size_t j, double dx, double dy)
+{
+    const struct grain_visit_ctx *v = ctx;
+    if (j != v->i && p->motion[j] != MOTION_DEAD)
+        v->visit(v->ctx, p, j, dx, dy);
+}
+
 /* Visit every live grain of the grid in the cells within `reach` of disk i. */
 static void near_grains(const struct growth *g, const struct particles *p, const struct domain_params *d,
                         size_t i, double reach, grain_visit visit, void *ctx)
 {
-    const struct grain_grid *G = &g->grid;
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
-    long cx, cy, sx, sy, fx, nx, fy, ny, a, b;
-    if (G->n == 0)
-        return;
-    cx = cell_of(p->x[i], d->xmin, lx, G->hx, G->nx, d->periodic_x);
-    cy = cell_of(p->y[i], d->ymin, ly, G->hy, G->ny, d->periodic_y);
-    /* in cells, at most the grid's: reach may be any size (a huge grain_search) */
-    sx = reach >= G->nx * G->hx ? G->nx : (long)ceil(reach / G->hx);
-    sy = reach >= G->ny * G->hy ? G->ny : (long)ceil(reach / G->hy);
-    span(cx - sx, cx + sx, G->nx, d->periodic_x, &fx, &nx);
-    span(cy - sy, cy + sy, G->ny, d->periodic_y, &fy, &ny);
-    for (b = 0; b < ny; b++) {
-        long row = ((fy + b) % G->ny + G->ny) % G->ny;
-        for (a = 0; a < nx; a++) {
-            size_t c = (size_t)row * (size_t)G->nx + (size_t)(((fx + a) % G->nx + G->nx) % G->nx), k;
-            for (k = G->start[c]; k < G->start[c + 1]; k++) {
-                size_t j = G->list[k];
-                double dx = p->x[j] - p->x[i], dy = p->y[j] - p->y[i];
-                if (j == i || p->motion[j] == MOTION_DEAD)
-                    continue;
-                if (d->periodic_x)
-                    dx -= lx * nearbyint(dx / lx);
-                if (d->periodic_y)
-                    dy -= ly * nearbyint(dy / ly);
-                visit(ctx, p, j, dx, dy);
-            }
-        }
-    }
+    struct grain_visit_ctx v;
+    v.i = i;
+    v.visit = visit;
+    v.ctx = ctx;
+    disk_grid_visit(&g->grid.d, p, d, p->x[i], p->y[i], reach, visit_live, &v);
 }
 
 struct nearest { double r, search, best; };
@@ -314,7 +219,7 @@ static double nearest_grains(const struct growth *g, const struct particles *p, 
     q.r = p->radius[i];
     q.search = g->grain_search;
     q.best = INFINITY;
-    near_grains(g, p, d, i, g->grain_search + q.r + g->grid.rmax + g->skin, visit_nearest, &q);
+    near_grains(g, p, d, i, g->grain_search + q.r + g->grid.d.rmax + g->skin, visit_nearest, &q);
     return q.best;
 }
 
@@ -347,7 +252,7 @@ static double pressing(const struct growth *g, const struct particles *p, const 
     q.material = p->material[i];
     q.r = p->radius[i];
     q.sum = 0;
-    near_grains(g, p, d, i, q.r + g->grid.rmax + g->skin, visit_pressing, &q);
+    near_grains(g, p, d, i, q.r + g->grid.d.rmax + g->skin, visit_pressing, &q);
     return q.sum;
 }
 
@@ -382,9 +287,9 @@ static int passes(const struct growth *g, const struct particles *p, const struc
     *near = 0;
     if (g->max_radius > 0 && r > g->max_radius)
         return 1;
-    if (g->grid.n == 0)
+    if (g->grid.d.n == 0)
         return 0;
-    if (!(g->decay_on && g->decay_material != g->material) && r <= g->fraction * g->grid.rmin)
+    if (!(g->decay_on && g->decay_material != g->material) && r <= g->fraction * g->grid.d.rmin)
         return 0; /* below every grain's rule (unless decay shrinks grains since the build) */
     *near = nearest_grains(g, p, d, i);
     return *near < INFINITY && r > g->fraction * *near;
@@ -549,15 +454,31 @@ static void decay(struct growth *g, struct particles *p, const struct materials 
 }
 
 int growth_apply(struct growth *g, struct particles *p, const struct materials *mt, const struct domain_params *d,
-                 int64_t builds, long long step, double dt, double *kinetic, double *removed)
+                 const struct walls *ws, int64_t builds, long long step, double dt, struct growth_energy *e)
 {
-    *kinetic = *removed = 0;
-    if (g->on && !g->done && step >= g->start && (g->stop < 0 || step < g->stop) &&
-        grow(g, p, mt, d, builds, step, dt, kinetic) != DEM2D_OK)
+    int grows = g->on && !g->done && step >= g->start && (g->stop < 0 || step < g->stop);
+    int decays = g->decay_on && step >= g->decay_start;
+    double pairs;
+    memset(e, 0, sizeof *e);
+    if (!grows && !decays)
+        return DEM2D_OK;
+    if (growth_book_begin(&g->book, p) != DEM2D_OK)
         return DEM2D_ERUN;
-    if (g->decay_on && step >= g->decay_start)
-        decay(g, p, mt, dt, kinetic, removed);
+    if (grows && grow(g, p, mt, d, builds, step, dt, &e->kinetic) != DEM2D_OK)
+        return DEM2D_ERUN;
+    if (decays)
+        decay(g, p, mt, dt, &e->kinetic, &e->removed);
+    if (growth_book_end(&g->book, p, mt, d, ws, &pairs, &e->work) != DEM2D_OK)
+        return DEM2D_ERUN;
+    g->pending_work += pairs;
     return DEM2D_OK;
+}
+
+double growth_take_pending(struct growth *g)
+{
+    double w = g->pending_work;
+    g->pending_work = 0;
+    return w;
 }
 
 int growth_state(struct growth *g, struct state *st)
@@ -571,6 +492,7 @@ int growth_state(struct growth *g, struct state *st)
     err |= state_add(st, "growth", "mass_grown", STATE_F64, &g->mass_grown, 1);
     err |= state_add(st, "growth", "mass_split", STATE_F64, &g->mass_split, 1);
     err |= state_add(st, "growth", "grain_search", STATE_F64, &g->grain_search, 1);
+    err |= state_add(st, "growth", "pending_work", STATE_F64, &g->pending_work, 1);
     return err ? DEM2D_ERUN : DEM2D_OK;
 }
 
@@ -589,6 +511,8 @@ int growth_restored(const struct growth *g, char *why, size_t size)
         bad = "growth/mass_grown is not a finite mass >= 0";
     else if (!(g->mass_split >= 0 && g->mass_split < INFINITY))
         bad = "growth/mass_split is not a finite mass >= 0";
+    else if (!isfinite(g->pending_work))
+        bad = "growth/pending_work is not a finite energy";
     else if (g->on && !(g->grain_search >= 0 && g->grain_search <= 1e300))
         bad = "growth/grain_search is not a length >= 0 that a configuration could give";
     if (bad) {

@@ -72,8 +72,7 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
         double fwx = 0, fwy = 0, k_sum = 0, k_one = 0;
         int still = w->motion == WALL_FIXED, automatic = w->motion == WALL_SERVO && w->gain == 0;
         for (i = 0; i < p->n; i++) {
-            double r = p->radius[i], ex = p->x[i] - w->x1, ey = p->y[i] - w->y1;
-            double along = ex * w->ux + ey * w->uy, qx, qy, dist2, dist, nx, ny, tx, ty, vn, vt, kn, ks, mu, c;
+            double r = p->radius[i], qx, qy, dist2, dist, nx, ny, tx, ty, vn, vt, kn, ks, mu, c;
             const struct material *m = &mt->m[p->material[i]];
             struct contact_result res;
             if (automatic) { /* the automatic gain without a contact: one contact with the stiffest disk */
@@ -82,10 +81,7 @@ int walls_forces(struct walls *ws, struct particles *p, const struct materials *
             }
             if (still && p->motion[i] == MOTION_FIXED)
                 continue;
-            along = along < 0 ? 0 : along > w->length ? w->length : along;
-            qx = ex - along * w->ux;
-            qy = ey - along * w->uy;
-            dist2 = qx * qx + qy * qy;
+            dist2 = walls_gap(w, p->x[i], p->y[i], &qx, &qy);
             if (dist2 >= r * r || dist2 == 0)
                 continue;
             dist = sqrt(dist2);

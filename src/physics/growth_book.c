@@ -1,0 +1,374 @@
+/** @file growth_book.c
+ * The energy that growth, splits and decay put in at fixed positions
+ * (growth.h, docs/model.md "Growth's energy"): the state of the disks
+ * before the step's changes, then, after them, the pair, wall, edge and
+ * gravity energy of every disk they changed, before and after, found
+ * through a grid of all the disks at the positions of the step. */
+#include "dem2d/growth.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dem2d/pair.h"
+#include "dem2d/util.h"
+
+void growth_book_free(struct growth_book *b)
+{
+    int k;
+    free(b->r0);
+    free(b->m0);
+    free(b->live0);
+    free(b->class_of);
+    for (k = 0; k < GROWTH_BOOK_CLASSES; k++)
+        disk_grid_free(&b->grid[k]);
+    memset(b, 0, sizeof *b);
+}
+
+int growth_book_begin(struct growth_book *b, const struct particles *p)
+{
+    size_t i;
+    if (p->n > b->cap) {
+        size_t cap = p->n + p->n / 2 + 16;
+        double *r0 = util_realloc(b->r0, cap, sizeof *r0), *m0;
+        unsigned char *l0;
+        if (!r0)
+            return DEM2D_ERUN;
+        b->r0 = r0;
+        if (!(m0 = util_realloc(b->m0, cap, sizeof *m0)))
+            return DEM2D_ERUN;
+        b->m0 = m0;
+        if (!(l0 = util_realloc(b->live0, cap, sizeof *l0)))
+            return DEM2D_ERUN;
+        b->live0 = l0;
+        b->cap = cap;
+    }
+    b->n = p->n;
+    memcpy(b->r0, p->radius, p->n * sizeof *b->r0);
+    memcpy(b->m0, p->mass, p->n * sizeof *b->m0);
+    for (i = 0; i < p->n; i++)
+        b->live0[i] = p->motion[i] != MOTION_DEAD;
+    return DEM2D_OK;
+}
+
+static int alive(const struct particles *p, size_t j)
+{
+    return p->motion[j] != MOTION_DEAD;
+}
+
+static int was_alive(const struct growth_book *b, size_t j)
+{
+    return j < b->n && b->live0[j];
+}
+
+/* The Mie law's energy with its overlap spring at distance r (1 / r:
+ * rinv) within the cutoff for contact distance sigma, as pair_mie_spring
+ * (pair.h) gives it. */
+static double mie_energy(const struct pair_law *law, double sigma, double r, double rinv)
+{
+    double g = law->g;
+    if (r < sigma)
+        return MIE_LAW_W_CORE(g * sigma, law->shift) + MIE_LAW_W_SPRING(law->k_factor * g / sigma, sigma - r);
+    {
+        double s = sigma * rinv, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s;
+        return MIE_LAW_W_MIE(g * sigma, s6, s7, law->shift);
+    }
+}
+
+/* The energy of disks i and j under their pair law at distance r: Mie
+ * with its overlap spring, or a contact law's normal spring (its shear
+ * spring is history that a radius does not change), after (radii now,
+ * when both live now) minus before (radii r0, when both lived before). */
+static double pair_change(const struct growth_book *b, const struct materials *mt, const struct particles *p,
+                          size_t i, size_t j, double r2)
+{
+    const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
+    int now = alive(p, i) && alive(p, j), before = was_alive(b, i) && was_alive(b, j);
+    double r, rinv, w = 0;
+    if (law->kind == PAIR_MIE) {
+        /* the cutoff in r^2, as pair_mie_spring tests it */
+        double s1 = p->radius[i] + p->radius[j], s0 = before ? b->r0[i] + b->r0[j] : 0;
+        now = now && r2 < law->cutoff2 * s1 * s1;
+        before = before && r2 < law->cutoff2 * s0 * s0;
+        if (!now && !before)
+            return 0.0;
+        r = sqrt(r2);
+        rinv = 1.0 / r;
+        if (now)
+            w += mie_energy(law, s1, r, rinv);
+        if (before)
+            w -= mie_energy(law, s0, r, rinv);
+        return w;
+    }
+    if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE) {
+        const struct material *mi = &mt->m[p->material[i]], *mj = &mt->m[p->material[j]];
+        double s1 = p->radius[i] + p->radius[j], s0 = before ? b->r0[i] + b->r0[j] : 0;
+        now = now && r2 < s1 * s1;
+        before = before && r2 < s0 * s0;
+        if (!now && !before)
+            return 0.0;
+        r = sqrt(r2);
+        if (now)
+            w += 0.5 * materials_contact_kn(law, mi, p->radius[i], mj, p->radius[j]) * (s1 - r) * (s1 - r);
+        if (before)
+            w -= 0.5 * materials_contact_kn(law, mi, b->r0[i], mj, b->r0[j]) * (s0 - r) * (s0 - r);
+    }
+    return w;
+}
+
+/* Disk i's energy with the walls and the domain's edges at radius r, as
+ * walls_forces and the force loop's edges count it (normal springs; a
+ * wall's shear spring is history). */
+static double wall_energy(const struct walls *ws, const struct materials *mt, const struct domain_params *d,
+                          const struct particles *p, size_t i, double r)
+{
+    const struct material *m = &mt->m[p->material[i]];
+    double e = 0, o[4] = {0, 0, 0, 0};
+    size_t k;
+    int a;
+    for (k = 0; k < ws->n; k++) {
+        const struct wall *w = &ws->w[k];
+        double qx, qy, dist2 = walls_gap(w, p->x[i], p->y[i], &qx, &qy), dist, kn;
+        if (dist2 >= r * r || dist2 == 0)
+            continue;
+        dist = sqrt(dist2);
+        kn = materials_series(w->kn, materials_disk_kn(m, r));
+        e += 0.5 * kn * (r - dist) * (r - dist);
+    }
+    if (!d->periodic_x) {
+        o[0] = d->xmin - (p->x[i] - r);
+        o[1] = p->x[i] + r - d->xmax;
+    }
+    if (!d->periodic_y) {
+        o[2] = d->ymin - (p->y[i] - r);
+        o[3] = p->y[i] + r - d->ymax;
+    }
+    for (a = 0; a < 4; a++)
+        if (o[a] > 0)
+            e += 0.5 * d->wall_stiffness * o[a] * o[a];
+    return e;
+}
+
+/* Did the step change disk i (index after the step)? New (a split's
+ * child), killed, or of another radius or mass. */
+static int changed(const struct growth_book *b, const struct particles *p, size_t i)
+{
+    if (i >= b->n)
+        return 1;
+    if (!b->live0[i])
+        return 0;
+    return p->motion[i] == MOTION_DEAD || p->radius[i] != b->r0[i] || p->mass[i] != b->m0[i];
+}
+
+struct book_visit {
+    const struct growth_book *b;
+    const struct materials *mt;
+    const struct domain_params *d;
+    size_t i;
+    long kx, ky;      /* images to take beyond the nearest along x, y (a small periodic box), else 0 */
+    double sum;       /* energy after - before of the pairs of i */
+};
+
+/* Pair (i, j) at separation (dx, dy): after - before, half for an image
+ * of i itself; each pair once, from the smaller index when both changed. */
+static void visit_pair(struct book_visit *v, const struct particles *p, size_t j, double dx0, double dy0,
+                       double reach2)
+{
+    const struct growth_book *b = v->b;
+    size_t i = v->i;
+    double lx = v->d->xmax - v->d->xmin, ly = v->d->ymax - v->d->ymin;
+    long a, c;
+    if (j < i && changed(b, p, j))
+        return;
+    for (a = -v->kx; a <= v->kx; a++)
+        for (c = -v->ky; c <= v->ky; c++) {
+            double dx = dx0 + (double)a * lx, dy = dy0 + (double)c * ly, r2 = dx * dx + dy * dy, w;
+            if ((j == i && a == 0 && c == 0) || r2 >= reach2)
+                continue;
+            w = pair_change(b, v->mt, p, i, j, r2);
+            v->sum += j == i ? 0.5 * w : w;
+        }
+}
+
+/* Every disk of grid G within `reach` of disk i (the grid's cells within
+ * reach, then the distance), at its minimum image. */
+static void visit_near(struct book_visit *v, const struct disk_grid *G, const struct particles *p, double reach)
+{
+    const struct domain_params *d = v->d;
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, x = p->x[v->i], y = p->y[v->i];
+    double reach2 = v->kx || v->ky ? INFINITY : reach * reach;
+    long cx, cy, sx, sy, a, b, x0, x1, y0, y1;
+    double u = x - d->xmin, w = y - d->ymin;
+    if (d->periodic_x)
+        u -= lx * floor(u / lx);
+    if (d->periodic_y)
+        w -= ly * floor(w / ly);
+    cx = (long)floor(u / G->hx);
+    cy = (long)floor(w / G->hy);
+    cx = cx < 0 ? 0 : cx >= G->nx ? G->nx - 1 : cx;
+    cy = cy < 0 ? 0 : cy >= G->ny ? G->ny - 1 : cy;
+    sx = (long)ceil(reach / G->hx);
+    sy = (long)ceil(reach / G->hy);
+    x0 = cx - sx;
+    x1 = cx + sx;
+    y0 = cy - sy;
+    y1 = cy + sy;
+    /* along a periodic axis every cell at most once; along walls the cells there are */
+    if (d->periodic_x && x1 - x0 + 1 >= G->nx) {
+        x0 = 0;
+        x1 = G->nx - 1;
+    } else if (!d->periodic_x) {
+        x0 = x0 < 0 ? 0 : x0;
+        x1 = x1 >= G->nx ? G->nx - 1 : x1;
+    }
+    if (d->periodic_y && y1 - y0 + 1 >= G->ny) {
+        y0 = 0;
+        y1 = G->ny - 1;
+    } else if (!d->periodic_y) {
+        y0 = y0 < 0 ? 0 : y0;
+        y1 = y1 >= G->ny ? G->ny - 1 : y1;
+    }
+    for (b = y0; b <= y1; b++) {
+        size_t row = (size_t)((b % G->ny + G->ny) % G->ny) * (size_t)G->nx;
+        for (a = x0; a <= x1; a++) {
+            size_t c = row + (size_t)((a % G->nx + G->nx) % G->nx), k;
+            for (k = G->start[c]; k < G->start[c + 1]; k++) {
+                size_t j = G->list[k];
+                double dx = p->x[j] - x, dy = p->y[j] - y;
+                if (d->periodic_x && fabs(dx) > 0.5 * lx)
+                    dx -= lx * nearbyint(dx / lx);
+                if (d->periodic_y && fabs(dy) > 0.5 * ly)
+                    dy -= ly * nearbyint(dy / ly);
+                if (dx * dx + dy * dy < reach2 || reach2 == INFINITY)
+                    visit_pair(v, p, j, dx, dy, reach2 == INFINITY ? INFINITY : reach2);
+            }
+        }
+    }
+}
+
+/* The disks of one size class, the killed ones at their place. */
+struct class_keep { const struct growth_book *b; int k; };
+
+static int keep_class(const void *ctx, const struct particles *p, size_t i)
+{
+    const struct class_keep *c = ctx;
+    (void)p;
+    return c->b->class_of[i] == c->k;
+}
+
+/* How far the law between material a and a disk of class k reaches, in
+ * units of the sum of the radii: the Mie cutoff factor, 1 for a contact
+ * law, 0 when no law acts. */
+static double reach_factor(const struct growth_book *b, const struct materials *mt, int a, int k)
+{
+    size_t m;
+    double f = 0;
+    for (m = 0; m < mt->n; m++) {
+        const struct pair_law *law = materials_law(mt, a, (int)m);
+        double fm;
+        if (!(b->materials[k] & (UINT64_C(1) << (m < 63 ? m : 63))))
+            continue;
+        fm = law->kind == PAIR_MIE ? law->cutoff_factor
+             : law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE ? 1.0 : 0.0;
+        f = fm > f ? fm : f;
+    }
+    return f;
+}
+
+/* Sort every disk into a size class (radii within a factor of 4, the
+ * larger of its radii before and after), each with a grid of its own
+ * sized by its own reach: small disks are not searched for in cells made
+ * for large grains. */
+static int classes_build(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                         const struct domain_params *d)
+{
+    size_t i;
+    double rmin = INFINITY;
+    int k;
+    if (p->n > b->cap_class) {
+        unsigned char *c = util_realloc(b->class_of, p->n + p->n / 2 + 16, sizeof *c);
+        if (!c)
+            return DEM2D_ERUN;
+        b->class_of = c;
+        b->cap_class = p->n + p->n / 2 + 16;
+    }
+    for (i = 0; i < p->n; i++) {
+        double r = i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i];
+        rmin = r > 0 && r < rmin ? r : rmin;
+    }
+    memset(b->rmax, 0, sizeof b->rmax);
+    memset(b->materials, 0, sizeof b->materials);
+    b->n_classes = 1;
+    for (i = 0; i < p->n; i++) {
+        double r = i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i], q = r > rmin ? log(r / rmin) / log(4.0) : 0;
+        int m = p->material[i];
+        k = q < GROWTH_BOOK_CLASSES - 1 ? (int)q : GROWTH_BOOK_CLASSES - 1;
+        b->class_of[i] = (unsigned char)k;
+        b->rmax[k] = r > b->rmax[k] ? r : b->rmax[k];
+        b->materials[k] |= UINT64_C(1) << (m < 63 ? m : 63);
+        b->n_classes = k + 1 > b->n_classes ? k + 1 : b->n_classes;
+    }
+    for (k = 0; k < b->n_classes; k++) {
+        struct class_keep c;
+        double f = 0;
+        size_t m;
+        c.b = b;
+        c.k = k;
+        for (m = 0; m < mt->n; m++) {
+            double fm = reach_factor(b, mt, (int)m, k);
+            f = fm > f ? fm : f;
+        }
+        /* cells of half the class's own reach with itself, at least its radius: a visit
+         * takes the 5 x 5 cells around a disk, 6.25 reach^2 for the circle's 3.14 */
+        if (disk_grid_build(&b->grid[k], p, d, fmax(f, 1.0) * b->rmax[k] - b->rmax[k], 0.0, 32, 4096, keep_class,
+                            &c) != DEM2D_OK)
+            return DEM2D_ERUN;
+    }
+    return DEM2D_OK;
+}
+
+int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                    const struct domain_params *d, const struct walls *ws, double *pairs, double *gravity)
+{
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
+    size_t i, n_changed = 0;
+    struct book_visit v;
+    int k;
+    *pairs = *gravity = 0;
+    for (i = 0; i < p->n; i++)
+        n_changed += changed(b, p, i) != 0;
+    if (n_changed == 0)
+        return DEM2D_OK;
+    if (classes_build(b, p, mt, d) != DEM2D_OK)
+        return DEM2D_ERUN;
+    memset(&v, 0, sizeof v);
+    v.b = b;
+    v.mt = mt;
+    v.d = d;
+    for (i = 0; i < p->n; i++) {
+        double ri;
+        if (!changed(b, p, i))
+            continue;
+        v.i = i;
+        ri = i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i];
+        for (k = 0; k < b->n_classes; k++) {
+            double reach = reach_factor(b, mt, p->material[i], k) * (ri + b->rmax[k]);
+            if (!(reach > 0) || b->grid[k].n == 0)
+                continue;
+            /* a periodic side shorter than twice the reach: a pair meets several images */
+            v.kx = d->periodic_x && 2 * reach > lx ? (long)ceil(reach / lx) + 1 : 0;
+            v.ky = d->periodic_y && 2 * reach > ly ? (long)ceil(reach / ly) + 1 : 0;
+            visit_near(&v, &b->grid[k], p, reach);
+        }
+        if (alive(p, i)) {
+            v.sum += wall_energy(ws, mt, d, p, i, p->radius[i]);
+            *gravity -= p->mass[i] * (d->gravity_x * p->x[i] + d->gravity_y * p->y[i]);
+        }
+        if (was_alive(b, i)) {
+            v.sum -= wall_energy(ws, mt, d, p, i, b->r0[i]);
+            *gravity += b->m0[i] * (d->gravity_x * p->x[i] + d->gravity_y * p->y[i]);
+        }
+    }
+    *pairs = v.sum;
+    return DEM2D_OK;
+}

@@ -1,0 +1,227 @@
+"""The energy growth puts in (docs/model.md, "Growth's energy"): the
+`work_growth` column books U(new radii) - U(old radii) at the step's
+positions for every pair, wall and edge of the disks growth changed, and
+gravity's -dm g.x, so that `balance` holds while disks grow, split and
+decay.
+
+Each case grows for one step only (stop_step = 1) and compares the column
+with the energies recomputed here, independently of dem2d, from the
+snapshots before and after: the Mie law with its overlap spring, the
+hydrate-quartz contact spring, a wall's and the domain's edge springs and
+gravity, to 1e-12 of the energy changed.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from dem2d_analysis import io
+
+GAMMA, RHO_H, KN_Q, K_WALL, K_EDGE, G = 0.078, 1000.0, 1000.0, 2000.0, 3000.0, -9.81
+CUTOFF = 2.5
+
+CONFIG = """[run]
+steps = 3
+dt = 0.01
+seed = 7
+[domain]
+xmin = 0
+xmax = 1
+ymin = 0
+ymax = 1
+wall_stiffness = {K_EDGE}
+gravity_y = {G}
+[material.hydrate]
+density = {RHO_H}
+gamma = {GAMMA}
+cutoff_factor = {CUTOFF}
+[material.quartz]
+density = 2650
+attraction = false
+kn = {KN_Q}
+[wall.side]
+x1 = 0.553
+y1 = 1
+x2 = 0.553
+y2 = 0
+kn = {K_WALL}
+[growth]
+material = hydrate
+stop_step = 1
+max_radius_fraction = 1
+{extra}
+[particles]
+file = p.csv
+[output]
+log_every = 1
+snapshot_every = 1
+checkpoint_every = 0
+"""
+
+# hydrate A near hydrate B (Mie, 5 mm apart), on quartz Q (fixed, 2 mm overlap);
+# B against the wall at x = 0.553 (2 mm); hydrate C on the floor edge (1 mm overlap)
+DISKS = """x,y,radius,material,motion
+0.5,0.5,0.02,hydrate,free
+0.54,0.5,0.015,hydrate,free
+0.5,0.432,0.05,quartz,fixed
+0.3,0.019,0.015,hydrate,free
+"""
+
+
+def mie(sigma, r):
+    g = GAMMA
+    if r >= CUTOFF * sigma:
+        return 0.0
+    if r < sigma:
+        return -g * sigma + 0.5 * 4 * 42 * g / sigma * (sigma - r) ** 2
+    s = sigma / r
+    return g * sigma * (-7 * s ** 6 + 6 * s ** 7)
+
+
+def disk_kn(material, r):
+    return KN_Q if material == "quartz" else 4 * 42 * GAMMA / (2 * r)
+
+
+def series(a, b):
+    return a * b / (a + b)
+
+
+def energy(x, y, r, mat, free):
+    """Pairs, the wall, the edges and gravity of disks at x, y with radii r."""
+    u = 0.0
+    n = len(x)
+    for i in range(n):
+        for j in range(i):
+            if not (free[i] or free[j]):
+                continue
+            d = math.hypot(x[i] - x[j], y[i] - y[j])
+            if mat[i] == "hydrate" and mat[j] == "hydrate":
+                u += mie(r[i] + r[j], d)
+            elif d < r[i] + r[j]:
+                u += 0.5 * series(disk_kn(mat[i], r[i]), disk_kn(mat[j], r[j])) * (r[i] + r[j] - d) ** 2
+        if not free[i]:
+            continue
+        if abs(x[i] - 0.553) < r[i]:
+            u += 0.5 * series(K_WALL, disk_kn(mat[i], r[i])) * (r[i] - abs(x[i] - 0.553)) ** 2
+        for o in (r[i] - x[i], x[i] + r[i] - 1, r[i] - y[i], y[i] + r[i] - 1):
+            if o > 0:
+                u += 0.5 * K_EDGE * o * o
+        rho = RHO_H if mat[i] == "hydrate" else 2650.0
+        u -= rho * math.pi * r[i] ** 2 * G * y[i]
+    return u
+
+
+def run_case(run_dem2d, tmp_path, extra=""):
+    (tmp_path / "p.csv").write_text(DISKS)
+    (tmp_path / "c.ini").write_text(CONFIG.format(K_EDGE=K_EDGE, G=G, RHO_H=RHO_H, GAMMA=GAMMA, CUTOFF=CUTOFF,
+                                                  KN_Q=KN_Q, K_WALL=K_WALL, extra=extra))
+    res = run_dem2d(["c.ini", "-o", "out", "--quiet"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    run = tmp_path / "out"
+    snaps = {s.step: s for s in (io.read_snapshot(f) for f in io.list_snapshots(run))}
+    return snaps, io.read_energy(run)
+
+
+def columns(s):
+    p = s.particles
+    mats = [s.materials["name"][m] for m in p["material"]]
+    return p, mats
+
+
+def test_one_expansion_is_booked_to_1e12(run_dem2d, tmp_path):
+    snaps, e = run_case(run_dem2d, tmp_path)
+    before, after = columns(snaps[0]), columns(snaps[1])
+    p0, mats = before
+    p1, _ = after
+    np.testing.assert_array_equal(p0["id"], p1["id"])
+    assert np.all(p1["radius"][np.array(mats) == "hydrate"] > p0["radius"][np.array(mats) == "hydrate"])
+    free = [m == "hydrate" for m in mats]
+    # the growth of step 0 -> 1 at the positions of step 1
+    want = (energy(p1["x"], p1["y"], p1["radius"], mats, free)
+            - energy(p1["x"], p1["y"], p0["radius"], mats, free))
+    assert abs(want) > 1e-6  # something to book: the pairs' and gravity's energy changed
+    got = e["work_growth"][e["step"] == 2][0]
+    assert abs(got - want) <= 1e-12 * abs(want), (got, want)
+    # no growth after stop_step: nothing more is booked
+    assert e["work_growth"][e["step"] == 3][0] == got
+
+
+def test_one_split_is_booked_to_1e12(run_dem2d, tmp_path):
+    # A passes max_radius in its first expansion and splits; B and C grow
+    snaps, e = run_case(run_dem2d, tmp_path, "max_radius = 0.020005")
+    p0, m0 = columns(snaps[0])
+    p1, m1 = columns(snaps[1])
+    assert snaps[0].n == 4 and snaps[1].n == 6
+    assert e["n_splits"][e["step"] == 1][0] == 1
+    kids = np.isin(p1["id"], [4, 5, 6])
+    # the parent's centre after the drift: the children's centroid (they sit at 120 degrees)
+    cx, cy = p1["x"][kids].mean(), p1["y"][kids].mean()
+    rest = [k for k, i in enumerate(p1["id"]) if i in (1, 2, 3)]
+    ids0 = list(p0["id"])
+    x_b = [cx] + [p1["x"][k] for k in rest]
+    y_b = [cy] + [p1["y"][k] for k in rest]
+    r_b = [p0["radius"][ids0.index(0)]] + [p0["radius"][ids0.index(p1["id"][k])] for k in rest]
+    m_b = ["hydrate"] + [m1[k] for k in rest]
+    x_a = list(p1["x"][kids]) + [p1["x"][k] for k in rest]
+    y_a = list(p1["y"][kids]) + [p1["y"][k] for k in rest]
+    r_a = list(p1["radius"][kids]) + [p1["radius"][k] for k in rest]
+    m_a = ["hydrate"] * 3 + [m1[k] for k in rest]
+    want = (energy(x_a, y_a, r_a, m_a, [m == "hydrate" for m in m_a])
+            - energy(x_b, y_b, r_b, m_b, [m == "hydrate" for m in m_b]))
+    # three children, tangent (-g sigma each), replace one parent on a grain: a large change
+    assert abs(want) > 1e-3
+    got = e["work_growth"][e["step"] == 2][0]
+    assert abs(got - want) <= 1e-12 * abs(want), (got, want)
+
+
+DECAY = """[run]
+steps = {steps}
+dt = {dt}
+seed = 3
+[domain]
+xmin = 0
+xmax = 1
+ymin = 0
+ymax = 1
+periodic_x = true
+periodic_y = true
+[material.hydrate]
+density = 1000
+gamma = 0.078
+cutoff_factor = 2.5
+[decay]
+material = hydrate
+rate = 0.002
+min_radius = 0.005
+start_step = {start}
+[particles]
+file = p.csv
+[output]
+log_every = 10
+snapshot_every = 0
+checkpoint_every = 0
+"""
+
+
+def test_balance_holds_while_a_cluster_shrinks_and_its_drift_is_the_integrators(run_dem2d, tmp_path):
+    """A hexagonal cluster of 49 disks shrinks by decay at a rate per second
+    (the same physics at any dt) for 3 s: without work_growth the balance
+    would move by all of the 0.14 J the shrinking takes out of the pairs.
+    What is left is the integrator's error, which the first half-kick after
+    a change of radius makes with the forces of the old radii: first order,
+    it halves with dt."""
+    rows = "x,y,radius,material\n" + "".join(
+        f"{0.5 + 0.03 * i + 0.015 * (j % 2)},{0.5 + 0.026 * j},0.015,hydrate\n"
+        for i in range(-3, 4) for j in range(-3, 4))
+    (tmp_path / "p.csv").write_text(rows)
+    drift = {}
+    for dt in (0.01, 0.005):
+        (tmp_path / "c.ini").write_text(DECAY.format(steps=round(4 / dt), dt=dt, start=round(1 / dt)))
+        res = run_dem2d(["c.ini", "-o", f"out{dt}", "--quiet"], cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+        e = io.read_energy(tmp_path / f"out{dt}")
+        booked = e["work_growth"][-1]
+        assert abs(booked) > 0.1  # the pairs' energy the shrinking took out
+        drift[dt] = np.abs(e["balance"] - e["balance"][0]).max()
+        assert drift[dt] < 0.1 * abs(booked), (dt, drift[dt], booked)
+    assert drift[0.005] < 0.6 * drift[0.01], drift
