@@ -103,8 +103,9 @@ static double pair_change(const struct growth_book *b, const struct materials *m
     if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE) {
         const struct material *mi = &mt->m[p->material[i]], *mj = &mt->m[p->material[j]];
         double s1 = p->radius[i] + p->radius[j], s0 = before ? b->r0[i] + b->r0[j] : 0;
-        now = now && r2 < s1 * s1;
-        before = before && r2 < s0 * s0;
+        /* two disks on one centre have no normal: the contact loop skips them */
+        now = now && r2 < s1 * s1 && r2 > 0;
+        before = before && r2 < s0 * s0 && r2 > 0;
         if (!now && !before)
             return 0.0;
         r = sqrt(r2);
