@@ -13,6 +13,8 @@ its figure where it has one):
     surface-energy DIR [DIR ...] [--from-step S]       the Du Nouy probe's gamma = F/2 (paper 3.3), over seeds
     pore-sample PACKING -o CSV [--scale S]             a grain packing with a hydrate seed in a pore
     hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
+    pore-stress DIR [--from-step S]                    the hydrate's pressure on a rigid pore against gamma / r_c
+    laplace DIR [--from-step S]                        a free hydrate cluster's Laplace pressure and gamma_eff
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
     render DIR [--step N] [--color C] [-o FILE]        a snapshot drawn as disks to scale (PNG)
     movie DIR [-o FILE.gif|.mp4] [--every K]           the snapshots as an animation
@@ -31,7 +33,7 @@ import sys
 
 import numpy as np
 
-from . import campaign, distributions, extraction, figures, layout, mie_family, pore, render, report, shells, summary, \
+from . import campaign, capillary, distributions, extraction, figures, layout, mie_family, pore, render, report, shells, summary, \
     surface, tension
 from .run import Run
 
@@ -258,6 +260,32 @@ def cmd_hydrate_texture(args):
     return 0
 
 
+def cmd_pore_stress(args):
+    t = capillary.pore_stress(args.dir, args.hydrate, args.from_step)
+    if args.json:
+        _print_json(t)
+        return 0
+    print(f"{t['run']}: the hydrate presses its pore's grains with p_face = {t['p_face']:.5g} Pa "
+          f"(+- {t['p_face_se']:.2g}, {t['n_snapshots']} snapshots from step {t['from_step']}) at saturation "
+          f"{t['saturation']:.4f}, {t['n_hydrate']} disks")
+    print(f"the pore's capillary radius there r_c = {t['r_c']:.5g} m = {t['r_c_over_d']:.4f} d: a capillary "
+          f"hydrate of tension {t['gamma_input']:g} J/m^2 would press {t['gamma_input'] / t['r_c']:.5g} Pa; "
+          f"p_face r_c = {t['gamma_eff']:.4g} J/m^2")
+    return 0
+
+
+def cmd_laplace(args):
+    t = capillary.laplace(args.dir, args.hydrate, args.from_step)
+    if args.json:
+        _print_json(t)
+        return 0
+    print(f"{t['run']}: a cluster of {t['n_disks']} disks, R = {t['R']:.5g} m ({t['R_over_r']:.1f} mean radii): "
+          f"dp = {t['dp']:.5g} Pa (+- {t['dp_se']:.2g}, {t['n_snapshots']} snapshots from step {t['from_step']})")
+    print(f"gamma_eff = dp R = {t['gamma_eff']:.4g} J/m^2 against the input {t['gamma_input']:g} "
+          f"(ratio {t['gamma_eff'] / t['gamma_input']:.3f})")
+    return 0
+
+
 def cmd_texture_map(args):
     tm = pore.texture_map(args.dir)
     if args.png:
@@ -459,6 +487,21 @@ def parser():
     c.add_argument("--from-step", type=int, help="the snapshot the pore is found in (default: the "
                    "growth's start_step)")
     outputs(c)
+
+    c = command("pore-stress", cmd_pore_stress, "the hydrate's normal stress on the grains of a rigid pore "
+                "(configs/paper/pore_rigid.ini) over the arc it wets, p_face, beside the pore's capillary radius "
+                "r_c at the saturation reached")
+    c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/pore_rigid.ini)")
+    c.add_argument("--hydrate", default="hydrate", help="the growing material (default hydrate)")
+    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
+    outputs(c, png=False)
+
+    c = command("laplace", cmd_laplace, "a free hydrate cluster's pressure inside minus outside by the virial "
+                "(configs/paper/laplace.ini), its radius R and gamma_eff = dp R")
+    c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/laplace.ini)")
+    c.add_argument("--hydrate", default="hydrate", help="the cluster's material (default hydrate)")
+    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
+    outputs(c, png=False)
 
     c = command("texture-map", cmd_texture_map, "tabulate the texture campaign (configs/campaigns "
                 "texture): opening, texture and boundary per grain size and effective stress")

@@ -1,0 +1,347 @@
+"""The hydrate's pressure: against a rigid pore, and inside a free cluster
+(docs/model.md, "The hydrate's pressure on its pore").
+
+Two measurements that say whether the hydrate presses its pore with a
+capillary pressure (its surface tension over a curvature of the pore's
+size) or with something the disks' size sets:
+
+- :func:`pore_stress`, on a pore whose grains are fixed
+  (``configs/paper/pore_rigid.ini``): ``p_face``, the hydrate's normal
+  force on the pore's grains over the arc of their perimeters it wets, and
+  ``r_c``, the pore's capillary radius at the saturation reached: the
+  radius rho of the disks whose union, over every place in the pore such a
+  disk fits without entering a grain, covers that fraction of the pore's
+  void (a non-wetting phase of curvature 1/rho, computed on a grid from the
+  actual grains). A capillary hydrate presses with ``gamma_eff / r_c``.
+- :func:`laplace`, on a free cluster (``configs/paper/laplace.ini``): the
+  pressure inside minus outside by the virial (the disks within half the
+  cluster's radius; outside is empty) and ``gamma_eff = dp R``.
+
+Both average over the snapshots from ``from_step`` on (default: the last
+third of the run's snapshots) with the standard error of those values.
+"""
+import math
+
+import numpy as np
+
+from . import mie, pore
+from .run import Run
+
+
+def _run(run):
+    return run if isinstance(run, Run) else Run(run)
+
+
+def _material(config, name):
+    key = f"material.{name}"
+    if key not in config:
+        raise ValueError(f"the configuration has no [{key}]")
+    return config[key]
+
+
+def _disk_kn(mat, r):
+    """A disk's normal stiffness: its kn, or the Mie spring of a like pair of its size."""
+    kn = mat.get("kn")
+    if isinstance(kn, (int, float)) and kn > 0:
+        return float(kn)
+    return float(mat.get("stiffness_factor", 4.0)) * mie.K_MIE * float(mat["gamma"]) * \
+        float(mat.get("correction", 1.0)) / (2.0 * np.asarray(r, float))
+
+
+def contact_kn(config, a, b, ra, rb):
+    """Normal stiffness of a contact between materials a and b (the pair's kn,
+    or the disks' in series), as dem2d's materials_contact_kn."""
+    pair = config.get(f"pair.{a}.{b}") or config.get(f"pair.{b}.{a}") or {}
+    kn = pair.get("kn")
+    if isinstance(kn, (int, float)) and kn > 0:
+        return np.full(np.shape(ra), float(kn))
+    ka, kb = _disk_kn(_material(config, a), ra), _disk_kn(_material(config, b), rb)
+    return ka * kb / (ka + kb)
+
+
+def _window(run, from_step):
+    snaps = run.snapshots
+    if len(snaps) == 0:
+        raise ValueError(f"{run.path}: no snapshots")
+    steps = [s.step for s in snaps]
+    if from_step is None:
+        from_step = steps[len(steps) - max(1, len(steps) // 3)]
+    chosen = [s for s in snaps if s.step >= from_step]
+    if not chosen:
+        raise ValueError(f"{run.path}: no snapshot at or after step {from_step}")
+    return chosen
+
+
+def _mean_se(values):
+    v = np.asarray(values, float)
+    se = float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan")
+    return float(np.mean(v)), se
+
+
+def _union_length(intervals):
+    """Total length of a union of angular intervals (lo, hi) on a circle."""
+    if not intervals:
+        return 0.0
+    two_pi = 2 * math.pi
+    pieces = []
+    for lo, hi in intervals:
+        if hi - lo >= two_pi:
+            return two_pi
+        lo %= two_pi
+        hi = lo + (hi - lo) % two_pi if hi - lo < two_pi else lo + two_pi
+        if hi > two_pi:
+            pieces += [(lo, two_pi), (0.0, hi - two_pi)]
+        else:
+            pieces.append((lo, hi))
+    pieces.sort()
+    total, cur_lo, cur_hi = 0.0, pieces[0][0], pieces[0][1]
+    for lo, hi in pieces[1:]:
+        if lo > cur_hi:
+            total += cur_hi - cur_lo
+            cur_lo, cur_hi = lo, hi
+        else:
+            cur_hi = max(cur_hi, hi)
+    return total + cur_hi - cur_lo
+
+
+def face_stress(snap, config, grain_ids, hydrate="hydrate"):
+    """The hydrate's normal force on the grains ``grain_ids`` summed, the arc
+    of their perimeters its disks wet (the union over each grain of the
+    angles its touching hydrate disks subtend at its centre, times its
+    radius) and their ratio ``p_face`` [Pa], at one snapshot."""
+    p, box = snap.particles, snap.box
+    names = snap.materials["name"]
+    h = p["material"] == names.index(hydrate)
+    hx, hy, hr = p["x"][h], p["y"][h], p["radius"][h]
+    lx = box.xmax - box.xmin if box.periodic_x else None
+    ly = box.ymax - box.ymin if box.periodic_y else None
+    force = arc = 0.0
+    where = {int(i): k for k, i in enumerate(p["id"])}
+    for gid in grain_ids:
+        k = where[int(gid)]
+        dx, dy = hx - p["x"][k], hy - p["y"][k]
+        if lx:
+            dx -= lx * np.round(dx / lx)
+        if ly:
+            dy -= ly * np.round(dy / ly)
+        d = np.hypot(dx, dy)
+        rg = p["radius"][k]
+        touch = (d < rg + hr) & (d > 0)
+        if not np.any(touch):
+            continue
+        kn = contact_kn(config, names[p["material"][k]], hydrate, np.full(touch.sum(), rg), hr[touch])
+        force += float(np.sum(kn * (rg + hr[touch] - d[touch])))
+        ang = np.arctan2(dy[touch], dx[touch])
+        half = np.arcsin(np.clip(hr[touch] / d[touch], 0.0, 1.0))
+        arc += rg * _union_length(list(zip(ang - half, ang + half)))
+    return force, arc, (force / arc if arc > 0 else 0.0)
+
+
+def _pore_polygon(snap, triangles, centre):
+    """The pore's triangles as vertex arrays (grain centres at the images
+    nearest ``centre``) and its grains' ids."""
+    p, box = snap.particles, snap.box
+    where = {int(i): k for k, i in enumerate(p["id"])}
+    lx = box.xmax - box.xmin if box.periodic_x else None
+    ly = box.ymax - box.ymin if box.periodic_y else None
+    tri = []
+    for t in triangles:
+        ks = [where[i] for i in t]
+        tri.append(np.array([[centre[0] + pore._min_image(p["x"][k] - centre[0], lx),
+                              centre[1] + pore._min_image(p["y"][k] - centre[1], ly)] for k in ks]))
+    ids = sorted({i for t in triangles for i in t})
+    return tri, ids
+
+
+def _grain_images(snap, ids, centre):
+    p, box = snap.particles, snap.box
+    where = {int(i): k for k, i in enumerate(p["id"])}
+    lx = box.xmax - box.xmin if box.periodic_x else None
+    ly = box.ymax - box.ymin if box.periodic_y else None
+    ks = [where[i] for i in ids]
+    gx = np.array([centre[0] + pore._min_image(p["x"][k] - centre[0], lx) for k in ks])
+    gy = np.array([centre[1] + pore._min_image(p["y"][k] - centre[1], ly) for k in ks])
+    return gx, gy, p["radius"][ks]
+
+
+def capillary_curve(snap, triangles, centre, resolution=600):
+    """The saturation a non-wetting phase of curvature 1/rho reaches in the
+    pore, for rho on a grid: ``(rho, saturation)`` arrays, rho decreasing
+    from the pore's inscribed radius. The pore is the triangles' union less
+    the grains (all the snapshot's grains, at their images near centre); a
+    place is wet by a disk of radius rho when the disk fits there."""
+    from scipy import ndimage
+
+    tri, ids = _pore_polygon(snap, triangles, centre)
+    pts = np.vstack(tri)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    h = float(max(hi - lo)) / resolution
+    xs = np.arange(lo[0], hi[0] + h, h)
+    ys = np.arange(lo[1], hi[1] + h, h)
+    X, Y = np.meshgrid(xs, ys)
+    inside = np.zeros(X.shape, bool)
+    for t in tri:
+        a, b, c = t
+        # barycentric sign test
+        def side(p1, p2):
+            return (X - p2[0]) * (p1[1] - p2[1]) - (p1[0] - p2[0]) * (Y - p2[1])
+        d1, d2, d3 = side(a, b), side(b, c), side(c, a)
+        neg = (d1 < 0) | (d2 < 0) | (d3 < 0)
+        pos = (d1 > 0) | (d2 > 0) | (d3 > 0)
+        inside |= ~(neg & pos)
+    # the distance to the nearest grain surface, every grain near the pore
+    p = snap.particles
+    names = snap.materials["name"]
+    grains = [int(i) for i, m in zip(p["id"], p["material"]) if names[m] != "hydrate"]
+    gx, gy, gr = _grain_images(snap, grains, centre)
+    near = np.hypot(gx - centre[0], gy - centre[1]) - gr < 2 * float(max(hi - lo))
+    gap = np.full(X.shape, np.inf)
+    for x0, y0, r0 in zip(gx[near], gy[near], gr[near]):
+        gap = np.minimum(gap, np.hypot(X - x0, Y - y0) - r0)
+    void = inside & (gap > 0)
+    n_void = int(void.sum())
+    if n_void == 0:
+        raise ValueError("the pore has no void")
+    rho_max = float(gap[void].max())
+    rhos = np.linspace(rho_max, 2 * h, 80)
+    sat = []
+    for rho in rhos:
+        centres = void & (gap >= rho)
+        if not centres.any():
+            sat.append(0.0)
+            continue
+        reach = ndimage.distance_transform_edt(~centres) * h
+        sat.append(float((void & (reach <= rho)).sum()) / n_void)
+    # openings by disks are ordered (a smaller disk reaches wherever a larger one does): the grid's
+    # rounding must not say otherwise
+    return rhos, np.maximum.accumulate(np.array(sat))
+
+
+def capillary_radius(snap, triangles, centre, saturation, resolution=600):
+    """The pore's capillary radius r_c at ``saturation`` (interpolated on
+    :func:`capillary_curve`) [m]."""
+    rhos, sat = capillary_curve(snap, triangles, centre, resolution)
+    # sat rises as rho falls, along the arrays
+    return float(np.interp(saturation, sat, rhos))
+
+
+def gamma_input(config, hydrate="hydrate"):
+    """The hydrate's own g = gamma * correction [J/m^2]."""
+    m = _material(config, hydrate)
+    return float(m["gamma"]) * float(m.get("correction", 1.0))
+
+
+def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
+    """``p_face`` of a rigid pore over the snapshots from ``from_step`` on,
+    with its standard error, the saturation, the pore's capillary radius
+    there and ``gamma_eff = p_face r_c``, the tension a capillary hydrate
+    would need to press so."""
+    run = _run(run)
+    first = run.snapshots[0]
+    centre, triangles, area0 = pore.seed_pore(first, hydrate, throat_fraction)
+    _, ids = _pore_polygon(first, triangles, centre)
+    chosen = _window(run, from_step)
+    p_face, sats = [], []
+    for s in chosen:
+        p = s.particles
+        g = p["material"] != s.materials["name"].index(hydrate)
+        if np.any(p["motion"][g] != 1) if "motion" in p else False:
+            raise ValueError(f"{run.path}: the grains move: pore-stress needs a pore of fixed grains "
+                             f"(configs/paper/pore_rigid.ini)")
+        _, _, pf = face_stress(s, run.config, ids, hydrate)
+        p_face.append(pf)
+        h = ~g
+        sats.append(float(np.sum(math.pi * p["radius"][h] ** 2)) / area0)
+    mean, se = _mean_se(p_face)
+    sat = float(np.mean(sats))
+    r_c = capillary_radius(chosen[-1], triangles, centre, sat)
+    _, _, radii = _grain_images(first, ids, centre)
+    d = float(np.mean(2 * radii))
+    return {"run": str(run.path), "p_face": mean, "p_face_se": se, "r_c": r_c, "gamma_eff": mean * r_c,
+            "gamma_input": gamma_input(run.config, hydrate), "saturation": sat, "grain_diameter": d,
+            "r_c_over_d": r_c / d, "n_snapshots": len(chosen), "from_step": chosen[0].step,
+            "n_hydrate": int(np.sum(chosen[-1].particles["material"] == first.materials["name"].index(hydrate)))}
+
+
+def _pair_virial(snap, config, hydrate):
+    """Per disk, half the sum over its pairs of r_ij . F_ij (F repulsive
+    positive along r_ij) [J], and its kinetic m v^2 [J], for a system of
+    hydrate disks alone under their Mie law."""
+    from scipy.spatial import cKDTree
+
+    p, box = snap.particles, snap.box
+    m = _material(config, hydrate)
+    law = mie.pair_parameters(m, m, None)
+    x, y, r = p["x"], p["y"], p["radius"]
+    pts = np.column_stack([x, y])
+    boxsize = None
+    if box.periodic_x and box.periodic_y:
+        pts = np.column_stack([x - box.xmin, y - box.ymin])
+        pts[:, 0] %= box.xmax - box.xmin
+        pts[:, 1] %= box.ymax - box.ymin
+        boxsize = [box.xmax - box.xmin, box.ymax - box.ymin]
+    tree = cKDTree(pts, boxsize=boxsize)
+    pairs = tree.query_pairs(law["cutoff_factor"] * 2 * float(r.max()), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    dx, dy = pts[i, 0] - pts[j, 0], pts[i, 1] - pts[j, 1]
+    if boxsize:
+        dx -= boxsize[0] * np.round(dx / boxsize[0])
+        dy -= boxsize[1] * np.round(dy / boxsize[1])
+    d = np.hypot(dx, dy)
+    sigma = r[i] + r[j]
+    f = mie.force(d, sigma, law["g"], law["stiffness_factor"], law["cutoff_factor"])
+    w = 0.5 * d * f  # r . F with F repulsive positive along r, half to each disk
+    vir = np.zeros(len(x))
+    np.add.at(vir, i, w)
+    np.add.at(vir, j, w)
+    kin = p["radius"] ** 2 * math.pi * float(m["density"]) * (p["vx"] ** 2 + p["vy"] ** 2)
+    return vir, kin
+
+
+def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
+    """A free hydrate cluster's pressure inside (the disks within ``inner``
+    times its radius of its centre) minus outside (the disks beyond
+    ``outer`` times it, a vapour when the cluster is thermalised, over the
+    rest of the box) by the virial,
+    ``dp`` with its standard error over the snapshots, the cluster's radius
+    R (of a disk of its area) and ``gamma_eff = dp R``."""
+    run = _run(run)
+    chosen = _window(run, from_step)
+    dps, radii = [], []
+    for s in chosen:
+        p, box = s.particles, s.box
+        if np.any(p["material"] != s.materials["name"].index(hydrate)):
+            raise ValueError(f"{run.path}: laplace needs a cluster of {hydrate} disks alone")
+        x, y = p["x"], p["y"]
+        # the centre: the mean through the periodic images (the circular mean on each periodic axis)
+        cx, cy = _periodic_mean(x, box.xmin, box.xmax, box.periodic_x), _periodic_mean(y, box.ymin, box.ymax,
+                                                                                      box.periodic_y)
+        lx, ly = box.xmax - box.xmin, box.ymax - box.ymin
+        dx, dy = x - cx, y - cy
+        if box.periodic_x:
+            dx -= lx * np.round(dx / lx)
+        if box.periodic_y:
+            dy -= ly * np.round(dy / ly)
+        R = math.sqrt(float(np.sum(p["radius"] ** 2)))
+        vir, kin = _pair_virial(s, run.config, hydrate)
+        dist = np.hypot(dx, dy)
+        core, far = dist < inner * R, dist > outer * R
+        a_in, a_out = math.pi * (inner * R) ** 2, lx * ly - math.pi * (outer * R) ** 2
+        p_out = float(np.sum(kin[far] + vir[far])) / (2 * a_out) if a_out > 0 else 0.0
+        dps.append(float(np.sum(kin[core] + vir[core])) / (2 * a_in) - p_out)
+        radii.append(R)
+    dp, dp_se = _mean_se(dps)
+    R = float(np.mean(radii))
+    last = chosen[-1].particles
+    return {"run": str(run.path), "R": R, "R_over_r": R / float(np.mean(last["radius"])), "dp": dp,
+            "dp_se": dp_se, "gamma_input": gamma_input(run.config, hydrate), "gamma_eff": dp * R,
+            "gamma_eff_se": dp_se * R, "n_disks": int(len(last["radius"])), "n_snapshots": len(chosen),
+            "from_step": chosen[0].step}
+
+
+def _periodic_mean(v, lo, hi, periodic):
+    if not periodic:
+        return float(np.mean(v))
+    L = hi - lo
+    a = 2 * math.pi * (v - lo) / L
+    return lo + L * (math.atan2(float(np.mean(np.sin(a))), float(np.mean(np.cos(a)))) % (2 * math.pi)) / (2 * math.pi)
