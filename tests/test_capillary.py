@@ -89,6 +89,14 @@ def test_three_touching_grains_hold_their_inscribed_circle(run_dem2d, tmp_path):
     assert abs(np.interp(rho, rhos[::-1], sat[::-1]) - (1 - 3 * corner / void)) < 0.01
     assert np.all(np.diff(sat) >= 0)  # a smaller curvature radius wets more
     assert sat[-1] > 0.95
+    # a hydrate disk filling the inscribed circle: its envelope is itself (closing a disk adds nothing)
+    rows[-1] = (c, c, r_in * 0.999, "hydrate", "free", 0, 0)
+    sub = tmp_path / "filled"
+    sub.mkdir()
+    run = run0(run_dem2d, sub, rows)
+    filled = io.read_snapshot(io.list_snapshots(run)[0])
+    env = capillary.envelope_saturation(filled, tris, centre, resolution=800)
+    assert abs(env - math.pi * (0.999 * r_in) ** 2 / void) < 0.03
     # r_c inverts the curve
     assert abs(capillary.capillary_radius(snap, tris, centre, 0.6, resolution=800)
                - np.interp(0.6, sat, rhos)) < 2 * h

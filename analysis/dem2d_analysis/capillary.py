@@ -164,14 +164,10 @@ def _grain_images(snap, ids, centre):
     return gx, gy, p["radius"][ks]
 
 
-def capillary_curve(snap, triangles, centre, resolution=600):
-    """The saturation a non-wetting phase of curvature 1/rho reaches in the
-    pore, for rho on a grid: ``(rho, saturation)`` arrays, rho decreasing
-    from the pore's inscribed radius. The pore is the triangles' union less
-    the grains (all the snapshot's grains, at their images near centre); a
-    place is wet by a disk of radius rho when the disk fits there."""
-    from scipy import ndimage
-
+def _pore_grid(snap, triangles, centre, resolution):
+    """The pore on a square grid: ``(X, Y, h, void, gap)``, void the cells in
+    the triangles' union outside every grain, gap each cell's distance to
+    the nearest grain's surface."""
     tri, ids = _pore_polygon(snap, triangles, centre)
     pts = np.vstack(tri)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -182,7 +178,7 @@ def capillary_curve(snap, triangles, centre, resolution=600):
     inside = np.zeros(X.shape, bool)
     for t in tri:
         a, b, c = t
-        # barycentric sign test
+
         def side(p1, p2):
             return (X - p2[0]) * (p1[1] - p2[1]) - (p1[0] - p2[0]) * (Y - p2[1])
         d1, d2, d3 = side(a, b), side(b, c), side(c, a)
@@ -199,9 +195,21 @@ def capillary_curve(snap, triangles, centre, resolution=600):
     for x0, y0, r0 in zip(gx[near], gy[near], gr[near]):
         gap = np.minimum(gap, np.hypot(X - x0, Y - y0) - r0)
     void = inside & (gap > 0)
-    n_void = int(void.sum())
-    if n_void == 0:
+    if not void.any():
         raise ValueError("the pore has no void")
+    return X, Y, h, void, gap
+
+
+def capillary_curve(snap, triangles, centre, resolution=600):
+    """The saturation a non-wetting phase of curvature 1/rho reaches in the
+    pore, for rho on a grid: ``(rho, saturation)`` arrays, rho decreasing
+    from the pore's inscribed radius. The pore is the triangles' union less
+    the grains (all the snapshot's grains, at their images near centre); a
+    place is wet by a disk of radius rho when the disk fits there."""
+    from scipy import ndimage
+
+    X, Y, h, void, gap = _pore_grid(snap, triangles, centre, resolution)
+    n_void = int(void.sum())
     rho_max = float(gap[void].max())
     rhos = np.linspace(rho_max, 2 * h, 80)
     sat = []
@@ -215,6 +223,38 @@ def capillary_curve(snap, triangles, centre, resolution=600):
     # openings by disks are ordered (a smaller disk reaches wherever a larger one does): the grid's
     # rounding must not say otherwise
     return rhos, np.maximum.accumulate(np.array(sat))
+
+
+def envelope_saturation(snap, triangles, centre, hydrate="hydrate", resolution=600):
+    """The fraction of the pore's void the hydrate phase covers: its disks,
+    with the gaps between neighbours closed (a morphological closing by a
+    disk of their mean radius), on the grid of :func:`capillary_curve`. A
+    cluster of disks fills its outline at an area fraction below one, so
+    this is larger than the disks' area over the void."""
+    from scipy import ndimage
+
+    X, Y, h, void, gap = _pore_grid(snap, triangles, centre, resolution)
+    p, box = snap.particles, snap.box
+    hyd = p["material"] == snap.materials["name"].index(hydrate)
+    lx = box.xmax - box.xmin if box.periodic_x else None
+    ly = box.ymax - box.ymin if box.periodic_y else None
+    hx = np.array([centre[0] + pore._min_image(v - centre[0], lx) for v in p["x"][hyd]])
+    hy = np.array([centre[1] + pore._min_image(v - centre[1], ly) for v in p["y"][hyd]])
+    hr = p["radius"][hyd]
+    eps = float(np.mean(hr))
+    covered = np.zeros(X.shape, bool)
+    x0, y0 = X[0, 0], Y[0, 0]
+    for cx, cy, r in zip(hx, hy, hr):
+        reach = r + eps
+        i0, i1 = int(max(0, (cy - reach - y0) // h)), int(min(X.shape[0], (cy + reach - y0) // h + 2))
+        j0, j1 = int(max(0, (cx - reach - x0) // h)), int(min(X.shape[1], (cx + reach - x0) // h + 2))
+        if i0 >= i1 or j0 >= j1:
+            continue
+        sub = (X[i0:i1, j0:j1] - cx) ** 2 + (Y[i0:i1, j0:j1] - cy) ** 2 <= reach * reach
+        covered[i0:i1, j0:j1] |= sub
+    # dilated by eps above; erode by eps back (what lies more than eps from the uncovered)
+    closed = ndimage.distance_transform_edt(covered) * h > eps
+    return float((void & closed).sum()) / float(void.sum())
 
 
 def capillary_radius(snap, triangles, centre, saturation, resolution=600):
@@ -254,12 +294,15 @@ def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
         sats.append(float(np.sum(math.pi * p["radius"][h] ** 2)) / area0)
     mean, se = _mean_se(p_face)
     sat = float(np.mean(sats))
+    env = envelope_saturation(chosen[-1], triangles, centre, hydrate)
     r_c = capillary_radius(chosen[-1], triangles, centre, sat)
+    r_env = capillary_radius(chosen[-1], triangles, centre, env)
     _, _, radii = _grain_images(first, ids, centre)
     d = float(np.mean(2 * radii))
     return {"run": str(run.path), "p_face": mean, "p_face_se": se, "r_c": r_c, "gamma_eff": mean * r_c,
             "gamma_input": gamma_input(run.config, hydrate), "saturation": sat, "grain_diameter": d,
-            "r_c_over_d": r_c / d, "n_snapshots": len(chosen), "from_step": chosen[0].step,
+            "r_c_over_d": r_c / d, "saturation_envelope": env, "r_c_envelope": r_env,
+            "gamma_eff_envelope": mean * r_env, "n_snapshots": len(chosen), "from_step": chosen[0].step,
             "n_hydrate": int(np.sum(chosen[-1].particles["material"] == first.materials["name"].index(hydrate)))}
 
 
