@@ -1,5 +1,5 @@
 project('dem2d', 'c',
-  version : '0.4.0',
+  version : '0.5.0',
   license : 'MIT',
   meson_version : '>=1.0',
   default_options : ['c_std=c99', 'warning_level=3', 'buildtype=release', 'b_ndebug=if-release'])

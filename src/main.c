@@ -347,7 +347,12 @@ static int open_resumable(struct checkpoint *ck, const char *dir, long long *log
         int64_t v = -1;
         int rc = checkpoint_open_below(ck, dir, below);
         if (rc != DEM2D_OK) {
-            if (rc == DEM2D_EINPUT && below == LLONG_MAX)
+            if (rc == DEM2D_EINPUT && below == LLONG_MAX && ck->other_format > 0)
+                DEM2D_ERROR("%s: its checkpoints are \"%s\", which this dem2d (%s) does not read: it reads \"%s\". "
+                            "Finish the run with the dem2d that wrote them (its version is in %s/summary.json), or "
+                            "start a new run from its last snapshot with [particles] from = %s/snapshots/snap_<step>.h5",
+                            dir, ck->format_seen, DEM2D_VERSION, checkpoint_format(), dir, dir);
+            else if (rc == DEM2D_EINPUT && below == LLONG_MAX)
                 DEM2D_ERROR("%s/checkpoints: no complete checkpoint to resume from (the run writes them every "
                             "[output] checkpoint_every steps and at its end)",
                             dir);

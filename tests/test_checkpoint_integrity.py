@@ -492,3 +492,21 @@ def test_from_a_run_directory_passes_over_a_damaged_checkpoint(runs, dem2d, tmp_
     assert res.returncode == 0, res.stderr
     assert f"{ckpt(run).name} is damaged or incomplete" in res.stderr, res.stderr
     assert same_run(ref / "new", tmp_path / "new") == ""
+
+
+def test_checkpoints_of_an_older_format_are_named_as_such_with_what_to_do(runs, dem2d, tmp_path):
+    """Intact checkpoints of an earlier dem2d (their format attribute says
+    format 4, behind a matching sum): not called damaged; the resume is
+    refused with both formats named, the version in summary.json and the
+    way on (a new run from the last snapshot with [particles] from)."""
+    run = copy_part(runs, tmp_path)
+    for f in sorted((run / "checkpoints").glob("ckpt_*.h5")):
+        with sumblock.edit(f) as h:
+            h.attrs.modify("format", np.bytes_("dem2d checkpoint 4"))
+    res = resume(dem2d, tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert "damaged" not in res.stderr, res.stderr
+    assert "is a checkpoint of another dem2d" in res.stderr
+    last = res.stderr.strip().splitlines()[-1]
+    assert '"dem2d checkpoint 4"' in last and '"dem2d checkpoint 5"' in last, last
+    assert "summary.json" in last and "[particles] from" in last and "snapshots/snap_" in last, last

@@ -22,7 +22,7 @@ Modules:
 them from the shell; ``python -m dem2d_analysis.<layout|summary> DIR`` too.
 """
 
-__version__ = "0.4.0"
+__version__ = "0.5.0"
 
 __all__ = ["io", "run", "box", "mie", "mie_family", "shells", "extraction", "distributions",
            "splitting", "stats", "tension", "figures", "layout", "summary", "cli"]

@@ -37,7 +37,12 @@ struct checkpoint {
     long long h;    /**< the HDF5 file (hid_t) */
     int quiet;      /**< the state source does not print what is wrong, only keeps it in why */
     char why[512];  /**< what the state source found wrong last */
+    int other_format;      /**< checkpoint_open_below: how many it passed over were of another format */
+    char format_seen[64];  /**< the last such format */
 };
+
+/** The format this dem2d writes and reads ("dem2d checkpoint N"). */
+const char *checkpoint_format(void);
 
 /** Write the arrays of st as DIR/checkpoints/ckpt_<step>.h5 and remove all
  * but the two newest checkpoints. DEM2D_ERUN on a write error (the earlier

@@ -206,9 +206,15 @@ done:
 
 /* ------------------------------------------------------------ reading */
 
+const char *checkpoint_format(void)
+{
+    return FORMAT;
+}
+
 /* A verified file (h5util_open_verified) as a checkpoint of this format:
- * 0, or 1 with what is wrong in why. */
-static int verify(hid_t f, char *why, size_t size)
+ * 0, or 1 with what is wrong in why; 2 when it is a dem2d checkpoint of
+ * another format (its format into other, of size other_size). */
+static int verify(hid_t f, char *why, size_t size, char *other, size_t other_size)
 {
     long long complete = 0;
     int bad = 1;
@@ -216,8 +222,13 @@ static int verify(hid_t f, char *why, size_t size)
     if (!format)
         snprintf(why, size, "it has no format attribute of a fixed-length string: not a dem2d checkpoint of %s",
                  FORMAT);
-    else if (strcmp(format, FORMAT) != 0)
+    else if (strcmp(format, FORMAT) != 0) {
         snprintf(why, size, "it is a \"%.64s\", this dem2d reads \"%s\"", format, FORMAT);
+        if (strncmp(format, "dem2d checkpoint ", 17) == 0) {
+            snprintf(other, other_size, "%.48s", format);
+            bad = 2;
+        }
+    }
     else if (h5util_read_attr_ll(f, "complete", &complete) != 0 || complete != 1)
         snprintf(why, size, "it is incomplete (no attribute complete = 1)");
     else if (h5util_check_sizes(f, 1, why, size) == 0) /* every dataset sized, then read back */
@@ -247,11 +258,12 @@ static int open_one(struct checkpoint *ck, const char *path, long long named_ste
 {
     char why[sizeof ck->why] = "";
     hid_t f = h5util_open_verified(path, why, sizeof why);
-    if (f < 0 || verify(f, why, sizeof why)) {
+    int bad = f < 0 ? 1 : verify(f, why, sizeof why, ck->format_seen, sizeof ck->format_seen);
+    if (bad) {
         if (f >= 0)
             H5Fclose(f);
         memcpy(ck->why, why, sizeof why);
-        return 1;
+        return bad;
     }
     ck->h = f;
     ck->path = util_strdup(path);
@@ -287,7 +299,7 @@ int checkpoint_open_below(struct checkpoint *ck, const char *dir, long long belo
     struct textbuf cdir = {0};
     struct ckpt_file *l = NULL;
     size_t n = 0, i;
-    int rc = DEM2D_EINPUT;
+    int rc = DEM2D_EINPUT, other = 0;
     memset(ck, 0, sizeof *ck);
     ck->h = -1;
     textbuf_printf(&cdir, "%s/checkpoints", dir);
@@ -303,15 +315,24 @@ int checkpoint_open_below(struct checkpoint *ck, const char *dir, long long belo
         textbuf_printf(&path, "%s/%s", cdir.s, l[i].name);
         if (!path.s)
             break;
-        if (open_one(ck, path.s, l[i].step))
+        switch (open_one(ck, path.s, l[i].step)) {
+        case 0:
+            rc = DEM2D_OK;
+            break;
+        case 2: /* intact, of another dem2d: not damage */
+            other++;
+            DEM2D_WARN("%s is a checkpoint of another dem2d: %s; %s", path.s, ck->why,
+                       i + 1 < n ? "trying the checkpoint before it" : "there is none before it");
+            break;
+        default:
             DEM2D_WARN("%s is damaged or incomplete: %s; %s", path.s, ck->why,
                        i + 1 < n ? "trying the checkpoint before it" : "there is none before it");
-        else
-            rc = DEM2D_OK;
+        }
         textbuf_free(&path);
     }
     free_list(l, n);
     textbuf_free(&cdir);
+    ck->other_format = other;
     return rc;
 }
 

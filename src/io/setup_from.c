@@ -438,6 +438,11 @@ int setup_from(struct setup *su, const char *path)
         if (checkpoint_open(&ck, path) == DEM2D_OK) {
             e.path = ck.path;
             rc = read_checkpoint(su, &ck, &e);
+        } else if (ck.other_format > 0) {
+            from_error(su, "%s: its checkpoints are \"%s\", this dem2d reads \"%s\" (name one of its snapshots, "
+                           "snapshots/snap_<step>.h5, to start from that, without contact histories)",
+                       path, ck.format_seen, checkpoint_format());
+            rc = DEM2D_EINPUT;
         } else {
             from_error(su, "%s: no complete checkpoint in its checkpoints/ folder (name one of its snapshots to start "
                            "from that, without contact histories)",
