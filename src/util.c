@@ -12,6 +12,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <string.h>
 
@@ -210,4 +211,31 @@ void util_roff(FILE *f, const char *s)
         else
             fputc(*s, f);
     }
+}
+
+FILE *util_fopen_regular(const char *path, const char *mode)
+{
+    struct stat st;
+    int fd = open(path, O_RDONLY | O_NONBLOCK), flags;
+    FILE *f;
+    if (fd < 0)
+        return NULL;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        int e = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
+        close(fd);
+        errno = e;
+        return NULL;
+    }
+    /* a regular file's reads never block: the flag only kept a FIFO's open from waiting */
+    if ((flags = fcntl(fd, F_GETFL)) >= 0)
+        (void)fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+    if (!(f = fdopen(fd, mode)))
+        close(fd);
+    return f;
+}
+
+const char *util_open_error(int err)
+{
+    return err == EINVAL ? "not a regular file (a FIFO, socket or device is never read: it could wait forever)"
+                         : strerror(err);
 }

@@ -69,4 +69,11 @@ void util_roff(FILE *f, const char *s);
 /** Levenshtein distance, for did-you-mean suggestions. */
 size_t util_edit_distance(const char *a, const char *b);
 
+/** fopen(path, mode) for reading a regular file only: NULL with errno
+ * EINVAL for a FIFO, socket or device (whose open or read could wait
+ * forever), EISDIR for a folder, or open's errno. */
+FILE *util_fopen_regular(const char *path, const char *mode);
+/** The reason to print for util_fopen_regular's errno. */
+const char *util_open_error(int err);
+
 #endif

@@ -328,13 +328,16 @@ int h5util_verify(const char *path, char *why, size_t size)
     struct stat st;
     long long length = 0;
     uint32_t stored = 0, crc = 0;
-    int fd = open(path, O_RDONLY), rc = -1;
+    /* O_NONBLOCK: a FIFO's open would wait for a writer */
+    int fd = open(path, O_RDONLY | O_NONBLOCK), rc = -1;
     if (fd < 0) {
         snprintf(why, size, "cannot open: %s", strerror(errno));
         return -1;
     }
     if (fstat(fd, &st) != 0)
         snprintf(why, size, "cannot read: %s", strerror(errno));
+    else if (!S_ISREG(st.st_mode))
+        snprintf(why, size, "it is not a regular file (a FIFO, socket or device is never read)");
     else if (st.st_size < H5UTIL_SUM_BYTES || read_at(fd, block, sizeof block, 0) != (ssize_t)sizeof block ||
              strncmp(block, H5UTIL_SUM_MAGIC "\n", strlen(H5UTIL_SUM_MAGIC) + 1) != 0)
         snprintf(why, size, "no dem2d sum block (damaged, or written by a dem2d older than the sum blocks of "

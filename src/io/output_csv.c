@@ -100,8 +100,8 @@ int output_log_scan(const char *dir, const char *want_header, long long upto, st
     textbuf_printf(&path, "%s/energy.csv", dir);
     if (!path.s)
         return DEM2D_ERUN;
-    if (!(f = fopen(path.s, "r"))) {
-        DEM2D_ERROR("%s: cannot open the energy log of the run to resume: %s", path.s, strerror(errno));
+    if (!(f = util_fopen_regular(path.s, "r"))) {
+        DEM2D_ERROR("%s: cannot open the energy log of the run to resume: %s", path.s, util_open_error(errno));
         textbuf_free(&path);
         return DEM2D_EINPUT;
     }

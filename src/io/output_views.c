@@ -104,7 +104,7 @@ static int vtp_time(const char *path, double *time)
 {
     char head[4096], *at;
     size_t n;
-    FILE *f = fopen(path, "rb");
+    FILE *f = util_fopen_regular(path, "rb");
     if (!f)
         return -1;
     n = fread(head, 1, sizeof head - 1, f);

@@ -432,6 +432,12 @@ int setup_from(struct setup *su, const char *path)
         from_error(su, "%s: %s", path, strerror(errno));
         return DEM2D_EINPUT;
     }
+    if (!S_ISDIR(st.st_mode) && !S_ISREG(st.st_mode)) {
+        from_error(su, "%s: neither a run directory nor a regular file (a FIFO, socket or device is never read: "
+                       "it could wait forever)",
+                   path);
+        return DEM2D_EINPUT;
+    }
     if ((source = setup_source(su, path, NULL, 0)) < 0)
         return DEM2D_ERUN;
     if (S_ISDIR(st.st_mode)) {

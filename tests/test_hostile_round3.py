@@ -1,0 +1,93 @@
+"""Hostile inputs of the third round (the engine's classes): files that
+are not regular files, older checkpoints (test_checkpoint_integrity.py)
+and the rest as they land. Each case ends in bounded time with a clear
+message, never a wait that does not end.
+
+4. A FIFO with no writer as `[particles] from`, as `[particles] file`, as
+   the newest checkpoint's name or as energy.csv of a run to resume: each
+   is refused (or passed over, for a checkpoint that has one before it)
+   at once, saying it is not a regular file.
+"""
+import os
+import shutil
+import subprocess
+
+import pytest
+
+MELT = """[run]
+steps = {steps}
+dt = 0.1
+seed = 1
+[domain]
+xmin = 0
+xmax = 20
+ymin = 0
+ymax = 20
+periodic_x = true
+periodic_y = true
+[material.fluid]
+density = 1000
+gamma = 0.039
+[particles]
+{particles}
+[output]
+log_every = 10
+snapshot_every = 0
+checkpoint_every = 10
+"""
+
+ROWS = "x,y,radius,material\n" + "".join(f"{2 + 4 * i},{2 + 4 * j},0.5,fluid\n" for i in range(5) for j in range(5))
+
+
+def run(dem2d, args, cwd, timeout=30):
+    return subprocess.run([str(dem2d), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def fifo(path):
+    os.mkfifo(path)
+    return path
+
+
+def test_a_fifo_as_particles_from_is_refused_at_once(dem2d, tmp_path):
+    fifo(tmp_path / "pipe")
+    (tmp_path / "c.ini").write_text(MELT.format(steps=10, particles="from = pipe"))
+    res = run(dem2d, ["c.ini", "-o", "out"], tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert "c.ini:" in res.stderr and "[particles] from" in res.stderr
+    assert "neither a run directory nor a regular file" in res.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_fifo_as_particles_file_is_refused_at_once(dem2d, tmp_path):
+    fifo(tmp_path / "p.csv")
+    (tmp_path / "c.ini").write_text(MELT.format(steps=10, particles="file = p.csv"))
+    res = run(dem2d, ["c.ini", "-o", "out"], tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert "p.csv" in res.stderr and "not a regular file" in res.stderr
+
+
+def test_a_fifo_under_the_newest_checkpoints_name_is_passed_over(dem2d, tmp_path):
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "c.ini").write_text(MELT.format(steps=30, particles="file = p.csv"))
+    assert run(dem2d, ["c.ini", "-o", "full", "--quiet"], tmp_path).returncode == 0
+    (tmp_path / "c.ini").write_text(MELT.format(steps=20, particles="file = p.csv"))
+    assert run(dem2d, ["c.ini", "-o", "part", "--quiet"], tmp_path).returncode == 0
+    newest = sorted((tmp_path / "part" / "checkpoints").glob("ckpt_*.h5"))[-1]
+    newest.unlink()
+    fifo(newest)
+    res = run(dem2d, ["--resume", "part", "--set", "run.steps=30"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert f"{newest.name} is damaged or incomplete: it is not a regular file" in res.stderr
+    # it went on from the checkpoint before, to the same end as the run that was not stopped
+    assert (tmp_path / "part" / "energy.csv").read_text() == (tmp_path / "full" / "energy.csv").read_text()
+
+
+def test_a_fifo_as_the_log_of_a_run_to_resume_is_refused(dem2d, tmp_path):
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "c.ini").write_text(MELT.format(steps=20, particles="file = p.csv"))
+    assert run(dem2d, ["c.ini", "-o", "part", "--quiet"], tmp_path).returncode == 0
+    (tmp_path / "part" / "energy.csv").unlink()
+    fifo(tmp_path / "part" / "energy.csv")
+    res = run(dem2d, ["--resume", "part", "--set", "run.steps=30"], tmp_path)
+    assert res.returncode != 0
+    assert "energy.csv" in res.stderr and "not a regular file" in res.stderr
