@@ -4,6 +4,9 @@
  * Prologue (arguments, configuration, system), loop (sim_run), epilogue.
  * Exit status: 0 success, 1 failure while running, 2 bad usage or input,
  * 128 + the signal after a clean stop on SIGINT (130) or SIGTERM (143). */
+/* realpath(): POSIX, but glibc declares it only for X/Open */
+#define _XOPEN_SOURCE 700
+
 #include <errno.h>
 #include <limits.h>
 #include <signal.h>
@@ -381,6 +384,38 @@ static int open_resumable(struct checkpoint *ck, const char *dir, long long *log
     }
 }
 
+/* [particles] from inside the output directory of the run that would
+ * start from it: the run would clear (--force) or overwrite its own
+ * source. An error of the input, naming both. */
+static int from_own_output(struct params *prm)
+{
+    const struct param_section *s;
+    const struct particles_params *pp;
+    char *from, *out;
+    size_t n;
+    int bad = 0;
+    if (!params_count(prm, SECTION_PARTICLES))
+        return DEM2D_OK;
+    s = params_nth(prm, SECTION_PARTICLES, 0);
+    pp = s->data;
+    if (!pp->from || !params_is_set(s, "from"))
+        return DEM2D_OK;
+    from = realpath(pp->from, NULL);
+    out = realpath(params_output(prm)->dir, NULL);
+    if (from && out) {
+        n = strlen(out);
+        bad = strncmp(from, out, n) == 0 && (from[n] == '\0' || from[n] == '/' || strcmp(out, "/") == 0);
+    }
+    if (bad)
+        params_key_error(prm, s, "from",
+                         "%s is inside the output directory %s, which this run writes and clears: it would "
+                         "destroy its own source; copy that run elsewhere first, or give another -o",
+                         from, out);
+    free(from);
+    free(out);
+    return bad ? DEM2D_EINPUT : DEM2D_OK;
+}
+
 /* Before the resume reads anything: DIR is a run's directory, and no
  * other process writes it. */
 static int lock_resume(struct output_lock *lock, const char *dir)
@@ -445,6 +480,8 @@ int main(int argc, char **argv)
         rc = params_write_ini(&prm, &ini);
     if (rc == DEM2D_OK && opt.resume)
         rc = check_resume_config(&ck, &prm, ini.s, opt.quiet);
+    if (rc == DEM2D_OK && !opt.resume)
+        rc = from_own_output(&prm);
     textbuf_free(&stored);
     /* Everything is checked, particles and the initial forces included,
      * before anything is written; --check goes exactly this far. */

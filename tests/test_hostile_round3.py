@@ -91,3 +91,21 @@ def test_a_fifo_as_the_log_of_a_run_to_resume_is_refused(dem2d, tmp_path):
     res = run(dem2d, ["--resume", "part", "--set", "run.steps=30"], tmp_path)
     assert res.returncode != 0
     assert "energy.csv" in res.stderr and "not a regular file" in res.stderr
+
+
+@pytest.mark.parametrize("source", ["stage", "stage/snapshots/snap_0000000010.h5", "./stage/../stage"])
+def test_a_run_from_its_own_output_directory_is_refused_naming_both(dem2d, tmp_path, source):
+    """5. from = runA with -o runA --force would clear its own source: refused
+    (exit 2, the config's line and key, both paths), the first stage intact."""
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "a.ini").write_text(MELT.format(steps=10, particles="file = p.csv").replace(
+        "snapshot_every = 0", "snapshot_every = 10"))
+    assert run(dem2d, ["a.ini", "-o", "stage", "--quiet"], tmp_path).returncode == 0
+    before = {p.name: p.read_bytes() for p in (tmp_path / "stage").rglob("*") if p.is_file()}
+    (tmp_path / "b.ini").write_text(MELT.format(steps=20, particles=f"from = {source}"))
+    res = run(dem2d, ["b.ini", "-o", "stage", "--force"], tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert "b.ini:" in res.stderr and "[particles] from" in res.stderr
+    assert str((tmp_path / "stage").resolve()) in res.stderr and "inside the output directory" in res.stderr
+    after = {p.name: p.read_bytes() for p in (tmp_path / "stage").rglob("*") if p.is_file()}
+    assert after == before
