@@ -260,9 +260,10 @@ static int check_resume_config(const struct checkpoint *ck, const struct params 
     struct textbuf safe = {0}, unsafe = {0};
     int rc = params_resume_diff(ck->config, ini, &safe, &unsafe);
     if (rc == DEM2D_OK && unsafe.len) {
-        DEM2D_ERROR("%s: cannot resume: the configuration differs from the checkpoint's in\n%s"
-                    "(only run.steps, run.threads, output.dir, the output intervals and the input files' paths may change)",
-                    ck->path, unsafe.s);
+        DEM2D_ERROR("%s: cannot resume: the configuration differs from the checkpoint's in these lines "
+                    "(only run.steps, run.threads, output.dir, the output intervals and the input files' paths may change):",
+                    ck->path);
+        fputs(unsafe.s, stderr);
         rc = DEM2D_EINPUT;
     } else if (rc == DEM2D_OK && safe.len && !quiet)
         fprintf(stderr, "dem2d: resuming with changed settings:\n%s", safe.s);

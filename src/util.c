@@ -16,14 +16,35 @@
 #include <unistd.h>
 #include <string.h>
 
+void util_put_escaped(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c < 0x20 || c == 0x7f)
+            fprintf(f, "\\x%02x", c);
+        else
+            fputc(c, f);
+    }
+}
+
 void util_message(const char *kind, const char *fmt, ...)
 {
-    va_list ap;
-    fprintf(stderr, "dem2d: %s: ", kind);
+    va_list ap, again;
+    char small[1024], *text = small;
+    int n;
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    va_copy(again, ap);
+    n = vsnprintf(small, sizeof small, fmt, ap);
     va_end(ap);
+    if (n >= (int)sizeof small && (text = malloc((size_t)n + 1)) != NULL)
+        (void)vsnprintf(text, (size_t)n + 1, fmt, again);
+    va_end(again);
+    fprintf(stderr, "dem2d: %s: ", kind);
+    /* one message, one line: a crafted name's newline or escape sequence is shown, not obeyed */
+    util_put_escaped(stderr, n < 0 ? "(a message that cannot be formatted)" : text ? text : small);
     fputc('\n', stderr);
+    if (text != small)
+        free(text);
 }
 
 /* Large arrays (particle fields, pair lists of big runs) on huge pages

@@ -3,10 +3,13 @@ are not regular files, older checkpoints (test_checkpoint_integrity.py)
 and the rest as they land. Each case ends in bounded time with a clear
 message, never a wait that does not end.
 
-4. A FIFO with no writer as `[particles] from`, as `[particles] file`, as
-   the newest checkpoint's name or as energy.csv of a run to resume: each
-   is refused (or passed over, for a checkpoint that has one before it)
-   at once, saying it is not a regular file.
+4. A FIFO with no writer as `[particles] from`, as the newest
+   checkpoint's name or as energy.csv of a run to resume: each is refused
+   (or passed over, for a checkpoint that has one before it) at once,
+   saying it is not a regular file. (A particle CSV may be a pipe, as
+   `dem2d` reads a stream of rows: tests/test_hostile_input.py.)
+5. `[particles] from` inside the run's own output directory.
+8. A crafted name with control characters in a message.
 """
 import os
 import shutil
@@ -58,14 +61,6 @@ def test_a_fifo_as_particles_from_is_refused_at_once(dem2d, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_a_fifo_as_particles_file_is_refused_at_once(dem2d, tmp_path):
-    fifo(tmp_path / "p.csv")
-    (tmp_path / "c.ini").write_text(MELT.format(steps=10, particles="file = p.csv"))
-    res = run(dem2d, ["c.ini", "-o", "out"], tmp_path)
-    assert res.returncode == 2, res.stderr
-    assert "p.csv" in res.stderr and "not a regular file" in res.stderr
-
-
 def test_a_fifo_under_the_newest_checkpoints_name_is_passed_over(dem2d, tmp_path):
     (tmp_path / "p.csv").write_text(ROWS)
     (tmp_path / "c.ini").write_text(MELT.format(steps=30, particles="file = p.csv"))
@@ -109,3 +104,28 @@ def test_a_run_from_its_own_output_directory_is_refused_naming_both(dem2d, tmp_p
     assert str((tmp_path / "stage").resolve()) in res.stderr and "inside the output directory" in res.stderr
     after = {p.name: p.read_bytes() for p in (tmp_path / "stage").rglob("*") if p.is_file()}
     assert after == before
+
+
+def test_a_crafted_name_with_a_newline_stays_on_its_line(dem2d, tmp_path):
+    """8. A snapshot whose material name holds a newline and an escape
+    sequence, as [particles] from: the refusal is one line, the
+    characters shown as \\xNN."""
+    import h5py  # noqa: F401  (sumblock's)
+    import numpy as np
+
+    import sumblock
+
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "a.ini").write_text(MELT.format(steps=10, particles="file = p.csv").replace(
+        "snapshot_every = 0", "snapshot_every = 10"))
+    assert run(dem2d, ["a.ini", "-o", "a", "--quiet"], tmp_path).returncode == 0
+    snap = tmp_path / "a" / "snapshots" / "snap_0000000010.h5"
+    with sumblock.edit(snap) as h:
+        del h["materials/name"]
+        h["materials/name"] = np.array([b"flu\nid\x1b[2J"])
+    (tmp_path / "b.ini").write_text(MELT.format(steps=20, particles=f"from = {snap}"))
+    res = run(dem2d, ["b.ini", "-o", "b"], tmp_path)
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 2, res.stderr  # the problem, and the count
+    assert "flu\\x0aid\\x1b[2J" in lines[0] and "\x1b" not in res.stderr

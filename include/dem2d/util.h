@@ -76,4 +76,8 @@ FILE *util_fopen_regular(const char *path, const char *mode);
 /** The reason to print for util_fopen_regular's errno. */
 const char *util_open_error(int err);
 
+/** Write s to f with every control character (newline and escape
+ * included) as \xNN: a message stays one line whatever text it quotes. */
+void util_put_escaped(FILE *f, const char *s);
+
 #endif

@@ -387,15 +387,29 @@ void params_error(struct params *p, const char *file, int line, const char *sect
     va_end(ap);
     if (n < 0)
         snprintf(msg, sizeof msg, "(a problem whose message cannot be formatted)");
-    if (line > 0)
-        textbuf_printf(&p->errors, "%s:%d: ", file, line);
-    else
-        textbuf_printf(&p->errors, "%s: ", file);
-    if (section)
-        textbuf_printf(&p->errors, "[%s] ", section);
-    if (key)
-        textbuf_printf(&p->errors, "%s: ", key);
-    textbuf_printf(&p->errors, "%s\n", msg);
+    {
+        /* one problem, one line: control characters of a path, a name or a value are shown as \xNN */
+        struct textbuf t = {0};
+        const char *c;
+        if (line > 0)
+            textbuf_printf(&t, "%s:%d: ", file, line);
+        else
+            textbuf_printf(&t, "%s: ", file);
+        if (section)
+            textbuf_printf(&t, "[%s] ", section);
+        if (key)
+            textbuf_printf(&t, "%s: ", key);
+        textbuf_printf(&t, "%s", msg);
+        for (c = t.s ? t.s : ""; *c; c++) {
+            unsigned char u = (unsigned char)*c;
+            if (u < 0x20 || u == 0x7f)
+                textbuf_printf(&p->errors, "\\x%02x", u);
+            else
+                textbuf_printf(&p->errors, "%c", *c);
+        }
+        textbuf_printf(&p->errors, "\n");
+        textbuf_free(&t);
+    }
     p->n_errors++;
 }
 

@@ -122,7 +122,7 @@ static int read_row(FILE *f, char **line, size_t *cap, const char **why)
 int setup_read_csv(struct setup *su, const char *path)
 {
     struct params *errs = su->prm;
-    FILE *f = util_fopen_regular(path, "r");
+    FILE *f = fopen(path, "r");
     char *line = NULL, *field[COL_N + 1], shown[96];
     size_t cap = 0, n_fields = 0, k, n_bad = 0, n_rows = 0;
     int col_of[COL_N], line_no = 0, rc = DEM2D_OK, have_header = 0, source, got;
@@ -132,7 +132,7 @@ int setup_read_csv(struct setup *su, const char *path)
     for (k = 0; k < COL_N; k++)
         col_of[k] = -1;
     if (!f) {
-        params_error(errs, path, 0, NULL, NULL, "cannot open particle file: %s", util_open_error(errno));
+        params_error(errs, path, 0, NULL, NULL, "cannot open particle file: %s", strerror(errno));
         return DEM2D_EINPUT;
     }
     if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
