@@ -549,14 +549,29 @@ int main(int argc, char **argv)
     ro.save_ctx = &saver;
     if (rc == DEM2D_OK) {
         struct summary_info si;
-        rc = sim_run(&sim, &out, &ro);
+        int nothing_to_do = opt.resume && sim.step >= params_run(&prm)->steps;
         si.run = &out.run;
-        si.status = rc == DEM2D_OK ? "complete" : rc == SIM_STOPPED ? "stopped" : "failed";
         si.threads = sim.ws.n_threads;
+        /* before the first step: a summary that says "running" (a kill leaves it so, never an old
+         * "complete"), unless a resume has no step to take and the run's summary stands */
+        if (!(nothing_to_do && summary_says_complete(params_output(&prm)->dir))) {
+            nothing_to_do = 0;
+            memset(&sim.timing, 0, sizeof sim.timing);
+            sim.timing.first_step = sim.step;
+            sim.timing.first_particles = sim.p.n;
+            si.status = "running";
+            rc = summary_write(&sim, &si);
+        }
+        if (rc == DEM2D_OK)
+            rc = sim_run(&sim, &out, &ro);
+        si.status = rc == DEM2D_OK ? "complete" : rc == SIM_STOPPED ? "stopped" : "failed";
         /* last of all: a summary says the run's files are all there */
-        if (summary_write(&sim, &si) != DEM2D_OK && rc == DEM2D_OK)
+        if (!nothing_to_do && summary_write(&sim, &si) != DEM2D_OK && rc == DEM2D_OK)
             rc = DEM2D_ERUN;
-        if (rc == DEM2D_OK && !opt.quiet)
+        if (nothing_to_do && !opt.quiet)
+            fprintf(stderr, "dem2d: %s is complete at step %lld: nothing to do; its summary.json stands\n",
+                    params_output(&prm)->dir, sim.step);
+        else if (rc == DEM2D_OK && !opt.quiet)
             summary_print(&sim, &si, stderr);
     }
     if (rc == SIM_STOPPED) {

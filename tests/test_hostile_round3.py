@@ -129,3 +129,51 @@ def test_a_crafted_name_with_a_newline_stays_on_its_line(dem2d, tmp_path):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 2, res.stderr  # the problem, and the count
     assert "flu\\x0aid\\x1b[2J" in lines[0] and "\x1b" not in res.stderr
+
+
+def test_a_killed_resume_of_a_finished_run_is_not_called_complete(dem2d, tmp_path):
+    """2. A finished run extended with --resume, then SIGKILLed: its
+    summary.json says "running", from the step the resume started at,
+    with the SHA-256 of the config.ini the resume wrote; dem2d-run then
+    takes it for a stopped run."""
+    import hashlib
+    import json
+    import signal
+    import time
+
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "c.ini").write_text(MELT.format(steps=20, particles="file = p.csv"))
+    assert run(dem2d, ["c.ini", "-o", "r", "--quiet"], tmp_path).returncode == 0
+    summary = tmp_path / "r" / "summary.json"
+    assert json.loads(summary.read_text())["status"] == "complete"
+    proc = subprocess.Popen([str(dem2d), "--resume", "r", "--set", "run.steps=100000000", "--quiet"], cwd=tmp_path,
+                            stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and json.loads(summary.read_text())["status"] != "running":
+        time.sleep(0.02)
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=20)
+    s = json.loads(summary.read_text())
+    assert s["status"] == "running" and s["first_step"] == 20 and s["resumed_from_step"] == 20
+    assert s["config_sha256"] == hashlib.sha256((tmp_path / "r" / "config.ini").read_bytes()).hexdigest()
+    # the campaign's runner resumes it, as any stopped run
+    runner = os.path.join(os.path.dirname(__file__), "..", "configs", "campaigns", "dem2d-run")
+    newest = max(int(f.stem.split("_")[1]) for f in (tmp_path / "r" / "checkpoints").glob("ckpt_*.h5"))
+    res = subprocess.run(["sh", runner, str(dem2d), "r", "c.ini", "--set", f"run.steps={newest + 10}"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and "a stopped run; going on from its newest checkpoint" in res.stderr, res.stderr
+    assert json.loads(summary.read_text())["status"] == "complete"
+
+
+def test_a_resume_with_nothing_to_do_keeps_the_runs_summary(dem2d, tmp_path):
+    """2. --resume of a complete run to the step it ended at: nothing is
+    run, and its summary.json (its timings) stands, byte for byte."""
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "c.ini").write_text(MELT.format(steps=20, particles="file = p.csv"))
+    assert run(dem2d, ["c.ini", "-o", "r", "--quiet"], tmp_path).returncode == 0
+    before = (tmp_path / "r" / "summary.json").read_bytes()
+    res = run(dem2d, ["--resume", "r"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "nothing to do; its summary.json stands" in res.stderr
+    assert (tmp_path / "r" / "summary.json").read_bytes() == before

@@ -15,10 +15,13 @@
  * and its thread count. */
 struct summary_info {
     const struct output_run *run;
-    const char *status;       /**< "complete", "stopped" (a signal; resumable) or "failed" */
+    const char *status;       /**< "running" (written before the first step), "complete", "stopped" (a
+                                   signal; resumable) or "failed" */
     int threads;
 };
 
+/** Does DIR/summary.json say "status": "complete"? */
+int summary_says_complete(const char *dir);
 /** Write DIR/summary.json atomically: DEM2D_ERUN, with an error, when it cannot. */
 int summary_write(const struct sim *s, const struct summary_info *in);
 /** The summary's lines on f, the headline ("N steps of M particles in T s ...") last. */

@@ -85,6 +85,23 @@ static void format_list(int bits, const char *quote, const char *sep, char *out,
     }
 }
 
+int summary_says_complete(const char *dir)
+{
+    struct textbuf path = {0};
+    char buf[4096];
+    size_t n = 0;
+    FILE *f;
+    textbuf_printf(&path, "%s/summary.json", dir);
+    f = path.s ? util_fopen_regular(path.s, "r") : NULL;
+    textbuf_free(&path);
+    if (!f)
+        return 0;
+    n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return strstr(buf, "\"status\": \"complete\"") != NULL;
+}
+
 int summary_write(const struct sim *s, const struct summary_info *in)
 {
     const struct sim_timings *t = &s->timing;
