@@ -87,7 +87,8 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
     rc = restored ? sim_restore_particles(s, restored)
                   : setup_particles(&s->p, &s->contacts, &s->mt, &s->walls, prm, &s->notes);
     if (rc != DEM2D_OK || (rc = probes_init(&s->probes, prm, &s->p, restored != NULL)) != DEM2D_OK ||
-        (rc = sim_legend(s)) != DEM2D_OK || (rc = growth_init(&s->growth, prm, &s->mt, &s->p, restored != NULL)) != DEM2D_OK)
+        (rc = sim_legend(s)) != DEM2D_OK || (rc = growth_init(&s->growth, prm, &s->mt, &s->p, restored != NULL)) != DEM2D_OK ||
+        (!restored && (rc = thermostats_check(&s->thermo, prm, &s->p)) != DEM2D_OK))
         return rc;
     s->resumed = restored != NULL;
     walls = walls_names(&s->walls);

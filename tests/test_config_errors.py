@@ -82,7 +82,7 @@ def test_set_is_validated_like_the_file(run_dem2d, tmp_path):
     # each key's help, wrapped into comment lines short enough to read back
     comments = " ".join(line[2:] for line in res.stdout.splitlines() if line.startswith("; "))
     assert ("time step, or auto: dt_safety times the critical mass-spring step, re-estimated as contacts "
-            "change (allowed: a number > 0, in s, or auto)") in comments
+            "change (allowed: a number > 0 and <= 1e+300, in s, or auto)") in comments
     assert max(len(line) for line in res.stdout.splitlines()) <= 198
 
 

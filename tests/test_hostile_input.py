@@ -223,7 +223,7 @@ def endless(chunk):
 
 @pytest.mark.parametrize("name, value, message", [
     ("run.dt", "1e-320", "--set:1: [run] dt: '1e-320' is below the smallest normal double 2.2250738585072014e-308 "
-     "(give 0 or a larger value; allowed: a number > 0, in s, or auto)"),
+     "(give 0 or a larger value; allowed: a number > 0 and <= 1e+300, in s, or auto)"),
     ("material.grain.kn", "1e-400", "--set:1: [material.grain] kn: '1e-400' is below the smallest normal double"),
     ("domain.gravity_y", "-4.9e-324", "--set:1: [domain] gravity_y: '-4.9e-324' is below the smallest normal double"),
 ])

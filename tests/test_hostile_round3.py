@@ -177,3 +177,26 @@ def test_a_resume_with_nothing_to_do_keeps_the_runs_summary(dem2d, tmp_path):
     assert res.returncode == 0, res.stderr
     assert "nothing to do; its summary.json stands" in res.stderr
     assert (tmp_path / "r" / "summary.json").read_bytes() == before
+
+
+THERMO = MELT.replace("[particles]", "[material.rock]\ndensity = 2650\nattraction = false\nkn = 1e4\n{thermo}\n[particles]")
+
+
+@pytest.mark.parametrize("thermo, message", [
+    ("[thermostat.t]\nmethod = kick\nmaterial = rock\nkinetic_energy = 1e-3\n",
+     "c.ini:21: [thermostat.t] material: acts on no free disk (none of its disks moves freely)"),
+    ("[thermostat.a]\nmethod = kick\nkinetic_energy = 1e-3\n"
+     "[thermostat.b]\nmethod = langevin\nmaterial = fluid\nkinetic_energy = 1e-3\ndamping = 1\n",
+     "c.ini:23: [thermostat.b] method: acts on disks that [thermostat.a] (line 19) also acts on at the same steps"),
+])
+def test_a_thermostat_that_could_not_hold_its_target_is_refused(dem2d, tmp_path, thermo, message):
+    """7. A thermostat on no free disk never acts; two on the same disks at
+    the same steps hold neither target: both refused, naming the section."""
+    rows = ROWS + "12,12,0.5,rock,0,0,0,fixed\n"
+    (tmp_path / "p.csv").write_text(rows.replace("x,y,radius,material", "x,y,radius,material,vx,vy,omega,motion")
+                                    .replace(",fluid\n", ",fluid,0,0,0,free\n"))
+    (tmp_path / "c.ini").write_text(THERMO.format(steps=10, particles="file = p.csv", thermo=thermo))
+    res = run(dem2d, ["c.ini", "-o", "out"], tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert message in res.stderr, res.stderr
+    assert not (tmp_path / "out").exists()

@@ -42,6 +42,11 @@ struct thermostats {
 };
 
 int thermostats_init(struct thermostats *th, const struct params *prm, const struct materials *mt);
+/** Once the particles are set up: every thermostat acts on at least one
+ * free disk, and no disk is under two at the same steps (a kick and a
+ * Langevin thermostat on one disk hold neither target). Problems go to
+ * prm's errors (DEM2D_EINPUT). */
+int thermostats_check(const struct thermostats *th, struct params *prm, const struct particles *p);
 void thermostats_free(struct thermostats *th);
 
 /** Act on the step from `step` to step + 1 (each thermostat whose range

@@ -737,13 +737,14 @@ static void allowed_text(const struct param_key *k, char *out, size_t size)
     }
     util_format_double(lo, sizeof lo, k->min);
     util_format_double(hi, sizeof hi, k->max);
+    /* the bound of every open-ended key, BIG, is said: 1e301 is refused, and the message says why */
     if (k->max >= BIG && k->min <= -BIG)
-        snprintf(out, size, "a finite number");
+        snprintf(out, size, "a number of magnitude <= %s", hi);
     else if (k->max >= BIG)
-        snprintf(out, size, "%s %s %s", k->type == PARAM_INT ? "an integer" : "a number",
-                 k->flags & PARAM_MIN_OPEN ? ">" : ">=", lo);
+        snprintf(out, size, "%s %s %s and <= %s", k->type == PARAM_INT ? "an integer" : "a number",
+                 k->flags & PARAM_MIN_OPEN ? ">" : ">=", lo, hi);
     else if (k->min <= -BIG)
-        snprintf(out, size, "%s <= %s", k->type == PARAM_INT ? "an integer" : "a number", hi);
+        snprintf(out, size, "%s >= -%s and <= %s", k->type == PARAM_INT ? "an integer" : "a number", hi, hi);
     else
         snprintf(out, size, "%s %s %s and <= %s", k->type == PARAM_INT ? "an integer" : "a number",
                  k->flags & PARAM_MIN_OPEN ? ">" : ">=", lo, hi);

@@ -56,6 +56,52 @@ int thermostats_init(struct thermostats *th, const struct params *prm, const str
     return DEM2D_OK;
 }
 
+/* Do the step windows of thermostats a and b overlap? */
+static int same_time(const struct thermostat *a, const struct thermostat *b)
+{
+    return (a->stop < 0 || b->start < a->stop) && (b->stop < 0 || a->start < b->stop);
+}
+
+static int acts_on(const struct thermostat *t, const struct particles *p, size_t i);
+
+int thermostats_check(const struct thermostats *th, struct params *prm, const struct particles *p)
+{
+    size_t k, j, i;
+    int rc = DEM2D_OK;
+    for (k = 0; k < th->n; k++) {
+        const struct param_section *s = params_nth(prm, SECTION_THERMOSTAT, k);
+        size_t n = 0;
+        for (i = 0; i < p->n; i++)
+            n += acts_on(&th->t[k], p, i) != 0;
+        if (n == 0) {
+            const char *key = params_is_set(s, "group") ? "group" : params_is_set(s, "material") ? "material" : NULL;
+            params_key_error(prm, s, key ? key : "method",
+                             "acts on no free disk (%s): it would never act; give the %s of free disks", key
+                             ? "none of its disks moves freely" : "the system has no free disk", key ? key : "system");
+            rc = DEM2D_EINPUT;
+            continue;
+        }
+        for (j = 0; j < k; j++) {
+            const struct param_section *o = params_nth(prm, SECTION_THERMOSTAT, j);
+            if (!same_time(&th->t[k], &th->t[j]))
+                continue;
+            for (i = 0; i < p->n; i++)
+                if (acts_on(&th->t[k], p, i) && acts_on(&th->t[j], p, i))
+                    break;
+            if (i < p->n) {
+                params_key_error(prm, s, "method",
+                                 "acts on disks that [%s] (line %d) also acts on at the same steps (disk id %lld): "
+                                 "neither would hold its target; give each its own material or group, or steps "
+                                 "that do not overlap",
+                                 o->name, o->line, (long long)p->id[i]);
+                rc = DEM2D_EINPUT;
+                break;
+            }
+        }
+    }
+    return rc;
+}
+
 void thermostats_free(struct thermostats *th)
 {
     free(th->t);
