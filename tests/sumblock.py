@@ -86,6 +86,14 @@ def reseal(path):
         os.fsync(f.fileno())
 
 
+def seal(path):
+    """Write the sum block of a file made with ``userblock_size=SUM_BYTES``
+    (a test's own HDF5 file, as dem2d would seal it)."""
+    data = open(path, "rb").read()
+    with open(path, "r+b") as f:
+        f.write(block(len(data), crc32c(data[SUM_BYTES:])))
+
+
 @contextlib.contextmanager
 def edit(path):
     """``with edit(path) as h:`` an h5py file open for change, resealed after."""

@@ -3,6 +3,8 @@ import os
 
 import h5py
 import numpy as np
+
+import sumblock
 import pytest
 from numpy.testing import assert_allclose
 
@@ -186,7 +188,8 @@ def energy_rows(rng, steps, n):
 
 
 def write_snapshot(path, step, n, rng, config=CONFIG):
-    with h5py.File(path, "w") as h:
+    """A snapshot as dem2d writes it, its sum block included (the analysis checks it)."""
+    with h5py.File(path, "w", userblock_size=sumblock.SUM_BYTES) as h:
         h.attrs["step"] = np.int64(step)
         h.attrs["time"] = 0.5 * step
         h.attrs["config"] = config
@@ -206,6 +209,7 @@ def write_snapshot(path, step, n, rng, config=CONFIG):
         h.create_group("groups")["name"] = np.array([b"probe"], dtype="S8")
         for k in layout.MATERIAL_FLOATS:
             m[k] = np.ones(1)
+    sumblock.seal(path)
 
 
 def make_run(run_dir, steps=(0, 10, 20), n=6, seed=3):
@@ -305,7 +309,7 @@ def test_write_particles_csv(tmp_path):
 def test_write_snapshot_csv_has_every_column_dem2d_reads(tmp_path):
     make_run(tmp_path, steps=(0,), n=4)
     path = tmp_path / "snapshots" / "snap_0000000000.h5"
-    with h5py.File(path, "r+") as h:
+    with sumblock.edit(path) as h:
         h["particles/motion"][...] = np.array([0, 1, 2, 0], dtype=np.int32)
         h["particles/group"][...] = np.array([-1, -1, 0, -1], dtype=np.int32)
         h["particles/id"][...] = np.array([7, 3, 9, 4], dtype=np.int64)
@@ -335,7 +339,7 @@ def test_layout_accepts_a_resumed_runs_older_snapshots(tmp_path):
     marked = CONFIG.replace("steps = 20", layout.RESUME_SAFE_NOTE + "\nsteps = 20")
     (tmp_path / "config.ini").write_text(marked.replace("steps = 20", "steps = 40"))
     for s in io.list_snapshots(tmp_path):
-        with h5py.File(s, "r+") as h:
+        with sumblock.edit(s) as h:
             h.attrs["config"] = marked
     assert layout.check_run(tmp_path) == []
     (tmp_path / "config.ini").write_text(marked.replace("steps = 20", "steps = 40").replace("seed = 7", "seed = 8"))
@@ -379,7 +383,7 @@ CORRUPTIONS = {
 def test_layout_finds_snapshot_deviation(tmp_path, name):
     make_run(tmp_path)
     corrupt, message = CORRUPTIONS[name]
-    with h5py.File(tmp_path / "snapshots" / "snap_0000000010.h5", "r+") as h:
+    with sumblock.edit(tmp_path / "snapshots" / "snap_0000000010.h5") as h:  # resealed: the layout's own checks
         corrupt(h)
     bad = layout.check_run(tmp_path)
     assert any(message in b and "snap_0000000010.h5" in b for b in bad), bad
@@ -394,7 +398,7 @@ def test_layout_finds_run_deviations(tmp_path):
     (tmp_path / "energy.csv").write_text(text)
     bad = layout.check_run(tmp_path)
     assert any("does not match snap_" in b for b in bad)
-    assert any("snap_0000000040.h5: cannot be opened" in b for b in bad)
+    assert any("snap_0000000040.h5: cannot be read" in b and "no sum block" in b for b in bad)
     assert any("energy.csv header" in b for b in bad)
     os.remove(tmp_path / "energy_columns.csv")
     assert any("energy_columns.csv" in b for b in layout.check_run(tmp_path))

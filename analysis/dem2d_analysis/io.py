@@ -153,11 +153,68 @@ class Snapshot:
         return density[self.particles["material"]] * np.pi * self.particles["radius"] ** 2
 
 
-def read_snapshot(path):
-    """Read one HDF5 snapshot into a :class:`Snapshot`. ValueError if it lacks /particles."""
+#: the sum block in front of every HDF5 file dem2d writes (include/dem2d/h5util.h): the first
+#: 512 bytes hold "dem2d sum 1", the file's length and the CRC-32C of the bytes after them
+SUM_BYTES = 512
+SUM_MAGIC = b"dem2d sum 1"
+
+
+def verify_sum(path):
+    """Check an HDF5 file of dem2d against its sum block, as dem2d does
+    before it reads one: ValueError naming the file when the block is
+    missing or its length or CRC-32C does not match the bytes."""
+    import crc32c
+
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as f:
+            head = f.read(SUM_BYTES)
+            if not head.startswith(SUM_MAGIC + b"\n"):
+                raise ValueError(f"{path}: not a dem2d HDF5 file (no sum block): damaged, or not written by dem2d")
+            try:
+                lines = head.rstrip(b"\0").split(b"\n")
+                length, want = int(lines[1].split()[1]), int(lines[2].split()[1], 16)
+            except (IndexError, ValueError):
+                raise ValueError(f"{path}: its sum block is damaged") from None
+            if length != size:
+                raise ValueError(f"{path}: {size} bytes where its sum block says {length}: cut or damaged")
+            crc = 0
+            while True:
+                chunk = f.read(1 << 22)
+                if not chunk:
+                    break
+                crc = crc32c.crc32c(chunk, crc)
+    except OSError as e:
+        raise ValueError(f"{path}: cannot be read: {e.strerror or e}") from None
+    if crc != want:
+        raise ValueError(f"{path}: its bytes do not match their CRC-32C ({crc:08x}, the file says {want:08x}): "
+                         "damaged")
+
+
+def open_hdf5(path):
+    """An HDF5 file of dem2d, verified (:func:`verify_sum`) and open for
+    reading; ValueError naming it when it is damaged or HDF5 cannot read it."""
     import h5py
 
-    with h5py.File(path, "r") as h:
+    verify_sum(path)
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        raise ValueError(f"{path}: HDF5 cannot open it ({e})") from None
+
+
+def read_snapshot(path):
+    """Read one HDF5 snapshot into a :class:`Snapshot`, checked against its
+    sum block first. ValueError, naming the file, when it is damaged or
+    lacks /particles."""
+    try:
+        return _read_snapshot(path)
+    except (KeyError, TypeError, OSError, AttributeError) as e:
+        raise ValueError(f"{path}: not a dem2d snapshot that can be read ({e})") from None
+
+
+def _read_snapshot(path):
+    with open_hdf5(path) as h:
         attrs = {k: h.attrs[k] for k in h.attrs}
         if "particles" not in h:
             raise ValueError(f"{path}: group /particles is missing")

@@ -106,9 +106,9 @@ def _check_snapshot(path, config_text, bad):
 
     name = os.path.basename(path)
     try:
-        h = h5py.File(path, "r")
-    except OSError as e:
-        bad.append(f"{name}: cannot be opened ({e})")
+        h = io.open_hdf5(path)
+    except ValueError as e:
+        bad.append(f"{name}: cannot be read ({e})")
         return
     with h:
         for a in ROOT_ATTRS:

@@ -110,7 +110,7 @@ class Checkpoint:
         import h5py
 
         out = {}
-        with h5py.File(self.path, "r") as h:
+        with io.open_hdf5(self.path) as h:
             def visit(name, obj):
                 if isinstance(obj, h5py.Dataset) and name.startswith(prefix):
                     out[name] = obj[()]
@@ -131,7 +131,7 @@ def read_probes(run_dir):
     if not os.path.isfile(path):
         return {}
     out = {}
-    with h5py.File(path, "r") as h:
+    with io.open_hdf5(path) as h:
         for name, group in h.items():
             if isinstance(group, h5py.Group):
                 out[name] = {k: d[()] for k, d in group.items()
