@@ -200,3 +200,59 @@ def test_a_thermostat_that_could_not_hold_its_target_is_refused(dem2d, tmp_path,
     assert res.returncode == 2, res.stderr
     assert message in res.stderr, res.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_analysis_refuses_a_bit_flipped_snapshot_by_name(dem2d, tmp_path):
+    """10. A snapshot with one bit flipped: dem2d-analysis checks the sum
+    block as dem2d does and refuses it, naming the file, in one line with
+    exit 1, where it read wrong numbers with exit 0."""
+    import sys
+
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "a.ini").write_text(MELT.format(steps=10, particles="file = p.csv").replace(
+        "snapshot_every = 0", "snapshot_every = 10"))
+    assert run(dem2d, ["a.ini", "-o", "a", "--quiet"], tmp_path).returncode == 0
+    snap = tmp_path / "a" / "snapshots" / "snap_0000000010.h5"
+    data = bytearray(snap.read_bytes())
+    data[-100] ^= 0x10
+    snap.write_bytes(bytes(data))
+    res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "distributions", "a"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert res.returncode == 1
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert str(snap) in res.stderr or "snap_0000000010.h5" in res.stderr
+    assert "do not match their CRC-32C" in res.stderr
+
+
+def test_a_campaign_out_with_a_space_is_refused_before_anything_runs(tmp_path):
+    """15. make cannot name targets with spaces: OUT='.../sp ace' made ./sp
+    and configs/campaigns/ace/ in the checkout and ran another rule. It is
+    refused at once, naming the Snakefile, which takes any path; nothing is
+    made anywhere."""
+    from conftest import REPO
+
+    campaigns = REPO / "configs" / "campaigns"
+    before = set(os.listdir(campaigns))
+    out = tmp_path / "sp ace" / "runs"
+    res = subprocess.run(["make", "-C", str(campaigns), "shells", f"OUT={out}"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode != 0
+    assert "holds a space" in res.stderr and "Snakefile" in res.stderr, res.stderr
+    assert set(os.listdir(campaigns)) == before
+    assert os.listdir(tmp_path) == []
+
+
+def test_report_into_a_folder_is_refused_leaving_nothing(dem2d, tmp_path):
+    """14. report -o an existing folder left a 355 kB temporary file: refused
+    in one line, and no file is left beside it."""
+    import sys
+
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "a.ini").write_text(MELT.format(steps=10, particles="file = p.csv"))
+    assert run(dem2d, ["a.ini", "-o", "a", "--quiet"], tmp_path).returncode == 0
+    (tmp_path / "dest").mkdir()
+    res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "report", "a", "-o", "dest"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert res.returncode == 1 and "is a folder" in res.stderr and "Traceback" not in res.stderr, res.stderr
+    assert sorted(os.listdir(tmp_path)) == ["a", "a.ini", "dest", "p.csv"]
+    assert os.listdir(tmp_path / "dest") == []

@@ -16,6 +16,7 @@ An analysis that does not apply to the run is left out; one that fails is
 named on the page with its reason.
 """
 import base64
+import contextlib
 import html
 import io as _io
 import os
@@ -158,10 +159,18 @@ def write(run_dir, path=None):
     returns the path."""
     path = path or os.path.join(run_dir, "report.html")
     page = build(run_dir)
+    if os.path.isdir(path):
+        raise ValueError(f"{path}: is a folder; give the report's file name (FILE.html)")
     tmp = f"{path}.{os.getpid()}.tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(page)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(page)
+        os.replace(tmp, path)
+    except OSError as e:
+        # nothing half-written is left behind, whatever stopped it
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        raise ValueError(f"{path}: cannot be written: {e.strerror or e}") from None
     return path
 
 

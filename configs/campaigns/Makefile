@@ -23,6 +23,17 @@ ROOT   := $(abspath $(HERE)/../..)
 # share/dem2d/configs/campaigns) the dem2d on the PATH
 DEM2D  ?= $(if $(wildcard $(ROOT)/build/dem2d),$(ROOT)/build/dem2d,$(shell command -v dem2d))
 OUT    ?= $(HERE)/runs
+# make splits target names at spaces: a path with one would run other rules in other folders
+# (tried: OUT='/tmp/sp ace' made ./sp and ace/... inside the checkout). Refused, naming it.
+ifneq ($(words $(OUT)),1)
+$(error OUT='$(OUT)' holds a space, which make cannot put in a target's name: give a path without one, or run the campaign with the Snakefile, which takes any path (docs/campaigns.md))
+endif
+ifneq ($(words $(HERE)),1)
+$(error this folder's path '$(HERE)' holds a space, which make cannot put in a target's name: move the checkout, or run the campaign with the Snakefile (docs/campaigns.md))
+endif
+ifneq ($(filter-out 0 1,$(words $(DEM2D))),)
+$(error DEM2D='$(DEM2D)' holds a space, which make cannot put in a prerequisite's name: give a path without one, or use the Snakefile (docs/campaigns.md))
+endif
 PAPER  := $(ROOT)/configs/paper
 # one run: its directory, its configuration, then dem2d's --set arguments;
 # a run a kill or a signal stopped goes on from its checkpoint (dem2d-run)
