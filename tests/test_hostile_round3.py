@@ -256,3 +256,43 @@ def test_report_into_a_folder_is_refused_leaving_nothing(dem2d, tmp_path):
     assert res.returncode == 1 and "is a folder" in res.stderr and "Traceback" not in res.stderr, res.stderr
     assert sorted(os.listdir(tmp_path)) == ["a", "a.ini", "dest", "p.csv"]
     assert os.listdir(tmp_path / "dest") == []
+
+
+def test_a_cut_last_row_of_energy_csv_is_left_out_and_the_campaign_keeps_its_runs(dem2d, tmp_path):
+    """11. One cut row in energy.csv: the complete rows are read with a
+    warning naming the file and line, and a campaign table of three runs
+    keeps all three."""
+    import sys
+
+    import numpy as np
+
+    from dem2d_analysis import io
+
+    (tmp_path / "p.csv").write_text(ROWS)
+    for k in range(3):
+        (tmp_path / "a.ini").write_text(MELT.format(steps=30, particles="file = p.csv").replace("seed = 1",
+                                                                                              f"seed = {k + 1}"))
+        assert run(dem2d, ["a.ini", "-o", f"c/r{k}", "--quiet"], tmp_path).returncode == 0
+    log = tmp_path / "c" / "r1" / "energy.csv"
+    whole = io.read_energy(tmp_path / "c" / "r1")
+    text = log.read_text()
+    log.write_text(text[:text.rstrip("\n").rfind("\n") + 1] + text.rstrip("\n").splitlines()[-1][:25])
+    res = subprocess.run([sys.executable, "-c", "from dem2d_analysis import io; import sys; "
+                          "e = io.read_energy(sys.argv[1]); print(len(e))", str(tmp_path / "c" / "r1")],
+                         capture_output=True, text=True)
+    assert res.returncode == 0 and int(res.stdout) == len(whole) - 1, res.stderr
+    assert f"{log}:{len(whole) + 1}: the last row is cut short" in res.stderr
+    cut = io.read_energy(tmp_path / "c" / "r1")
+    np.testing.assert_array_equal(cut, whole[:-1])
+    res = subprocess.run([sys.executable, "-m", "dem2d_analysis", "campaign", "c", "--json"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    import json
+    rows = json.loads(res.stdout)["runs"] if isinstance(json.loads(res.stdout), dict) else json.loads(res.stdout)
+    assert len(rows) == 3
+    # a bad row before the last is damage, named by its line
+    lines = text.splitlines()
+    lines[2] = lines[2].replace(",", ";", 1)
+    log.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"energy.csv:3: not a row of the log"):
+        io.read_energy(tmp_path / "c" / "r1")

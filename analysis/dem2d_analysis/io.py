@@ -34,22 +34,62 @@ def read_energy(run_dir):
 
     Fields are named by the header; ``step`` and ``n_particles`` are int64,
     the rest float64 (time in s, energies in J, momenta in kg m/s).
-    Raises ValueError when the file is missing, has no header or no data row.
+    A last row cut short (a run killed while it wrote, a full disk) is left
+    out with a warning on stderr naming the file and line; the rows before
+    it are read. Raises ValueError, naming the file and line, when the file
+    is missing, has no header or no complete data row, or a row before the
+    last is not one of the header's numbers.
     """
+    import sys
+
     path = os.path.join(run_dir, "energy.csv")
     if not os.path.isfile(path):
         raise ValueError(f"{path}: no such file")
-    with open(path) as f:
-        header = f.readline().strip()
-        has_data = any(line.strip() for line in f)
+    try:
+        with open(path, encoding="utf-8", errors="strict") as f:
+            lines = f.read().split("\n")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path}: cannot be read as text ({e})") from None
+    header = lines[0].strip()
     if not header:
         raise ValueError(f"{path}: empty file (no header)")
-    if not has_data:
-        raise ValueError(f"{path}: no data row")
     names = header.split(",")
-    dtype = [(n, np.int64 if n in _INT_COLUMNS else np.float64) for n in names]
-    return np.genfromtxt(path, delimiter=",", skip_header=1, dtype=dtype,
-                         ndmin=1)
+    if len(set(names)) != len(names) or not all(names):
+        raise ValueError(f"{path}:1: the header is not a list of distinct column names")
+    body = [(k + 2, line) for k, line in enumerate(lines[1:]) if line.strip()]
+    dtype = [(name, np.int64 if name in _INT_COLUMNS else np.float64) for name in names]
+    # the usual case, every row whole, at numpy's speed; row by row only to find what is wrong
+    try:
+        table = np.loadtxt([line for _, line in body], delimiter=",", dtype=np.float64, ndmin=2) if body else None
+        if table is not None and table.shape == (len(body), len(names)):
+            out = np.empty(len(body), dtype=dtype)
+            for k, name in enumerate(names):
+                out[name] = table[:, k]
+            return out
+    except ValueError:
+        pass
+    numbers = []
+    for n, (line_no, line) in enumerate(body):
+        fields = line.split(",")
+        try:
+            if len(fields) != len(names):
+                raise ValueError(f"{len(fields)} fields where the header has {len(names)}")
+            values = [float(v) for v in fields]
+        except ValueError as e:
+            if n == len(body) - 1:
+                sys.stderr.write(f"dem2d-analysis: warning: {path}:{line_no}: the last row is cut short "
+                                 f"({str(e).split(':')[0]}); it is left out, the {len(numbers)} rows before it "
+                                 "are read\n")
+                break
+            raise ValueError(f"{path}:{line_no}: not a row of the log ({e})") from None
+        numbers.append(values)
+    if not numbers:
+        raise ValueError(f"{path}: no data row")
+    out = np.empty(len(numbers), dtype=dtype)
+    table = np.array(numbers, dtype=np.float64)
+    for k, name in enumerate(names):
+        out[name] = table[:, k]
+    return out
 
 
 def read_energy_columns(run_dir):
