@@ -13,7 +13,6 @@ gravity, to 1e-12 of the energy changed.
 import math
 
 import numpy as np
-import pytest
 
 from dem2d_analysis import io
 

@@ -12,7 +12,6 @@ message, never a wait that does not end.
 8. A crafted name with control characters in a message.
 """
 import os
-import shutil
 import subprocess
 
 import pytest
@@ -110,7 +109,6 @@ def test_a_crafted_name_with_a_newline_stays_on_its_line(dem2d, tmp_path):
     """8. A snapshot whose material name holds a newline and an escape
     sequence, as [particles] from: the refusal is one line, the
     characters shown as \\xNN."""
-    import h5py  # noqa: F401  (sumblock's)
     import numpy as np
 
     import sumblock
@@ -296,3 +294,103 @@ def test_a_cut_last_row_of_energy_csv_is_left_out_and_the_campaign_keeps_its_run
     log.write_text("\n".join(lines) + "\n")
     with pytest.raises(ValueError, match=r"energy.csv:3: not a row of the log"):
         io.read_energy(tmp_path / "c" / "r1")
+
+
+# ---------------------------------------------------------------- dem2d-analysis on bad inputs
+
+COMMANDS = [
+    ["extraction", "{d}"], ["distributions", "{d}"], ["slab-tension", "{d}"], ["capillary-waves", "{d}"],
+    ["surface-energy", "{d}"], ["pore-sample", "{d}", "-o", "{t}/s.csv"], ["hydrate-texture", "{d}"],
+    ["pore-stress", "{d}"], ["laplace", "{d}"], ["texture-map", "{d}"], ["render", "{d}", "-o", "{t}/r.png"],
+    ["movie", "{d}", "-o", "{t}/m.gif"], ["report", "{d}", "-o", "{t}/r.html"], ["campaign", "{d}"],
+    ["figure", "10", "{d}", "-o", "{t}/f.png"], ["layout", "{d}"], ["summary", "{d}"],
+]
+
+
+def _inputs(dem2d, root):
+    """The classes of bad input, each a directory: missing, empty, foreign,
+    looping, and a run whose files are damaged or truncated."""
+
+    out = {"missing": root / "nosuch", "empty": root / "empty"}
+    out["empty"].mkdir()
+    foreign = root / "foreign"
+    (foreign / "snapshots").mkdir(parents=True)
+    (foreign / "config.ini").write_bytes(b"\x00\x01 not a configuration \xff")
+    (foreign / "energy.csv").write_text("a;b\n1;2\n")
+    (foreign / "snapshots" / "snap_0000000000.h5").write_bytes(b"GIF89a" + b"\0" * 600)
+    out["foreign"] = foreign
+    loop = root / "loop" / "a"
+    loop.mkdir(parents=True)
+    os.symlink("..", loop / "up")
+    out["looping"] = root / "loop"
+    (root / "p.csv").write_text(ROWS)
+    (root / "a.ini").write_text(MELT.format(steps=20, particles="file = p.csv").replace(
+        "snapshot_every = 0", "snapshot_every = 10"))
+    assert run(dem2d, ["a.ini", "-o", "damaged", "--quiet"], root).returncode == 0
+    assert run(dem2d, ["a.ini", "-o", "truncated", "--quiet"], root).returncode == 0
+    for s in (root / "damaged" / "snapshots").glob("*.h5"):
+        b = bytearray(s.read_bytes())
+        b[len(b) // 2] ^= 1
+        s.write_bytes(bytes(b))
+    (root / "damaged" / "summary.json").write_text("{ not json")
+    for s in (root / "truncated" / "snapshots").glob("*.h5"):
+        s.write_bytes(s.read_bytes()[:700])
+    (root / "truncated" / "energy.csv").write_text((root / "truncated" / "energy.csv").read_text()[:50])
+    out["damaged"], out["truncated"] = root / "damaged", root / "truncated"
+    return out
+
+
+def test_every_analysis_command_refuses_every_bad_input_in_one_line(dem2d, tmp_path):
+    """12, 13. Each command on each class of bad input: exit non-zero (or 0
+    where it can still say something true), at most one line besides
+    warnings, never a traceback, and it ends (a link back up the tree is no
+    loop)."""
+    import sys
+
+    inputs = _inputs(dem2d, tmp_path)
+    failures = []
+    for name, d in inputs.items():
+        for cmd in COMMANDS:
+            args = [a.format(d=d, t=tmp_path) for a in cmd]
+            res = subprocess.run([sys.executable, "-m", "dem2d_analysis", *args], cwd=tmp_path,
+                                 capture_output=True, text=True, timeout=120)
+            lines = [x for x in res.stderr.splitlines() if "warning:" not in x]
+            if "Traceback" in res.stderr or len(lines) > 1 or (res.returncode == 0 and name != "looping"):
+                failures.append(f"{cmd[0]} on {name}: exit {res.returncode}: {res.stderr.strip()[-300:]!r}")
+    assert not failures, "\n".join(failures)
+
+
+def test_the_inputs_that_gave_tracebacks_give_one_line(dem2d, tmp_path):
+    """12. Each input that gave a traceback or a bare message: movie --fps 0,
+    render of a snapshot with no disks, hydrate-texture of a run without
+    grains, figure 7 of a run that is not of shells.ini, distributions of a
+    disk too large for its periodic box."""
+    import sys
+
+    def analysis(*args):
+        return subprocess.run([sys.executable, "-m", "dem2d_analysis", *map(str, args)], cwd=tmp_path,
+                              capture_output=True, text=True, timeout=120)
+
+    (tmp_path / "p.csv").write_text(ROWS)
+    (tmp_path / "a.ini").write_text(MELT.format(steps=20, particles="file = p.csv").replace(
+        "snapshot_every = 0", "snapshot_every = 10").replace("[particles]", "[decay]\nmaterial = fluid\nrate = 0.5\n"
+                                                             "min_radius = 0.1\nstart_step = 5\n[particles]"))
+    assert run(dem2d, ["a.ini", "-o", "gone", "--quiet"], tmp_path).returncode == 0
+    (tmp_path / "big.csv").write_text("x,y,radius,material\n10,10,4.5,fluid\n")
+    (tmp_path / "b.ini").write_text(MELT.format(steps=10, particles="file = big.csv").replace("20\n", "12\n"))
+    assert run(dem2d, ["b.ini", "-o", "big", "--quiet"], tmp_path).returncode == 0
+    from conftest import REPO
+
+    assert run(dem2d, [REPO / "configs" / "paper" / "laplace.ini", "-o", "cluster", "--quiet", "--set",
+                       "run.steps=300"], tmp_path).returncode == 0
+    cases = [
+        (analysis("hydrate-texture", "cluster"), "a pore is bounded by three grains at least"),
+        (analysis("movie", "gone", "--fps", "0", "-o", "m.gif"), "--fps: '0' is not a number > 0"),
+        (analysis("render", "gone", "--color", "speed", "-o", "r.png"), "no disks to draw"),
+        (analysis("hydrate-texture", "gone"), "the configuration has no [growth]"),
+        (analysis("figure", "7", "gone", "-o", "f.png"), "not a run of configs/paper/shells.ini"),
+        (analysis("distributions", "big"), "does not fit the periodic box"),
+    ]
+    for res, message in cases:
+        assert res.returncode != 0 and "Traceback" not in res.stderr, res.stderr
+        assert message in res.stderr, (message, res.stderr)

@@ -99,6 +99,12 @@ class Box:
         import freud
 
         Lx, Ly = self.freud_lengths(r_max)
+        # freud's queries take one image of each point: a reach past half a periodic side is refused
+        for axis, side in (("x", Lx), ("y", Ly)):
+            if r_max > 0 and 2 * r_max >= side:
+                raise ValueError(f"a neighbour search to {r_max:.6g} m does not fit the periodic box's {axis} side "
+                                 f"of {side:.6g} m (it must stay below half of it): the disks are too large for "
+                                 "this box, or the range is")
         return freud.box.Box(Lx=Lx, Ly=Ly, is2D=True)
 
     def freud_lengths(self, r_max=0.0):

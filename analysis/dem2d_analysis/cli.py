@@ -53,6 +53,17 @@ def _plain(obj):
     return obj
 
 
+def _positive(text):
+    """An argparse type: a finite number > 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number > 0")
+    return v
+
+
 def _print_json(obj):
     print(json.dumps(_plain(obj), indent=2, allow_nan=False))
 
@@ -536,7 +547,7 @@ def parser():
     c.add_argument("-o", "--output", metavar="FILE", help="FILE.gif or FILE.mp4 (default RUN.gif)")
     c.add_argument("--color", default="material", choices=render.COLORINGS, help="as for render")
     c.add_argument("--every", type=int, default=1, help="every K-th snapshot (default 1)")
-    c.add_argument("--fps", type=float, default=10, help="frames per second (default 10)")
+    c.add_argument("--fps", type=_positive, default=10, help="frames per second (default 10)")
     outputs(c, png=False)
 
     c = command("report", cmd_report, "one self-contained HTML page for a run: its summary, energies, last "
@@ -583,6 +594,14 @@ def main(argv=None):
     except (ValueError, KeyError, OSError) as e:
         msg = e.args[0] if isinstance(e, KeyError) and e.args else e
         print(f"dem2d-analysis {args.command}: {msg}", file=sys.stderr)
+        return 1
+    except Exception as e:  # noqa: BLE001 (one line, never a traceback; DEM2D_ANALYSIS_DEBUG=1 shows it)
+        import os
+
+        if os.environ.get("DEM2D_ANALYSIS_DEBUG"):
+            raise
+        print(f"dem2d-analysis {args.command}: {type(e).__name__}: {e} (an input this command cannot read; "
+              "DEM2D_ANALYSIS_DEBUG=1 shows where)", file=sys.stderr)
         return 1
 
 

@@ -183,6 +183,9 @@ def figure_7(path, kmax=10, cutoffs=(3.0, 6.0), gamma=1.0, d=0.5, runs=()):
         from .run import Run
 
         run = Run(r)
+        if "shells" not in run.config.get("particles.block", {}):
+            raise ValueError(f"{run.path}: not a run of configs/paper/shells.ini (its configuration has no "
+                             "[particles.block] shells); figure 7 draws the shells campaign")
         k = int(run.config["particles.block"]["shells"])
         sims.setdefault(int(run.config["run"]["steps"]), []).append((k, Extraction().compute(run).work_attractive))
     base = shells.ShellSums(kmax, gamma, d).compute()

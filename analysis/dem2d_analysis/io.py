@@ -174,7 +174,10 @@ class Snapshot:
     @property
     def n(self):
         """Number of particles."""
-        return len(self.particles["id"])
+        for key in ("id", "x"):
+            if key in self.particles:
+                return len(self.particles[key])
+        return 0
 
     @property
     def box(self):
@@ -282,8 +285,8 @@ def _read_snapshot(path):
 def read_config(run_dir):
     """Parse ``run_dir/config.ini`` (the resolved configuration) with configparser.
 
-    Interpolation is off and keys keep their case. Raises ValueError when the
-    file is missing.
+    Interpolation is off and keys keep their case. Raises ValueError, naming
+    the file, when it is missing or not such a configuration.
     """
     path = os.path.join(run_dir, "config.ini")
     if not os.path.isfile(path):
@@ -291,7 +294,13 @@ def read_config(run_dir):
     cp = configparser.ConfigParser(interpolation=None,
                                    inline_comment_prefixes=(";", "#"))
     cp.optionxform = str
-    cp.read(path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            cp.read_file(f, path)
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not the text of a configuration (byte {e.start} is not UTF-8)") from None
+    except configparser.Error as e:
+        raise ValueError(f"{path}: not a configuration dem2d wrote ({str(e).splitlines()[0]})") from None
     return cp
 
 

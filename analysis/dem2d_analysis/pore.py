@@ -208,6 +208,9 @@ def seed_pore(snap, hydrate="hydrate", throat_fraction=0.3):
     if not np.any(h):
         raise ValueError(f"{snap.path}: no {hydrate} disk to find the pore by")
     g = ~h
+    if np.count_nonzero(g) < 3:
+        raise ValueError(f"{snap.path}: {np.count_nonzero(g)} disks besides the {hydrate}: a pore is bounded by "
+                         "three grains at least")
     box = snap.box
     centre = (float(np.mean(p["x"][h])), float(np.mean(p["y"][h])))
     tris, area = find_pore(p["x"][g], p["y"][g], p["radius"][g], p["id"][g],
@@ -492,11 +495,14 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     stresses around it, and gamma / (stress d) there; None where it does
     not cross).
     """
-    import glob
     import os
 
+    if not os.path.isdir(campaign_dir):
+        raise ValueError(f"{campaign_dir}: not a folder")
     runs = []
-    for done in sorted(glob.glob(os.path.join(campaign_dir, "**", ".done"), recursive=True)):
+    # os.walk does not follow links to folders: a link back up the tree is no loop
+    found = sorted(os.path.join(here, ".done") for here, _, files in os.walk(campaign_dir) if ".done" in files)
+    for done in found:
         d = os.path.dirname(done)
         try:
             cfg = io.read_config(d)

@@ -11,6 +11,8 @@ position at that step (the configuration's ends moved by the log's
 ``wall_NAME_dx, dy``, interpolated between logged steps); the disks of
 prescribed groups (probes) are outlined in black.
 """
+import math
+
 import numpy as np
 
 from . import io
@@ -96,6 +98,8 @@ def draw(ax, snapshot, color="material", run_dir=None, images=True, cmap="viridi
 
     if color not in COLORINGS:
         raise ValueError(f"no colouring {color!r} (choose from {', '.join(COLORINGS)})")
+    if snapshot.n == 0:
+        raise ValueError(f"{snapshot.path}: no disks to draw (every disk was removed by then)")
     box = snapshot.box
     if box is None:
         raise ValueError(f"{snapshot.path}: the snapshot carries no [domain]")
@@ -169,6 +173,10 @@ def movie(run_dir, path, color="material", every=1, fps=10, dpi=80, size=5.0):
     MP4 when it ends in .mp4 (ffmpeg on the PATH). The colour scale of a
     number per disk is the range over all the frames, so a colour means the
     same in every frame. Returns ``{"path", "frames", "steps"}``."""
+    if not (fps > 0 and math.isfinite(fps)):
+        raise ValueError(f"fps = {fps!r}: frames per second must be a number > 0")
+    if int(every) < 1:
+        raise ValueError(f"every = {every!r}: must be a whole number >= 1")
     import os
     import shutil
     import subprocess
