@@ -59,10 +59,13 @@ def read_summary(run):
     if not os.path.isfile(path):
         return None
     try:
-        with open(path) as f:
-            return json.load(f)
-    except json.JSONDecodeError as e:
+        with open(path, encoding="utf-8") as f:
+            out = json.load(f)
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise ValueError(f"{path}: not a summary dem2d wrote ({e})") from None
+    if not isinstance(out, dict):
+        raise ValueError(f"{path}: not a summary dem2d wrote (a JSON {type(out).__name__}, not an object)")
+    return out
 
 
 def varied_keys(runs):
