@@ -394,3 +394,19 @@ def test_the_inputs_that_gave_tracebacks_give_one_line(dem2d, tmp_path):
     for res, message in cases:
         assert res.returncode != 0 and "Traceback" not in res.stderr, res.stderr
         assert message in res.stderr, (message, res.stderr)
+
+
+def test_an_impossible_expand_fraction_is_refused_at_once(dem2d, tmp_path):
+    """9. 0.95 for 10^5 disks of a size ratio 0.77 ran for 15 s and more:
+    no packing of such disks passes pi / sqrt 12, so it is refused at once,
+    naming the key and the bound."""
+    import time
+
+    from conftest import REPO
+
+    start = time.monotonic()
+    res = run(dem2d, [REPO / "configs" / "paper" / "pore_packing.ini", "-o", "out", "--set",
+                      "particles.grains.area_fraction=0.95", "--set", "particles.grains.count=100000"], tmp_path)
+    assert time.monotonic() - start < 5
+    assert res.returncode == 2 and "[particles.grains] area_fraction: 0.95 cannot be packed" in res.stderr
+    assert "pi / sqrt(12) = 0.9069" in res.stderr

@@ -357,6 +357,17 @@ static int generate_expand(struct setup *su, const struct block_params *b, int m
                          where);
             return DEM2D_EINPUT;
         }
+    /* no packing of disks whose radii lie within a ratio of 0.742 is denser than the hexagonal one,
+     * pi / sqrt 12 (Heppes 2003, Kennedy 2004, for two sizes; one size: Fejes Toth): no search can
+     * reach more, and one that tries does not end for a long time at 10^5 disks */
+    if (b->radius_min / b->radius_max >= 0.742 && b->area_fraction > DEM2D_PI / sqrt(12.0)) {
+        params_key_error(errs, s, "area_fraction",
+                         "%g cannot be packed: no packing of disks with radius_min / radius_max = %.4g (at least "
+                         "0.742) is denser than the hexagonal packing, pi / sqrt(12) = 0.9069 (Heppes 2003, Kennedy "
+                         "2004); random packings jam near 0.84",
+                         b->area_fraction, b->radius_min / b->radius_max);
+        return DEM2D_EINPUT;
+    }
     if (!(r = expand_radii(su, s, &n, &scale)))
         return DEM2D_ERUN;
     o = params_origin(s, "area_fraction");
