@@ -41,6 +41,12 @@ checkpoint_every = 10
 ROWS = "x,y,radius,material\n" + "".join(f"{2 + 4 * i},{2 + 4 * j},0.5,fluid\n" for i in range(5) for j in range(5))
 
 
+@pytest.fixture(scope="module")
+def asan(dem2d):
+    """Whether the binary under test is built with AddressSanitizer."""
+    return b"__asan_init" in open(dem2d, "rb").read()
+
+
 def run(dem2d, args, cwd, timeout=30):
     return subprocess.run([str(dem2d), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
@@ -410,3 +416,39 @@ def test_an_impossible_expand_fraction_is_refused_at_once(dem2d, tmp_path):
     assert time.monotonic() - start < 5
     assert res.returncode == 2 and "[particles.grains] area_fraction: 0.95 cannot be packed" in res.stderr
     assert "pi / sqrt(12) = 0.9069" in res.stderr
+
+
+def test_out_of_memory_while_writing_is_an_error_that_names_memory(dem2d, tmp_path, asan):
+    """3. Under an address-space limit anywhere between start-up and the
+    run's peak, a growing run (hydrate_silt.ini to just past its growth)
+    ends with exit 0, or exit 1 and a message that names memory, never a
+    signal from inside libhdf5; the newest checkpoint it left resumes to
+    the bits of the run without a limit."""
+    import resource
+
+    from conftest import REPO
+
+    if asan:
+        pytest.skip("AddressSanitizer cannot run under RLIMIT_AS")
+    ini = REPO / "configs" / "paper" / "hydrate_silt.ini"
+    args = ["--quiet", "--set", "run.steps=13000", "--set", "output.checkpoint_every=500"]
+    assert run(dem2d, [ini, "-o", "free", *args], tmp_path, timeout=300).returncode == 0
+    outcomes = []
+    for mb in range(26, 54, 3):
+        def limit(mb=mb):
+            resource.setrlimit(resource.RLIMIT_AS, (mb << 20, mb << 20))
+            resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+        d = f"lim{mb}"
+        res = subprocess.run([str(dem2d), ini, "-o", d, *args], cwd=tmp_path, capture_output=True, text=True,
+                             timeout=300, preexec_fn=limit)
+        outcomes.append((mb, res.returncode))
+        if "error while loading shared libraries" in res.stderr:
+            continue  # below what the loader needs: dem2d never ran
+        assert res.returncode in (0, 1), (mb, res.returncode, res.stderr[-500:])
+        if res.returncode == 1:
+            assert "memory" in res.stderr, (mb, res.stderr[-500:])
+            if (tmp_path / d / "checkpoints").is_dir() and any((tmp_path / d / "checkpoints").glob("ckpt_*.h5")):
+                back = run(dem2d, ["--resume", d, "--quiet"], tmp_path, timeout=300)
+                assert back.returncode == 0, back.stderr
+                assert (tmp_path / d / "energy.csv").read_text() == (tmp_path / "free" / "energy.csv").read_text()
+    assert any(rc == 1 for _, rc in outcomes) and any(rc == 0 for _, rc in outcomes), outcomes

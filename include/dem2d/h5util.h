@@ -99,4 +99,15 @@ hid_t h5util_open_memory(const char *path, char *why, size_t size);
  * failure. */
 int h5util_write_image(hid_t file, const char *tmp_path, const char *final_path, const char *dir, const char *what);
 
+/** Before writing a file of about `bytes` bytes of data: take and give
+ * back address space for them and libhdf5's own buffers (3 MiB and 1.5 times
+ * the data; libhdf5 1.10 crashed writing a checkpoint with 2 MB less than
+ * it needed), so that a lack of memory is found here, with a message
+ * naming memory and `path`, and not inside libhdf5, which does not check
+ * every allocation. DEM2D_ERUN when it cannot be had. */
+int h5util_reserve(size_t bytes, const char *path, const char *what);
+/** The likely cause of a failed write, for its message: "out of memory"
+ * when errno says so, else "disk full?". */
+const char *h5util_cause(int err);
+
 #endif

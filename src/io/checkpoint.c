@@ -145,6 +145,15 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
         DEM2D_ERROR("%s: cannot create directory: %s", cdir.s, strerror(errno));
         goto done;
     }
+    {
+        size_t bytes = strlen(config_text);
+        for (k = 0; k < st->n; k++)
+            bytes += st->item[k].n * 8;
+        if (h5util_reserve(bytes, fin.s, "checkpoint") != DEM2D_OK) {
+            DEM2D_ERROR("the earlier checkpoints in %s are kept", cdir.s);
+            goto done;
+        }
+    }
     errno = 0;
     f = h5util_create_file(tmp.s);
     if (f < 0) {
@@ -165,7 +174,7 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
     if (!err)
         err |= h5util_attr_scalar(f, "complete", H5T_NATIVE_LLONG, &complete);
     if (err) {
-        DEM2D_ERROR("%s: writing the checkpoint failed (disk full?): %s", fin.s,
+        DEM2D_ERROR("%s: writing the checkpoint failed (%s): %s", fin.s, h5util_cause(errno),
                     errno ? strerror(errno) : "HDF5 write error");
         H5Fclose(f);
         unlink(tmp.s);

@@ -393,7 +393,7 @@ int h5util_finish_file(hid_t file, const char *tmp_path, const char *final_path,
 {
     errno = 0;
     if (H5Fclose(file) < 0 || seal(tmp_path) != 0) {
-        DEM2D_ERROR("%s: writing the %s failed (disk full?): %s", final_path, what,
+        DEM2D_ERROR("%s: writing the %s failed (%s): %s", final_path, what, h5util_cause(errno),
                     errno ? strerror(errno) : "HDF5 write error");
         unlink(tmp_path);
         return DEM2D_ERUN;
@@ -457,7 +457,7 @@ int h5util_write_image(hid_t f, const char *tmp_path, const char *final_path, co
         err = 1;
     free(buf);
     if (err) {
-        DEM2D_ERROR("%s: writing the %s failed (disk full?): %s", final_path, what, strerror(errno));
+        DEM2D_ERROR("%s: writing the %s failed (%s): %s", final_path, what, h5util_cause(errno), strerror(errno));
         unlink(tmp_path);
         return DEM2D_ERUN;
     }
@@ -606,4 +606,22 @@ int h5util_check_sizes(hid_t file, int read_whole, char *why, size_t size)
         v.bad = 1;
     }
     return v.bad ? -1 : 0;
+}
+
+int h5util_reserve(size_t bytes, const char *path, const char *what)
+{
+    size_t margin = (size_t)3 << 20, want = bytes > (SIZE_MAX - margin) / 2 ? SIZE_MAX : margin + bytes + bytes / 2;
+    void *p = want == SIZE_MAX ? NULL : malloc(want);
+    if (!p) {
+        DEM2D_ERROR("%s: the %s is not written: out of memory (%.3g MB for its data and HDF5's buffers could not "
+                    "be had)", path, what, (double)want / 1048576.0);
+        return DEM2D_ERUN;
+    }
+    free(p);
+    return DEM2D_OK;
+}
+
+const char *h5util_cause(int err)
+{
+    return err == ENOMEM ? "out of memory" : "disk full?";
 }

@@ -248,6 +248,9 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     textbuf_printf(&fin, "%s/snap_%010lld.h5", s->snap_dir, f->step);
     if (!tmp.s || !fin.s)
         goto done;
+    /* 13 fields of 8 bytes a disk and the configuration */
+    if (h5util_reserve(f->p->n * 13 * 8 + strlen(run->config_text), fin.s, "snapshot") != DEM2D_OK)
+        goto done;
     errno = 0;
     file = h5util_create_file(tmp.s);
     if (file < 0) {
@@ -265,7 +268,7 @@ static int hdf5_snapshot(void *state, const struct output_run *run, const struct
     err |= write_materials(file, run->mt);
     err |= write_groups(file, run);
     if (err) {
-        DEM2D_ERROR("%s: writing the snapshot failed (disk full?): %s", fin.s,
+        DEM2D_ERROR("%s: writing the snapshot failed (%s): %s", fin.s, h5util_cause(errno),
                     errno ? strerror(errno) : "HDF5 write error");
         H5Fclose(file);
         unlink(tmp.s);
