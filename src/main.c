@@ -334,7 +334,7 @@ static int save_checkpoint(struct sim *s, void *ctx)
     if (rc == DEM2D_OK)
         rc = state_add(&st, NULL, LOG_STEP_ITEM, STATE_I64, &log_step, 1);
     if (rc == DEM2D_OK)
-        rc = checkpoint_write(&st, sv->dir, s->step, sv->config);
+        rc = checkpoint_write(&st, sv->dir, s->step, sv->config, s->nb.kernels->name, s->ws.n_threads);
     state_free(&st);
     return rc;
 }
@@ -490,6 +490,15 @@ int main(int argc, char **argv)
         src = checkpoint_source(&ck);
         if ((rc = sim_init(&sim, &prm, &src)) == DEM2D_OK)
             rc = sim_restore(&sim, &src);
+        if (rc == DEM2D_OK && ck.kernels[0] && strcmp(ck.kernels, sim.nb.kernels->name) != 0)
+            DEM2D_WARN("%s was written with the %s pair kernels and this run takes %s: it goes on equal to the "
+                       "run it continues only to rounding (the sets agree to about 1e-15), not bit for bit; "
+                       "DEM2D_SIMD=%s repeats the bits where this processor runs that set",
+                       ck.path, ck.kernels, sim.nb.kernels->name, ck.kernels);
+        if (rc == DEM2D_OK && ck.threads > 0 && ck.threads != sim.ws.n_threads)
+            DEM2D_WARN("%s was written by %lld threads and this run takes %d: it goes on equal to the run it "
+                       "continues only to rounding where the summation order depends on the thread count",
+                       ck.path, ck.threads, sim.ws.n_threads);
     } else if (rc == DEM2D_OK && (rc = sim_init(&sim, &prm, NULL)) == DEM2D_OK) {
         /* what the set-up reached (an expand block's packing), --check included */
         if (!opt.quiet && sim.notes.len)

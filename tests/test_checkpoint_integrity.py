@@ -510,3 +510,23 @@ def test_checkpoints_of_an_older_format_are_named_as_such_with_what_to_do(runs, 
     last = res.stderr.strip().splitlines()[-1]
     assert '"dem2d checkpoint 4"' in last and '"dem2d checkpoint 5"' in last, last
     assert "summary.json" in last and "[particles] from" in last and "snapshots/snap_" in last, last
+
+
+def test_a_checkpoint_names_its_kernel_set_and_a_resume_on_another_says_so(runs, dem2d, tmp_path):
+    """The checkpoint holds the pair kernels' set and the thread count that
+    wrote it; a resume that takes another set warns, naming both (the
+    continuation is equal only to rounding)."""
+    import os
+
+    run = copy_part(runs, tmp_path)
+    with h5py.File(ckpt(run), "r") as h:
+        written = h.attrs["kernels"].decode()
+        assert written in ("portable", "avx2", "avx512") and int(h.attrs["threads"]) >= 1
+    other = "portable" if written != "portable" else "avx2"
+    env = dict(os.environ, DEM2D_SIMD=other)
+    res = subprocess.run([str(dem2d), "--resume", str(run)], capture_output=True, text=True, env=env, timeout=120)
+    if "cannot run" in res.stderr or "not in this build" in res.stderr:
+        pytest.skip(f"this processor or build has no {other} kernels")
+    assert res.returncode == 0, res.stderr
+    warn = [x for x in res.stderr.splitlines() if "warning" in x and "pair kernels" in x]
+    assert warn and written in warn[0] and other in warn[0] and "not bit for bit" in warn[0], res.stderr

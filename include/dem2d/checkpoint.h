@@ -37,6 +37,8 @@ struct checkpoint {
     long long h;    /**< the HDF5 file (hid_t) */
     int quiet;      /**< the state source does not print what is wrong, only keeps it in why */
     char why[512];  /**< what the state source found wrong last */
+    char kernels[16];      /**< the pair kernels' set that wrote it ("" when it says none) */
+    long long threads;     /**< the thread count that wrote it (-1 when it says none) */
     int other_format;      /**< checkpoint_open_below: how many it passed over were of another format */
     char format_seen[64];  /**< the last such format */
 };
@@ -47,7 +49,8 @@ const char *checkpoint_format(void);
 /** Write the arrays of st as DIR/checkpoints/ckpt_<step>.h5 and remove all
  * but the two newest checkpoints. DEM2D_ERUN on a write error (the earlier
  * checkpoints are then untouched). */
-int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text);
+int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text,
+                     const char *kernels, int threads);
 
 /** Open the newest checkpoint in DIR/checkpoints that is verified whole,
  * warning of each damaged one it skipped and what is wrong with it.

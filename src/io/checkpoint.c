@@ -125,8 +125,10 @@ static void free_list(struct ckpt_file *l, size_t n)
     free(l);
 }
 
-int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text)
+int checkpoint_write(const struct state *st, const char *dir, long long step, const char *config_text,
+                     const char *kernels, int threads)
 {
+    long long n_threads = threads;
     struct textbuf cdir = {0}, tmp = {0}, fin = {0};
     struct state_item cfg;
     hid_t f;
@@ -164,6 +166,9 @@ int checkpoint_write(const struct state *st, const char *dir, long long step, co
      * which can outgrow an attribute, as a dataset of its bytes */
     err |= h5util_attr_fixed_string(f, "format", FORMAT) | h5util_attr_fixed_string(f, "version", DEM2D_VERSION);
     err |= h5util_attr_scalar(f, "step", H5T_NATIVE_LLONG, &step);
+    /* what a resume elsewhere needs to know to say whether it can repeat the bits */
+    err |= h5util_attr_fixed_string(f, "kernels", kernels) | h5util_attr_scalar(f, "threads", H5T_NATIVE_LLONG,
+                                                                                 &n_threads);
     cfg.name = (char *)"config";
     cfg.type = STATE_U8;
     cfg.data = (void *)config_text;
@@ -277,6 +282,13 @@ static int open_one(struct checkpoint *ck, const char *path, long long named_ste
     ck->h = f;
     ck->path = util_strdup(path);
     ck->config = read_config(f);
+    {
+        char *k = h5util_read_attr_string(f, "kernels");
+        snprintf(ck->kernels, sizeof ck->kernels, "%s", k ? k : "");
+        free(k);
+        if (h5util_read_attr_ll(f, "threads", &ck->threads) != 0)
+            ck->threads = -1;
+    }
     if (!ck->path || !ck->config)
         snprintf(why, sizeof why, "its dataset config is not the text of a configuration");
     else if (h5util_read_attr_ll(f, "step", &ck->step) != 0)
