@@ -554,6 +554,11 @@ int main(int argc, char **argv)
     saver.out = &out;
     ro.quiet = opt.quiet;
     ro.stop = &stop_signal;
+    {
+        /* for tests: stop as a signal arriving during this step would */
+        const char *at = getenv("DEM2D_STOP_AFTER_STEP");
+        ro.stop_after = at && *at ? strtoll(at, NULL, 10) : -1;
+    }
     ro.save = save_checkpoint;
     ro.save_ctx = &saver;
     if (rc == DEM2D_OK) {
@@ -584,7 +589,7 @@ int main(int argc, char **argv)
             summary_print(&sim, &si, stderr);
     }
     if (rc == SIM_STOPPED) {
-        int sig = stop_signal;
+        int sig = stop_signal ? stop_signal : SIGTERM; /* DEM2D_STOP_AFTER_STEP stops as SIGTERM would */
         fprintf(stderr,
                 "dem2d: stopped by %s at step %lld after writing a checkpoint and a snapshot; go on with\n"
                 "  dem2d --resume %s\n",

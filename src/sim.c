@@ -406,6 +406,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
     /* progress: on a terminal a line rewritten at most 5 times a second; elsewhere (a batch log, a
      * pipe) a record per log row of energy.csv, so [output] log_every sets how often */
     int tty = !ro->quiet && isatty(fileno(stderr));
+    int stopping = 0;           /* a stop arrived: this step is the last */
     double t_report = 0;
 
     if (!s->resumed && (log_row(s, o) != DEM2D_OK || snapshot(s, o) != DEM2D_OK))
@@ -420,13 +421,17 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
     while (s->step < last) {
         long long next = s->step + 1;
         /* which steps compute energies depends on the configuration only
-         * (not on progress reports), so that a resumed run repeats the bits */
+         * (not on progress reports); computing them changes no bit of the
+         * trajectory, so the step after a stop computes them too */
         int logged = next % out->log_every == 0 || next == last ||
                      (out->snapshot_every > 0 && next % out->snapshot_every == 0);
-        if (ro->stop && *ro->stop)
-            break;
+        int snap_due, ckpt_due;
+        /* a signal: one more step, with its energies, then its snapshot and checkpoint, which are then those an
+         * uninterrupted run would write at that step (forces, contact damping and growth as they were in it) */
+        if (!stopping && ((ro->stop && *ro->stop) || (ro->stop_after >= 0 && s->step >= ro->stop_after)))
+            stopping = 1;
         tm->particle_steps += (double)s->p.n;
-        if (sim_step(s, (logged ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u) |
+        if (sim_step(s, (logged || stopping ? FORCES_ENERGY : 0u) | (s->dt_auto ? FORCES_STIFFNESS : 0u) |
                             (s->probes.n_prescribed ? FORCES_ATTRACTIVE : 0u)) != DEM2D_OK)
             return DEM2D_ERUN;
         /* the dead go first, so that no snapshot holds them (the blow-up check names disks by id); the lists
@@ -463,12 +468,18 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
             e_logged = s->now.total;
             step_logged = s->step;
         }
-        if (((out->snapshot_every > 0 && s->step % out->snapshot_every == 0) || s->step == last) &&
-            snapshot(s, o) != DEM2D_OK)
+        snap_due = (out->snapshot_every > 0 && s->step % out->snapshot_every == 0) || s->step == last;
+        ckpt_due = (out->checkpoint_every > 0 && s->step % out->checkpoint_every == 0) || s->step == last;
+        if ((snap_due || (stopping && s->step < last)) && snapshot(s, o) != DEM2D_OK)
             return DEM2D_ERUN;
-        if (((out->checkpoint_every > 0 && s->step % out->checkpoint_every == 0) || s->step == last) &&
-            checkpoint(s, o, ro) != DEM2D_OK)
+        if ((ckpt_due || (stopping && s->step < last)) && checkpoint(s, o, ro) != DEM2D_OK)
             return DEM2D_ERUN;
+        if (stopping && s->step < last) {
+            tm->loop = seconds() - t0;
+            if (tty)
+                fputc('\n', stderr);
+            return SIM_STOPPED;
+        }
         if (!ro->quiet) {
             double wall = seconds() - t0;
             int due = tty ? wall - t_report >= 0.2 || s->step == last : step_logged == s->step;
@@ -477,16 +488,6 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
                 t_report = wall;
             }
         }
-    }
-    if (s->step < last) {
-        /* stopped by a signal: the checkpoint holds the exact state; the
-         * snapshot after it gets this step's energies, which the run itself
-         * never needs */
-        if (checkpoint(s, o, ro) != DEM2D_OK)
-            return DEM2D_ERUN;
-        if (sim_compute_forces(s, 0.0, 0, FORCES_ENERGY | FORCES_ATTRACTIVE) != DEM2D_OK || snapshot(s, o) != DEM2D_OK)
-            return DEM2D_ERUN;
-        return SIM_STOPPED;
     }
     if (first == last && checkpoint(s, o, ro) != DEM2D_OK)
         return DEM2D_ERUN;

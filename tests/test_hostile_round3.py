@@ -452,3 +452,53 @@ def test_out_of_memory_while_writing_is_an_error_that_names_memory(dem2d, tmp_pa
                 assert back.returncode == 0, back.stderr
                 assert (tmp_path / d / "energy.csv").read_text() == (tmp_path / "free" / "energy.csv").read_text()
     assert any(rc == 1 for _, rc in outcomes) and any(rc == 0 for _, rc in outcomes), outcomes
+
+
+def test_a_stop_at_any_step_resumes_to_the_bits_and_its_snapshot_is_the_steps(dem2d, tmp_path):
+    """1. Stops (as SIGTERM would, DEM2D_STOP_AFTER_STEP) at 20 steps of the
+    silt pore's growth, snapshot steps and split steps among them, with
+    normal contact damping and a Langevin thermostat on the grains: each
+    stopped run resumes to the bits of the uninterrupted run (energy.csv,
+    the last snapshot), and the snapshot its stop wrote equals, field for
+    field, the uninterrupted run's snapshot of that step."""
+    import numpy as np
+
+    from conftest import REPO
+    from dem2d_analysis import io
+
+    ini = REPO / "configs" / "paper" / "hydrate_silt.ini"
+    common = ["--quiet", "--set", "material.quartz.normal_damping=0.3", "--set", "growth.start_step=200",
+              "--set", "output.log_every=10", "--set", "output.checkpoint_every=100"]
+    text = ini.read_text() + ("\n[thermostat.grains]\nmethod = langevin\nmaterial = quartz\n"
+                              "kinetic_energy = 1e-15\ndamping = 1e6\n")
+    (tmp_path / "c.ini").write_text(text.replace("file = hydrate_silt.csv", f"file = {ini.parent}/hydrate_silt.csv"))
+    end = 520
+    full = run(dem2d, ["c.ini", "-o", "full", *common, "--set", f"run.steps={end}", "--set",
+                       "output.snapshot_every=10"], tmp_path, timeout=300)
+    assert full.returncode == 0, full.stderr
+    every = run(dem2d, ["c.ini", "-o", "every", *common, "--set", f"run.steps={end}", "--set",
+                        "output.snapshot_every=1"], tmp_path, timeout=300)
+    assert every.returncode == 0, every.stderr
+    e = io.read_energy(tmp_path / "full")
+    assert e["n_splits"][-1] > 0
+    stops = [205, 209, 219, 229, 239, 249, 259, 269, 279, 289, 299, 309, 339, 369, 399, 429, 459, 489, 499, 509]
+    import os
+    for at in stops:
+        d = f"stop{at}"
+        env = dict(os.environ, DEM2D_STOP_AFTER_STEP=str(at))
+        res = subprocess.run([str(dem2d), "c.ini", "-o", d, *common, "--set", f"run.steps={end}", "--set",
+                              "output.snapshot_every=10"], cwd=tmp_path, capture_output=True, text=True, env=env,
+                             timeout=300)
+        assert res.returncode == 143, (at, res.stderr)
+        stopped_at = at + 1
+        mine = io.read_snapshot(tmp_path / d / "snapshots" / f"snap_{stopped_at:010d}.h5")
+        ref = io.read_snapshot(tmp_path / "every" / "snapshots" / f"snap_{stopped_at:010d}.h5")
+        for k in ref.particles:
+            np.testing.assert_array_equal(mine.particles[k], ref.particles[k], err_msg=f"stop at {at}: {k}")
+        back = run(dem2d, ["--resume", d, "--quiet"], tmp_path, timeout=300)
+        assert back.returncode == 0, back.stderr
+        assert (tmp_path / d / "energy.csv").read_text() == (tmp_path / "full" / "energy.csv").read_text(), at
+        last = f"snapshots/snap_{end:010d}.h5"
+        a, b = io.read_snapshot(tmp_path / d / last), io.read_snapshot(tmp_path / "full" / last)
+        for k in b.particles:
+            np.testing.assert_array_equal(a.particles[k], b.particles[k], err_msg=f"stop at {at}: final {k}")

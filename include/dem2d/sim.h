@@ -82,6 +82,7 @@ struct sim {
 struct sim_run_options {
     int quiet;
     const volatile sig_atomic_t *stop;  /**< set (to the signal number) by SIGINT/SIGTERM; NULL: none */
+    long long stop_after;       /**< as if a stop arrived during this step (tests: DEM2D_STOP_AFTER_STEP); -1: none */
     int (*save)(struct sim *s, void *ctx);  /**< write a checkpoint of the state now */
     void *save_ctx;
 };
