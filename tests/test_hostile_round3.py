@@ -434,7 +434,7 @@ def test_out_of_memory_while_writing_is_an_error_that_names_memory(dem2d, tmp_pa
     args = ["--quiet", "--set", "run.steps=13000", "--set", "output.checkpoint_every=500"]
     assert run(dem2d, [ini, "-o", "free", *args], tmp_path, timeout=300).returncode == 0
     outcomes = []
-    for mb in range(26, 54, 3):
+    for mb in (28, 29, 30, 31, 32, 33, 34, 36, 40, 45, 50):
         def limit(mb=mb):
             resource.setrlimit(resource.RLIMIT_AS, (mb << 20, mb << 20))
             resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
