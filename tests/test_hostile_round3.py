@@ -502,3 +502,55 @@ def test_a_stop_at_any_step_resumes_to_the_bits_and_its_snapshot_is_the_steps(de
         a, b = io.read_snapshot(tmp_path / d / last), io.read_snapshot(tmp_path / "full" / last)
         for k in b.particles:
             np.testing.assert_array_equal(a.particles[k], b.particles[k], err_msg=f"stop at {at}: final {k}")
+
+
+def test_an_expand_that_cannot_finish_is_bounded_in_time(dem2d, tmp_path):
+    """9. Below the provable bound, a fraction the disks cannot reach ends at
+    [particles.NAME] max_seconds (default 600 s) with an error naming it."""
+    import time
+
+    from conftest import REPO
+
+    start = time.monotonic()
+    res = run(dem2d, [REPO / "configs" / "paper" / "pore_packing.ini", "-o", "out", "--set",
+                      "particles.grains.area_fraction=0.9", "--set", "particles.grains.count=20000", "--set",
+                      "particles.grains.max_seconds=2"], tmp_path, timeout=120)
+    assert time.monotonic() - start < 30
+    assert res.returncode == 2 and "[particles.grains] max_seconds: 2 s passed" in res.stderr, res.stderr
+
+
+@pytest.mark.parametrize("at", [1499, 1503, 1550])
+def test_a_stop_with_a_layered_probe_and_a_thermostat_resumes_to_the_bits(dem2d, tmp_path, at):
+    """1. The Du Nouy run (a melted fluid under Langevin, gravity, walls and
+    a rigid probe pulled with 24 measured layers, probes.h5) stopped as by
+    SIGTERM, on and off its snapshot steps: the resumed run's energy.csv,
+    probes.h5 layers and last snapshot are those of the run not stopped."""
+    import os
+
+    import numpy as np
+
+    from conftest import REPO
+    from dem2d_analysis import io
+    from dem2d_analysis.run import read_probes
+
+    ini = REPO / "configs" / "paper" / "du_nouy.ini"
+    common = ["--quiet", "--set", "run.steps=1600", "--set", "output.snapshot_every=100", "--set",
+              "output.checkpoint_every=400", "--set", "output.log_every=10"]
+    if not (tmp_path / "full").exists():
+        assert run(dem2d, [ini, "-o", "full", *common], tmp_path, timeout=600).returncode == 0
+    env = dict(os.environ, DEM2D_STOP_AFTER_STEP=str(at))
+    res = subprocess.run([str(dem2d), ini, "-o", "stop", *common], cwd=tmp_path, capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert res.returncode == 143, res.stderr
+    back = run(dem2d, ["--resume", "stop", "--quiet"], tmp_path, timeout=600)
+    assert back.returncode == 0, back.stderr
+    assert (tmp_path / "stop" / "energy.csv").read_text() == (tmp_path / "full" / "energy.csv").read_text()
+    a, b = read_probes(tmp_path / "stop"), read_probes(tmp_path / "full")
+    assert a.keys() == b.keys() and a
+    for g in b:
+        for k in b[g]:
+            np.testing.assert_array_equal(a[g][k], b[g][k], err_msg=f"{g}/{k}")
+    last = "snapshots/snap_0000001600.h5"
+    sa, sb = io.read_snapshot(tmp_path / "stop" / last), io.read_snapshot(tmp_path / "full" / last)
+    for k in sb.particles:
+        np.testing.assert_array_equal(sa.particles[k], sb.particles[k], err_msg=k)

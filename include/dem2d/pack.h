@@ -37,6 +37,7 @@ struct pack_region {
 struct pack_options {
     double tolerance;         /**< mean overlap to reach, as a fraction of the mean radius */
     long long max_iterations; /**< relaxation iterations (FIRE steps) in all, growth included */
+    double max_seconds;       /**< wall-clock seconds before it gives up (PACK_TIMEOUT); 0: no bound */
     double start_fraction;    /**< area fraction of the random placement (below RSA's jamming, 0.547) */
     double growth;            /**< relative radius growth per expansion step */
     double step_tolerance;    /**< mean overlap (of the mean radius) a step relaxes to before the next */
@@ -56,7 +57,8 @@ enum pack_status {
     PACK_UNPLACED,  /**< the random placement found no free place for a disk */
     PACK_JAMMED,    /**< the disks came to rest with overlaps above the tolerance: the fraction is above
                          what they pack to */
-    PACK_EXHAUSTED  /**< max_iterations were spent before the overlaps relaxed */
+    PACK_EXHAUSTED, /**< max_iterations were spent before the overlaps relaxed */
+    PACK_TIMEOUT    /**< max_seconds passed before the overlaps relaxed */
 };
 
 struct pack_result {

@@ -181,6 +181,7 @@ struct block_params {
     double area_fraction;      /**< expand: the disks' area over the region's */
     double overlap_tolerance;  /**< expand: the mean overlap to relax to, of the mean radius */
     long long max_iterations;  /**< expand: relaxation iterations before it gives up */
+    double max_seconds;        /**< expand: wall-clock seconds before it gives up; 0: no bound */
     double kinetic_energy;
     int motion;
     double vx, vy;

@@ -5,6 +5,7 @@
 #include "dem2d/pack.h"
 
 #include <math.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 #include <gsl/gsl_randist.h>
@@ -39,6 +40,7 @@ void pack_options_default(struct pack_options *o)
 {
     o->tolerance = 1e-4;
     o->max_iterations = 1000000;
+    o->max_seconds = 0;
     o->start_fraction = 0.35;
     o->growth = 0.02;
     o->step_tolerance = 1e-2;
@@ -61,6 +63,7 @@ struct fire {
 };
 
 struct packer {
+    double t_start;            /* when the packing began (monotonic seconds) */
     size_t n;
     const double *r;
     double *x, *y, *vx, *vy, *fx, *fy, *xb, *yb;
@@ -443,6 +446,13 @@ static void result_now(const struct packer *k, double area, struct pack_result *
     res->rebuilds = k->rebuilds;
 }
 
+static double now_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 /* Relax at the radii now: FIRE until the mean overlap is at most `tol`
  * (1), or at rest above it (0), or the iterations are spent (-1). A rest
  * above the tolerance is first shaken: up to max_anneals times, opt's
@@ -461,6 +471,8 @@ static int relax(struct packer *k, struct fire *fs, double tol, const struct pac
             return 1;
         if (*it >= opt->max_iterations)
             return -1;
+        if (opt->max_seconds > 0 && (*it & 255) == 0 && now_seconds() - k->t_start > opt->max_seconds)
+            return -3;
         if (k->sum_net * (double)(k->n_contacts + k->n_wall) <
             PACK_REST * (k->sum_overlap + k->sum_wall) * (double)k->n) {
             long long j;
@@ -496,6 +508,7 @@ int pack_expand(size_t n, const double *r, double *x, double *y, const struct pa
     size_t i;
 
     memset(&k, 0, sizeof k);
+    k.t_start = now_seconds();
     memset(res, 0, sizeof *res);
     k.n = n;
     k.r = r;
@@ -564,7 +577,7 @@ int pack_expand(size_t n, const double *r, double *x, double *y, const struct pa
         }
         if (got <= 0) {
             result_now(&k, area, res, it);
-            res->status = got == 0 ? PACK_JAMMED : PACK_EXHAUSTED;
+            res->status = got == 0 ? PACK_JAMMED : got == -3 ? PACK_TIMEOUT : PACK_EXHAUSTED;
             break;
         }
         if (!last) {

@@ -313,6 +313,9 @@ static const struct param_key block_keys[] = {
      "(expand)"},
     {"max_iterations", PARAM_INT, OFF(block_params, max_iterations), "1000000", 1, 1e12, 0, "1", NULL,
      "relaxation iterations before the packing gives up with an error (expand)"},
+    {"max_seconds", PARAM_REAL, OFF(block_params, max_seconds), "600", 0, 1e9, 0, "s", NULL,
+     "wall-clock seconds before the packing gives up with an error, whatever max_iterations allows; 0: no bound "
+     "(expand)"},
     {"kinetic_energy", PARAM_REAL, OFF(block_params, kinetic_energy), "0", 0, BIG, 0, "J", NULL,
      "mean translational kinetic energy per disk, as random velocities with zero block momentum (hex, random, expand)"},
     {"motion", PARAM_CHOICE, OFF(block_params, motion), "free", 0, 0, 0, "", "free|fixed|prescribed",
@@ -1390,7 +1393,8 @@ static const char *const random_keys[] = {"material", "xmin", "xmax", "ymin", "y
 static const char *const file_keys[] = {"file", NULL};
 static const char *const expand_keys[] = {"material", "xmin", "xmax", "ymin", "ymax", "radius_min",
                                           "radius_max", "count", "area_fraction", "overlap_tolerance",
-                                          "max_iterations", "kinetic_energy", "motion", "vx", "vy", "group", NULL};
+                                          "max_iterations", "max_seconds", "kinetic_energy", "motion", "vx", "vy",
+                                          "group", NULL};
 static const char *const shells_keys[] = {"material", "radius", "spacing", "shells", "probe_x", "probe_y",
                                           "probe_group", "motion", "group", NULL};
 static const char *const hex_req[] = {"material", "radius", NULL};

@@ -394,6 +394,7 @@ static int generate_expand(struct setup *su, const struct block_params *b, int m
     pack_options_default(&opt);
     opt.tolerance = b->overlap_tolerance;
     opt.max_iterations = b->max_iterations;
+    opt.max_seconds = b->max_seconds;
     rc = pack_expand(n, r, x, y, &reg, &opt, su->rng, &res);
     if (rc == DEM2D_EINPUT) {
         const double lx = b->xmax - b->xmin, ly = b->ymax - b->ymin;
@@ -425,6 +426,14 @@ static int generate_expand(struct setup *su, const struct block_params *b, int m
                          "between walls)",
                          b->area_fraction, res.fraction, res.mean_overlap / res.mean_radius, b->overlap_tolerance,
                          res.iterations, res.anneals);
+            break;
+        case PACK_TIMEOUT:
+            params_key_error(errs, s, "max_seconds",
+                             "%g s passed (%lld iterations) at an area fraction of %.4g with a mean overlap of %.3g of "
+                             "the mean radius, above overlap_tolerance %g: lower area_fraction (random packings of "
+                             "such disks jam near 0.84), or raise max_seconds",
+                             b->max_seconds, res.iterations, res.fraction, res.mean_overlap / res.mean_radius,
+                             b->overlap_tolerance);
             break;
         default: {
             params_key_error(errs, s, "max_iterations",
