@@ -38,6 +38,11 @@ snapshot_every = 0
 checkpoint_every = 10
 """
 
+#: under the sanitizers (make test's second pass) the tests that only read or run long are left to the plain
+#: build: their C paths are the plain run's, and their time would double the pass
+SANITIZED = bool(os.environ.get("DEM2D_SANITIZED"))
+plain_only = pytest.mark.skipif(SANITIZED, reason="long or analysis-only: run on the plain build")
+
 ROWS = "x,y,radius,material\n" + "".join(f"{2 + 4 * i},{2 + 4 * j},0.5,fluid\n" for i in range(5) for j in range(5))
 
 
@@ -206,6 +211,7 @@ def test_a_thermostat_that_could_not_hold_its_target_is_refused(dem2d, tmp_path,
     assert not (tmp_path / "out").exists()
 
 
+@plain_only
 def test_the_analysis_refuses_a_bit_flipped_snapshot_by_name(dem2d, tmp_path):
     """10. A snapshot with one bit flipped: dem2d-analysis checks the sum
     block as dem2d does and refuses it, naming the file, in one line with
@@ -228,6 +234,7 @@ def test_the_analysis_refuses_a_bit_flipped_snapshot_by_name(dem2d, tmp_path):
     assert "do not match their CRC-32C" in res.stderr
 
 
+@plain_only
 def test_a_campaign_out_with_a_space_is_refused_before_anything_runs(tmp_path):
     """15. make cannot name targets with spaces: OUT='.../sp ace' made ./sp
     and configs/campaigns/ace/ in the checkout and ran another rule. It is
@@ -246,6 +253,7 @@ def test_a_campaign_out_with_a_space_is_refused_before_anything_runs(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+@plain_only
 def test_report_into_a_folder_is_refused_leaving_nothing(dem2d, tmp_path):
     """14. report -o an existing folder left a 355 kB temporary file: refused
     in one line, and no file is left beside it."""
@@ -262,6 +270,7 @@ def test_report_into_a_folder_is_refused_leaving_nothing(dem2d, tmp_path):
     assert os.listdir(tmp_path / "dest") == []
 
 
+@plain_only
 def test_a_cut_last_row_of_energy_csv_is_left_out_and_the_campaign_keeps_its_runs(dem2d, tmp_path):
     """11. One cut row in energy.csv: the complete rows are read with a
     warning naming the file and line, and a campaign table of three runs
@@ -346,6 +355,7 @@ def _inputs(dem2d, root):
     return out
 
 
+@plain_only
 def test_every_analysis_command_refuses_every_bad_input_in_one_line(dem2d, tmp_path):
     """12, 13. Each command on each class of bad input: exit non-zero (or 0
     where it can still say something true), at most one line besides
@@ -366,6 +376,7 @@ def test_every_analysis_command_refuses_every_bad_input_in_one_line(dem2d, tmp_p
     assert not failures, "\n".join(failures)
 
 
+@plain_only
 def test_the_inputs_that_gave_tracebacks_give_one_line(dem2d, tmp_path):
     """12. Each input that gave a traceback or a bare message: movie --fps 0,
     render of a snapshot with no disks, hydrate-texture of a run without
@@ -454,6 +465,7 @@ def test_out_of_memory_while_writing_is_an_error_that_names_memory(dem2d, tmp_pa
     assert any(rc == 1 for _, rc in outcomes) and any(rc == 0 for _, rc in outcomes), outcomes
 
 
+@plain_only
 def test_a_stop_at_any_step_resumes_to_the_bits_and_its_snapshot_is_the_steps(dem2d, tmp_path):
     """1. Stops (as SIGTERM would, DEM2D_STOP_AFTER_STEP) at 20 steps of the
     silt pore's growth, snapshot steps and split steps among them, with
@@ -504,6 +516,7 @@ def test_a_stop_at_any_step_resumes_to_the_bits_and_its_snapshot_is_the_steps(de
             np.testing.assert_array_equal(a.particles[k], b.particles[k], err_msg=f"stop at {at}: final {k}")
 
 
+@plain_only
 def test_an_expand_that_cannot_finish_is_bounded_in_time(dem2d, tmp_path):
     """9. Below the provable bound, a fraction the disks cannot reach ends at
     [particles.NAME] max_seconds (default 600 s) with an error naming it."""
@@ -519,6 +532,7 @@ def test_an_expand_that_cannot_finish_is_bounded_in_time(dem2d, tmp_path):
     assert res.returncode == 2 and "[particles.grains] max_seconds: 2 s passed" in res.stderr, res.stderr
 
 
+@plain_only
 @pytest.mark.parametrize("at", [1499, 1503, 1550])
 def test_a_stop_with_a_layered_probe_and_a_thermostat_resumes_to_the_bits(dem2d, tmp_path, at):
     """1. The Du Nouy run (a melted fluid under Langevin, gravity, walls and
