@@ -25,11 +25,6 @@ import math
 import numpy as np
 
 from . import mie, pore
-from .run import Run
-
-
-def _run(run):
-    return run if isinstance(run, Run) else Run(run)
 
 
 def _material(config, name):
@@ -276,7 +271,7 @@ def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
     with its standard error, the saturation, the pore's capillary radius
     there and ``gamma_eff = p_face r_c``, the tension a capillary hydrate
     would need to press so."""
-    run = _run(run)
+    run = pore._run(run)
     first = run.snapshots[0]
     centre, triangles, area0 = pore.seed_pore(first, hydrate, throat_fraction)
     _, ids = _pore_polygon(first, triangles, centre)
@@ -348,7 +343,7 @@ def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
     rest of the box) by the virial,
     ``dp`` with its standard error over the snapshots, the cluster's radius
     R (of a disk of its area) and ``gamma_eff = dp R``."""
-    run = _run(run)
+    run = pore._run(run)
     chosen = _window(run, from_step)
     dps, radii = [], []
     for s in chosen:

@@ -94,4 +94,20 @@ int forces_compute(struct particles *p, const struct neighbours *nb, const struc
 int forces_check(const struct particles *p, const struct force_totals *ft, const struct materials *mt, double dt,
                  int threads, char *msg, size_t size);
 
+/** The overlaps of a disk at (x, y) of radius r with the domain's four
+ * edges (left, right, bottom, top; 0 along a periodic axis or where it
+ * does not reach the edge, positive where it presses in). */
+static inline void forces_edge_overlaps(const struct domain_params *dom, double x, double y, double r, double d[4])
+{
+    d[0] = d[1] = d[2] = d[3] = 0;
+    if (!dom->periodic_x) {
+        d[0] = dom->xmin - (x - r);
+        d[1] = x + r - dom->xmax;
+    }
+    if (!dom->periodic_y) {
+        d[2] = dom->ymin - (y - r);
+        d[3] = y + r - dom->ymax;
+    }
+}
+
 #endif

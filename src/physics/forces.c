@@ -91,18 +91,11 @@ static void edge_walls(struct particles *p, const struct domain_params *dom, str
     size_t i;
     double k = dom->wall_stiffness;
     for (i = 0; i < p->n; i++) {
-        double r = p->radius[i], d[4] = {0, 0, 0, 0};
+        double d[4];
         int e;
         if (p->motion[i] == MOTION_FIXED)
             continue;
-        if (!dom->periodic_x) {
-            d[0] = dom->xmin - (p->x[i] - r);
-            d[1] = p->x[i] + r - dom->xmax;
-        }
-        if (!dom->periodic_y) {
-            d[2] = dom->ymin - (p->y[i] - r);
-            d[3] = p->y[i] + r - dom->ymax;
-        }
+        forces_edge_overlaps(dom, p->x[i], p->y[i], p->radius[i], d);
         for (e = 0; e < 4; e++) {
             double f, w;
             if (d[e] <= 0)

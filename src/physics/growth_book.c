@@ -124,7 +124,7 @@ static double wall_energy(const struct walls *ws, const struct materials *mt, co
                           const struct particles *p, size_t i, double r)
 {
     const struct material *m = &mt->m[p->material[i]];
-    double e = 0, o[4] = {0, 0, 0, 0};
+    double e = 0, o[4];
     size_t k;
     int a;
     for (k = 0; k < ws->n; k++) {
@@ -136,18 +136,18 @@ static double wall_energy(const struct walls *ws, const struct materials *mt, co
         kn = materials_series(w->kn, materials_disk_kn(m, r));
         e += 0.5 * kn * (r - dist) * (r - dist);
     }
-    if (!d->periodic_x) {
-        o[0] = d->xmin - (p->x[i] - r);
-        o[1] = p->x[i] + r - d->xmax;
-    }
-    if (!d->periodic_y) {
-        o[2] = d->ymin - (p->y[i] - r);
-        o[3] = p->y[i] + r - d->ymax;
-    }
+    forces_edge_overlaps(d, p->x[i], p->y[i], r, o);
     for (a = 0; a < 4; a++)
         if (o[a] > 0)
             e += 0.5 * d->wall_stiffness * o[a] * o[a];
     return e;
+}
+
+/* The larger of disk i's radii before and after the step: the one its
+ * pairs reach with, either way. */
+static double reach_radius(const struct growth_book *b, const struct particles *p, size_t i)
+{
+    return i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i];
 }
 
 /* Did the step change disk i (index after the step)? New (a split's
@@ -167,6 +167,7 @@ struct book_visit {
     const struct domain_params *d;
     size_t i;
     long kx, ky;      /* images to take beyond the nearest along x, y (a small periodic box), else 0 */
+    double reach2;    /* the squared reach of i's pairs with the class visited */
     double sum;       /* energy after - before of the pairs of i */
 };
 
@@ -191,60 +192,16 @@ static void visit_pair(struct book_visit *v, const struct particles *p, size_t j
         }
 }
 
-/* Every disk of grid G within `reach` of disk i (the grid's cells within
- * reach, then the distance), at its minimum image. */
-static void visit_near(struct book_visit *v, const struct disk_grid *G, const struct particles *p, double reach)
+/* A disk of a class's grid near disk i (disk_grid_visit): its pairs with
+ * i when it lies within the reach (or, in a small periodic box, always:
+ * visit_pair takes every image). */
+static void visit_near(void *ctx, const struct particles *p, size_t j, double dx, double dy)
 {
-    const struct domain_params *d = v->d;
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, x = p->x[v->i], y = p->y[v->i];
-    double reach2 = v->kx || v->ky ? INFINITY : reach * reach;
-    long cx, cy, sx, sy, a, b, x0, x1, y0, y1;
-    double u = x - d->xmin, w = y - d->ymin;
-    if (d->periodic_x)
-        u -= lx * floor(u / lx);
-    if (d->periodic_y)
-        w -= ly * floor(w / ly);
-    cx = (long)floor(u / G->hx);
-    cy = (long)floor(w / G->hy);
-    cx = cx < 0 ? 0 : cx >= G->nx ? G->nx - 1 : cx;
-    cy = cy < 0 ? 0 : cy >= G->ny ? G->ny - 1 : cy;
-    sx = (long)ceil(reach / G->hx);
-    sy = (long)ceil(reach / G->hy);
-    x0 = cx - sx;
-    x1 = cx + sx;
-    y0 = cy - sy;
-    y1 = cy + sy;
-    /* along a periodic axis every cell at most once; along walls the cells there are */
-    if (d->periodic_x && x1 - x0 + 1 >= G->nx) {
-        x0 = 0;
-        x1 = G->nx - 1;
-    } else if (!d->periodic_x) {
-        x0 = x0 < 0 ? 0 : x0;
-        x1 = x1 >= G->nx ? G->nx - 1 : x1;
-    }
-    if (d->periodic_y && y1 - y0 + 1 >= G->ny) {
-        y0 = 0;
-        y1 = G->ny - 1;
-    } else if (!d->periodic_y) {
-        y0 = y0 < 0 ? 0 : y0;
-        y1 = y1 >= G->ny ? G->ny - 1 : y1;
-    }
-    for (b = y0; b <= y1; b++) {
-        size_t row = (size_t)((b % G->ny + G->ny) % G->ny) * (size_t)G->nx;
-        for (a = x0; a <= x1; a++) {
-            size_t c = row + (size_t)((a % G->nx + G->nx) % G->nx), k;
-            for (k = G->start[c]; k < G->start[c + 1]; k++) {
-                size_t j = G->list[k];
-                double dx = p->x[j] - x, dy = p->y[j] - y;
-                if (d->periodic_x && fabs(dx) > 0.5 * lx)
-                    dx -= lx * nearbyint(dx / lx);
-                if (d->periodic_y && fabs(dy) > 0.5 * ly)
-                    dy -= ly * nearbyint(dy / ly);
-                if (dx * dx + dy * dy < reach2 || reach2 == INFINITY)
-                    visit_pair(v, p, j, dx, dy, reach2 == INFINITY ? INFINITY : reach2);
-            }
-        }
-    }
+    struct book_visit *v = ctx;
+    if (v->kx || v->ky)
+        visit_pair(v, p, j, dx, dy, INFINITY);
+    else if (dx * dx + dy * dy < v->reach2)
+        visit_pair(v, p, j, dx, dy, v->reach2);
 }
 
 /* The disks of one size class, the killed ones at their place. */
@@ -294,14 +251,14 @@ static int classes_build(struct growth_book *b, const struct particles *p, const
         b->cap_class = p->n + p->n / 2 + 16;
     }
     for (i = 0; i < p->n; i++) {
-        double r = i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i];
+        double r = reach_radius(b, p, i);
         rmin = r > 0 && r < rmin ? r : rmin;
     }
     memset(b->rmax, 0, sizeof b->rmax);
     memset(b->materials, 0, sizeof b->materials);
     b->n_classes = 1;
     for (i = 0; i < p->n; i++) {
-        double r = i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i], q = r > rmin ? log(r / rmin) / log(4.0) : 0;
+        double r = reach_radius(b, p, i), q = r > rmin ? log(r / rmin) / log(4.0) : 0;
         int m = p->material[i];
         k = q < GROWTH_BOOK_CLASSES - 1 ? (int)q : GROWTH_BOOK_CLASSES - 1;
         b->class_of[i] = (unsigned char)k;
@@ -351,7 +308,7 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
         if (!changed(b, p, i))
             continue;
         v.i = i;
-        ri = i < b->n && b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i];
+        ri = reach_radius(b, p, i);
         for (k = 0; k < b->n_classes; k++) {
             double reach = reach_factor(b, mt, p->material[i], k) * (ri + b->rmax[k]);
             if (!(reach > 0) || b->grid[k].n == 0)
@@ -359,7 +316,8 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
             /* a periodic side shorter than twice the reach: a pair meets several images */
             v.kx = d->periodic_x && 2 * reach > lx ? (long)ceil(reach / lx) + 1 : 0;
             v.ky = d->periodic_y && 2 * reach > ly ? (long)ceil(reach / ly) + 1 : 0;
-            visit_near(&v, &b->grid[k], p, reach);
+            v.reach2 = reach * reach;
+            disk_grid_visit(&b->grid[k], p, d, p->x[i], p->y[i], reach, visit_near, &v);
         }
         if (alive(p, i)) {
             v.sum += wall_energy(ws, mt, d, p, i, p->radius[i]);
