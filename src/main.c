@@ -570,9 +570,7 @@ int main(int argc, char **argv)
          * "complete"), unless a resume has no step to take and the run's summary stands */
         if (!(nothing_to_do && summary_says_complete(params_output(&prm)->dir))) {
             nothing_to_do = 0;
-            memset(&sim.timing, 0, sizeof sim.timing);
-            sim.timing.first_step = sim.step;
-            sim.timing.first_particles = sim.p.n;
+            sim_timing_start(&sim);
             si.status = "running";
             rc = summary_write(&sim, &si);
         }

@@ -425,7 +425,7 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
          * trajectory, so the step after a stop computes them too */
         int logged = next % out->log_every == 0 || next == last ||
                      (out->snapshot_every > 0 && next % out->snapshot_every == 0);
-        int snap_due, ckpt_due;
+        int snap_due, ckpt_due, stop_here;
         /* a signal: one more step, with its energies, then its snapshot and checkpoint, which are then those an
          * uninterrupted run would write at that step (forces, contact damping and growth as they were in it) */
         if (!stopping && ((ro->stop && *ro->stop) || (ro->stop_after >= 0 && s->step >= ro->stop_after)))
@@ -468,13 +468,14 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
             e_logged = s->now.total;
             step_logged = s->step;
         }
+        stop_here = stopping && s->step < last;
         snap_due = (out->snapshot_every > 0 && s->step % out->snapshot_every == 0) || s->step == last;
         ckpt_due = (out->checkpoint_every > 0 && s->step % out->checkpoint_every == 0) || s->step == last;
-        if ((snap_due || (stopping && s->step < last)) && snapshot(s, o) != DEM2D_OK)
+        if ((snap_due || stop_here) && snapshot(s, o) != DEM2D_OK)
             return DEM2D_ERUN;
-        if ((ckpt_due || (stopping && s->step < last)) && checkpoint(s, o, ro) != DEM2D_OK)
+        if ((ckpt_due || stop_here) && checkpoint(s, o, ro) != DEM2D_OK)
             return DEM2D_ERUN;
-        if (stopping && s->step < last) {
+        if (stop_here) {
             tm->loop = seconds() - t0;
             if (tty)
                 fputc('\n', stderr);
@@ -497,14 +498,19 @@ static int run_loop(struct sim *s, struct output *o, const struct sim_run_option
     return DEM2D_OK;
 }
 
+void sim_timing_start(struct sim *s)
+{
+    memset(&s->timing, 0, sizeof s->timing);
+    s->timing.first_step = s->step;
+    s->timing.first_particles = s->p.n;
+}
+
 int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro)
 {
     double t0 = seconds();
     int64_t builds = s->nb.n_builds;
     int rc;
-    memset(&s->timing, 0, sizeof s->timing);
-    s->timing.first_step = s->step;
-    s->timing.first_particles = s->p.n;
+    sim_timing_start(s);
     rc = run_loop(s, o, ro);
     s->timing.total = seconds() - t0;
     s->timing.steps = s->step - s->timing.first_step;

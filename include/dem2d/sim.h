@@ -114,6 +114,10 @@ int sim_step(struct sim *s, unsigned what);
  * DEM2D_OK, DEM2D_ERUN (a write error or a blow-up, reported) or SIM_STOPPED;
  * s->timing says where the time went (the run summary prints it). */
 int sim_run(struct sim *s, struct output *o, const struct sim_run_options *ro);
+/** Zero s->timing and mark where a run starts (its step and particle
+ * count): sim_run begins with it, and a summary written before the first
+ * step reads it. */
+void sim_timing_start(struct sim *s);
 /** The energy log row of the present state, into s->now and s->values. */
 void sim_log(struct sim *s);
 /** Describe the whole run state (sim_state.c): what a step reads, and the
