@@ -30,8 +30,8 @@
 /* The command line, once: --help prints it, --doc-man makes the man page
  * (docs/dem2d.1) of it and of the configuration's tables. */
 static const char *const synopsis[] = {
-    "dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--check] [--force] [--quiet]",
-    "dem2d --resume DIR [CONFIG.ini] [--set SECTION.KEY=VALUE ...] [--quiet]",
+    "dem2d CONFIG.ini [-o DIR] [--set SECTION.KEY=VALUE ...] [--unset SECTION.KEY ...] [--check] [--force] [--quiet]",
+    "dem2d --resume DIR [CONFIG.ini] [--set SECTION.KEY=VALUE ...] [--unset SECTION.KEY ...] [--quiet]",
     "dem2d --help | --version | --reference | --doc-config | --doc-columns | --doc-man",
 };
 static const struct {
@@ -40,7 +40,11 @@ static const struct {
     {"-o", "DIR", "write results to DIR (overrides [output] dir)"},
     {"--set", "S.K=V", "override key K of section S, e.g. --set run.steps=1000,\n"
                        "--set material.fluid.gamma=0.039 (repeatable, checked like the file)"},
-    {"--check", NULL, "validate, print the resolved configuration with units, and exit"},
+    {"--unset", "S.K", "take key K of section S back to its default (or not set, where it has none),\n"
+                       "as if the file did not give it; repeatable, applied in order with --set"},
+    {"--check", NULL, "validate, print the resolved configuration with units (stdout) and the particle\n"
+                      "count, the time step and the absolute paths read and written (stderr), and\n"
+                      "exit; writes nothing (also beside an earlier run in the output directory)"},
     {"--force", NULL, "replace the results in an existing output directory"},
     {"--quiet", NULL, "print nothing but errors"},
     {"--resume", "DIR", "go on from the newest checkpoint in DIR to [run] steps, appending to its\n"
@@ -155,8 +159,8 @@ static void write_man(FILE *f)
 
 struct options {
     const char *config, *dir, *resume;
-    char **sets;
-    size_t n_sets;
+    struct param_override *overrides; /* --set and --unset, in the order given */
+    size_t n_overrides;
     int check, force, quiet;
 };
 
@@ -164,8 +168,8 @@ static int parse_args(int argc, char **argv, struct options *opt)
 {
     int i;
     memset(opt, 0, sizeof *opt);
-    opt->sets = calloc((size_t)argc, sizeof *opt->sets);
-    if (!opt->sets)
+    opt->overrides = calloc((size_t)argc, sizeof *opt->overrides);
+    if (!opt->overrides)
         return DEM2D_ERUN;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -187,7 +191,8 @@ static int parse_args(int argc, char **argv, struct options *opt)
         } else if (strcmp(a, "--doc-man") == 0) {
             write_man(stdout);
             exit(0);
-        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--set") == 0 || strcmp(a, "--resume") == 0) {
+        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--set") == 0 || strcmp(a, "--unset") == 0 ||
+                   strcmp(a, "--resume") == 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "dem2d: error: %s needs a value\n", a);
                 usage(stderr);
@@ -197,10 +202,14 @@ static int parse_args(int argc, char **argv, struct options *opt)
                 opt->dir = argv[++i];
             else if (a[2] == 'r')
                 opt->resume = argv[++i];
-            else
-                opt->sets[opt->n_sets++] = argv[++i];
-        } else if (strncmp(a, "--set=", 6) == 0)
-            opt->sets[opt->n_sets++] = argv[i] + 6;
+            else {
+                opt->overrides[opt->n_overrides].unset = a[2] == 'u';
+                opt->overrides[opt->n_overrides++].text = argv[++i];
+            }
+        } else if (strncmp(a, "--set=", 6) == 0 || strncmp(a, "--unset=", 8) == 0) {
+            opt->overrides[opt->n_overrides].unset = a[2] == 'u';
+            opt->overrides[opt->n_overrides++].text = strchr(a, '=') + 1;
+        }
         else if (strcmp(a, "--check") == 0)
             opt->check = 1;
         else if (strcmp(a, "--force") == 0)
@@ -294,7 +303,7 @@ static int finish(int rc, struct options *opt, struct params *p, struct sim *s, 
     sim_free(s);
     params_free(p);
     textbuf_free(ini);
-    free(opt->sets);
+    free(opt->overrides);
     output_unlock(lock);
     return rc;
 }
@@ -430,6 +439,38 @@ static int lock_resume(struct output_lock *lock, const char *dir)
     return output_lock(lock, dir);
 }
 
+static int print_paths(const struct params *prm, const char *prefix, FILE *f)
+{
+    struct textbuf t = {0};
+    int rc = params_write_paths(prm, prefix, &t);
+    if (rc == DEM2D_OK)
+        fputs(t.s, f);
+    textbuf_free(&t);
+    return rc;
+}
+
+/* --check: the resolved configuration on stdout (a file that reads back to
+ * itself), and on stderr what the set-up reached (the particles, the time
+ * step dt = auto resolves to), the files the run would read and write, and
+ * what it would find in its directory. */
+static int print_check(const struct params *prm, const struct sim *sim, const struct textbuf *ini, int force)
+{
+    const char *dir = params_output(prm)->dir;
+    int rc;
+    fputs(ini->s, stdout);
+    if (fflush(stdout) != 0)
+        return DEM2D_ERUN;
+    fprintf(stderr, "dem2d: --check: particles = %zu\n", sim->p.n);
+    fprintf(stderr, "dem2d: --check: dt = %.9g s%s\n", sim->dt,
+            sim->dt_auto ? " (auto: the critical step times dt_safety, at step 0)" : "");
+    if ((rc = print_paths(prm, "dem2d: --check: ", stderr)) != DEM2D_OK)
+        return rc;
+    if (output_holds_run(dir))
+        fprintf(stderr, "dem2d: --check: %s holds an earlier run's results: a run there needs --force%s\n", dir,
+                force ? " (given), which replaces them" : " to replace them, or -o for another directory");
+    return DEM2D_OK;
+}
+
 int main(int argc, char **argv)
 {
     struct options opt;
@@ -459,7 +500,7 @@ int main(int argc, char **argv)
     memset(&ck, 0, sizeof ck);
     ck.h = -1;
     if ((rc = parse_args(argc, argv, &opt)) != DEM2D_OK) {
-        free(opt.sets);
+        free(opt.overrides);
         return rc;
     }
     if (opt.resume) {
@@ -467,14 +508,14 @@ int main(int argc, char **argv)
             (rc = open_resumable(&ck, opt.resume, &log_step)) != DEM2D_OK) {
             checkpoint_close(&ck);
             output_unlock(&lock);
-            free(opt.sets);
+            free(opt.overrides);
             return rc;
         }
         if (!opt.config)
             textbuf_printf(&stored, "%s/config.ini", opt.resume);
         opt.dir = opt.resume;
     }
-    rc = params_load(&prm, opt.config ? opt.config : stored.s, opt.sets, opt.n_sets);
+    rc = params_load(&prm, opt.config ? opt.config : stored.s, opt.overrides, opt.n_overrides);
     if (rc == DEM2D_OK && opt.dir)
         rc = params_set_output_dir(&prm, opt.dir);
     if (rc == DEM2D_OK)
@@ -506,15 +547,18 @@ int main(int argc, char **argv)
         rc = sim_prepare(&sim, opt.quiet || opt.check);
     }
     /* a new run's directory: refused if it holds results (without
-     * --force) or another run writes there, then locked and cleared */
-    if (rc == DEM2D_OK && !opt.resume && output_in_use(params_output(&prm)->dir))
+     * --force) or another run writes there, then locked and cleared;
+     * --check writes nothing, so it only says what a run would find */
+    if (rc == DEM2D_OK && opt.check)
+        rc = print_check(&prm, &sim, &ini, opt.force);
+    if (rc == DEM2D_OK && !opt.resume && !opt.check && output_in_use(params_output(&prm)->dir))
         rc = DEM2D_EINPUT;
-    if (rc == DEM2D_OK && !opt.resume)
+    if (rc == DEM2D_OK && !opt.resume && !opt.check)
         rc = output_check_dir(params_output(&prm)->dir, opt.force, 0);
     if (rc == DEM2D_OK && !opt.resume && !opt.check && (rc = output_lock(&lock, params_output(&prm)->dir)) == DEM2D_OK)
         rc = output_check_dir(params_output(&prm)->dir, opt.force, 1);
-    if (rc == DEM2D_OK && opt.check)
-        fputs(ini.s, stdout);
+    if (rc == DEM2D_OK && !opt.check && !opt.quiet)
+        rc = print_paths(&prm, "dem2d: ", stderr);
     if (rc == DEM2D_OK && !opt.check && install_signals() != DEM2D_OK)
         rc = DEM2D_ERUN;
     if (rc != DEM2D_OK || opt.check) {

@@ -118,14 +118,16 @@ def test_results_are_not_overwritten_without_force(run_dem2d, tmp_path):
     assert snaps == ["snap_0000000000.h5", "snap_0000000005.h5"]  # the old snap of step 3 is gone
 
 
-def test_check_refuses_a_results_directory_as_a_run_would(run_dem2d, tmp_path):
-    """--check finds every error a run would find before step 0, the output
-    directory's included, and changes nothing."""
+def test_check_beside_a_results_directory_says_what_a_run_would_find(run_dem2d, tmp_path):
+    """--check looks beside a finished run without --force (it writes
+    nothing), says that a run there would need --force, and changes
+    nothing, with or without --force."""
     (tmp_path / "good.ini").write_text(GOOD)
     assert run_dem2d(["good.ini", "-o", "out", "--quiet"], cwd=tmp_path).returncode == 0
     before = sorted(p.name for p in (tmp_path / "out").rglob("*"))
     res = run_dem2d(["good.ini", "-o", "out", "--check"], cwd=tmp_path)
-    assert res.returncode == 2 and "holds the results of an earlier run" in res.stderr
+    assert res.returncode == 0 and "out holds an earlier run's results: a run there needs --force" in res.stderr
+    assert run_dem2d(["good.ini", "-o", "out"], cwd=tmp_path).returncode == 2     # as a run would find
     res = run_dem2d(["good.ini", "-o", "out", "--check", "--force"], cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert sorted(p.name for p in (tmp_path / "out").rglob("*")) == before   # --check removed nothing

@@ -107,6 +107,9 @@ struct output {
  * files), so that nothing of it can be taken for the new run's; other files
  * are left alone. Creates nothing. */
 int output_check_dir(const char *dir, int force, int clear);
+/** 1 when dir holds files of a run (what output_check_dir refuses to
+ * replace without --force), else 0; prints nothing. */
+int output_holds_run(const char *dir);
 /** One writer per run directory: an exclusive lock on DIR/.dem2d.lock
  * (flock; a POSIX lock where the file system has no flock), taken before
  * anything in DIR is read for a resume or removed by --force, and held

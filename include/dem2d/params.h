@@ -52,7 +52,7 @@ struct section_desc {
 
 struct run_params {
     long long steps;
-    double dt;           /**< 0 means auto (MODEL.md 7) */
+    double dt;           /**< 0 means auto (docs/model.md §9) */
     double dt_safety;
     long long seed;
     double skin;         /**< 0 means auto */
@@ -100,9 +100,9 @@ struct material_params {
     double density;
     int attraction;            /**< carries the Mie attraction */
     struct law_params law;
-    double kn, ks, friction;   /**< linear contact (MODEL.md 4) */
+    double kn, ks, friction;   /**< linear contact (docs/model.md §4) */
     double normal_damping;     /**< fraction of critical normal damping */
-    double local_damping;      /**< alpha of PFC's local damping (MODEL.md 6) */
+    double local_damping;      /**< alpha of PFC's local damping (docs/model.md §7) */
     double viscous_damping;    /**< c of F = -c m v [1/s] */
     int rotation;              /**< disks rotate */
 };
@@ -137,7 +137,7 @@ struct group_params {
 
 enum thermostat_method { THERMOSTAT_KICK, THERMOSTAT_LANGEVIN };
 
-/** [thermostat.NAME] (MODEL.md 8): which disks, how, and to what. */
+/** [thermostat.NAME] (docs/model.md §11): which disks, how, and to what. */
 struct thermostat_params {
     int method;                /**< enum thermostat_method */
     char *material, *group;    /**< the disks it acts on (neither: every free disk) */
@@ -147,7 +147,7 @@ struct thermostat_params {
     int remove_drift;
 };
 
-/** [growth] (MODEL.md 9): the material whose disks grow and split. */
+/** [growth] (docs/model.md §13): the material whose disks grow and split. */
 struct growth_params {
     char *material;
     double fract;                /**< overlap energy of an expansion / |w(sigma)| */
@@ -229,10 +229,19 @@ struct params {
 /** Errors shown; more are counted in n_hidden. */
 #define PARAMS_MAX_SHOWN 200
 
-/** Read, override with `--set SECTION.KEY=VALUE` strings, apply defaults,
- * check every key and the cross-field rules. DEM2D_EINPUT with every
- * problem collected in p->errors; DEM2D_ERUN on memory failure. */
-int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets);
+/** One command-line change to the file's keys, in the order given:
+ * `--set SECTION.KEY=VALUE` (text "S.K=V", unset 0) or `--unset
+ * SECTION.KEY` (text "S.K", unset 1: the key back to its default, or not
+ * set where it has none). */
+struct param_override {
+    const char *text;
+    int unset;
+};
+
+/** Read, apply the overrides, apply defaults, check every key and the
+ * cross-field rules. DEM2D_EINPUT with every problem collected in
+ * p->errors; DEM2D_ERUN on memory failure. */
+int params_load(struct params *p, const char *path, const struct param_override *overrides, size_t n_overrides);
 void params_free(struct params *p);
 
 /** Record a problem "FILE:LINE: [section] key: message". Past
@@ -268,6 +277,12 @@ const struct param_origin *params_origin(const struct param_section *s, const ch
 /** Replace the output directory (the -o option); DEM2D_EINPUT with an
  * error in p when dir is empty or a text value cannot hold it. */
 int params_set_output_dir(struct params *p, const char *dir);
+
+/** The files a run reads and the directory it writes, as absolute paths,
+ * one "PREFIXconfiguration|input [SECTION] KEY|output = PATH" line each:
+ * path keys are relative to the configuration's folder, [output] dir to
+ * the working directory. */
+int params_write_paths(const struct params *p, const char *prefix, struct textbuf *out);
 
 /** The fully resolved configuration as INI text with units and help as
  * comments: readable back by params_load. */

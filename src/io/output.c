@@ -37,6 +37,7 @@ static int remove_in(const char *dir, const char *name)
 static const char *const run_files[] = {
     "config.ini", "energy.csv", "energy_columns.csv", "probes.h5", "energy.csv.resume.tmp", "snapshots.pvd",
     "summary.json",
+    "report.html", /* dem2d-analysis report's page of the run: stale once the run is replaced */
 };
 static const struct {
     const char *folder, *prefix[2];
@@ -124,6 +125,21 @@ static int sweep_top(const char *dir, int clear, int *found)
     }
     closedir(d);
     return rc;
+}
+
+int output_holds_run(const char *dir)
+{
+    struct stat st;
+    size_t k;
+    int found = 0;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return 0;
+    if (sweep_top(dir, SWEEP_LOOK, &found) != DEM2D_OK)
+        return 0;
+    for (k = 0; k < N_OF(run_folders) && !found; k++)
+        if (sweep_folder(dir, k, SWEEP_LOOK, &found) != DEM2D_OK)
+            return 0;
+    return found;
 }
 
 int output_check_dir(const char *dir, int force, int clear)

@@ -214,7 +214,7 @@ static const struct param_key thermostat_keys[] = {
     {"method", PARAM_CHOICE, T_OFF(method), NULL, 0, 0, PARAM_REQUIRED, "", "kick|langevin",
      "kick: while the disks' mean kinetic energy is below the target, disks chosen at random get a velocity "
      "of random direction carrying the target energy (the paper's method; their damping removes energy); "
-     "langevin: friction and matching Gaussian noise (MODEL.md 8)"},
+     "langevin: friction and matching Gaussian noise (docs/model.md §11)"},
     {"material", PARAM_STRING, T_OFF(material), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
      "act on the free disks of this material (default: every free disk)"},
     {"group", PARAM_STRING, T_OFF(group), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
@@ -237,7 +237,7 @@ static const struct param_key growth_keys[] = {
      "tiny"},
     {"fract", PARAM_REAL, GR_OFF(fract), "0.2", 0, 1, PARAM_MIN_OPEN, "1", NULL,
      "energy limit of one expansion: the overlap energy of two expanding disks is this fraction of g sigma "
-     "(MODEL.md 9, eq. 15-16)"},
+     "(docs/model.md §13, eq. 15-16)"},
     {"max_radius_fraction", PARAM_REAL, GR_OFF(max_radius_fraction), "0.03333333333333333", 0, 1, PARAM_MIN_OPEN,
      "1", NULL,
      "a disk splits into three when its radius passes this fraction of the smallest radius of the non-growing "
@@ -349,20 +349,20 @@ static const struct section_desc sections[SECTION_N] = {
     {"particles", 0, "particles", sizeof(struct particles_params), particles_keys, N_OF(particles_keys),
      "Particles read from a CSV file"},
     {"material", 1, "material.NAME", sizeof(struct material_params), material_keys, N_OF(material_keys),
-     "A material and its own pair law (MODEL.md 2-3)"},
+     "A material and its own pair law (docs/model.md §2)"},
     {"pair", 2, "pair.NAME1.NAME2", sizeof(struct pair_params), pair_keys, N_OF(pair_keys),
      "Overrides the law between two materials; unset keys follow the mixing rule "
      "(gamma, correction, stiffness_factor: geometric mean; cutoff_factor: larger; energy_shift: either)"},
     {"particles", 1, "particles.NAME", sizeof(struct block_params), block_keys, N_OF(block_keys),
      "A block of particles from a generator; several blocks add to one system"},
     {"wall", 1, "wall.NAME", sizeof(struct wall_params), wall_keys, N_OF(wall_keys),
-     "A straight rigid wall (segment) with the linear contact law and no attraction (MODEL.md 5)"},
+     "A straight rigid wall (segment) with the linear contact law and no attraction (docs/model.md §6)"},
     {"group", 1, "group.NAME", sizeof(struct group_params), group_keys, N_OF(group_keys),
      "A named set of particles (CSV column group, or a block's group key) and how it moves"},
     {"thermostat", 1, "thermostat.NAME", sizeof(struct thermostat_params), thermostat_keys, N_OF(thermostat_keys),
-     "Holds the mean kinetic energy of a set of disks at a target: melts the fluid (MODEL.md 8)"},
+     "Holds the mean kinetic energy of a set of disks at a target: melts the fluid (docs/model.md §11)"},
     {"growth", 0, "growth", sizeof(struct growth_params), growth_keys, N_OF(growth_keys),
-     "Gas-hydrate growth: the disks of one material expand every step and split into three (MODEL.md 9)"},
+     "Gas-hydrate growth: the disks of one material expand every step and split into three (docs/model.md §13)"},
     {"decay", 0, "decay", sizeof(struct decay_params), decay_keys, N_OF(decay_keys),
      "The disks of one material shrink at a bounded rate and are deleted below a minimum radius"},
 };
@@ -841,14 +841,12 @@ static int parse_set(const char *choices, const char *v, int *bits, char *why, s
 
 static int parse_bool(const char *v)
 {
-    static const char *const yes[] = {"true", "yes", "on", "1"}, *const no[] = {"false", "no", "off", "0"};
-    size_t i;
-    for (i = 0; i < 4; i++) {
-        if (strcmp(v, yes[i]) == 0)
-            return 1;
-        if (strcmp(v, no[i]) == 0)
-            return 0;
-    }
+    /* the two words the docs and the resolved configuration use, and no
+     * others (yes, on, 1), so that every file reads one way */
+    if (strcmp(v, "true") == 0)
+        return 1;
+    if (strcmp(v, "false") == 0)
+        return 0;
     return -1;
 }
 
@@ -966,6 +964,7 @@ struct reader {
     const char *file;
     int line;
     int from_set;     /* 1 while applying --set */
+    int unsetting;    /* 1 while applying an --unset */
     int header_line;  /* line of the last [section] header read */
     int failed;       /* memory failure */
     char **bad_sections;
@@ -1334,41 +1333,106 @@ static char *read_line(char *str, int num, void *stream)
     return str;
 }
 
-static int apply_set(struct reader *r, const char *arg, int index)
+/* "SECTION.KEY" of an override (its first n characters) into section and
+ * key, the key being the part after the last '.'; 0 with an error when it
+ * is not that shape. */
+static int split_key(struct reader *r, const char *arg, size_t n, char section[512], char key[512])
 {
-    const char *eq = strchr(arg, '=');
     const char *dot;
-    char section[512], key[512], shown[96];   /* the key is the part of section after its last '.' */
-    struct params *p = r->p;
-    size_t n;
-    r->line = index;
-    if (!eq) {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
-                     params_quote(shown, sizeof shown, arg));
-        return 0;
-    }
-    n = (size_t)(eq - arg);
+    char shown[96];
+    const char *form = r->unsetting ? "SECTION.KEY" : "SECTION.KEY=VALUE";
     while (n > 0 && arg[n - 1] == ' ')
         n--;
-    if (n >= sizeof section) {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is too long", params_quote(shown, sizeof shown, arg));
+    if (n >= 512) {
+        params_error(r->p, r->file, r->line, NULL, NULL, "'%s' is too long", params_quote(shown, sizeof shown, arg));
         return 0;
     }
     memcpy(section, arg, n);
     section[n] = '\0';
     dot = strrchr(section, '.');
     if (!dot || dot == section || dot[1] == '\0') {
-        params_error(p, "--set", index, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
-                     params_quote(shown, sizeof shown, arg));
+        params_error(r->p, r->file, r->line, NULL, NULL, "'%s' is not %s", params_quote(shown, sizeof shown, arg),
+                     form);
         return 0;
     }
     strcpy(key, dot + 1);
     section[dot - section] = '\0';
+    return 1;
+}
+
+static void apply_set(struct reader *r, const char *arg)
+{
+    const char *eq = strchr(arg, '=');
+    char section[512], key[512], shown[96];
+    if (!eq) {
+        params_error(r->p, r->file, r->line, NULL, NULL, "'%s' is not SECTION.KEY=VALUE",
+                     params_quote(shown, sizeof shown, arg));
+        return;
+    }
+    if (!split_key(r, arg, (size_t)(eq - arg), section, key))
+        return;
     eq++;
     while (*eq == ' ')
         eq++;
     handle(r, section, key, eq);
-    return 0;
+}
+
+/* --unset SECTION.KEY: the key back to its default, or not set where it has
+ * none; the section must be one the file has (or a singleton), the key one
+ * it takes and not a required one. */
+static void apply_unset(struct reader *r, const char *arg)
+{
+    struct params *p = r->p;
+    struct param_section *s;
+    const struct param_key *k;
+    char section[512], key[512], hint[512], shown[2][96];
+    size_t ki;
+    int kind;
+    char sub[2][256];
+    if (strchr(arg, '=')) {
+        params_error(p, r->file, r->line, NULL, NULL, "'%s': --unset takes SECTION.KEY, without a value",
+                     params_quote(shown[0], sizeof shown[0], arg));
+        return;
+    }
+    if (!split_key(r, arg, strlen(arg), section, key))
+        return;
+    if (!(s = find_section(p, section))) {
+        kind = classify_section(section, sub);
+        if (kind < 0)
+            suggest_section(section, hint, sizeof hint);
+        else
+            suggest_existing(p, (enum section_kind)kind, section, hint, sizeof hint);
+        params_error(p, r->file, r->line, params_quote(shown[0], sizeof shown[0], section), NULL,
+                     "unknown section: %s has no [%s]%s", params_quote(shown[1], sizeof shown[1], p->path),
+                     section, hint);
+        return;
+    }
+    if (!(k = find_key(&sections[s->kind], key, &ki))) {
+        suggest_key(&sections[s->kind], key, hint, sizeof hint);
+        params_error(p, r->file, r->line, section, params_quote(shown[0], sizeof shown[0], key), "unknown key%s",
+                     hint);
+        return;
+    }
+    if (k->flags & PARAM_REQUIRED) {
+        params_error(p, r->file, r->line, section, key, "a required key cannot be unset (%s)", k->help);
+        return;
+    }
+    if (k->type == PARAM_STRING) {
+        free(*(char **)((char *)s->data + k->offset));
+        *(char **)((char *)s->data + k->offset) = NULL;
+    } else if (k->type == PARAM_REAL)
+        *(double *)((char *)s->data + k->offset) = 0.0;
+    else if (k->type == PARAM_INT)
+        *(long long *)((char *)s->data + k->offset) = 0;
+    else
+        *(int *)((char *)s->data + k->offset) = 0;
+    if (k->def && set_value(p, s, k, k->def, "(default)", 0) != DEM2D_OK) {
+        r->failed = 1;
+        return;
+    }
+    s->origin[ki].set = 0;
+    s->origin[ki].file = r->file;
+    s->origin[ki].line = r->line;
 }
 
 static void check_required(struct params *p)
@@ -1487,7 +1551,7 @@ static void validate_growth(struct params *p)
     }
 }
 
-/* A pair's own kn and ks act only in a contact law (MODEL.md 4), and a
+/* A pair's own kn and ks act only in a contact law (docs/model.md §4), and a
  * repulsive pair has a shear force only with friction. */
 static void check_pair_stiffness(struct params *p, const struct param_section *s)
 {
@@ -1791,6 +1855,29 @@ static int resolve_paths(struct params *p)
     return DEM2D_OK;
 }
 
+int params_write_paths(const struct params *p, const char *prefix, struct textbuf *out)
+{
+    size_t i, k;
+    char *dir;
+    if (!(dir = absolute_path("", p->path)))
+        return DEM2D_ERUN;
+    textbuf_printf(out, "%sconfiguration = %s\n", prefix, dir);
+    free(dir);
+    for (i = 0; i < p->n_sections; i++) {
+        const struct param_section *s = &p->sections[i];
+        const struct section_desc *d = &sections[s->kind];
+        for (k = 0; k < d->n_keys; k++)
+            if ((d->keys[k].flags & PARAM_PATH) && s->resolved && s->resolved[k])
+                textbuf_printf(out, "%sinput [%s] %s = %s\n", prefix, s->name, d->keys[k].key, s->resolved[k]);
+    }
+    /* the output directory is relative to the working directory, not to the file */
+    if (!(dir = absolute_path("", params_output(p)->dir)))
+        return DEM2D_ERUN;
+    textbuf_printf(out, "%soutput = %s\n", prefix, dir);
+    free(dir);
+    return out->failed ? DEM2D_ERUN : DEM2D_OK;
+}
+
 void params_free(struct params *p)
 {
     size_t i;
@@ -1803,7 +1890,7 @@ void params_free(struct params *p)
     memset(p, 0, sizeof *p);
 }
 
-int params_load(struct params *p, const char *path, char *const *sets, size_t n_sets)
+int params_load(struct params *p, const char *path, const struct param_override *overrides, size_t n_overrides)
 {
     struct reader r;
     struct stat st;
@@ -1852,9 +1939,18 @@ int params_load(struct params *p, const char *path, char *const *sets, size_t n_
     if (rc > 0 && p->n_errors == 0)
         params_error(p, path, rc, NULL, NULL, "syntax error");
     r.from_set = 1;
-    r.file = "--set";
-    for (i = 0; i < n_sets && !r.failed; i++)
-        apply_set(&r, sets[i], (int)i + 1);
+    {
+        int n_set = 0, n_unset = 0; /* the "line" of an override: its place among those of its option */
+        for (i = 0; i < n_overrides && !r.failed; i++) {
+            r.unsetting = overrides[i].unset;
+            r.file = r.unsetting ? "--unset" : "--set";
+            r.line = r.unsetting ? ++n_unset : ++n_set;
+            if (r.unsetting)
+                apply_unset(&r, overrides[i].text);
+            else
+                apply_set(&r, overrides[i].text);
+        }
+    }
     for (i = 0; i < r.n_bad; i++)
         free(r.bad_sections[i]);
     free(r.bad_sections);

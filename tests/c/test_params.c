@@ -25,7 +25,7 @@ int main(void)
 {
     struct params p, q;
     struct textbuf a = {0}, b = {0};
-    char *sets[] = {"run.steps=2e3", "material.b.gamma = 0.1"};
+    const struct param_override sets[] = {{"run.steps=2e3", 0}, {"material.b.gamma = 0.1", 0}};
     const char *path = "test_params_tmp.ini", *path2 = "test_params_tmp2.ini";
     int rc;
 
