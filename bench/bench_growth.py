@@ -6,7 +6,7 @@ fixed, or free with --grains free) sit on a hexagonal lattice of spacing
 spacings of the box's centre are left empty: one pore (2 rings: 19 sites,
 61 grains left). --seeds tiny hydrate disks (density 920 kg/m^3, gamma
 0.078 J/m^2, cutoff --cutoff sigma, radii 0.25-0.5 of the split radius,
-seeded) start in the pore at rest and grow under [growth] (MODEL.md 9): each
+seeded) start in the pore at rest and grow under [growth] (docs/model.md §13): each
 splits into three when it passes 1/30 of the grain radius (the paper's
 radius-ratio-30 mix), until the hydrate covers --fill of the pore's area.
 Viscous damping of --damping over the mass-spring time of a disk at the
@@ -60,7 +60,7 @@ GRAIN_DENSITY = 2650.0        # kg/m^3 (quartz)
 GRAIN_GAP = 1e-3              # lattice spacing = 2 (1 + GAP) grain radii: no two grains touch
 RADIUS_RATIO = 30.0           # grain radius / split radius ([growth] max_radius_fraction = 1/30)
 HYDRATE_DENSITY = 920.0       # kg/m^3
-HYDRATE_GAMMA = 0.078         # J/m^2, the 2D value (MODEL.md 9)
+HYDRATE_GAMMA = 0.078         # J/m^2, the 2D value (docs/model.md §13)
 STIFFNESS = 4 * 42            # k_rep = stiffness_factor 42 g / sigma (default stiffness_factor 4)
 SEED_RADII = (0.25, 0.5)      # seed radius / split radius
 CHILD = 1 / (1 + 2 / math.sqrt(3))  # child radius / parent radius at a split

@@ -1,6 +1,6 @@
 """dem2d against LAMMPS: the same melted Mie fluid, validated, then timed.
 
-Both codes integrate the same system with the same pair law (MODEL.md 2-3,
+Both codes integrate the same system with the same pair law (docs/model.md §2,
 with the energy shift at the cutoff): disks of diameter sigma = 1 m,
 density 1000 kg/m^3, gamma 0.039 J/m^2, correction 1/1.25 (g = 0.0312 J/m^2),
 overlap spring k = 4 * 42 g / sigma, on a hexagonal lattice of spacing
@@ -556,7 +556,7 @@ GRAIN_KS = 0.5e5                 # N/m per disk
 GRAIN_FRICTION = 0.3
 HYDRATE_RATIO = 30.0             # grain radius / hydrate radius
 HYDRATE_DENSITY = 920.0          # kg/m^3
-HYDRATE_GAMMA = 0.078            # J/m^2 (2D value, MODEL.md 9)
+HYDRATE_GAMMA = 0.078            # J/m^2 (2D value, docs/model.md §13)
 HYDRATE_CUTOFF = 3.0
 HYDRATE_PORE_FRACTION = 0.30     # area fraction of the pore space given to hydrate
 

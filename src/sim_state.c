@@ -139,7 +139,7 @@ void sim_log(struct sim *s)
     now->py = s->kt.py;
     now->shear = s->ft.shear;
     now->gravity = s->kt.gravity;
-    /* constant up to the integrator's error: MODEL.md 6 and 10 */
+    /* constant up to the integrator's error: docs/model.md §7 and §8 */
     now->balance = ledger_balance(&s->ledger, now->total);
     now->dt = s->dt;
     now->neighbour_builds = (double)s->nb.n_builds;

@@ -1,5 +1,5 @@
 """Sediment grains: frictional contacts, walls, damping and the time step,
-against textbook solutions (MODEL.md 4-7).
+against textbook solutions (docs/model.md §4 and §6 and §7 and §9).
 
 - head-on collision without damping: restitution 1 to 1e-6, contact time
   pi sqrt(m_eff / kn) within 1 %;

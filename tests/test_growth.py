@@ -1,4 +1,4 @@
-"""Growth, splitting and decay (MODEL.md 9, docs/model.md "Growth"):
+"""Growth, splitting and decay (docs/model.md §13, docs/model.md "Growth"):
 
 - a lone disk's radius follows r <- r + min(dr_E, dr_t) step by step,
   computed here independently, to 1e-12 relative, until it passes
@@ -62,7 +62,7 @@ def run_ok(run_dem2d, tmp_path, *extra):
 
 
 def expected_radii(r0, dt, n):
-    """The recursion of MODEL.md 9 for one disk of the default material."""
+    """The recursion of docs/model.md §13 for one disk of the default material."""
     r = [r0]
     for _ in range(n):
         sigma = 2 * r[-1]
@@ -122,7 +122,7 @@ def test_lone_disk_follows_the_recursion_then_splits_into_three(run_dem2d, tmp_p
     row = e[e["step"] == first][0]
     assert row["n_splits"] == 1 and row["n_particles"] == 3
     assert abs(row["mass_split"] - RHO * math.pi * (R * R - 3 * rc * rc)) <= 1e-12 * RHO * math.pi * R * R
-    assert abs(row["mass_split"] / (RHO * math.pi * R * R) - 0.3538) < 1e-4  # MODEL.md: 35.4 % lost
+    assert abs(row["mass_split"] / (RHO * math.pi * R * R) - 0.3538) < 1e-4  # docs/model.md §13: 35.4 % lost
     grown = RHO * math.pi * (R * R - r0 * r0)
     assert abs(row["mass_grown"] - grown) <= 1e-12 * grown
     # the kinetic energy of the changes of mass: 1/2 dm v^2 + 1/2 dI w^2, over growth and the split

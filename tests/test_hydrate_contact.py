@@ -25,7 +25,7 @@ from dem2d_analysis.io import list_snapshots, read_energy, read_snapshot
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 SAND = 4.55e-5            # grain radius of the paper's sand, 0.091 mm diameter [m]
-RATIO = 30.0              # grain radius / hydrate radius (MODEL.md 9: 1/30)
+RATIO = 30.0              # grain radius / hydrate radius (docs/model.md §13: 1/30)
 STRESS = 1e6              # the largest effective stress of the samples [Pa]
 KN_PAIR = 1e9             # the hydrate-grain kn of the shipped config [N/m]
 KN_GRAIN = 3.8e10         # the paper's quartz [N/m]

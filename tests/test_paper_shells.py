@@ -6,8 +6,8 @@
   disks the probe touches: 2, 7, 15, 26, ... disks, each at a lattice site;
 - one shell gives E_sep = 2 g sigma = 1 J (d = 0.5 m, gamma = 1) within
   0.5 %;
-- the simulated work matches the lattice sum, computed here from MODEL.md's
-  law over the same sites, for every K from 1 to 10 within 0.1 %, and the
+- the simulated work matches the lattice sum, computed here from the pair law of docs/model.md §2
+  over the same sites, for every K from 1 to 10 within 0.1 %, and the
   sums reach 132.9 % of one shell's at 10 shells (132.0 % at 4);
 - coarse steps show the time-step error: 20 steps for 10 d fall 42 % short
   (the trapezoidal work of a force that acts within 0.1 d of contact),
@@ -33,7 +33,7 @@ def sites(K):
 
 
 def w(r):
-    """MODEL.md 2: w = -A r^-6 + B r^-7, A = 7 g sigma^7, B = 6 g sigma^8."""
+    """docs/model.md §2: w = -A r^-6 + B r^-7, A = 7 g sigma^7, B = 6 g sigma^8."""
     return -7 * G * SIGMA**7 * r**-6.0 + 6 * G * SIGMA**8 * r**-7.0
 
 

@@ -12,7 +12,7 @@ over the box area A, free particles in the kinetic part, r_ij = x_i - x_j
   their statistical errors;
 - static hexagonal crystals of Mie disks in a periodic box, stretched in x
   and compressed in y, or sheared, with random velocities, at step 0: the
-  kinetic part plus an independent numpy sum over all pairs (MODEL.md's law
+  kinetic part plus an independent numpy sum over all pairs (the law of docs/model.md §2
   in its A, B form, the overlap spring, the cutoff, minimum images) to
   1e-10 relative; a polydisperse Mie system (size classes) the same, on 1
   and 2 threads, which agree to rounding (and 2 threads twice to the bit);
@@ -132,7 +132,7 @@ MIE = dict(density=DENSITY, gamma=0.078, correction=0.8, cutoff_factor=6.0, stif
 
 
 def mie_pair_force(r, sigma, g, stiffness_factor, cutoff_factor):
-    """Repulsive-positive pair force [N] from MODEL.md 2-3 in the A, B form:
+    """Repulsive-positive pair force [N] from docs/model.md §2 in the A, B form:
     w = -A r^-6 + B r^-7, A = 7 g sigma^7, B = 6 A sigma / 7; beyond sigma
     F = -dw/dr = -(6 A r^-7 - 7 B r^-8); under overlap k_rep (sigma - r),
     k_rep = stiffness_factor * 42 g / sigma; zero from cutoff_factor sigma on."""
@@ -290,7 +290,7 @@ def grain_cluster(rng, spread=4.0, a=0.97):
 
 
 def contact_virial_at_rest_history(p):
-    """The contact law (MODEL.md 4) with no shear history yet: F_ij = (kn overlap - c vn) n,
+    """The contact law (docs/model.md §4) with no shear history yet: F_ij = (kn overlap - c vn) n,
     kn = kn1 kn2 / (kn1 + kn2), c = 2 beta sqrt(m_eff kn); sum over pairs r_ij,a F_ij,b."""
     x, y, rad, vx, vy = (np.asarray(p[k]) for k in ("x", "y", "radius", "vx", "vy"))
     m = GRAIN["density"] * np.pi * rad**2

@@ -5,7 +5,7 @@
   temperature) has p_xx = p_yy, so no tension: zero within 4 blocked errors;
 - the liquid slab at a kinetic energy of 0.03 J per disk has a positive
   tension, more than 3 blocked errors below the input
-  g = correction x gamma = 0.0624 J/m^2 (heat lowers it: MODEL.md 8,
+  g = correction x gamma = 0.0624 J/m^2 (heat lowers it: docs/model.md §11,
   docs/reproduction.md);
 - the normal is found from the density profile, along y or along x;
 - the blocked error exceeds the naive one (the rows are correlated);

@@ -1,4 +1,4 @@
-"""Thermostats in a run (issue 13, first step; MODEL.md 8).
+"""Thermostats in a run (issue 13, first step; docs/model.md §11).
 
 - kick: 1040 Mie disks with viscous damping, melted from a lattice, hold
   the target mean kinetic energy within 2 % (time average over the second

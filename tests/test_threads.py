@@ -222,7 +222,7 @@ def test_frictional_grains_give_the_same_bits_on_any_thread_count(run_dem2d, tmp
                 np.testing.assert_array_equal(a[key], b[key], err_msg=f"{Path(s).name} {key}")
 
 
-# grains with hydrate disks 30 times smaller (the radius ratio of MODEL.md 9,
+# grains with hydrate disks 30 times smaller (the radius ratio of docs/model.md §13,
 # as bench/lammps_compare.py --mix): size classes, the grains' contact rows
 # all in the last block; the hydrate slides on the grains with friction of
 # its own (a grain-hydrate shear history)

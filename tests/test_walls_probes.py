@@ -1,4 +1,4 @@
-"""Walls, probes and the energy account (MODEL.md 5, 6, 10).
+"""Walls, probes and the energy account (docs/model.md §6 and §7 and §8).
 
 - a servo wall holds its target stress on a granular sample within 1 %,
   with the default (automatic) gain at any contact stiffness from 1e6 to

@@ -4,7 +4,7 @@ Modules:
     io             read energy.csv, snapshots and the resolved config; write configs and particle CSVs
     run            Run (one run directory, read lazily) and Campaign (a directory of runs)
     box            the domain as a Box, and as a 2D freud box
-    mie            the Mie 6/7 attraction and contact spring of MODEL.md 2-3, vectorised
+    mie            the Mie 6/7 attraction and contact spring of docs/model.md §2, vectorised
     mie_family     the Mie laws -A r^-a + B r^-b: stiffness and effective range (paper figure 1)
     shells         the close-packed lattice sums of the paper's 3.1 (figures 6, 7)
     extraction     a probe's final work and E / (6 d gamma) (paper 3.2)

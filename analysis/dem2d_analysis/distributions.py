@@ -12,12 +12,12 @@ within r of the walls, where a disk has fewer neighbours).
   Maxwell-Boltzmann distribution at their measured temperature. Masses
   differ, so each component is scaled, ``u = v sqrt(m)`` [sqrt(J)], which is
   Gaussian with variance kT for every disk; in 2D the mean kinetic energy
-  per disk is kT (MODEL.md 8, the thermostats' ``kinetic_energy``).
+  per disk is kT (docs/model.md §11, the thermostats' ``kinetic_energy``).
 * :class:`Coordination`: neighbours within ``(1 + tolerance)`` of contact
   (the contact distance ``r_i + r_j``).
 * :class:`ContactForces`: the normal forces of grain contacts (both
   materials without attraction), ``kn * overlap`` with the pair's kn (its
-  ``[pair.A.B] kn``, else the two disks' kn in series, MODEL.md 4); the
+  ``[pair.A.B] kn``, else the two disks' kn in series, docs/model.md §4); the
   elastic part, without the normal damping.
 * :class:`RDF`: g(r) with freud.density.RDF.
 """

@@ -5,7 +5,7 @@ the work done against the attraction, ``probe_work_attractive`` (eq 18,
 ``E = sum over steps of F . dr`` with F the Mie branch only: "repulsion
 forces due to overlaps are not recorded", 3.2), and against the whole force,
 ``probe_work_total`` (``_NAME`` appended to both when there are several
-prescribed groups). The normalised extraction energy of 3.2 (MODEL.md 10) is
+prescribed groups). The normalised extraction energy of 3.2 (docs/model.md §8) is
 
     E / (6 d gamma)
 

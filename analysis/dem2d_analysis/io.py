@@ -191,7 +191,7 @@ class Snapshot:
     @property
     def mass(self):
         """Mass of each particle [kg]: its material's density times pi r^2
-        (unit thickness, MODEL.md 1)."""
+        (unit thickness, docs/model.md §1)."""
         density = np.asarray(self.materials["density"], float)
         return density[self.particles["material"]] * np.pi * self.particles["radius"] ** 2
 

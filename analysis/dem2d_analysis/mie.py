@@ -1,4 +1,4 @@
-"""The dem2d pair law of MODEL.md sections 2-3, vectorised over numpy arrays.
+"""The dem2d pair law of docs/model.md §2, vectorised over numpy arrays.
 
 For two disks with ``sigma = r_i + r_j`` [m] and effective surface energy
 ``g = gamma * correction`` [J/m^2]:

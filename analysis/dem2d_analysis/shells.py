@@ -4,7 +4,7 @@ A probe disk lies at a flat surface of a fixed hexagonal close packing of
 equal disks of diameter ``d`` (``sigma = d`` for every pair), in a hollow of
 the surface row, touching two of its disks. It is pulled away to infinity
 against the Mie 6/7 law ``w(r) = -A r^-6 + B r^-7``, ``A = 7 g sigma^7``,
-``B = 6 g sigma^8`` (MODEL.md 2; ``g = gamma * correction``); the work is
+``B = 6 g sigma^8`` (docs/model.md §2; ``g = gamma * correction``); the work is
 ``W = -sum_j w(r_j)`` over the fixed disks j, whatever the path (the law is
 conservative). One shell, the two disks it touches, gives ``W = 2 g sigma``
 (paper eq 8): 1 J with the paper's gamma = 1 J/m^2 and d = 0.5 m.
@@ -36,7 +36,7 @@ shell a whole row, which is not 1 J. 132.9 % is the infinite lattice's
 value, reached (to the rounding) from 9 shells on.
 
 Cut-off law. With the attraction cut at ``r_c = cutoff * sigma`` (force
-zero from r_c on, MODEL.md 2) the work the pull does is
+zero from r_c on, docs/model.md §2) the work the pull does is
 ``W = sum_{r_j < r_c} (w(r_c) - w(r_j))``: the force's work, i.e. the
 energies shifted to zero at r_c, whether or not the run shifts them (an
 unshifted energy jumps at r_c, where no force acts). Ratios are over the

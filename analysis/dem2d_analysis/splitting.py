@@ -1,4 +1,4 @@
-"""Why a growing disk splits into three (paper 2.5, figure 5b; MODEL.md 9).
+"""Why a growing disk splits into three (paper 2.5, figure 5b; docs/model.md §13).
 
 A parent of radius R is replaced by n equal children that lie wholly inside
 it. The largest child radius is that of the densest packing of n equal

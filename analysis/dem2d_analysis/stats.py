@@ -1,5 +1,5 @@
 """Statistics of one correlated series: a probe's force step by step, a
-slab's pressure difference in the energy log (MODEL.md 10).
+slab's pressure difference in the energy log (docs/model.md §8).
 
 The paper reads figures 14 and 15 from such a series: a moving average, a
 histogram with a normal fit, and an autocorrelation with an exponential fit

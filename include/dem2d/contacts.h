@@ -1,7 +1,7 @@
 /** @file contacts.h
  * Contact history: the shear force of each open frictional contact, keyed
  * by the ids of its two bodies (never by array index), so it survives
- * neighbour rebuilds and particle reordering (MODEL.md 4). A wall w takes
+ * neighbour rebuilds and particle reordering (docs/model.md §4). A wall w takes
  * the id -1 - w. The force loop reads last step's table and writes this
  * step's; a contact not seen this step is gone: it has opened.
  *

@@ -1,5 +1,5 @@
 /** @file growth.h
- * Gas-hydrate growth, splitting and decay (MODEL.md 9): [growth] expands
+ * Gas-hydrate growth, splitting and decay (docs/model.md §13): [growth] expands
  * every free disk of one material each step by dr = min(dr_E, dr_t) and
  * replaces a disk that passes its split radius by three tangent children
  * inside it; [decay] shrinks the free disks of one material at a bounded

@@ -1,5 +1,5 @@
 /** @file integrate.h
- * Velocity Verlet (MODEL.md 6): kick v += F/m dt/2, drift x += v dt, new
+ * Velocity Verlet (docs/model.md §7): kick v += F/m dt/2, drift x += v dt, new
  * forces, kick again; the same for the spin with torque and I. Free
  * particles follow their forces, gravity and damping; fixed ones never
  * move; prescribed ones keep their given velocity and only drift.
@@ -40,7 +40,7 @@ void integrate_kinetic(const struct particles *p, const struct domain_params *do
  * kicks left out); 0 without free particles. */
 double integrate_unbalanced(const struct particles *p, const struct domain_params *dom, int threads);
 
-/** The critical time step estimate (MODEL.md 7): safety * min over free
+/** The critical time step estimate (docs/model.md §9): safety * min over free
  * particles of sqrt(m / K) and sqrt(I / K_rot), K the sum of its contact
  * stiffnesses from the last force evaluation or, without contacts, its
  * own, and never less than the largest kn (ks r^2) a [pair.A.B] gives its

@@ -29,7 +29,7 @@
 
 /* X(name, unit, role, meaning) */
 #define LEDGER_ACCOUNTS(X)                                                                                          \
-    X(dissipated_local, "J", LEDGER_OUT, "energy dissipated so far by local damping (MODEL.md 6)")                   \
+    X(dissipated_local, "J", LEDGER_OUT, "energy dissipated so far by local damping (docs/model.md §7)")                   \
     X(dissipated_viscous, "J", LEDGER_OUT, "energy dissipated so far by viscous damping -c m v")                    \
     X(dissipated_contact, "J", LEDGER_OUT, "energy dissipated so far by normal contact damping")                    \
     X(dissipated_slip, "J", LEDGER_OUT,                                                                             \
@@ -58,10 +58,10 @@
     X(total, "J", "kinetic + potential")                                                                            \
     X(n_particles, "1", "number of particles")                                                                      \
     X(mie, "J",                                                                                                     \
-      "Mie pair energy (MODEL.md 2), including the -g sigma baseline of overlapping pairs and the cutoff shift when " \
+      "Mie pair energy (docs/model.md §2), including the -g sigma baseline of overlapping pairs and the cutoff shift when " \
       "it is on")                                                                                                   \
     X(spring, "J",                                                                                                  \
-      "normal spring energy: Mie overlap springs (MODEL.md 3), linear contacts, walls and domain edges; pairs of two " \
+      "normal spring energy: Mie overlap springs (docs/model.md §2), linear contacts, walls and domain edges; pairs of two " \
       "fixed disks are not computed")                                                                               \
     X(px, "kg m/s", "total momentum of the free particles, x")                                                      \
     X(py, "kg m/s", "total momentum of the free particles, y")                                                      \

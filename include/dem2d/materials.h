@@ -1,5 +1,5 @@
 /** @file materials.h
- * Materials and the material-pair table of pair laws (MODEL.md 1-3).
+ * Materials and the material-pair table of pair laws (docs/model.md §1 and §2).
  *
  * Each ordered pair of material ids (a, b) has one resolved law; the table
  * is symmetric. A [pair.A.B] section overrides keys of the law between A
@@ -31,7 +31,7 @@ struct material {
 
 /** A resolved pair law, with the constants the kernel needs precomputed.
  * PAIR_MIE uses the Mie constants; PAIR_CONTACT and PAIR_REPULSIVE the
- * linear contact of the two disks' stiffnesses in series (MODEL.md 4), or
+ * linear contact of the two disks' stiffnesses in series (docs/model.md §4), or
  * the pair's own kn and ks where [pair.A.B] gives them (a hydrate-grain
  * pair: docs/model.md, "Hydrate against grains"). */
 struct pair_law {
@@ -79,7 +79,7 @@ void materials_resolve_law(struct pair_law *law, const struct law_params *src);
 
 /** Normal stiffness of one disk of material m and radius r: its kn, or for
  * an attracting material without kn the Mie spring of a like pair of its
- * size, stiffness_factor * 42 g / (2 r) (MODEL.md 3, 4). */
+ * size, stiffness_factor * 42 g / (2 r) (docs/model.md §2 and §4). */
 static inline double materials_disk_kn(const struct material *m, double r)
 {
     return m->kn > 0 ? m->kn : m->law.stiffness_factor * 42.0 * m->law.gamma * m->law.correction / (2.0 * r);

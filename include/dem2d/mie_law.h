@@ -1,5 +1,5 @@
 /** @file mie_law.h
- * The Mie 6/7 law and its overlap spring (MODEL.md 2-3), written once for
+ * The Mie 6/7 law and its overlap spring (docs/model.md §2), written once for
  * every kernel: the scalar reference (pair.h) and each instruction set's
  * vector kernel (src/physics/mie_kernel.h) expand these same expressions,
  * on a double or on a GCC vector of doubles alike (their operators apply
@@ -12,7 +12,7 @@
  *   r <  sigma:  F / r = krep (sigma - r) / r = krep (s - 1)
  *                w = -g sigma (1 + shift) + krep (sigma - r)^2 / 2
  * F is repulsive-positive: F_i = (F / r) (x_i - x_j). The law is stiff
- * (k_rep enters the time step, MODEL.md 7) where r < 8/7 sigma. */
+ * (k_rep enters the time step, docs/model.md §9) where r < 8/7 sigma. */
 #ifndef DEM2D_MIE_LAW_H
 #define DEM2D_MIE_LAW_H
 

@@ -1,6 +1,6 @@
 /** @file pair.h
  * The pair law for one pair of disks, in scalar: Mie 6/7 attraction
- * between separated disks, linear spring for overlap (MODEL.md 2-3), from
+ * between separated disks, linear spring for overlap (docs/model.md §2), from
  * the expressions of mie_law.h that the vector kernels expand too, here
  * with r and 1 / r correctly rounded: the reference the tests hold the
  * kernels (kernels.h) to. It knows nothing of cells.
@@ -55,7 +55,7 @@ static inline int pair_mie_spring(const struct pair_law *law, double sigma, doub
     return 1;
 }
 
-/** One linear contact (MODEL.md 4, Cundall & Strack as in PFC), for a pair
+/** One linear contact (docs/model.md §4, Cundall & Strack as in PFC), for a pair
  * of disks or a disk and a wall. Normal n points from body j to body i,
  * tangent t = (-n_y, n_x). Inputs are the overlap, the relative velocity
  * of i with respect to j at the contact split into vn = v_rel . n and

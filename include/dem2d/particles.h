@@ -5,7 +5,7 @@
  * Creation: every particle, whatever makes it (the CSV reader, the
  * generators, an earlier run's state, later splits), comes from
  * particles_append with a struct particle_spec. Mass m = density pi r^2
- * and inertia I = m r^2 / 2 (MODEL.md 1) are derived there and nowhere
+ * and inertia I = m r^2 / 2 (docs/model.md §1) are derived there and nowhere
  * else; forces and the optional fields start at zero; the id is the run
  * counter's next value or a given one. Ids are unique for the whole run and
  * a removed particle's id is never used again (next_id stays above every

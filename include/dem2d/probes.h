@@ -1,6 +1,6 @@
 /** @file probes.h
  * The groups of [group.NAME] and the measurements of the prescribed ones,
- * the probes (MODEL.md 10).
+ * the probes (docs/model.md §8).
  *
  * A prescribed group moves as one rigid body with its velocity between
  * start_step and stop_step and is held still outside them. Each step its

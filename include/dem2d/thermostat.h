@@ -1,5 +1,5 @@
 /** @file thermostat.h
- * Thermostats (MODEL.md 8): [thermostat.NAME] holds the mean translational
+ * Thermostats (docs/model.md §11): [thermostat.NAME] holds the mean translational
  * kinetic energy of a set of free disks at a target, by the paper's random
  * kicks or by Langevin friction and noise. Each acts at the end of a step,
  * after the second half kick, and returns the energy it added for the

@@ -1,6 +1,6 @@
 /** @file walls.h
  * Straight rigid walls (segments) acting on disks by the linear contact law,
- * without attraction (MODEL.md 5). A wall is fixed, moves with a given
+ * without attraction (docs/model.md §6). A wall is fixed, moves with a given
  * velocity, or is servo-controlled: it moves along its normal to hold a
  * target normal stress, the normal force the disks exert on it divided by
  * its length (unit thickness).

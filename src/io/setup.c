@@ -337,7 +337,7 @@ static int normal_positive(double x)
 /* What the run derives from each disk, every one finite and non-zero: its
  * mass and moment of inertia, its contact stiffness (kn, or the Mie
  * spring's) and shear stiffness as a contact of two such disks takes them,
- * the critical time step sqrt(m / k) of each (MODEL.md 7) and its kinetic
+ * the critical time step sqrt(m / k) of each (docs/model.md §9) and its kinetic
  * energy; and the cell
  * list's box over the smallest diameter, a count of cells. An input off
  * this scale (a radius of 1e300 m or 1e-300 m, a density of 1e300 kg/m^3)

@@ -1,6 +1,6 @@
 /** @file contact_loop.c
  * The loop over the pairs under a contact law (nb->contact): the linear
- * frictional contact of MODEL.md 4 (pair_contact, pair.h) between two
+ * frictional contact of docs/model.md §4 (pair_contact, pair.h) between two
  * disks, its normal force kn * overlap and damping -c vn along the normal n
  * from j to i, its shear force fs along t = (-n_y, n_x) from last step's
  * (contact history, contacts.h), torque -a fs about each centre with the

@@ -1,7 +1,7 @@
 /** @file forces.c
  * The loop over the lists' pairs: the Mie law with its overlap spring
- * (MODEL.md 2-3) by the run's kernel set (kernels.h) and the linear
- * frictional contact (MODEL.md 4, its loop in contact_loop.c), chosen per
+ * (docs/model.md §2) by the run's kernel set (kernels.h) and the linear
+ * frictional contact (docs/model.md §4, its loop in contact_loop.c), chosen per
  * material pair; and the rigid, non-attracting edges of the domain:
  * F = wall_stiffness * overlap along the edge normal, energy
  * wall_stiffness * overlap^2 / 2 (spring energy).

@@ -62,7 +62,7 @@ static inline void forces_parts_add(struct force_totals *tot, const struct force
     }
 }
 
-/** The pairs of nb->contact under their contact law (MODEL.md 4), added
+/** The pairs of nb->contact under their contact law (docs/model.md §4), added
  * to the particles' arrays and to tot (which holds the Mie pairs'
  * totals), the contact history read from and written to ct; on threads
  * (ws->n_threads; ws NULL: one):

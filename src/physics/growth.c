@@ -1,5 +1,5 @@
 /** @file growth.c
- * Growth, splitting and decay (growth.h, MODEL.md 9). */
+ * Growth, splitting and decay (growth.h, docs/model.md §13). */
 #include "dem2d/growth.h"
 
 #include <math.h>
@@ -70,7 +70,7 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
         if (law->kind != PAIR_MIE) {
             params_error(prm, params_origin(s, "material")->file, params_origin(s, "material")->line, "growth",
                          "material", "'%s' does not attract itself under the Mie law: growth needs its g and "
-                         "overlap spring (MODEL.md 9)", gp->material);
+                         "overlap spring (docs/model.md §13)", gp->material);
             return DEM2D_EINPUT;
         }
         g->g = law->g;

@@ -1,6 +1,6 @@
 /** @file materials.c
  * Materials from [material.NAME] sections and the pair table with its
- * [pair.A.B] overrides and mixing rules (MODEL.md 1-3). */
+ * [pair.A.B] overrides and mixing rules (docs/model.md §1 and §2). */
 #include "dem2d/materials.h"
 
 #include <math.h>
@@ -18,7 +18,7 @@ void materials_resolve_law(struct pair_law *law, const struct law_params *src)
     law->cutoff_factor = c;
     law->cutoff2 = c * c;
     law->k_factor = 42.0 * src->stiffness_factor;
-    /* w(r_cut) = g sigma (-7 c^-6 + 6 c^-7), MODEL.md 2 with s = 1/c */
+    /* w(r_cut) = g sigma (-7 c^-6 + 6 c^-7), docs/model.md §2 with s = 1/c */
     law->shift = src->energy_shift ? -7.0 * pow(c, -6.0) + 6.0 * pow(c, -7.0) : 0.0;
 }
 

@@ -301,7 +301,7 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
         acc->w_xy += fdx * dy;
     }
     if (what & FORCES_STIFFNESS) {
-        /* time-step stiffness: k_rep where the law is stiff (MODEL.md 7) */
+        /* time-step stiffness: k_rep where the law is stiff (docs/model.md §9) */
         km st = k_and(in, k_lt(k_set1(7.0), s * k_set1(8.0)));
         kd kr = k_sel(st, krep, zero);
         unsigned b_st = k_bits(st);

@@ -1,5 +1,5 @@
 /** @file probes.c
- * Groups and the measurements of prescribed groups (probes.h, MODEL.md 10). */
+ * Groups and the measurements of prescribed groups (probes.h, docs/model.md §8). */
 #include "dem2d/probes.h"
 
 #include <math.h>

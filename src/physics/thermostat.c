@@ -1,5 +1,5 @@
 /** @file thermostat.c
- * Random kicks and Langevin friction and noise (thermostat.h, MODEL.md 8). */
+ * Random kicks and Langevin friction and noise (thermostat.h, docs/model.md §11). */
 #include "dem2d/thermostat.h"
 
 #include <math.h>

@@ -137,7 +137,7 @@ void walls_begin_step(struct walls *ws)
 }
 
 /* The trapezoid of the forces on the wall at the two ends of the step,
- * dotted with its displacement (MODEL.md 10, eq. 18): the work it did on
+ * dotted with its displacement (docs/model.md §8, eq. 18): the work it did on
  * the disks. */
 double walls_add_work(struct walls *ws, double dt)
 {

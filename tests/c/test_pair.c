@@ -1,5 +1,5 @@
 /** @file test_pair.c
- * The pair kernel against MODEL.md 2-3: w(sigma) = -g sigma, zero force at
+ * The pair kernel against docs/model.md §2: w(sigma) = -g sigma, zero force at
  * sigma, k_mie = 42 g / sigma by finite differences, the force as -dw/dr by
  * finite differences on both branches, continuity at sigma, the spring
  * branch, the cutoff and the energy shift, and the A/B form of eq. (1). */
@@ -52,7 +52,7 @@ int main(void)
             double h = 1e-5 * sigma, k_mie, r;
             int i;
 
-            /* minimum at sigma: w = -g sigma, F = 0 (MODEL.md 2) */
+            /* minimum at sigma: w = -g sigma, F = 0 (docs/model.md §2) */
             CHECK_CLOSE(energy(&law, sigma, sigma), -g * sigma, 1e-14, 0);
             CHECK(fabs(force(&law, sigma, sigma)) <= 1e-15 * g, "F(sigma) = %g", force(&law, sigma, sigma));
             /* continuity at sigma from both sides */
@@ -82,7 +82,7 @@ int main(void)
                 CHECK_CLOSE(energy(&law, sigma, r), -A * pow(r, -6) + B * pow(r, -7), 1e-12, 1e-12 * g * sigma);
                 CHECK_CLOSE(force(&law, sigma, r), -(6 * A * pow(r, -7) - 7 * B * pow(r, -8)), 1e-12, 1e-12 * g);
             }
-            /* spring branch: F = k_rep (sigma - r), k_rep = 4 * 42 g / sigma (MODEL.md 3) */
+            /* spring branch: F = k_rep (sigma - r), k_rep = 4 * 42 g / sigma (docs/model.md §2) */
             for (r = 0.5 * sigma; r < sigma; r += 0.1 * sigma) {
                 double k = 4 * 42 * g / sigma;
                 CHECK_CLOSE(force(&law, sigma, r), k * (sigma - r), 1e-13, 0);
@@ -110,7 +110,7 @@ int main(void)
             /* separation energy of a disk losing two neighbours: 2 g sigma (8) */
             CHECK_CLOSE(-2 * energy(&law, sigma, sigma), 2 * g * sigma, 1e-14, 0);
         }
-    /* linear contact (MODEL.md 4): normal kn overlap, damping -c vn, incremental
+    /* linear contact (docs/model.md §4): normal kn overlap, damping -c vn, incremental
      * shear capped by friction, slip energy only under the cap */
     {
         struct contact_result res;
