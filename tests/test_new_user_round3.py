@@ -180,3 +180,23 @@ def test_unset_switches_du_nouy_to_kicks(dem2d, tmp_path):
     assert r.returncode == 0, r.stderr
     block = r.stdout.split("[thermostat.heat]", 1)[1].split("\n[", 1)[0]
     assert re.search(r"^method = kick$", block, flags=re.M) and not re.search(r"^damping = ", block, flags=re.M)
+
+
+@plain_only
+def test_summary_says_why_a_growth_run_drifts(dem2d, tmp_path):
+    """Item 8: the balance drift of a growth run is labelled (the booking is
+    exact; the drift is the integrator's, first order in dt), and it is
+    about a per cent of the booked work, not the 72 % of before."""
+    from dem2d_analysis import summary
+    silt = REPO / "configs" / "paper" / "hydrate_silt.ini"
+    out = tmp_path / "silt"
+    assert run(dem2d, [silt, "-o", out, "--quiet", "--set", "run.steps=2500", "--set", "growth.start_step=500",
+                       "--set", "output.log_every=50"], tmp_path).returncode == 0
+    s = summary.summarize(out)
+    assert s["drift_note"] == summary.GROWTH_DRIFT and "first order in dt" in summary.format_summary(s)
+    assert 0 < s["balance_drift"] < 0.05
+    plain = tmp_path / "melt"
+    (tmp_path / "melt.ini").write_text(MELT.replace("dir = out", "dir = melt"))
+    (tmp_path / "rows.csv").write_text(ROWS)
+    assert run(dem2d, ["melt.ini"], tmp_path).returncode == 0
+    assert summary.summarize(plain)["drift_note"] is None

@@ -10,6 +10,14 @@ import numpy as np
 from . import io
 
 
+#: What a growth run's balance drift is. Growth's energy is booked
+#: (work_growth) to rounding, but the half-kick after a radius change uses
+#: the forces of the old radii: an error first order in dt, about 1 % of
+#: the booked work on the shipped silt pore (docs/model.md, "Growth's energy").
+GROWTH_DRIFT = ("growth ran: the drift is the integrator's error of radius changes (first order in dt, about "
+                "1 % of work_growth at dt_safety 0.8; halve dt_safety to halve it), not energy left unbooked")
+
+
 def summarize(run_dir):
     """Summary of the energy log of ``run_dir`` as a dict.
 
@@ -36,6 +44,8 @@ def summarize(run_dir):
                         mean over the log of kinetic / n_particles [J]
         kernels         the instruction set of the pair kernels (portable,
                         avx2, avx512) from the last snapshot, None without one
+        drift_note      why the balance drifts where a run's own physics
+                        makes it (growth: see GROWTH_DRIFT), else None
     Raises ValueError when energy.csv or energy_columns.csv is missing or
     empty.
     """
@@ -68,7 +78,9 @@ def summarize(run_dir):
             "drift_scale": what,
             "momentum": (float(e["px"][-1]), float(e["py"][-1])),
             "mean_kinetic_per_particle": float(np.mean(per)),
-            "kernels": _kernels(run_dir)}
+            "kernels": _kernels(run_dir),
+            "drift_note": GROWTH_DRIFT if "work_growth" in e.dtype.names and np.any(e["work_growth"] != 0)
+            else None}
 
 
 def _kernels(run_dir):
@@ -88,7 +100,7 @@ def format_summary(s):
         f"particles: {s['n_particles']}, steps: {s['steps']}, "
         f"simulated time: {s['time']:.6g} s ({s['log_rows']} log rows)",
         f"energy balance: max|B - B0| = {s['balance_error']:.3e} J, "
-        f"{s['balance_drift']:.3e} {scale}",
+        f"{s['balance_drift']:.3e} {scale}" + (f"\n  ({s['drift_note']})" if s.get("drift_note") else ""),
         f"final momentum: px = {px:.3e}, py = {py:.3e} kg m/s",
         f"mean kinetic energy per particle: "
         f"{s['mean_kinetic_per_particle']:.6g} J",
