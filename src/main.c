@@ -549,6 +549,8 @@ int main(int argc, char **argv)
     /* a new run's directory: refused if it holds results (without
      * --force) or another run writes there, then locked and cleared;
      * --check writes nothing, so it only says what a run would find */
+    if (rc == DEM2D_OK && opt.check && output_in_use(params_output(&prm)->dir))
+        rc = DEM2D_EINPUT; /* another dem2d writes there now: a run would be refused, whatever --force says */
     if (rc == DEM2D_OK && opt.check)
         rc = print_check(&prm, &sim, &ini, opt.force);
     if (rc == DEM2D_OK && !opt.resume && !opt.check && output_in_use(params_output(&prm)->dir))

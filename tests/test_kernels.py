@@ -94,8 +94,9 @@ def test_a_kernel_set_repeats_its_bits_and_says_which_it_is(threads, kernel_set,
     first = run(run_dem2d, tmp_path, "first", threads)
     run(run_dem2d, tmp_path, "again", threads)
     assert_same_bits(tmp_path / "first", tmp_path / "again")
-    assert first.stderr.splitlines()[0].startswith(f"dem2d: kernels {kernel_set} (")
-    assert "forced by DEM2D_SIMD" in first.stderr.splitlines()[0]
+    said = [x for x in first.stderr.splitlines() if x.startswith("dem2d: kernels ")]
+    assert len(said) == 1 and said[0].startswith(f"dem2d: kernels {kernel_set} (")
+    assert "forced by DEM2D_SIMD" in said[0]
     assert particles(tmp_path / "first", -1)[1] == kernel_set
     assert summary.summarize(tmp_path / "first")["kernels"] == kernel_set
     e = io.read_energy(tmp_path / "first")
