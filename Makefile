@@ -22,7 +22,7 @@ HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_input.py tests/te
     tests/test_growth.py tests/test_growth_energy.py tests/test_viewers.py tests/test_hostile_round3.py
 HEADLINE_DIR := runs/hydrate_silt
 
-.PHONY: all build build-asan run test bench deps docs paper clean
+.PHONY: all build build-asan run test bench deps tools docs paper clean
 
 all: build
 
@@ -55,6 +55,9 @@ $(VENV)/.tools-installed: requirements-tools.txt $(VENV)/.installed
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r requirements-tools.txt
 	@touch $@
 
+# `make tools`: the same, for a user who wants the readers or Snakemake without the tests
+tools: $(VENV)/.tools-installed
+
 build: $(BUILD)/build.ninja
 	@meson compile -C $(BUILD) >/dev/null || meson compile -C $(BUILD)
 
@@ -81,11 +84,18 @@ bench: build $(VENV)/.installed
 
 # every campaign of both parts of the paper (configs/campaigns/Makefile; in
 # parallel under make -j), then every figure into docs/figures and the numbers
-# into docs/paper_results.md (docs/reproduction.md says how long it takes)
+# into docs/paper_results.md (docs/reproduction.md says how long it takes).
+# OUT=DIR puts the runs into DIR (default configs/campaigns/runs); a relative
+# DIR is relative to where make was started (the shell's $PWD under make -C,
+# else this checkout), made absolute here before make -C would read it from
+# configs/campaigns. One with a space goes on as it was given, for
+# configs/campaigns/Makefile to refuse, naming it.
+CAMPAIGN_OUT := $(if $(filter 1,$(words $(OUT))),$(abspath $(if $(filter /%,$(OUT)),,$(if $(and \
+    $(findstring w,$(filter-out -% %=%,$(firstword $(MAKEFLAGS)))),$(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))/)$(OUT)))
 paper: build $(VENV)/.installed
-	$(MAKE) -C configs/campaigns shells blocks cutoff probe du_nouy slab capillary hydrate texture
-	$(MAKE) -C configs/campaigns texture TEX_PMAX=1e6
-	$(PY) -m dem2d_analysis.paper configs/campaigns/runs docs
+	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) shells blocks cutoff probe du_nouy slab capillary hydrate texture
+	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) texture TEX_PMAX=1e6
+	$(PY) -m dem2d_analysis.paper $(or $(CAMPAIGN_OUT),configs/campaigns/runs) docs
 
 # the documents generated from the engine's tables: every configuration key,
 # the man page docs/dem2d.1, and the columns of energy.csv in docs/output.md

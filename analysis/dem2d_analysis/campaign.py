@@ -14,6 +14,21 @@ A column ``NAME`` is the log's last value of NAME; ``NAME:STAT`` takes
 ``min`` or ``max`` (over all). A run without a summary (running, killed, or
 written by an older dem2d) gets status ``"no summary"`` and what its
 config.ini and energy.csv give.
+
+``derive`` adds the results of the analysis functions per run, as columns
+``NAME:KEY`` and a ``NAME:note`` (empty, or why NAME does not apply to the
+run: it is no complete run, or the function refused it, its reason given;
+the cells of that run stay empty)::
+
+    rows = campaign.table("runs/gsweep", derive=["texture"])   # pore.texture of each run
+    rows[0]["texture:opening"], rows[0]["texture:note"]
+
+``texture`` (:func:`pore.texture`: a growth run), ``tension``
+(:class:`tension.SlabTension`: a free periodic slab), ``surface``
+(:class:`surface.SurfaceEnergy`: a Du Nouy probe with layers and a
+stop_step) and ``extraction`` (:class:`extraction.Extraction`: a run with
+one prescribed probe), each with its defaults. Only a run whose
+summary.json says ``"status": "complete"`` is derived.
 """
 import csv
 import json
@@ -102,8 +117,100 @@ def log_value(energy, name, stat):
                   if half.size > 1 else math.nan, "min": x.min, "max": x.max}[stat]())
 
 
-def row(run, root, keys, columns):
-    """The table's row of one run."""
+def _texture(run):
+    from . import pore
+
+    return pore.texture(run)
+
+
+def _tension(run):
+    from . import tension
+
+    return tension.SlabTension().compute(run).to_dict()
+
+
+def _surface(run):
+    from . import surface
+
+    out = surface.SurfaceEnergy().compute(run).to_dict()
+    lo, hi = out["layers"]
+    out["layers"] = f"{lo}..{hi}"
+    return out
+
+
+def _extraction(run):
+    from . import extraction
+
+    return extraction.Extraction().compute(run).to_dict()
+
+
+#: ``--derive`` NAME -> (the function of a Run, the result's keys: the columns NAME:KEY, in order)
+DERIVATIONS = {
+    "texture": (_texture, ("texture", "opening", "opening_max", "opening_min", "pore_area_initial", "pore_area",
+                           "pore_area_change", "hydrate_area", "target_area", "reached_target",
+                           "saturation_initial", "saturation", "circularity", "solidity", "n_hydrate",
+                           "n_pore_grains", "grain_diameter", "step", "time")),
+    "tension": (_tension, ("gamma", "gamma_se", "gamma_se_naive", "se_levelled", "normal_axis", "kinetic_energy",
+                           "n_blocks", "block_length", "n_samples", "from_step")),
+    "surface": (_surface, ("probe", "gamma_mean", "gamma_std", "gamma_se", "se_levelled", "gamma_se_naive",
+                           "attractive_mean", "attractive_std", "attractive_se", "gamma_input", "correction",
+                           "half_life_steps", "half_life_time", "tau_steps", "reached_floor", "normal_pvalue",
+                           "skew", "n_samples", "from_step", "layers", "n_layers", "dt")),
+    "extraction": (_extraction, ("probe", "step", "work_attractive", "work_total", "normalised",
+                                 "normalised_total", "neighbours", "d", "d_source", "gamma", "gamma_source",
+                                 "correction")),
+}
+
+
+def parse_derive(specs):
+    """``["texture,tension", "surface"]`` -> ``["texture", "tension",
+    "surface"]`` (each once, in the order given)."""
+    out = []
+    for spec in specs or ():
+        for name in str(spec).split(","):
+            name = name.strip()
+            if not name:
+                continue
+            if name not in DERIVATIONS:
+                raise ValueError(f"--derive {name!r}: one of {', '.join(DERIVATIONS)}")
+            if name not in out:
+                out.append(name)
+    return out
+
+
+def _plain_value(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def derived(run, name, summary):
+    """The ``NAME:KEY`` cells of one derivation of one run, and ``NAME:note``:
+    empty when it applied, else why not (the cells then None)."""
+    func, keys = DERIVATIONS[name]
+    out = {f"{name}:{k}": None for k in keys}
+    status = summary.get("status") if summary else None
+    if status != "complete":
+        note = (f"status {status!r}, not derived" if summary else
+                "no summary.json (running, killed, or an older dem2d), not derived")
+    else:
+        try:
+            got = func(run)
+        except Exception as e:  # noqa: BLE001 (a run it does not apply to: its cells empty, the reason noted)
+            msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            prefix = run.path + ": "
+            msg = msg[len(prefix):] if msg.startswith(prefix) else msg
+            note = msg if isinstance(e, ValueError) else f"{type(e).__name__}: {msg}"
+        else:
+            note = ""
+            for k in keys:
+                out[f"{name}:{k}"] = _plain_value(got.get(k))
+    out[f"{name}:note"] = note
+    return out
+
+
+def row(run, root, keys, columns, derive=()):
+    """The table's row of one run (``derive``: names of DERIVATIONS)."""
     s = read_summary(run)
     out = {"run": os.path.relpath(run.path, root)}
     for k in SUMMARY_KEYS:
@@ -123,16 +230,20 @@ def row(run, root, keys, columns):
     if not s and len(energy):
         out["last_step"] = int(energy["step"][-1])
         out["particles_last"] = int(energy["n_particles"][-1]) if "n_particles" in energy.dtype.names else None
+    for name in derive:
+        out.update(derived(run, name, s))
     return out
 
 
-def table(root, columns=("total",), keys=None):
+def table(root, columns=("total",), keys=None, derive=()):
     """The campaign's rows (one dict per run, the same keys in each):
     summary values, the configuration ``keys`` (default: those that differ
-    between the runs) and the energy.csv ``columns``."""
+    between the runs), the energy.csv ``columns`` and the ``derive``
+    columns (names of DERIVATIONS, or comma lists of them)."""
+    derive = parse_derive(derive)
     runs = find_runs(root)
     keys = varied_keys(runs) if keys is None else list(keys)
-    return [row(r, os.fspath(root), keys, columns) for r in runs]
+    return [row(r, os.fspath(root), keys, columns, derive) for r in runs]
 
 
 def _cell(v):

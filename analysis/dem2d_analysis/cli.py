@@ -16,11 +16,12 @@ its figure where it has one):
     pore-stress DIR [--from-step S]                    the hydrate's pressure on a rigid pore against gamma / r_c
     laplace DIR [--from-step S]                        a free hydrate cluster's Laplace pressure and gamma_eff
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
-    render DIR [--step N] [--color C] [-o FILE]        a snapshot drawn as disks to scale (PNG)
-    movie DIR [-o FILE.gif|.mp4] [--every K]           the snapshots as an animation
+    render DIR [--step N] [--color C] [--zoom Z|--full] [-o FILE]   a snapshot drawn as disks to scale (PNG)
+    movie DIR [-o FILE.gif|.mp4] [--every K] [--zoom Z|--full]     the snapshots as an animation
     report DIR [-o FILE.html]                          one self-contained HTML page for the run
-    campaign DIR [--column NAME[:STAT]] [-o FILE]      a table of every run under DIR (CSV or JSON)
-    figure N [DIR ...] [-o FILE]                       paper figure N (1, 3, 4, 5b, 7 analytic; 8-10 from runs)
+    campaign DIR [--column NAME[:STAT]] [--derive texture|tension|surface|extraction] [-o FILE]
+                                                       a table of every run under DIR (CSV or JSON)
+    figure N [DIR ...] [--step S] [-o FILE]            paper figure N (1, 3, 4, 5b, 6, 7 analytic; 7-16 from runs)
     layout DIR, summary DIR                            the output contract check, the run summary
 
 Exit status: 0 done, 1 the analysis failed (its reason on stderr), 2 bad
@@ -29,6 +30,7 @@ usage. ``python -m dem2d_analysis`` is the same command.
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -159,9 +161,10 @@ def cmd_distributions(args):
 def cmd_slab_tension(args):
     t = tension.SlabTension(args.normal, args.from_step).compute(Run(args.dir))
     if args.json:
-        _print_json(t.to_dict())
+        # the run named, so that outputs gathered from many runs say whose each is
+        _print_json({"run": os.path.abspath(args.dir), **t.to_dict()})
         return 0
-    print(f"gamma = {t.gamma:.6g} +- {t.gamma_se:.2g} J/m^2 (blocked error; {t.gamma_se_naive:.2g} if the rows "
+    print(f"{args.dir}: gamma = {t.gamma:.6g} +- {t.gamma_se:.2g} J/m^2 (blocked error; {t.gamma_se_naive:.2g} if the rows "
           f"were independent), normal {t.normal_axis}, {t.n_samples} rows from step {t.from_step_used}, "
           f"kinetic energy {t.kinetic_energy:.6g} J per disk")
     if not t.se_levelled:
@@ -304,29 +307,49 @@ def cmd_texture_map(args):
     if args.csv:
         import csv
 
-        keys = ["run", "grain_diameter", "stress", "pi", "texture", "opening", "opening_max",
-                "pore_area_change", "saturation_initial", "saturation", "reached_target", "circularity",
-                "solidity", "n_hydrate"]
+        keys = ["run", "grain_diameter", "stress", "gamma", "max_pressure", "pi", "texture", "opening",
+                "opening_max", "pore_area_change", "saturation_initial", "saturation", "reached_target",
+                "circularity", "solidity", "n_hydrate"]
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(keys)
+            w.writerow(keys + [k for k in tm["point_keys"] if k not in keys])
             for r in tm["runs"]:
-                w.writerow([r[k] for k in keys])
+                w.writerow([r[k] for k in keys] + [r["keys"][k] for k in tm["point_keys"] if k not in keys])
     if args.json:
         _print_json(tm)
         return 0
-    print(f"{len(tm['runs'])} runs; opening [% of d] over the seeds, grain-displacing above "
-          f"{100 * tm['threshold']:g} %")
-    print("   d [um]   sigma' [Pa]   opening (sd)      displacing  saturation  circularity  texture")
+
+    def num(v, scale=100.0):
+        return "-" if v is None or not math.isfinite(v) else f"{scale * v:.2f}"
+
+    shown = [k for k in tm["point_keys"] if not k.endswith(".target_stress")]
+    over = (f"the replicates that differ in {', '.join(tm['replicate_keys'])}" if tm["replicate_keys"]
+            else "the runs of one set-up (here no seed or packing differs)")
+    print(f"{len(tm['runs'])} runs in {len(tm['points'])} points; opening [% of d]: the mean over {over}, "
+          f"its standard error (se) and standard deviation (sd); grain-displacing above {100 * tm['threshold']:g} %")
+    if tm["skipped"]:
+        why = {}
+        for s in tm["skipped"]:
+            why.setdefault(s["reason"], []).append(s["run"])
+        for reason, runs in why.items():
+            print(f"skipped {len(runs)}: {reason} ({', '.join(runs[:3])}{', ...' if len(runs) > 3 else ''})")
+    print("   d [um]   sigma' [Pa]  n   opening   (se)   (sd)  displacing  saturation  circularity  texture"
+          + "".join(f"  {k}" for k in shown))
     for p in tm["points"]:
-        print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g}   {100 * p['opening']:6.2f} "
-              f"({100 * p['opening_sd']:4.2f})   {p['displacing_share'] * p['n']:3.0f}/{p['n']:<3d}"
-              f"       {p['saturation_initial']:.3f}       {p['circularity']:.3f}     {p['texture']}")
+        print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g} {p['n']:3d}   {num(p['opening']):>6} "
+              f"({num(p['opening_se']):>4}) ({num(p['opening_sd']):>4})   "
+              f"{p['displacing_share'] * p['n']:3.0f}/{p['n']:<3d}      {p['saturation_initial']:.3f}"
+              f"       {p['circularity']:.3f}     {p['texture']}"
+              + "".join(f"  {p['keys'][k]}" for k in shown))
     for b in tm["boundary"]:
         where = (f"sigma'_c = {b['stress']:.3g} Pa, gamma / (sigma'_c d) = {b['pi']:.3g}" if b["stress"]
+                 else "no confined run (stress > 0) to find it by" if not b["n_confined"]
+                 else f"one stress only ({'displacing' if b['all_displacing'] else 'filling'}): no crossing to find"
+                 if b["n_confined"] == 1
                  else "all displacing" if b["all_displacing"] else "all filling" if b["all_filling"]
                  else "no single crossing")
-        print(f"boundary at d = {1e6 * b['grain_diameter']:.3g} um: {where} (paper: {tm['pi_c_paper']:.3g})")
+        at = "".join(f", {k} = {v}" for k, v in b["keys"].items())
+        print(f"boundary at d = {1e6 * b['grain_diameter']:.3g} um{at}: {where} (paper: {tm['pi_c_paper']:.3g})")
     return 0
 
 
@@ -334,7 +357,12 @@ def cmd_render(args):
     run = Run(args.dir)
     snap = run.snapshots[-1] if args.step is None else run.snapshots.at_step(args.step)
     path = args.output or f"{run.name}_{snap.step}.png"
-    info = render.render(snap, path, args.color, run_dir=args.dir, images=not args.no_images)
+    try:
+        render.view(snap, args.zoom, args.full, args.dir)
+    except render.ZoomError as e:
+        return _zoom_refused(args, e)
+    info = render.render(snap, path, args.color, run_dir=args.dir, images=not args.no_images,
+                         zoom=args.zoom, full=args.full)
     if args.json:
         _print_json(info)
     else:
@@ -346,7 +374,10 @@ def cmd_render(args):
 def cmd_movie(args):
     run = Run(args.dir)
     path = args.output or f"{run.name}.gif"
-    info = render.movie(args.dir, path, args.color, args.every, args.fps)
+    try:
+        info = render.movie(args.dir, path, args.color, args.every, args.fps, zoom=args.zoom, full=args.full)
+    except render.ZoomError as e:
+        return _zoom_refused(args, e)
     if args.json:
         _print_json(info)
     else:
@@ -364,7 +395,7 @@ def cmd_report(args):
 
 
 def cmd_campaign(args):
-    rows = campaign.table(args.dir, columns=args.column or ["total"], keys=args.key)
+    rows = campaign.table(args.dir, columns=args.column or ["total"], keys=args.key, derive=args.derive)
     if args.output:
         campaign.write(rows, args.output)
         print(f"{args.output}: {len(rows)} runs, {len(rows[0])} columns")
@@ -377,7 +408,11 @@ def cmd_campaign(args):
 
 def cmd_figure(args):
     path = args.output or f"figure_{args.number}.png"
-    numbers = figures.figure(args.number, path, args.dirs)
+    if args.step is not None and args.number not in figures.STEP_FIGURES:
+        print(f"dem2d-analysis figure: error: argument --step: figure {args.number} takes no step (only "
+              f"{', '.join(figures.STEP_FIGURES)})", file=sys.stderr)
+        return 2
+    numbers = figures.figure(args.number, path, args.dirs, step=args.step)
     if args.json:
         _print_json({"figure": args.number, "png": path, **numbers})
     else:
@@ -394,6 +429,32 @@ def cmd_summary(args):
 
 
 # ---------------------------------------------------------------- parser
+
+def _zoom_refused(args, e):
+    """A --zoom the run cannot show (render.ZoomError): bad usage, exit 2, said as argparse says it."""
+    print(f"dem2d-analysis {args.command}: error: argument --zoom: {e}", file=sys.stderr)
+    return 2
+
+
+def _zoom(text):
+    """An argparse type: --zoom's value (render.parse_zoom)."""
+    try:
+        return render.parse_zoom(text)
+    except render.ZoomError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def _view_options(c, movie=False):
+    """render's and movie's --zoom and --full."""
+    g = c.add_mutually_exclusive_group()
+    g.add_argument("--zoom", type=_zoom, metavar="MATERIAL|GROUP|x0,x1,y0,y1",
+                   help="show the disks of a material or group (their box, radii included, plus "
+                   f"{100 * render.ZOOM_MARGIN:g} %% of its larger side and at least "
+                   f"{render.ZOOM_DIAMETERS:g} of their diameters on every side)"
+                   + (", one view over the frames" if movie else "") + ", or exactly these bounds in metres "
+                   "(default: cropped to the particles and walls)")
+    g.add_argument("--full", action="store_true", help="show the whole domain, uncropped")
+
 
 def parser():
     """The argparse parser of ``dem2d-analysis``."""
@@ -540,6 +601,7 @@ def parser():
                    help="colour by material (default), group, speed, pe, radius, omega or force")
     c.add_argument("-o", "--output", metavar="FILE", help="PNG file (default RUN_STEP.png)")
     c.add_argument("--no-images", action="store_true", help="leave the periodic images out")
+    _view_options(c)
     outputs(c, png=False)
 
     c = command("movie", cmd_movie, "the run's snapshots as an animation: a GIF, or an MP4 where ffmpeg is there")
@@ -548,6 +610,7 @@ def parser():
     c.add_argument("--color", default="material", choices=render.COLORINGS, help="as for render")
     c.add_argument("--every", type=int, default=1, help="every K-th snapshot (default 1)")
     c.add_argument("--fps", type=_positive, default=10, help="frames per second (default 10)")
+    _view_options(c, movie=True)
     outputs(c, png=False)
 
     c = command("report", cmd_report, "one self-contained HTML page for a run: its summary, energies, last "
@@ -566,6 +629,12 @@ def parser():
     c.add_argument("--key", action="append", metavar="SECTION.KEY",
                    help="a configuration key to tabulate; repeatable (default: every key that differs "
                    "between the runs)")
+    c.add_argument("--derive", action="append", metavar="NAME[,NAME]",
+                   help="add each run's derived results as columns NAME:KEY and NAME:note: texture "
+                   "(hydrate-texture: a growth run), tension (slab-tension: a free periodic slab), surface "
+                   "(surface-energy: a Du Nouy probe), extraction (extraction: one prescribed probe), each with "
+                   "its defaults, for every complete run; a run it does not apply to gets empty cells and the "
+                   "reason in NAME:note; repeatable or a comma list")
     c.add_argument("-o", "--output", metavar="FILE", help="write FILE.csv or FILE.json instead")
     outputs(c, png=False)
 
@@ -574,6 +643,8 @@ def parser():
     c.add_argument("number", metavar="N", choices=list(figures.FIGURES), help="figure")
     c.add_argument("dirs", metavar="DIR", nargs="*", help="run directories (figures from runs)")
     c.add_argument("-o", "--output", metavar="FILE", help="PNG file (default figure_N.png)")
+    c.add_argument("--step", type=int, help="figure 11: the snapshot of this step (default: the last, the film "
+                   "held out of the fluid; 0: the set-up at the start)")
     outputs(c, png=False)
 
     c = command("layout", cmd_layout, "check a run directory against the output contract")

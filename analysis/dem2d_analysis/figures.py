@@ -3,8 +3,8 @@
 Each ``figure_N(path, ...)`` draws one figure of the paper from the analysis
 functions and returns the numbers it plotted (a dict, the ``--json`` of
 ``dem2d-analysis figure N``). :data:`FIGURES` maps the figure's name to its
-function; :func:`figure` dispatches. Figures 8-10 need the campaign runs of
-configs/paper, which do not exist yet: they raise :class:`NeedsCampaign`.
+function; :func:`figure` dispatches. Figures 8-16 are drawn from runs of
+configs/paper; without them they raise :class:`NeedsCampaign`.
 matplotlib is used without pyplot (no display, no global state).
 """
 import numpy as np
@@ -167,6 +167,78 @@ def figure_5b(path):
     ax.grid(alpha=0.3)
     _save(fig, path)
     return {"children": t}
+
+
+# ---------------------------------------------------------------- figure 6
+
+def shells_geometry(n_shells=4, d=0.5):
+    """The fixed disks of ``n_shells`` shells around the probe's site at the
+    origin, as configs/paper/shells.ini's generator places them (columns
+    along y, the flat face at x = -h, h = d sqrt(3) / 2, the packing on the
+    -x side): arrays ``x, y`` [m] and ``shell`` (1 = the probe's two
+    neighbours), in the order of :func:`shells.shell_sites` mapped from its
+    rows (``r``, parallel to the face) to these columns."""
+    q, r, _, k = shells.shell_sites(n_shells)
+    h = d * np.sqrt(3.0) / 2.0
+    # shell_sites' row r is the generator's column q (x = r h), its q along the column
+    return r * h, (q + 0.5 * r) * d, k
+
+
+def figure_6(path, n_shells=4, d=0.5, gamma=1.0, shift=1.0, cutoff_factor=20.0):
+    """Paper figure 6: a probe disk pulled off the flat face of a fixed
+    close packing of ``n_shells`` shells (paper 3.1, configs/paper/shells.ini:
+    d = 0.5 m, gamma = 1 J/m^2, cut at 20 sigma), drawn from the model: the
+    shells in grey shades (shell 1, the probe's two neighbours, darkest),
+    the probe's start (touching them) dashed, the probe ``shift`` diameters
+    to the right of it with the arrow of its motion, and on every disk the
+    direction of the Mie force of all the others (the probe included) as a
+    line from its centre. Returns the disks, their shells and forces."""
+    from matplotlib.patches import Circle
+
+    if int(n_shells) != n_shells or n_shells < 1:
+        raise ValueError(f"n_shells must be a whole number >= 1, not {n_shells!r}")
+    if not (shift >= 0 and np.isfinite(shift)):
+        raise ValueError(f"shift must be a number >= 0 (diameters), not {shift!r}")
+    x, y, k = shells_geometry(int(n_shells), d)
+    px = shift * d
+    ax_all = np.concatenate([x, [px]])
+    ay_all = np.concatenate([y, [0.0]])
+    dx = ax_all[:, None] - ax_all[None, :]
+    dy = ay_all[:, None] - ay_all[None, :]
+    r = np.hypot(dx, dy)
+    np.fill_diagonal(r, 1.0)
+    f = mie.force(r, d, gamma, cutoff_factor=cutoff_factor)      # positive: repulsive
+    np.fill_diagonal(f, 0.0)
+    fx, fy = (f * dx / r).sum(axis=1), (f * dy / r).sum(axis=1)
+    fig, ax = _figure(size=(6.4, 6.0))
+    ax = ax[0, 0]
+    shade = {j: str(0.35 + 0.5 * (j - 1) / max(1, n_shells - 1)) for j in range(1, int(n_shells) + 1)}
+    for a, b, j in zip(x, y, k):
+        ax.add_patch(Circle((a, b), d / 2, facecolor=shade[int(j)], edgecolor="0.2", linewidth=0.4))
+    ax.add_patch(Circle((0.0, 0.0), d / 2, fill=False, linestyle="--", edgecolor="k", linewidth=0.9))
+    ax.add_patch(Circle((px, 0.0), d / 2, facecolor="0.1", edgecolor="k", linewidth=0.6))
+    big = float(np.max(np.hypot(fx, fy)))
+    for a, b, u, v in zip(ax_all, ay_all, fx, fy):
+        n = float(np.hypot(u, v))
+        if n > 1e-9 * big:
+            ax.plot([a, a + 0.4 * d * u / n], [b, b + 0.4 * d * v / n], "-", color="w" if a == px else "k",
+                    lw=0.8)
+    ax.annotate("", xy=(px + 1.4 * d, 0.0), xytext=(px + 0.6 * d, 0.0),
+                arrowprops=dict(arrowstyle="->", color="k", lw=1.2))
+    ax.set_aspect("equal")
+    ax.set_xlim(float(np.min(x)) - d, px + 2.0 * d)
+    ax.set_ylim(float(np.min(y)) - d, float(np.max(y)) + d)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{len(x)} fixed disks in {int(n_shells)} shells (grey shades) and the probe, moved "
+                 f"{shift:g} d to the right\n(dashed: its start); lines: the direction of the force on each "
+                 f"disk (d = {d:g} m, $\\gamma$ = {gamma:g} J/m$^2$)", fontsize=9)
+    _save(fig, path)
+    return {"shells": int(n_shells), "d": d, "gamma": gamma, "shift": shift, "cutoff_factor": cutoff_factor,
+            "n_disks": int(len(x)),
+            "disks": [{"x": float(a), "y": float(b), "shell": int(j), "fx": float(u), "fy": float(v)}
+                      for a, b, j, u, v in zip(x, y, k, fx[:-1], fy[:-1])],
+            "probe": {"x0": 0.0, "y0": 0.0, "x": float(px), "y": 0.0, "fx": float(fx[-1]), "fy": float(fy[-1])}}
 
 
 # ---------------------------------------------------------------- figure 7
@@ -455,12 +527,26 @@ def _pore_panels(ax, dx, last, t, hydrate, headroom, unit=1e-6):
     dx.set_ylim(cy - half, cy + half)
 
 
+def _start_outlines(ax, first, hydrate, unit=1e-6):
+    """The grains (every disk not of ``hydrate``) of the snapshot ``first``
+    as red dotted outlines over the disks in ``ax`` (lengths in ``unit``);
+    returns how many."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    p0 = first.particles
+    g = p0["material"] != first.materials["name"].index(hydrate)
+    ax.add_collection(PatchCollection([Circle((x / unit, y / unit), r / unit)
+                                       for x, y, r in zip(p0["x"][g], p0["y"][g], p0["radius"][g])],
+                                      facecolor="none", edgecolor="tab:red", linestyle=":", linewidth=1.0,
+                                      zorder=3))
+    return int(np.count_nonzero(g))
+
+
 def plot_hydrate_pore(path, run_dir, hydrate="hydrate", step=None, from_step=None):
     """One hydrate-in-a-pore run (hydrate_sand.ini, hydrate_silt.ini): the
     whole sample at the end, and the pore in detail at the hydrate's start
     (its grains outlined) and at the end, with the texture numbers."""
-    from matplotlib.patches import Circle
-
     from . import pore
     from .run import Run
 
@@ -473,21 +559,21 @@ def plot_hydrate_pore(path, run_dir, hydrate="hydrate", step=None, from_step=Non
     ax, dx = axes[0]
     _pore_panels(ax, dx, last, t, hydrate, 0.05, unit)
     ax.set_title(f"step {last.step}: {t['n_hydrate']} hydrate disks, {len(last.particles['x']) - t['n_hydrate']} grains")
-    p0 = first.particles
-    g = p0["material"] != first.materials["name"].index(hydrate)
-    for x, y, r in zip(p0["x"][g], p0["y"][g], p0["radius"][g]):
-        dx.add_patch(Circle((x / unit, y / unit), r / unit, fill=False, edgecolor="k",
-                            linestyle=":", linewidth=0.8))
+    _start_outlines(dx, first, hydrate, unit)
     dx.set_title(f"{t['texture']}: opening {100 * t['opening']:.2f} % of d, pore area "
                  f"{100 * t['pore_area_change']:+.1f} %\nsaturation {t['saturation']:.2f}, "
-                 f"circularity {t['circularity']:.2f} (dotted: the grains when it began)", fontsize=9)
+                 f"circularity {t['circularity']:.2f} (red dotted: the grains when it began)", fontsize=9)
     return {"png": _save(fig, path), **t}
 
 
 def figure_16(path, *dirs):
     """Paper figure 16: the hydrate in the sand's pore and in the silt's (runs
     of hydrate_sand.ini and hydrate_silt.ini, in that order), each as its
-    sample and its pore in detail, the two samples on their own scales."""
+    sample and its pore in detail, the two samples on their own scales; in
+    the detail the grains where they were when the hydrate began to grow
+    (its growth's start_step) are outlined, dotted, over where they are at
+    the end, so that the silt's pushed-open pore shows against the sand's
+    filled one."""
     if len(dirs) != 2:
         raise NeedsCampaign("figure 16 needs two runs: hydrate_sand.ini's and hydrate_silt.ini's (DIR DIR)")
     from . import pore
@@ -499,67 +585,126 @@ def figure_16(path, *dirs):
         run = Run(d)
         t = pore.texture(run)
         ax, dx = axes[row]
-        _pore_panels(ax, dx, run.snapshots[-1], t, "hydrate", 0.0)
+        last = run.snapshots.at_step(t["step"])
+        first = run.snapshots.at_step(pore.growth_start(run))
+        _pore_panels(ax, dx, last, t, "hydrate", 0.0)
+        n = _start_outlines(dx, first, "hydrate")
         ax.set_title(f"({'ab'[row]}) {name}, d = {t['grain_diameter'] / 1e-6:.3g} um")
-        dx.set_title(f"({'cd'[row]}) {t['texture']}: opening {100 * t['opening']:.2f} % of d", fontsize=10)
-        out[name] = t
+        dx.set_title(f"({'cd'[row]}) {t['texture']}: opening {100 * t['opening']:.2f} % of d\n"
+                     f"(red dotted: the grains at step {first.step}, when the hydrate began)", fontsize=10)
+        out[name] = {**t, "start_step": int(first.step), "outlines": n}
     return {"png": _save(fig, path), **out}
+
+
+def _decade_ticks(axis, lo, hi, values):
+    """Small grey ticks at the powers of ten between lo and hi on a log axis
+    whose major ticks are ``values``, leaving out those within a factor of
+    1.5 of one of them: the scale stays legible around a single value."""
+    import math
+
+    from matplotlib import ticker
+
+    decades = [10.0 ** k for k in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+               if lo <= 10.0 ** k <= hi and all(abs(math.log10(10.0 ** k / v)) > math.log10(1.5) for v in values)]
+    axis.set_minor_locator(ticker.FixedLocator(decades))
+    axis.set_minor_formatter(ticker.FixedFormatter([f"{d:g}" for d in decades]))
+    axis.set_tick_params(which="minor", labelsize=7, labelcolor="0.45")
 
 
 def plot_texture_map(path, tm):
     """The texture map (:func:`pore.texture_map`): grain size against the
     effective stress, each point coloured by its mean opening (the
-    unconfined runs in a row of their own), the seeds' share that displaced
-    written beside it, and the boundaries drawn: the paper's
-    sigma'_c = gamma / (PI_C d) and where each size's mean opening crossed
-    the threshold."""
+    unconfined runs in a row of their own), its standard error and the
+    replicates' share that displaced written beside it, and the boundaries
+    drawn: the paper's sigma'_c = gamma / (PI_C d) (one line per gamma) and
+    where each size's mean opening crossed the threshold. Points that share
+    a grain size and a stress but differ in another key (a gamma sweep) sit
+    side by side, each labelled with its keys' values. The axes are ticked
+    at the sizes and stresses there are, so that a single size or stress
+    gives a readable axis around it."""
     import math
 
-    from matplotlib import colors
+    from matplotlib import colors, ticker
 
     pts = tm["points"]
-    fig, axes = _figure(size=(7.2, 5.4))
+    fig, axes = _figure(size=(7.6, 5.6))
     ax = axes[0][0]
-    confined = [p for p in pts if p["stress"] > 0]
-    lowest = min(p["stress"] for p in confined) if confined else 1e3
-    zero_at = lowest / 10
-    xs = [p["grain_diameter"] * 1e6 for p in pts]
+    confined = sorted({p["stress"] for p in pts if p["stress"] > 0})
+    unconfined = any(p["stress"] <= 0 for p in pts)
+    zero_at = confined[0] / 10 if confined else 1.0
+    shown = [k for k in tm.get("point_keys", []) if not k.endswith(".target_stress")]
+    # points of one cell (size, stress) side by side, in log x
+    cells = {}
+    for i, p in enumerate(pts):
+        cells.setdefault((round(math.log10(p["grain_diameter"]), 1), p["stress"]), []).append(i)
+    spread = max(len(v) for v in cells.values())
+    step = 1.25 if spread < 5 else 1.7 ** (1 / (spread - 1))
+    xs, below = [0.0] * len(pts), [True] * len(pts)
+    for members in cells.values():
+        for j, i in enumerate(members):
+            xs[i] = pts[i]["grain_diameter"] * 1e6 * step ** (j - (len(members) - 1) / 2)
+            below[i] = j % 2 == 0          # neighbours' labels alternate below and above
     ys = [p["stress"] if p["stress"] > 0 else zero_at for p in pts]
     op = [100 * p["opening"] for p in pts]
     vmax = max(2.5, max(op))
     norm = colors.TwoSlopeNorm(vmin=min(min(op), -0.1), vcenter=100 * tm["threshold"], vmax=vmax)
-    sc = ax.scatter(xs, ys, c=op, cmap="coolwarm", norm=norm, s=260, edgecolors="k", marker="s")
-    for x, y, p in zip(xs, ys, pts):
-        ax.annotate(f"{100 * p['opening']:.2f}\n{p['displacing_share'] * p['n']:.0f}/{p['n']}", (x, y),
-                    textcoords="offset points", xytext=(14, -8), fontsize=7)
+    sc = ax.scatter(xs, ys, c=op, cmap="coolwarm", norm=norm, s=260 if spread < 3 else 160, edgecolors="k",
+                    marker="s", zorder=3)
+    for x, y, p, down in zip(xs, ys, pts, below):
+        se = p.get("opening_se")
+        text = f"{100 * p['opening']:.2f}" + (f" ±{100 * se:.2f}" if se is not None and math.isfinite(se) else "")
+        text += f"\n{p['displacing_share'] * p['n']:.0f}/{p['n']}"
+        text += "".join(f"\n{k.rsplit('.', 1)[-1]}={p.get('keys', {}).get(k)}" for k in shown)
+        ax.annotate(text, (x, y), textcoords="offset points", xytext=(0, -12 if down else 12), ha="center",
+                    va="top" if down else "bottom", fontsize=7)
     lim = [(x, y) for x, y, p in zip(xs, ys, pts) if p["texture"] == "growth-limited"]
     if lim:
-        ax.plot([a for a, _ in lim], [b for _, b in lim], "kx", ms=14, mew=1.5,
+        ax.plot([a for a, _ in lim], [b for _, b in lim], "kx", ms=14, mew=1.5, zorder=4,
                 label="growth-limited (stopped below its target area)")
     cb = fig.colorbar(sc, ax=ax)
     cb.set_label("mean opening [% of d]; white at the threshold")
-    d = np.geomspace(min(xs) / 1.5, max(xs) * 1.5, 50)
-    gamma = tm["runs"][0]["gamma"]
-    ax.plot(d, gamma / (tm["pi_c_paper"] * d * 1e-6), "k--", lw=1,
-            label=f"paper: gamma / (sigma' d) = {tm['pi_c_paper']:.3g}")
+    # one tick per size (the decade the points are grouped by), at its points' mean diameter
+    decades = {}
+    for p in pts:
+        decades.setdefault(round(math.log10(p["grain_diameter"]), 1), []).append(p["grain_diameter"] * 1e6)
+    sizes = sorted(float(f"{np.mean(v):.3g}") for v in decades.values())
+    xlo, xhi = min(min(xs), sizes[0]), max(max(xs), sizes[-1])
+    # a factor of 2.5 each side at least: one size has its own decade around it
+    pad = max(2.5, math.sqrt(10 / (xhi / xlo))) if xhi / xlo < 10 else 1.8
+    d = np.geomspace(xlo / pad, xhi * pad, 50)
+    gammas = sorted({p["gamma"] for p in pts if p.get("gamma") is not None})
+    for k, gamma in enumerate(gammas):
+        ax.plot(d, gamma / (tm["pi_c_paper"] * d * 1e-6), "k", ls=("--", ":", "-.", (0, (5, 1, 1, 1)))[k % 4], lw=1,
+                label=f"paper: gamma / (sigma' d) = {tm['pi_c_paper']:.3g}"
+                + (f", gamma = {gamma:g}" if len(gammas) > 1 else ""))
     bx = [b["grain_diameter"] * 1e6 for b in tm["boundary"] if b["stress"]]
     by = [b["stress"] for b in tm["boundary"] if b["stress"]]
     if bx:
         ax.plot(bx, by, "g^-", label="measured: mean opening = threshold")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_ylim(zero_at / 3, max(ys) * 3)
-    ax.axhline(zero_at * math.sqrt(3), color="0.5", lw=0.5)
-    ax.set_yticks([zero_at] + sorted({p["stress"] for p in confined}))
-    ax.set_yticklabels(["0 (unconfined)"] + [f"{p['stress']:g}" for p in
-                                            sorted({p["stress"]: p for p in confined}.values(),
-                                                   key=lambda q: q["stress"])])
+    ax.set_xlim(xlo / pad, xhi * pad)
+    ax.xaxis.set_major_locator(ticker.FixedLocator(sizes))
+    ax.xaxis.set_major_formatter(ticker.FixedFormatter([f"{s:g}" for s in sizes]))
+    _decade_ticks(ax.xaxis, xlo / pad, xhi * pad, sizes)
+    rows = ([zero_at] if unconfined else []) + confined
+    ylo, yhi = rows[0], rows[-1]
+    # at least a decade each side of a single row, a factor of 3 beyond the outer ones
+    ypad = max(3.0, math.sqrt(100 / (yhi / ylo))) if yhi / ylo < 100 else 3.0
+    ax.set_ylim(ylo / ypad, yhi * ypad * 1.5)
+    if unconfined and confined:
+        ax.axhline(zero_at * math.sqrt(3), color="0.5", lw=0.5)
+    ax.yaxis.set_major_locator(ticker.FixedLocator(rows))
+    ax.yaxis.set_major_formatter(ticker.FixedFormatter((["0 (unconfined)"] if unconfined else [])
+                                                       + [f"{s:g}" for s in confined]))
+    _decade_ticks(ax.yaxis, zero_at * math.sqrt(3) if unconfined else ylo / ypad, yhi * ypad * 1.5, confined)
     ax.set_xlabel("grain diameter d [um]")
     ax.set_ylabel("effective stress sigma' [Pa]")
     limit = {r.get("max_pressure") for r in tm["runs"]}
     extra = "" if limit == {None} else f", max_pressure {', '.join(f'{v:g}' for v in sorted(v for v in limit if v))} Pa"
-    ax.set_title(f"hydrate texture at pore saturation 0.8{extra}: opening of the pore's grains", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(f"hydrate texture at pore saturation 0.8{extra}: opening of the pore's grains "
+                 "[% of d, ± standard error; displaced/replicates]", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
     return _save(fig, path)
 
 
@@ -573,10 +718,13 @@ def _du_nouy(dirs, number):
     return SurfaceEnergy().compute(dirs[0])
 
 
-def figure_11(path, *dirs):
-    """Paper figure 11: the Du Nouy set-up at the start: the fluid (grey) and
-    the probe's disks shaded by layer, the middle section the reading uses
-    framed."""
+def figure_11(path, *dirs, step=None):
+    """Paper figure 11: the Du Nouy set-up at the snapshot of ``step``
+    (default: the last, the film held out of the fluid with its meniscus;
+    0: the set-up at the start): the fluid (grey) and the probe's disks
+    shaded by layer (the layers of probes.h5, moved with the probe), the
+    middle section the reading uses framed. ValueError when the run has no
+    snapshot of ``step``."""
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle, Rectangle
 
@@ -584,10 +732,22 @@ def figure_11(path, *dirs):
 
     r = _du_nouy(dirs, 11)
     run = Run(dirs[0])
-    snap = run.snapshots[0]
+    if step is None:
+        snap = run.snapshots[-1]
+    else:
+        try:
+            snap = run.snapshots.at_step(int(step))
+        except ValueError as e:
+            raise ValueError(f"{run.path}: figure 11 --step {step}: {e}") from None
     p = snap.particles
     mine = p["group"] == snap.groups.index(r.probe)
-    layer = np.clip(np.searchsorted(r.y_edges, p["y"], side="right") - 1, 0, r.n_layers - 1)
+    # probes.h5's layer bounds are the probe's at the start: move them with the (rigid) probe
+    first = run.snapshots[0].particles
+    first_mine = first["group"] == run.snapshots[0].groups.index(r.probe)
+    shift = float(np.mean(p["y"][mine]) - np.mean(first["y"][first_mine])) if snap.step != run.snapshots[0].step \
+        else 0.0
+    edges = np.asarray(r.y_edges, dtype=float) + shift
+    layer = np.clip(np.searchsorted(edges, p["y"], side="right") - 1, 0, r.n_layers - 1)
     fig, ax = _figure(size=(6.0, 6.4))
     ax = ax[0][0]
     ax.add_collection(PatchCollection([Circle((x, y), q) for x, y, q in zip(p["x"][~mine], p["y"][~mine],
@@ -599,7 +759,7 @@ def figure_11(path, *dirs):
                                       facecolor=shades, edgecolor="k", linewidth=0.3))
     lo, hi = r.layers
     x0, x1 = float(np.min(p["x"][mine] - p["radius"][mine])), float(np.max(p["x"][mine] + p["radius"][mine]))
-    ax.add_patch(Rectangle((x0 - 0.3, r.y_edges[lo]), x1 - x0 + 0.6, r.y_edges[hi + 1] - r.y_edges[lo],
+    ax.add_patch(Rectangle((x0 - 0.3, edges[lo]), x1 - x0 + 0.6, edges[hi + 1] - edges[lo],
                            fill=False, edgecolor="r", linewidth=1.2))
     box = snap.box
     ax.set_xlim(box.xmin, box.xmax)
@@ -607,21 +767,27 @@ def figure_11(path, *dirs):
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"{int(np.sum(~mine))} fluid disks, a probe of {int(np.sum(mine))} in {r.n_layers} layers "
-                 f"(red: layers {lo}-{hi})", fontsize=9)
-    return {"png": _save(fig, path), "layers": [lo, hi], "n_layers": r.n_layers}
+    ax.set_title(f"step {snap.step}: {int(np.sum(~mine))} fluid disks, a probe of {int(np.sum(mine))} in "
+                 f"{r.n_layers} layers (red: layers {lo}-{hi})", fontsize=9)
+    counts = np.bincount(layer[mine], minlength=r.n_layers)
+    return {"png": _save(fig, path), "step": int(snap.step), "layers": [lo, hi], "n_layers": r.n_layers,
+            "probe_shift": shift, "layer_disks": [int(c) for c in counts]}
 
 
 def figure_12(path, *dirs):
     """Paper figure 12: the vertical force on each layer of the probe at each
-    step as a grey shade (layers up, steps across), the section and time
-    the reading uses framed."""
+    step as a grey shade (layers up, steps across; the darker, the more
+    downward), the section and time the reading uses framed, and the
+    pull-out shaded: the steps in which the probe is pulled up out of the
+    fluid (its group's start_step to stop_step), where the evenly shaded,
+    dry part of the probe grows from its top down (the paper's triangle)."""
     from matplotlib.patches import Rectangle
 
     from .run import Run
 
     r = _du_nouy(dirs, 12)
-    pr = Run(dirs[0]).probes[r.probe]
+    run = Run(dirs[0])
+    pr = run.probes[r.probe]
     fy = np.asarray(pr["fy"])
     step = np.asarray(pr["step"])
     every = max(1, len(step) // 4000)
@@ -633,10 +799,30 @@ def figure_12(path, *dirs):
     lo, hi = r.layers
     ax.add_patch(Rectangle((r.from_step, lo), step[-1] - r.from_step, hi + 1 - lo, fill=False,
                            edgecolor="r", linewidth=1.2))
-    fig.colorbar(im, ax=ax).set_label("fy on the layer [N]")
+    pull = _pull_out(run, r.probe, int(step[0]), int(step[-1]))
+    if pull is not None:
+        ax.axvspan(pull[0], pull[1], facecolor="tab:blue", alpha=0.18, edgecolor="tab:blue", linewidth=0.8,
+                   label=f"pull-out: the probe moves (steps {pull[0]}-{pull[1]})")
+        ax.legend(fontsize=7, loc="upper right")
+    fig.colorbar(im, ax=ax).set_label("fy on the layer [N] (dark: downward)")
     ax.set_xlabel("step")
     ax.set_ylabel("layer (0: the probe's bottom)")
-    return {"png": _save(fig, path), "from_step": r.from_step, "layers": [lo, hi]}
+    ax.set_title("the force on each layer of the probe; red: the section and steps the reading uses", fontsize=9)
+    return {"png": _save(fig, path), "from_step": r.from_step, "layers": [lo, hi],
+            "pull_out": None if pull is None else list(pull)}
+
+
+def _pull_out(run, probe, first, last):
+    """The steps ``(start, stop)`` in which the prescribed group ``probe``
+    moves ([group.NAME] start_step to stop_step, default the log's
+    ``first`` to ``last``), cut to the log; None when it has no velocity
+    or moves outside the log."""
+    g = run.config.get(f"group.{probe}", {})
+    if not (float(g.get("vx", 0.0)) or float(g.get("vy", 0.0))):
+        return None
+    a = max(int(g.get("start_step", 0)), first)
+    b = min(int(g["stop_step"]), last) if "stop_step" in g else last
+    return (a, b) if a < b else None
 
 
 def _reference_lines(ax, r):
@@ -713,26 +899,37 @@ def figure_15(path, *dirs):
 # ---------------------------------------------------------------- registry
 
 #: figure name -> function(path, ...) returning the numbers plotted
-FIGURES = {"1": figure_1, "3": figure_3, "4": figure_4, "5b": figure_5b, "7": figure_7,
+FIGURES = {"1": figure_1, "3": figure_3, "4": figure_4, "5b": figure_5b, "6": figure_6, "7": figure_7,
            "8": figure_8, "9": figure_9, "10": figure_10, "11": figure_11, "12": figure_12,
            "13": figure_13, "14": figure_14, "15": figure_15, "16": figure_16}
 
 
-def figure(name, path, runs=()):
+#: the figures drawn from one snapshot of a run that ``step`` chooses
+STEP_FIGURES = ("11",)
+
+
+def figure(name, path, runs=(), step=None):
     """Draw paper figure ``name`` into ``path``; returns its numbers.
 
-    ``runs`` are run directories for the figures drawn from runs (8-10: runs
-    of configs/paper/random_block.ini); the analytic figures take none. ValueError for a figure that is
-    not registered or runs it cannot use; NeedsCampaign for 8-10.
+    ``runs`` are run directories for the figures drawn from runs (7
+    optionally, 8-10: runs of configs/paper/random_block.ini, 11-15 of
+    du_nouy.ini, 16 of hydrate_sand.ini and hydrate_silt.ini); the analytic
+    figures (1, 3, 4, 5b, 6) take none. ``step``: the snapshot figure 11 draws
+    (default its last). ValueError for a figure that is not registered,
+    runs it cannot use or a step it does not take; NeedsCampaign for a
+    figure from runs without them.
     """
     name = str(name)
     if name not in FIGURES:
         raise ValueError(f"no figure {name!r} (figures: {', '.join(FIGURES)})")
-    if name in ("8", "9", "10", "11", "12", "13", "14", "15", "16"):
+    if step is not None and name not in STEP_FIGURES:
+        raise ValueError(f"figure {name} takes no step (only figure {', '.join(STEP_FIGURES)} does)")
+    if name in STEP_FIGURES:
+        return FIGURES[name](path, *runs, step=step)
+    if name in ("8", "9", "10", "12", "13", "14", "15", "16"):
         return FIGURES[name](path, *runs)
     if runs:
         if name == "7":
             return FIGURES[name](path, runs=runs)
         raise ValueError(f"figure {name} is analytic: it takes no run directory")
     return FIGURES[name](path)
-

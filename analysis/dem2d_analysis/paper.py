@@ -51,6 +51,15 @@ def slab_table(runs):
     return rows
 
 
+def _kernels(run_dir):
+    """The kernel set a run's summary.json records ("?" without one)."""
+    try:
+        with open(os.path.join(run_dir, "summary.json"), encoding="utf-8") as f:
+            return json.load(f).get("kernels") or "?"
+    except (OSError, ValueError):
+        return "?"
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
@@ -70,7 +79,7 @@ def main(argv=None):
             missing.append(f"figure {name}: {e}")
             return None
 
-    for n in ("1", "3", "4", "5b"):
+    for n in ("1", "3", "4", "5b", "6"):
         fig(n)
     fig("7", _dirs(os.path.join(runs, "shells", "*")))
     fig("8", _dirs(os.path.join(runs, "blocks", "L24_seed1")))
@@ -88,11 +97,13 @@ def main(argv=None):
         rs = [surface.SurfaceEnergy().compute(Run(d)) for d in seeds]
         o = surface.over_seeds(rs)
         lines += ["## 3.3: the Du Noüy probe", "",
-                  _table(["run", "gamma (whole force)", "blocked error", "attractive part", "half-life [steps]",
-                          "normality p"],
-                         [(os.path.basename(r.run), f"{r.gamma_mean:.4f}", f"{r.gamma_se:.4f}",
+                  _table(["run", "kernels", "gamma (whole force)", "blocked error", "attractive part",
+                          "half-life [steps]", "normality p"],
+                         [(os.path.basename(r.run), _kernels(r.run), f"{r.gamma_mean:.4f}", f"{r.gamma_se:.4f}",
                            f"{r.attractive_mean:.4f}", f"{r.half_life_steps:.1f}", f"{r.normal_pvalue:.2g}")
                           for r in rs]), "",
+                  "Single seeds repeat only on their kernel set (docs/reproduction.md, \"Numbers, seeds and "
+                  "kernel sets\"); the mean and its error are the result.", "",
                   f"Over {o['n_runs']} seeds: gamma = {o['gamma_mean']:.4f} +- {o['gamma_se']:.4f} J/m^2 "
                   f"(sd {o['gamma_sd']:.4f}), attractive part {o['attractive_mean']:.4f} +- "
                   f"{o['attractive_se']:.4f}; input gamma {o['gamma_input']:g}, correction {o['correction']:g}.", ""]
@@ -138,9 +149,10 @@ def main(argv=None):
             continue
         figures.plot_texture_map(os.path.join(figs, png), tm)
         lines += [f"## 3.4: the texture map ({name})", "",
-                  _table(["d [um]", "sigma' [Pa]", "opening [% d]", "sd", "displacing", "saturation", "texture"],
+                  _table(["d [um]", "sigma' [Pa]", "opening [% d]", "se", "sd", "displacing", "saturation", "texture"],
                          [(f"{1e6 * p['grain_diameter']:.3g}", f"{p['stress']:g}", f"{100 * p['opening']:.2f}",
-                           f"{100 * p['opening_sd']:.2f}", f"{p['displacing_share'] * p['n']:.0f}/{p['n']}",
+                           f"{100 * p['opening_se']:.2f}", f"{100 * p['opening_sd']:.2f}",
+                           f"{p['displacing_share'] * p['n']:.0f}/{p['n']}",
                            f"{p['saturation_initial']:.2f}", p["texture"]) for p in tm["points"]]), "",
                   "Boundaries: " + "; ".join(
                       f"d = {1e6 * b['grain_diameter']:.3g} um: " +

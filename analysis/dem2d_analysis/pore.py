@@ -347,7 +347,7 @@ def texture(run_dir, hydrate="hydrate", step=None, from_step=None, throat_fracti
 REACHED = 0.95
 
 #: a seed's radius as a fraction of the smallest grain radius: below the split
-#: radius of the paper's rule (1/30 of the grains around it, MODEL.md 9)
+#: radius of the paper's rule (1/30 of the grains around it, docs/model.md §13)
 SEED_FRACTION = 1.0 / 40.0
 
 
@@ -461,12 +461,18 @@ def sample_config(template, sample, scale, particle_file):
 PI_C_PAPER = 0.078 / (11e3 * 91e-6)
 
 
-def _run_point(run_dir):
-    cfg = io.read_config(run_dir)
-    stress = float(cfg["wall.lid"]["target_stress"]) if "wall.lid" in cfg else 0.0
-    gamma = float(cfg["material.hydrate"]["gamma"])
-    limit = float(cfg["growth"]["max_pressure"]) if "max_pressure" in cfg["growth"] else None
-    return stress, gamma, limit
+def _run_point(run, hydrate="hydrate"):
+    """``(stress, gamma, max_pressure)`` of a growth run (a :class:`Run`):
+    the target stress of its servo wall (``[wall.lid]`` first; 0 where none
+    holds the sample), the hydrate's gamma (None without one) and ``[growth]
+    max_pressure`` (None where not set)."""
+    walls = run.sections("wall")
+    servo = [w for _, w in sorted(walls.items(), key=lambda kv: kv[0] != "lid")
+             if w.get("motion") == "servo" and "target_stress" in w]
+    stress = float(servo[0]["target_stress"]) if servo else 0.0
+    gamma = run.config.get(f"material.{hydrate}", {}).get("gamma")
+    limit = run.config["growth"].get("max_pressure")
+    return stress, (float(gamma) if gamma is not None else None), (float(limit) if limit is not None else None)
 
 
 def crossing_stress(stresses, openings, threshold=DISPLACING_OPENING):
@@ -481,82 +487,210 @@ def crossing_stress(stresses, openings, threshold=DISPLACING_OPENING):
     return None
 
 
+#: configuration keys that tell replicates of one set-up apart (a seed, a
+#: packing, where the run was written): :func:`texture_map` averages over them
+REPLICATE_KEYS = ("run.seed", "output.dir", "particles.file", "particles.from")
+#: the texture measures averaged over a point's replicates (each with _sd and _se)
+MAP_MEASURES = ("opening", "opening_max", "pore_area_change", "saturation_initial", "saturation",
+                "circularity", "solidity")
+
+
+def _is_replicate_key(key):
+    """A key that names a replicate: REPLICATE_KEYS, and a particle block's
+    file (``particles.NAME.file``)."""
+    return key in REPLICATE_KEYS or (key.startswith("particles.") and key.rsplit(".", 1)[-1] in ("file", "from"))
+
+
+def _is_sample_key(key):
+    """A key that ``pore-sample`` writes for each sample (:func:`sample_config`):
+    the domain's bounds, a wall's ends, ``[growth] target_area``."""
+    section, _, name = key.rpartition(".")
+    return ((section == "domain" and name in ("xmin", "xmax", "ymin", "ymax"))
+            or (section.startswith("wall.") and name in ("x1", "y1", "x2", "y2"))
+            or key == "growth.target_area")
+
+
+def split_varied_keys(runs, keys):
+    """``(point_keys, replicate_keys)``: the varied ``keys`` of ``runs``
+    (Run objects) that set a point of the map apart, and those over which a
+    point is averaged. Replicates: the seed, the particle file or earlier
+    run a run starts from (a packing), output.dir; and a key of the
+    sample's geometry (domain bounds, wall ends, growth.target_area, which
+    pore-sample sets from each packing) where it follows the packing, one
+    value for all the runs of one particle file. Every other key (gamma, a
+    growth key, a stress, a sample key swept on one packing) sets points apart."""
+    replicate = [k for k in keys if _is_replicate_key(k)]
+    sample = {r.path: tuple(repr(r.value(k, None)) for k in replicate if k.startswith("particles."))
+              for r in runs}
+    for k in keys:
+        if k in replicate or not _is_sample_key(k):
+            continue
+        per_sample = {}
+        for r in runs:
+            per_sample.setdefault(sample[r.path], set()).add(repr(r.value(k, None)))
+        if all(len(v) == 1 for v in per_sample.values()):
+            replicate.append(k)
+    return [k for k in keys if k not in replicate], sorted(replicate)
+
+
+def _order(value):
+    """A sort key for configuration values of any type (None first, then
+    numbers, then text)."""
+    if value is None:
+        return (0, 0.0, "")
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return (1, float(value), "")
+    return (2, 0.0, str(value))
+
+
+def _mean_sd_se(values):
+    """Mean, standard deviation (ddof 1) and standard error of the mean
+    (sd / sqrt(n)); sd and se are nan for a single value."""
+    x = np.asarray(values, dtype=float)
+    if x.size < 2:
+        return float(x.mean()), math.nan, math.nan
+    sd = float(np.std(x, ddof=1))
+    return float(x.mean()), sd, sd / math.sqrt(x.size)
+
+
+def _is_stress_key(key):
+    return key.startswith("wall.") and key.endswith(".target_stress")
+
+
+def _skip_reason(run):
+    """Why ``run`` is left out of the map, or None: only a complete growth run
+    (summary.json ``"status": "complete"``, a ``[growth]``) is measured."""
+    import json
+    import os
+
+    path = os.path.join(run.path, "summary.json")
+    if not os.path.isfile(path):
+        return "no summary.json (running, killed, or written by an older dem2d)"
+    try:
+        with open(path, encoding="utf-8") as f:
+            status = json.load(f).get("status")
+    except (ValueError, UnicodeDecodeError, AttributeError):
+        return "summary.json is not a summary dem2d wrote"
+    if status != "complete":
+        return f"status {status!r}, not 'complete'"
+    try:
+        if "growth" not in run.config:
+            return "not a growth run (no [growth])"
+    except ValueError as e:
+        return str(e)
+    return None
+
+
 def texture_map(campaign_dir, hydrate="hydrate"):
-    """Tabulate the texture of every finished run (``.done``) under
-    ``campaign_dir`` (the texture campaign of configs/campaigns/Makefile).
+    """Tabulate the texture of every complete growth run under
+    ``campaign_dir``: the texture campaign of configs/campaigns/Makefile, or
+    any folder of runs (a sweep of one's own), at any depth.
+
+    A run is measured when its summary.json says ``"status": "complete"``
+    and its configuration has a ``[growth]``; every other run (no summary:
+    running or killed; another status; a packing) is left out and listed in
+    ``skipped`` with the reason. The configuration keys that differ between
+    the measured runs (:func:`campaign.varied_keys`) are split by
+    :func:`split_varied_keys`: seeds and packings are the replicates, every
+    other key (gamma, growth, stress, ...) sets points apart, and so does
+    the grain size (its decade, as the sizes of one scale differ a little
+    between packings).
 
     Returns a dict: ``runs`` (one row per run: run, grain_diameter, stress,
-    gamma, pi = gamma / (stress d) (inf unconfined), and the
-    :func:`texture` keys), ``points`` (one per grain size and stress: the
-    mean and standard deviation of the opening over the seeds, the share of
-    seeds that displaced, the texture of the mean) and ``boundary`` (per
-    grain size, the stress where the mean opening falls through
-    :data:`DISPLACING_OPENING`, interpolated in log stress between the two
-    stresses around it, and gamma / (stress d) there; None where it does
-    not cross).
+    gamma, max_pressure, pi = gamma / (stress d) (inf unconfined), ``keys``
+    (the values of the point keys), and the :func:`texture` keys);
+    ``points`` (one per grain size and values of the point keys: ``keys``
+    with those values, n and the runs, the mean, ``_sd`` and ``_se``
+    (standard error of the mean over the replicates; nan for one) of each
+    of MAP_MEASURES, the share of replicates that displaced and that were
+    growth-limited, the texture of the mean); ``boundary`` (per grain size
+    and values of the point keys other than the stress: the stress where
+    the mean opening falls through :data:`DISPLACING_OPENING`, interpolated
+    in log stress between the two stresses around it, and gamma / (stress d)
+    there; None where it does not cross); ``point_keys``,
+    ``replicate_keys``, ``skipped`` (``{"run", "reason"}`` each) and
+    ``n_skipped``.
     """
     import os
 
+    from . import campaign
+
     if not os.path.isdir(campaign_dir):
         raise ValueError(f"{campaign_dir}: not a folder")
-    runs = []
-    # os.walk does not follow links to folders: a link back up the tree is no loop
-    found = sorted(os.path.join(here, ".done") for here, _, files in os.walk(campaign_dir) if ".done" in files)
-    for done in found:
-        d = os.path.dirname(done)
+    root = os.fspath(campaign_dir)
+    measured, skipped = [], []
+    for run in campaign.find_runs(root):
+        why = _skip_reason(run)
+        if why is None:
+            measured.append(run)
+        else:
+            skipped.append({"run": os.path.relpath(run.path, root), "reason": why})
+    rows = []
+    for run in measured:
+        rel = os.path.relpath(run.path, root)
         try:
-            cfg = io.read_config(d)
-        except ValueError:
+            t = texture(run, hydrate)
+        except ValueError as e:
+            msg = str(e)
+            msg = msg[len(run.path) + 2:] if msg.startswith(run.path + ": ") else msg
+            skipped.append({"run": rel, "reason": f"texture: {msg}"})
             continue
-        if "growth" not in cfg:
-            continue
-        stress, gamma, limit = _run_point(d)
-        t = texture(d, hydrate)
+        stress, gamma, limit = _run_point(run, hydrate)
         dg = t["grain_diameter"]
-        runs.append({"run": os.path.relpath(d, campaign_dir), "stress": stress, "gamma": gamma,
-                     "max_pressure": limit,
-                     "pi": gamma / (stress * dg) if stress > 0 else math.inf, **t})
-    if not runs:
-        raise ValueError(f"{campaign_dir}: no finished growth run (.done) under it")
-    limits = {r["max_pressure"] for r in runs}
-    if len(limits) > 1:
-        raise ValueError(f"{campaign_dir}: its runs have different [growth] max_pressure ({limits}); map each "
-                         f"on its own (the campaign puts them in texture_p<P>)")
-    sizes = {}
+        rows.append((run, {"run": rel, "stress": stress, "gamma": gamma, "max_pressure": limit,
+                           "pi": (gamma / (stress * dg) if stress > 0 else math.inf) if gamma is not None else None,
+                           **t}))
+    if not rows:
+        why = {}
+        for s in skipped:
+            why[s["reason"]] = why.get(s["reason"], 0) + 1
+        raise ValueError(f"{campaign_dir}: no complete growth run to measure under it (" +
+                         "; ".join(f"{n} skipped: {r}" for r, n in why.items()) + ")")
+    point_keys, replicate_keys = split_varied_keys([r for r, _ in rows], campaign.varied_keys([r for r, _ in rows]))
+    runs = []
+    for run, row in rows:
+        row["keys"] = {k: run.value(k, None) for k in point_keys}
+        runs.append(row)
+    groups = {}
     for r in runs:
-        # the sizes of one scale agree to rounding across seeds' packings only
-        # roughly (each packing's mean radius): group by the scale's decade
-        key = round(math.log10(r["grain_diameter"]), 1)
-        sizes.setdefault(key, []).append(r)
-    points, boundary = [], []
-    for key in sorted(sizes):
-        rows = sizes[key]
-        d_mean = float(np.mean([r["grain_diameter"] for r in rows]))
-        by_stress = {}
-        for r in rows:
-            by_stress.setdefault(r["stress"], []).append(r)
-        pts = []
-        for s in sorted(by_stress):
-            o = np.array([r["opening"] for r in by_stress[s]])
-            pts.append({"grain_diameter": d_mean, "stress": s, "n": len(o),
-                        "opening": float(np.mean(o)),
-                        "opening_sd": float(np.std(o, ddof=1)) if len(o) > 1 else 0.0,
-                        "displacing_share": float(np.mean(o > DISPLACING_OPENING)),
-                        "limited_share": float(np.mean([r["texture"] == "growth-limited" for r in by_stress[s]])),
-                        "saturation_initial": float(np.mean([r["saturation_initial"] for r in by_stress[s]])),
-                        "circularity": float(np.mean([r["circularity"] for r in by_stress[s]])),
-                        "pore_area_change": float(np.mean([r["pore_area_change"] for r in by_stress[s]])),
-                        "texture": ("grain-displacing" if np.mean(o) > DISPLACING_OPENING else
-                                    "growth-limited" if np.mean([r["texture"] == "growth-limited"
-                                                                 for r in by_stress[s]]) > 0.5 else
-                                    "pore-filling")})
-        points += pts
+        # the sizes of one scale agree across seeds' packings only roughly
+        # (each packing's mean radius): group by the scale's decade
+        size = round(math.log10(r["grain_diameter"]), 1)
+        groups.setdefault((size, tuple(_order(r["keys"][k]) for k in point_keys)), []).append(r)
+    rest = [k for k in point_keys if not _is_stress_key(k)]
+    points = []
+    for key in sorted(groups, key=lambda g: (g[0], g[1], groups[g][0]["stress"])):
+        rs = groups[key]
+        o = np.array([r["opening"] for r in rs])
+        limited = float(np.mean([r["texture"] == "growth-limited" for r in rs]))
+        p = {"grain_diameter": float(np.mean([r["grain_diameter"] for r in rs])), "stress": rs[0]["stress"],
+             "gamma": rs[0]["gamma"], "max_pressure": rs[0]["max_pressure"], "keys": dict(rs[0]["keys"]),
+             "n": len(rs), "runs": [r["run"] for r in rs]}
+        for m in MAP_MEASURES:
+            p[m], p[f"{m}_sd"], p[f"{m}_se"] = _mean_sd_se([r[m] for r in rs])
+        p.update({"displacing_share": float(np.mean(o > DISPLACING_OPENING)), "limited_share": limited,
+                  "texture": ("grain-displacing" if p["opening"] > DISPLACING_OPENING else
+                              "growth-limited" if limited > 0.5 else "pore-filling"),
+                  "_size": key[0], "_rest": tuple(_order(p["keys"][k]) for k in rest)})
+        points.append(p)
+    boundary = []
+    lines = {}
+    for p in points:
+        lines.setdefault((p["_size"], p["_rest"]), []).append(p)
+    for key in sorted(lines):
+        pts = lines[key]
         confined = [p for p in pts if p["stress"] > 0]
         crossing = crossing_stress([p["stress"] for p in confined], [p["opening"] for p in confined])
-        gamma = rows[0]["gamma"]
-        boundary.append({"grain_diameter": d_mean, "stress": crossing,
-                         "pi": gamma / (crossing * d_mean) if crossing else None,
-                         "all_displacing": all(p["opening"] > DISPLACING_OPENING for p in confined),
-                         "all_filling": all(p["opening"] <= DISPLACING_OPENING for p in confined)})
+        d_mean = float(np.mean([p["grain_diameter"] for p in pts]))
+        gamma = pts[0]["gamma"]
+        boundary.append({"grain_diameter": d_mean, "gamma": gamma, "keys": {k: pts[0]["keys"][k] for k in rest},
+                         "stress": crossing,
+                         "pi": gamma / (crossing * d_mean) if crossing and gamma is not None else None,
+                         "n_confined": len(confined),
+                         "all_displacing": bool(confined) and all(p["opening"] > DISPLACING_OPENING for p in confined),
+                         "all_filling": bool(confined) and all(p["opening"] <= DISPLACING_OPENING for p in confined)})
+    for p in points:
+        del p["_size"], p["_rest"]
     return {"runs": runs, "points": points, "boundary": boundary, "threshold": DISPLACING_OPENING,
-            "pi_c_paper": PI_C_PAPER}
+            "pi_c_paper": PI_C_PAPER, "point_keys": point_keys, "replicate_keys": replicate_keys,
+            "skipped": skipped, "n_skipped": len(skipped)}

@@ -14,6 +14,11 @@
 # directory, so any -j is safe (and dem2d's lock refuses a second writer).
 # OUT (default runs/, under this folder) and DEM2D may be given on the
 # command line: make -C configs/campaigns OUT=/scratch/me/runs shells
+# A relative OUT is relative to the directory make was started in, not to
+# this folder: `make -C configs/campaigns OUT=runs/x shells` from the
+# checkout writes into the checkout's runs/x (the shell's $PWD, when make
+# was given -C), `make OUT=runs/x shells` here into this folder's runs/x;
+# the top-level Makefile passes its OUT on made absolute.
 
 MAKEFLAGS += --no-builtin-rules
 .SUFFIXES:
@@ -27,6 +32,13 @@ OUT    ?= $(HERE)/runs
 # (tried: OUT='/tmp/sp ace' made ./sp and ace/... inside the checkout). Refused, naming it.
 ifneq ($(words $(OUT)),1)
 $(error OUT='$(OUT)' holds a space, which make cannot put in a target's name: give a path without one, or run the campaign with the Snakefile, which takes any path (docs/campaigns.md))
+endif
+# a relative OUT: from where make was started. Under make -C (MAKEFLAGS then
+# holds w) that is the shell's $PWD, where it names a folder; otherwise this
+# folder (a $PWD a program did not update, as after a chdir, is not trusted)
+ifneq ($(filter-out /%,$(OUT)),)
+STARTED := $(if $(and $(findstring w,$(filter-out -% %=%,$(firstword $(MAKEFLAGS)))),$(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))
+override OUT := $(abspath $(STARTED)/$(OUT))
 endif
 ifneq ($(words $(HERE)),1)
 $(error this folder's path '$(HERE)' holds a space, which make cannot put in a target's name: move the checkout, or run the campaign with the Snakefile (docs/campaigns.md))
@@ -229,3 +241,29 @@ $(foreach l,$(CAP_L),$(foreach s,$(CAP_SEEDS),$(eval $(call cap_run,$(l),$(s))))
 .PHONY: capillary
 capillary: $(CAP_DONE)
 all: capillary
+
+# ------------------------------------------------------------------ a sweep of one's own
+# An example to copy, not part of all: hydrate_sand.ini over the hydrate's
+# gamma (GAMMAS, J/m^2) and seeds (GAMMA_SEEDS), GAMMA_STEPS steps each, into
+# OUT/gamma/g<gamma>_s<seed>. A new sweep variable is a list (here or in
+# grids.mk), a $(foreach) over it, and its value in the directory's name and
+# in a --set (docs/campaigns.md, "A sweep of one's own").
+#   make -C configs/campaigns -j2 gamma OUT=runs/mine GAMMAS="0.039 0.078" GAMMA_STEPS=20000
+#   .venv/bin/dem2d-analysis campaign runs/mine/gamma --derive texture
+GAMMAS      ?= 0.02 0.039 0.078 0.156
+GAMMA_SEEDS ?= 1
+GAMMA_STEPS ?= 30000
+GAMMA_DIR   := $(OUT)/gamma
+
+define gamma_run
+$(GAMMA_DIR)/g$(1)_s$(2)/.done: $(PAPER)/hydrate_sand.ini $(PAPER)/hydrate_sand.csv $(DEM2D)
+	@mkdir -p $(GAMMA_DIR)
+	$(RUN) $(GAMMA_DIR)/g$(1)_s$(2) $(PAPER)/hydrate_sand.ini --set material.hydrate.gamma=$(1) \
+	    --set run.seed=$(2) --set run.steps=$(GAMMA_STEPS)
+	@touch $$@
+GAMMA_DONE += $(GAMMA_DIR)/g$(1)_s$(2)/.done
+endef
+$(foreach g,$(GAMMAS),$(foreach s,$(GAMMA_SEEDS),$(eval $(call gamma_run,$(g),$(s)))))
+
+.PHONY: gamma
+gamma: $(GAMMA_DONE)
