@@ -19,7 +19,8 @@ HEADLINE := configs/paper/hydrate_silt.ini
 # the tests of hostile inputs and failures, run a second time under ASan/UBSan/LSan
 HOSTILE_TESTS := tests/test_nothing_lost.py tests/test_hostile_input.py tests/test_hostile_state.py \
     tests/test_checkpoint_integrity.py tests/test_robustness.py tests/test_config_errors.py \
-    tests/test_growth.py tests/test_growth_energy.py tests/test_viewers.py tests/test_hostile_round3.py
+    tests/test_growth.py tests/test_growth_energy.py tests/test_viewers.py tests/test_hostile_round3.py \
+    tests/test_new_user_round3.py
 HEADLINE_DIR := runs/hydrate_silt
 
 .PHONY: all build build-asan run test bench deps tools docs paper clean
