@@ -92,7 +92,7 @@ bench: build $(VENV)/.installed
 # configs/campaigns. One with a space goes on as it was given, for
 # configs/campaigns/Makefile to refuse, naming it.
 CAMPAIGN_OUT := $(if $(filter 1,$(words $(OUT))),$(abspath $(if $(filter /%,$(OUT)),,$(if $(and \
-    $(findstring w,$(filter-out -% %=%,$(firstword $(MAKEFLAGS)))),$(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))/)$(OUT)))
+    $(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))/)$(OUT)))
 paper: build $(VENV)/.installed
 	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) shells blocks cutoff probe du_nouy slab capillary hydrate texture
 	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) texture TEX_PMAX=1e6

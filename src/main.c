@@ -439,6 +439,19 @@ static int lock_resume(struct output_lock *lock, const char *dir)
     return output_lock(lock, dir);
 }
 
+/* Errors of a configuration changed on the command line name the file's
+ * lines; a cross-field rule that an --unset or --set broke shows there too,
+ * so the errors end with what the command line changed. */
+static void note_overrides(struct params *prm, const struct options *opt)
+{
+    size_t k;
+    textbuf_printf(&prm->errors, "dem2d: note: the file as changed on the command line by");
+    for (k = 0; k < opt->n_overrides; k++)
+        textbuf_printf(&prm->errors, " %s %s", opt->overrides[k].unset ? "--unset" : "--set",
+                       opt->overrides[k].text);
+    textbuf_printf(&prm->errors, "\n");
+}
+
 static int print_paths(const struct params *prm, const char *prefix, FILE *f)
 {
     struct textbuf t = {0};
@@ -453,13 +466,16 @@ static int print_paths(const struct params *prm, const char *prefix, FILE *f)
  * itself), and on stderr what the set-up reached (the particles, the time
  * step dt = auto resolves to), the files the run would read and write, and
  * what it would find in its directory. */
-static int print_check(const struct params *prm, const struct sim *sim, const struct textbuf *ini, int force)
+static int print_check(const struct params *prm, const struct sim *sim, const struct textbuf *ini, int force,
+                       int quiet)
 {
     const char *dir = params_output(prm)->dir;
     int rc;
     fputs(ini->s, stdout);
     if (fflush(stdout) != 0)
         return DEM2D_ERUN;
+    if (quiet)
+        return DEM2D_OK;
     fprintf(stderr, "dem2d: --check: particles = %zu\n", sim->p.n);
     fprintf(stderr, "dem2d: --check: dt = %.9g s%s\n", sim->dt,
             sim->dt_auto ? " (auto: the critical step times dt_safety, at step 0)" : "");
@@ -516,6 +532,8 @@ int main(int argc, char **argv)
         opt.dir = opt.resume;
     }
     rc = params_load(&prm, opt.config ? opt.config : stored.s, opt.overrides, opt.n_overrides);
+    if (rc == DEM2D_EINPUT && opt.n_overrides)
+        note_overrides(&prm, &opt);
     if (rc == DEM2D_OK && opt.dir)
         rc = params_set_output_dir(&prm, opt.dir);
     if (rc == DEM2D_OK)
@@ -551,8 +569,10 @@ int main(int argc, char **argv)
      * --check writes nothing, so it only says what a run would find */
     if (rc == DEM2D_OK && opt.check && output_in_use(params_output(&prm)->dir))
         rc = DEM2D_EINPUT; /* another dem2d writes there now: a run would be refused, whatever --force says */
+    if (rc == DEM2D_OK && opt.check && !opt.resume)
+        rc = output_check_dir(params_output(&prm)->dir, 1, 0); /* not a directory, unreadable: as a run */
     if (rc == DEM2D_OK && opt.check)
-        rc = print_check(&prm, &sim, &ini, opt.force);
+        rc = print_check(&prm, &sim, &ini, opt.force, opt.quiet);
     if (rc == DEM2D_OK && !opt.resume && !opt.check && output_in_use(params_output(&prm)->dir))
         rc = DEM2D_EINPUT;
     if (rc == DEM2D_OK && !opt.resume && !opt.check)

@@ -335,11 +335,13 @@ def _make_lines(args, cwd, pwd):
 
 def test_a_relative_out_is_where_make_was_started(tmp_path):
     grid = ["-n", "gamma", "GAMMAS=0.05", "OUT=runs/x"]
-    # make -C from a folder: under that folder (its shell's PWD)
-    out = _make_lines(["-C", str(CAMPAIGNS), *grid], tmp_path, tmp_path)
-    assert f" {tmp_path}/runs/x/gamma/g0.05_s1 " in out
-    # make in the campaigns' folder: under it, whatever PWD a program left behind
-    out = _make_lines(grid, CAMPAIGNS, tmp_path)
+    # make -C from a folder: under that folder (its shell's PWD), with or without make's
+    # own directory messages (-s and --no-print-directory take the w out of MAKEFLAGS)
+    for quiet in ([], ["-s"], ["--no-print-directory"]):
+        out = _make_lines(["-C", str(CAMPAIGNS), *quiet, *grid], tmp_path, tmp_path)
+        assert f" {tmp_path}/runs/x/gamma/g0.05_s1 " in out, quiet
+    # make in the campaigns' folder: under it
+    out = _make_lines(grid, CAMPAIGNS, CAMPAIGNS)
     assert f" {CAMPAIGNS}/runs/x/gamma/g0.05_s1 " in out
     # an absolute OUT as it is
     out = _make_lines(["-C", str(CAMPAIGNS), *grid[:-1], f"OUT={tmp_path}/abs"], tmp_path, tmp_path)

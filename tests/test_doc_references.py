@@ -18,7 +18,9 @@ MODEL = REPO / "docs" / "model.md"
 #: the texts users read (the docs, the README, the configurations) and the
 #: code that cites the model
 READ = sorted([REPO / "README.md", *(REPO / "docs").glob("*.md"), REPO / "docs" / "dem2d.1",
-               *(REPO / "configs").rglob("*.ini"), REPO / "bench" / "README.md"])
+               *(REPO / "configs").rglob("*.ini"), REPO / "bench" / "README.md",
+               *(REPO / "configs" / "campaigns").glob("*.mk"), REPO / "configs" / "campaigns" / "Makefile",
+               REPO / "configs" / "campaigns" / "Snakefile", REPO / "Makefile"])
 CODE = sorted([*(REPO / "analysis").rglob("*.py"), *(REPO / "src").rglob("*.[ch]"),
                *(REPO / "include").rglob("*.h"), *(REPO / "bench").glob("*.py"), *(REPO / "tests").rglob("*.py"),
                *(REPO / "tests" / "c").glob("*.c")])
@@ -72,7 +74,7 @@ def test_cited_sections_exist(path):
     if path == MODEL:
         numbers = re.findall(r"§(\d+(?:\.\d+)?)", text)
     else:
-        numbers = [n for chain in re.findall(r"model\.md,? ((?:§\d+(?:\.\d+)?(?:,? (?:and )?)?)+)", text)
+        numbers = [n for chain in re.findall(r"model\.md,? ((?:§\d+(?:\.\d+)?(?:,? (?:and |to )?)?)+)", text)
                    for n in re.findall(r"§(\d+(?:\.\d+)?)", chain)]
     bad += [f"§{n}" for n in numbers if n.rstrip(".") not in secs]
     # by title: model.md, "Title" (a heading that begins so)

@@ -15,6 +15,7 @@ the tree before the fix.
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -80,12 +81,10 @@ def test_check_beside_a_finished_run(dem2d, case):
     assert tree(case / "out") == before                       # nothing written, nothing removed
     got = setup_lines(r.stderr)
     assert int(got["particles"]) == 25
-    # dt = auto resolves to dt_safety sqrt(m / k): the Mie spring of two equal disks,
-    # k = 4 * 42 g / sigma (docs/model.md §2), m = rho pi r^2
+    # dt = auto resolves to dt_safety sqrt(m / K) (docs/model.md §9): the disks are apart, so K is one
+    # contact of the Mie spring of two equal disks, 4 * 42 g / sigma (§2), and m = rho pi r^2
     m, k = 1000 * np.pi * 0.25, 4 * 42 * 0.039 / 1.0
-    dt = float(got["dt"].split()[0])
-    assert dt == pytest.approx(0.8 * np.sqrt(m / (2 * k)), rel=1e-6) or dt == pytest.approx(
-        0.8 * np.sqrt(m / k), rel=1e-6)
+    assert float(got["dt"].split()[0]) == pytest.approx(0.8 * np.sqrt(m / k), rel=1e-8)
     assert got["configuration"] == str((case / "cfg" / "melt.ini").resolve())
     assert got["input [particles] file"] == str((case / "cfg" / "rows.csv").resolve())
     assert got["output"] == str((case / "out").resolve())       # [output] dir: from the working directory
@@ -193,10 +192,45 @@ def test_summary_says_why_a_growth_run_drifts(dem2d, tmp_path):
     assert run(dem2d, [silt, "-o", out, "--quiet", "--set", "run.steps=2500", "--set", "growth.start_step=500",
                        "--set", "output.log_every=50"], tmp_path).returncode == 0
     s = summary.summarize(out)
-    assert s["drift_note"] == summary.GROWTH_DRIFT and "first order in dt" in summary.format_summary(s)
+    assert s["drift_note"].startswith(summary.GROWTH_DRIFT) and "first order in dt" in summary.format_summary(s)
+    e = np.genfromtxt(out / "energy.csv", delimiter=",", names=True)
+    share = s["balance_error"] / np.max(np.abs(e["work_growth"]))
+    assert 0 < share < summary.GROWTH_DRIFT_EXPECTED and s["drift_note"].endswith(f"here {share:.2g} of |work_growth|")
     assert 0 < s["balance_drift"] < 0.05
+    # a balance that jumps by a fifth of the booked work is not the integrator's: said so
+    bad = tmp_path / "bad"
+    shutil.copytree(out, bad)
+    lines = (bad / "energy.csv").read_text().splitlines()
+    col = lines[0].split(",").index("balance")
+    last = lines[-1].split(",")
+    last[col] = repr(float(last[col]) + 0.2 * float(np.max(np.abs(e["work_growth"]))))
+    (bad / "energy.csv").write_text("\n".join(lines[:-1] + [",".join(last)]) + "\n")
+    assert "more than the integrator's error" in summary.summarize(bad)["drift_note"]
     plain = tmp_path / "melt"
     (tmp_path / "melt.ini").write_text(MELT.replace("dir = out", "dir = melt"))
     (tmp_path / "rows.csv").write_text(ROWS)
     assert run(dem2d, ["melt.ini"], tmp_path).returncode == 0
     assert summary.summarize(plain)["drift_note"] is None
+
+
+def test_check_refuses_what_a_run_refuses_about_its_directory(dem2d, case):
+    """--check looks beside a finished run, but a file where the directory
+    should be is an error for it as for a run; --quiet keeps stderr empty."""
+    (case / "afile").write_text("not a directory")
+    for args in (["cfg/melt.ini", "-o", "afile", "--check"], ["cfg/melt.ini", "-o", "afile"]):
+        r = run(dem2d, args, case)
+        assert r.returncode == 2 and "afile: exists and is not a directory" in r.stderr
+    assert (case / "afile").read_text() == "not a directory"
+    r = run(dem2d, ["cfg/melt.ini", "--check", "--quiet"], case)
+    assert r.returncode == 0 and r.stderr == "" and r.stdout.startswith("; dem2d")
+
+
+def test_errors_after_an_override_name_it(dem2d, case):
+    """A cross-field rule an --unset broke is reported at the file's line of
+    the other key; the errors end with what the command line changed."""
+    r = run(dem2d, ["cfg/melt.ini", "--check", "--unset", "domain.periodic_x", "--set", "run.seed=3"], case)
+    assert r.returncode == 2
+    lines = r.stderr.splitlines()
+    assert any("[domain] wall_stiffness: required when an edge is a wall" in x for x in lines)
+    assert "dem2d: note: the file as changed on the command line by --unset domain.periodic_x --set run.seed=3" \
+        in lines

@@ -196,7 +196,8 @@ def derived(run, name, summary):
     else:
         try:
             got = func(run)
-        except Exception as e:  # noqa: BLE001 (a run it does not apply to: its cells empty, the reason noted)
+        except (ValueError, OSError) as e:  # a run it does not apply to: its cells empty, the reason noted
+            # (anything else is a fault of the analysis, and stops the table)
             msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
             prefix = run.path + ": "
             msg = msg[len(prefix):] if msg.startswith(prefix) else msg

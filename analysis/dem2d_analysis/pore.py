@@ -490,6 +490,11 @@ def crossing_stress(stresses, openings, threshold=DISPLACING_OPENING):
 #: configuration keys that tell replicates of one set-up apart (a seed, a
 #: packing, where the run was written): :func:`texture_map` averages over them
 REPLICATE_KEYS = ("run.seed", "output.dir", "particles.file", "particles.from")
+#: keys that change how a run is computed or written, not its physics: runs
+#: that differ only in them are replicates too (a kernel set or a thread
+#: count changes a seed's digits within its scatter, docs/reproduction.md)
+HOW_KEYS = ("run.threads", "run.simd", "output.log_every", "output.snapshot_every", "output.checkpoint_every",
+            "output.format")
 #: the texture measures averaged over a point's replicates (each with _sd and _se)
 MAP_MEASURES = ("opening", "opening_max", "pore_area_change", "saturation_initial", "saturation",
                 "circularity", "solidity")
@@ -498,7 +503,8 @@ MAP_MEASURES = ("opening", "opening_max", "pore_area_change", "saturation_initia
 def _is_replicate_key(key):
     """A key that names a replicate: REPLICATE_KEYS, and a particle block's
     file (``particles.NAME.file``)."""
-    return key in REPLICATE_KEYS or (key.startswith("particles.") and key.rsplit(".", 1)[-1] in ("file", "from"))
+    return (key in REPLICATE_KEYS or key in HOW_KEYS
+            or (key.startswith("particles.") and key.rsplit(".", 1)[-1] in ("file", "from")))
 
 
 def _is_sample_key(key):

@@ -14,8 +14,12 @@ from . import io
 #: (work_growth) to rounding, but the half-kick after a radius change uses
 #: the forces of the old radii: an error first order in dt, about 1 % of
 #: the booked work on the shipped silt pore (docs/model.md, "Growth's energy").
-GROWTH_DRIFT = ("growth ran: the drift is the integrator's error of radius changes (first order in dt, about "
-                "1 % of work_growth at dt_safety 0.8; halve dt_safety to halve it), not energy left unbooked")
+GROWTH_DRIFT = ("growth ran: work_growth books its energy; the drift left is the integrator's error of radius "
+                "changes, first order in dt (about 1 % of |work_growth| on the silt pore at dt_safety 0.8; "
+                "halve dt_safety to halve it)")
+#: a growth run whose drift exceeds this share of its |work_growth| is not
+#: explained by that error, and its note says so
+GROWTH_DRIFT_EXPECTED = 0.05
 
 
 def summarize(run_dir):
@@ -79,8 +83,21 @@ def summarize(run_dir):
             "momentum": (float(e["px"][-1]), float(e["py"][-1])),
             "mean_kinetic_per_particle": float(np.mean(per)),
             "kernels": _kernels(run_dir),
-            "drift_note": GROWTH_DRIFT if "work_growth" in e.dtype.names and np.any(e["work_growth"] != 0)
-            else None}
+            "drift_note": _growth_note(e, err)}
+
+
+def _growth_note(e, err):
+    """The note on a growth run's drift (None without growth): the expected
+    integrator error, or a warning where the drift is larger than that."""
+    if "work_growth" not in e.dtype.names or not np.any(e["work_growth"] != 0):
+        return None
+    work = float(np.max(np.abs(e["work_growth"])))
+    share = err / work
+    if share <= GROWTH_DRIFT_EXPECTED:
+        return f"{GROWTH_DRIFT}; here {share:.2g} of |work_growth|"
+    return (f"growth ran, and the drift is {share:.2g} of |work_growth|, more than the integrator's error of "
+            f"radius changes explains (below {GROWTH_DRIFT_EXPECTED:g}): look for another cause (a blow-up, a "
+            f"time step far above dt = auto's)")
 
 
 def _kernels(run_dir):

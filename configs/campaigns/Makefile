@@ -33,11 +33,11 @@ OUT    ?= $(HERE)/runs
 ifneq ($(words $(OUT)),1)
 $(error OUT='$(OUT)' holds a space, which make cannot put in a target's name: give a path without one, or run the campaign with the Snakefile, which takes any path (docs/campaigns.md))
 endif
-# a relative OUT: from where make was started. Under make -C (MAKEFLAGS then
-# holds w) that is the shell's $PWD, where it names a folder; otherwise this
-# folder (a $PWD a program did not update, as after a chdir, is not trusted)
+# a relative OUT: from where make was started, the shell's $PWD (make -C
+# changes CURDIR, not PWD), where it names a folder; else this folder. A
+# program that changes directory without setting PWD should give an absolute OUT.
 ifneq ($(filter-out /%,$(OUT)),)
-STARTED := $(if $(and $(findstring w,$(filter-out -% %=%,$(firstword $(MAKEFLAGS)))),$(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))
+STARTED := $(if $(and $(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))
 override OUT := $(abspath $(STARTED)/$(OUT))
 endif
 ifneq ($(words $(HERE)),1)

@@ -1,5 +1,5 @@
 /** @file materials.h
- * Materials and the material-pair table of pair laws (docs/model.md §1 and §2).
+ * Materials and the material-pair table of pair laws (docs/model.md §1 to §3).
  *
  * Each ordered pair of material ids (a, b) has one resolved law; the table
  * is symmetric. A [pair.A.B] section overrides keys of the law between A

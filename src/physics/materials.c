@@ -1,6 +1,6 @@
 /** @file materials.c
  * Materials from [material.NAME] sections and the pair table with its
- * [pair.A.B] overrides and mixing rules (docs/model.md §1 and §2). */
+ * [pair.A.B] overrides and mixing rules (docs/model.md §1 to §3). */
 #include "dem2d/materials.h"
 
 #include <math.h>
