@@ -35,7 +35,7 @@ build and the date; progress goes to stderr.
 
 Usage: python bench/bench_growth.py [--pore-rings 2] [--fill 0.3] [--seeds 3]
            [--damping 0.3] [--grains fixed] [--repeats 3] [--threads 1]
-           [--binary build/dem2d] [--workdir DIR] [--output FILE]
+           [--binary build/dem2d] [--workdir DIR] [--output FILE] [--json]
 """
 import argparse
 import datetime
@@ -291,6 +291,8 @@ def bench_growth(binary, workdir, args):
     # the area is a sum in memory order, which each list build re-sorts: it moves in the last bits
     if np.any(np.abs(area[stop:] - area[stop]) > 1e-12 * area[stop]):
         raise RuntimeError(f"the hydrate area changed after step {stop}, where it reached the target")
+    with open(run / "summary.json", encoding="utf-8") as f:
+        case["kernels"] = json.load(f)["kernels"]
     case.update(stop=stop, n_final=int(e["n_particles"][stop]))
     log(f"growth stops at step {stop} with {case['n_final']} disks; segments {grown}, after ({a0}, {a1}]")
     todo = [describe(e, b0, b1, True) for b0, b1 in grown] + [describe(e, a0, a1, False)]
@@ -393,6 +395,18 @@ def table(case, rows, binary, args):
     return "\n".join(lines) + "\n"
 
 
+def summary_json(case, rows, args):
+    """The figures as one JSON object: the kernel set and thread count, and
+    per timed segment its step count (and its first and last step), mean N and the median of its growth /
+    fluid ratios (the same kernel set, measured pair by pair)."""
+    return {"kernels": case["kernels"], "threads": args.threads,
+            "segments": [{"steps": r["steps"], "first_step": r["b0"], "last_step": r["b1"], "growing": r["growing"],
+                          "mean_n": r["mean_n"],
+                          "ratio": statistics.median(g / f for g, _, f in r["pairs"]),
+                          "ratio_min": min(g / f for g, _, f in r["pairs"]),
+                          "ratio_max": max(g / f for g, _, f in r["pairs"])} for r in rows]}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--binary", type=Path, default=REPO / "build" / "dem2d")
@@ -419,6 +433,9 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--workdir", type=Path, help="keep the runs here (default: a temporary folder)")
     ap.add_argument("--output", type=Path, help="also write the table here")
+    ap.add_argument("--json", action="store_true",
+                    help="print the figures as JSON on stdout (kernels, threads, segments: steps, mean_n, "
+                    "ratio); the table then goes to stderr")
     args = ap.parse_args(argv)
     if not args.binary.is_file():
         ap.error(f"{args.binary} not found: build dem2d first (meson compile -C build)")
@@ -432,7 +449,11 @@ def main(argv=None):
         with tempfile.TemporaryDirectory(prefix="dem2d-growth-") as tmp:
             case, rows = bench_growth(binary, Path(tmp), args)
     text = table(case, rows, args.binary, args)
-    print(text, end="")
+    if args.json:
+        print(text, end="", file=sys.stderr)
+        print(json.dumps(summary_json(case, rows, args), indent=1))
+    else:
+        print(text, end="")
     if args.output:
         args.output.write_text(text)
     return 0

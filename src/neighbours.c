@@ -633,6 +633,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         nb->classes[c].end = count[c + 1];
         nb->classes[c].rmax = 0;
         nb->classes[c].materials = 0;
+        nb->classes[c].pinned = 0;
     }
     for (i = 0; i < n; i++)
         perm[count[cls[i]]++] = i;
@@ -646,6 +647,7 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
         for (i = k->begin; i < k->end; i++) {
             k->rmax = p->radius[i] > k->rmax ? p->radius[i] : k->rmax;
             k->materials |= p->material[i] < 63 ? (uint64_t)1 << p->material[i] : ~(uint64_t)0;
+            k->pinned |= p->motion[i] == MOTION_FIXED || (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0);
         }
     }
     /* reach between classes: the largest cutoff of the material pairs they hold */
@@ -690,13 +692,15 @@ static int classes_sort(struct neighbours *nb, struct particles *p, const struct
 }
 
 /* The one law of every pair inside class k, or NULL: the class holds one
- * material, and there is no particle of a prescribed group and no fixed one. */
-static const struct pair_law *class_law(const struct neighbours *nb, const struct materials *mt,
-                                        const struct size_class *k)
+ * material, and no particle of a prescribed group and no fixed one (those
+ * of other classes do not matter: a class's own pairs are all its own;
+ * the grains of a pore fixed around free hydrate leave the hydrate's class
+ * its fast filter). */
+static const struct pair_law *class_law(const struct materials *mt, const struct size_class *k)
 {
     uint64_t m = k->materials;
     int a;
-    if (nb->any_rigid || nb->any_fixed || k->grid.brute || m == 0 || (m & (m - 1)) != 0) /* not one material */
+    if (k->pinned || k->grid.brute || m == 0 || (m & (m - 1)) != 0) /* not one material */
         return NULL;
     for (a = 0; !((m >> a) & 1); a++)
         ;
@@ -798,7 +802,7 @@ static int build_rows_multi(const struct neighbours *nb, const struct particles 
             while (i >= nb->classes[++c].end)
                 ;
             k = &nb->classes[c];
-            one = class_law(nb, mt, k);
+            one = class_law(mt, k);
             one_list = one && one->kind == PAIR_MIE ? mie : con;
         }
         mie->start[i - i0] = mie->n_pairs;

@@ -232,3 +232,46 @@ def test_forces_match_brute_force(case, tmp_path, run_dem2d, kernel_set):
     ref1 = check_state(last, e[1], periodic_x, periodic_y, shift)
     if not (periodic_x and periodic_y):
         assert ref1["n_wall"] >= 4, "disks should be in the walls by now"
+
+
+def make_classes(rng):
+    """Size classes: 30 fixed grains of material b (radius 3 m) among 270
+    free disks of material a (radius 0.5-0.7 m), more than a factor 4 apart:
+    the lists are built per size class, and the small disks' class, one
+    material with nothing fixed, takes the one-law filter while the grains'
+    class, fixed, does not."""
+    lx = DOMAIN["xmax"] - DOMAIN["xmin"]
+    n_big = 30
+    radius = np.concatenate([np.full(n_big, 3.0), rng.uniform(0.5, 0.7, N - n_big)])
+    x, y = np.empty(N), np.empty(N)
+    placed = 0
+    while placed < N:
+        r = radius[placed]
+        cx = rng.uniform(DOMAIN["xmin"], DOMAIN["xmax"])
+        cy = rng.uniform(DOMAIN["ymin"] + 1.01 * r, DOMAIN["ymax"] - 1.01 * r)
+        dx = min_image(cx - x[:placed], lx, True)
+        dy = cy - y[:placed]
+        if np.all(np.hypot(dx, dy) >= 0.9 * (r + radius[:placed])):
+            x[placed], y[placed] = cx, cy
+            placed += 1
+    v = rng.normal(0.0, 0.01, (3, N))
+    material = np.where(np.arange(N) < n_big, "b", "a")
+    motion = np.where(np.arange(N) < n_big, "fixed", "free").astype(object)
+    return dict(x=x, y=y, radius=radius, material=material, vx=v[0], vy=v[1], omega=v[2] / radius, motion=motion)
+
+
+def test_size_classes_with_fixed_grains_match_brute_force(tmp_path, run_dem2d, kernel_set):
+    """A fixed class beside a free one: the free class's fast filter lists
+    the same pairs as the brute force finds, at step 0 and after STEPS."""
+    rng = np.random.default_rng(7)
+    p = make_classes(rng)
+    write_case(tmp_path, p, True, False, False)
+    proc = run_dem2d(["case.ini", "-o", "out"], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    snaps = io.list_snapshots(tmp_path / "out")
+    e = io.read_energy(tmp_path / "out")
+    for k, snap in enumerate(snaps):
+        got = snapshot_particles(io.read_snapshot(snap))
+        ref = check_state(got, e[k], True, False, False)
+        if k == 0:
+            assert ref["n_overlap"] >= 10 and ref["n_fixed_pairs"] >= 1

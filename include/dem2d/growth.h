@@ -65,6 +65,8 @@ struct growth_book {
     /* every disk by size class (radii within a factor of 4), each class in a grid of its own */
     unsigned char *class_of;
     size_t cap_class;
+    unsigned char *chg;       /**< 1: the step changed the disk (growth_book_end's pass) */
+    size_t cap_chg;
     int n_classes;
     double rmax[GROWTH_BOOK_CLASSES];
     uint64_t materials[GROWTH_BOOK_CLASSES];  /**< bit m: material m is in the class (all past 63) */

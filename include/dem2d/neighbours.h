@@ -111,6 +111,8 @@ struct size_class {
     size_t begin, end;       /**< its particles, consecutive after a build */
     double rmax;
     uint64_t materials;      /**< bit m: material m occurs (all bits past 63) */
+    int pinned;              /**< it holds a fixed particle or one of a prescribed group: some of its
+                                  pairs are left out (consider), so it takes no one-law filter */
     struct cells grid;
 };
 

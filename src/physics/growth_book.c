@@ -20,6 +20,7 @@ void growth_book_free(struct growth_book *b)
     free(b->m0);
     free(b->live0);
     free(b->class_of);
+    free(b->chg);
     for (k = 0; k < GROWTH_BOOK_CLASSES; k++)
         disk_grid_free(&b->grid[k]);
     memset(b, 0, sizeof *b);
@@ -180,7 +181,7 @@ static void visit_pair(struct book_visit *v, const struct particles *p, size_t j
     size_t i = v->i;
     double lx = v->d->xmax - v->d->xmin, ly = v->d->ymax - v->d->ymin;
     long a, c;
-    if (j < i && changed(b, p, j))
+    if (j < i && b->chg[j])
         return;
     for (a = -v->kx; a <= v->kx; a++)
         for (c = -v->ky; c <= v->ky; c++) {
@@ -195,13 +196,19 @@ static void visit_pair(struct book_visit *v, const struct particles *p, size_t j
 /* A disk of a class's grid near disk i (disk_grid_visit): its pairs with
  * i when it lies within the reach (or, in a small periodic box, always:
  * visit_pair takes every image). */
-static void visit_near(void *ctx, const struct particles *p, size_t j, double dx, double dy)
+static inline void visit_near(void *ctx, const struct particles *p, size_t j, double dx, double dy)
 {
     struct book_visit *v = ctx;
-    if (v->kx || v->ky)
+    double r2;
+    if (v->kx || v->ky) {
         visit_pair(v, p, j, dx, dy, INFINITY);
-    else if (dx * dx + dy * dy < v->reach2)
-        visit_pair(v, p, j, dx, dy, v->reach2);
+        return;
+    }
+    /* the common case, visit_pair's with one image: most candidates leave at the first test */
+    r2 = dx * dx + dy * dy;
+    if (r2 >= v->reach2 || j == v->i || (j < v->i && v->b->chg[j]))
+        return;
+    v->sum += pair_change(v->b, v->mt, p, v->i, j, r2);
 }
 
 /* The disks of one size class, the killed ones at their place. */
@@ -293,8 +300,15 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
     struct book_visit v;
     int k;
     *pairs = *gravity = 0;
+    if (p->n > b->cap_chg) {
+        unsigned char *c = util_realloc(b->chg, p->n + p->n / 2 + 16, sizeof *c);
+        if (!c)
+            return DEM2D_ERUN;
+        b->chg = c;
+        b->cap_chg = p->n + p->n / 2 + 16;
+    }
     for (i = 0; i < p->n; i++)
-        n_changed += changed(b, p, i) != 0;
+        n_changed += (b->chg[i] = (unsigned char)(changed(b, p, i) != 0));
     if (n_changed == 0)
         return DEM2D_OK;
     if (classes_build(b, p, mt, d) != DEM2D_OK)
@@ -305,7 +319,7 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
     v.d = d;
     for (i = 0; i < p->n; i++) {
         double ri;
-        if (!changed(b, p, i))
+        if (!b->chg[i])
             continue;
         v.i = i;
         ri = reach_radius(b, p, i);
