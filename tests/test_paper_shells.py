@@ -11,7 +11,7 @@
   sums reach 132.9 % of one shell's at 10 shells (132.0 % at 4);
 - coarse steps show the time-step error: 20 steps for 10 d fall 42 % short
   (the trapezoidal work of a force that acts within 0.1 d of contact),
-  200 steps 0.7 %.
+  50 steps 9.6 % (the paper's "about 10 %"), 200 steps 0.7 %.
 """
 import math
 from pathlib import Path
@@ -89,8 +89,11 @@ def test_the_work_matches_the_lattice_sum_for_every_shell_count(run_dem2d, tmp_p
 
 
 def test_coarse_steps_show_the_time_step_error(run_dem2d, tmp_path):
-    work = {s: io.read_energy(pull(run_dem2d, tmp_path, 1, s))["probe_work_attractive"][-1] for s in (20, 200, 2000)}
+    work = {s: io.read_energy(pull(run_dem2d, tmp_path, 1, s))["probe_work_attractive"][-1]
+            for s in (20, 50, 200, 2000)}
     assert 0.5 < work[20] < 0.7
+    # the paper's "up to about 10 %": 50 steps for 10 d (one shell: 0.9037 J of 1 J)
+    assert 0.88 < work[50] < 0.92
     assert 0.99 < work[200] < work[2000]
 
 

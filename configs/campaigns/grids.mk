@@ -3,7 +3,7 @@
 # cluster) both read this file, so that they run the same campaigns; a test
 # (tests/test_snakemake.py) checks that their dem2d commands are the same.
 SHELLS_K := 1 2 3 4 5 6 7 8 9 10
-SHELLS_S := 20 200 2000 20000
+SHELLS_S := 20 50 200 2000 20000
 BLOCK_L := 12 16 24 32 48 64
 BLOCK_SEEDS := 1 2 3 4 5
 CUTOFFS := 2 3 4 6 8
