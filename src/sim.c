@@ -115,6 +115,7 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
         (rc = neighbours_init(&s->nb, skin, s->ws.n_threads)) != DEM2D_OK || (rc = choose_kernels(s, prm)) != DEM2D_OK)
         return rc;
     growth_set_skin(&s->growth, skin);
+    growth_set_threads(&s->growth, s->ws.n_threads);
     /* a restore checks the range with the skin it restores (sim_restore) */
     return restored ? DEM2D_OK : setup_check_range(prm, &s->p, &s->mt, s->nb.skin);
 }

@@ -224,3 +224,48 @@ def test_balance_holds_while_a_cluster_shrinks_and_its_drift_is_the_integrators(
         drift[dt] = np.abs(e["balance"] - e["balance"][0]).max()
         assert drift[dt] < 0.1 * abs(booked), (dt, drift[dt], booked)
     assert drift[0.005] < 0.6 * drift[0.01], drift
+
+
+LATTICE = """[run]
+steps = 300
+dt = auto
+seed = 1
+[domain]
+xmin = 0
+xmax = 40e-6
+ymin = 0
+ymax = 36e-6
+periodic_x = true
+periodic_y = true
+[material.hydrate]
+density = 920
+gamma = 0.078
+local_damping = 0.7
+[growth]
+material = hydrate
+max_radius = 6e-7
+target_area = 1.3e-9
+[particles.block]
+generator = hex
+material = hydrate
+radius = 4e-7
+spacing = 8.4e-7
+[output]
+log_every = 10
+snapshot_every = 0
+"""
+
+
+def test_the_booking_is_the_same_on_any_thread_count(run_dem2d, tmp_path):
+    """2375 growing disks on one dense cell grid, whose forces are the same
+    bits on 1 and 2 threads: the booking, summed in pieces of a fixed size
+    on as many threads as the run has, gives the same work_growth too."""
+    (tmp_path / "g.ini").write_text(LATTICE)
+    logs = []
+    for t in (1, 2):
+        res = run_dem2d(["g.ini", "-o", f"t{t}", "--quiet", "--set", f"run.threads={t}"], cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+        logs.append((tmp_path / f"t{t}" / "energy.csv").read_bytes())
+    e = io.read_energy(tmp_path / "t1")
+    assert e["n_particles"][-1] == 2375 and e["work_growth"][-1] != 0   # more than one piece of 512 disks
+    assert logs[0] == logs[1]

@@ -67,6 +67,8 @@ struct growth_book {
     size_t cap_class;
     unsigned char *chg;       /**< 1: the step changed the disk (growth_book_end's pass) */
     size_t cap_chg;
+    double *piece;            /**< the sum's pieces: pairs, gravity of each BOOK_PIECE disks */
+    size_t cap_pieces;
     int n_classes;
     double rmax[GROWTH_BOOK_CLASSES];
     uint64_t materials[GROWTH_BOOK_CLASSES];  /**< bit m: material m is in the class (all past 63) */
@@ -107,6 +109,7 @@ struct growth {
      * saved in checkpoints. */
     double pending_work;
     struct growth_book book;
+    int n_threads;            /**< for the booking (growth_set_threads; 1 unless set) */
 };
 
 /** From [growth] and [decay]; the particles give grain_search = auto its
@@ -120,6 +123,8 @@ void growth_free(struct growth *g);
 
 /** The lists' skin, for the search's reach (after sim_init chose it). */
 void growth_set_skin(struct growth *g, double skin);
+/** The threads the energy booking may take (the run's). */
+void growth_set_threads(struct growth *g, int n_threads);
 
 /** The skin = auto radius: the radius of a disk just split at its
  * smallest split radius (the children are the smallest growing disks that
@@ -141,8 +146,12 @@ double growth_take_pending(struct growth *g);
  * then the energy the changes put in, pairs (with walls and edges) and
  * gravity apart. */
 int growth_book_begin(struct growth_book *b, const struct particles *p);
+/** The energy the step's changes put in, on n_threads: the sum is taken in
+ * pieces of a fixed number of disks, added in order, so that it is the
+ * same on any thread count. */
 int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
-                    const struct domain_params *d, const struct walls *ws, double *pairs, double *gravity);
+                    const struct domain_params *d, const struct walls *ws, int n_threads, double *pairs,
+                    double *gravity);
 void growth_book_free(struct growth_book *b);
 
 /** The total area of the growing material's disks [m^2] (0 without growth). */

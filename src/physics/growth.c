@@ -134,6 +134,11 @@ void growth_set_skin(struct growth *g, double skin)
     g->skin = skin;
 }
 
+void growth_set_threads(struct growth *g, int n_threads)
+{
+    g->n_threads = n_threads;
+}
+
 double growth_auto_radius(const struct growth *g, const struct particles *p)
 {
     double r = g->max_radius > 0 ? g->max_radius : INFINITY;
@@ -468,7 +473,7 @@ int growth_apply(struct growth *g, struct particles *p, const struct materials *
         return DEM2D_ERUN;
     if (decays)
         decay(g, p, mt, dt, &e->kinetic, &e->removed);
-    if (growth_book_end(&g->book, p, mt, d, ws, &pairs, &e->work) != DEM2D_OK)
+    if (growth_book_end(&g->book, p, mt, d, ws, g->n_threads > 0 ? g->n_threads : 1, &pairs, &e->work) != DEM2D_OK)
         return DEM2D_ERUN;
     g->pending_work += pairs;
     return DEM2D_OK;

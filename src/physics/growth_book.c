@@ -21,6 +21,7 @@ void growth_book_free(struct growth_book *b)
     free(b->live0);
     free(b->class_of);
     free(b->chg);
+    free(b->piece);
     for (k = 0; k < GROWTH_BOOK_CLASSES; k++)
         disk_grid_free(&b->grid[k]);
     memset(b, 0, sizeof *b);
@@ -292,32 +293,21 @@ static int classes_build(struct growth_book *b, const struct particles *p, const
     return DEM2D_OK;
 }
 
-int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
-                    const struct domain_params *d, const struct walls *ws, double *pairs, double *gravity)
+/* The pairs of the changed disks [i0, i1) and their walls, edges and
+ * gravity: one piece of growth_book_end's sum. */
+static void book_range(const struct growth_book *b, const struct particles *p, const struct materials *mt,
+                       const struct domain_params *d, const struct walls *ws, size_t i0, size_t i1, double *pairs,
+                       double *gravity)
 {
-    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin;
-    size_t i, n_changed = 0;
+    double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, grav = 0;
     struct book_visit v;
+    size_t i;
     int k;
-    *pairs = *gravity = 0;
-    if (p->n > b->cap_chg) {
-        unsigned char *c = util_realloc(b->chg, p->n + p->n / 2 + 16, sizeof *c);
-        if (!c)
-            return DEM2D_ERUN;
-        b->chg = c;
-        b->cap_chg = p->n + p->n / 2 + 16;
-    }
-    for (i = 0; i < p->n; i++)
-        n_changed += (b->chg[i] = (unsigned char)(changed(b, p, i) != 0));
-    if (n_changed == 0)
-        return DEM2D_OK;
-    if (classes_build(b, p, mt, d) != DEM2D_OK)
-        return DEM2D_ERUN;
     memset(&v, 0, sizeof v);
     v.b = b;
     v.mt = mt;
     v.d = d;
-    for (i = 0; i < p->n; i++) {
+    for (i = i0; i < i1; i++) {
         double ri;
         if (!b->chg[i])
             continue;
@@ -335,13 +325,58 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
         }
         if (alive(p, i)) {
             v.sum += wall_energy(ws, mt, d, p, i, p->radius[i]);
-            *gravity -= p->mass[i] * (d->gravity_x * p->x[i] + d->gravity_y * p->y[i]);
+            grav -= p->mass[i] * (d->gravity_x * p->x[i] + d->gravity_y * p->y[i]);
         }
         if (was_alive(b, i)) {
             v.sum -= wall_energy(ws, mt, d, p, i, b->r0[i]);
-            *gravity += b->m0[i] * (d->gravity_x * p->x[i] + d->gravity_y * p->y[i]);
+            grav += b->m0[i] * (d->gravity_x * p->x[i] + d->gravity_y * p->y[i]);
         }
     }
     *pairs = v.sum;
+    *gravity = grav;
+}
+
+/* Disks a piece of the sum takes: fixed, so that the pieces, and the order
+ * they are added in, do not depend on the thread count. */
+#define BOOK_PIECE 512
+
+int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                    const struct domain_params *d, const struct walls *ws, int n_threads, double *pairs,
+                    double *gravity)
+{
+    size_t i, n_changed = 0, n_pieces;
+    long q;
+    *pairs = *gravity = 0;
+    if (p->n > b->cap_chg) {
+        unsigned char *c = util_realloc(b->chg, p->n + p->n / 2 + 16, sizeof *c);
+        if (!c)
+            return DEM2D_ERUN;
+        b->chg = c;
+        b->cap_chg = p->n + p->n / 2 + 16;
+    }
+    for (i = 0; i < p->n; i++)
+        n_changed += (b->chg[i] = (unsigned char)(changed(b, p, i) != 0));
+    if (n_changed == 0)
+        return DEM2D_OK;
+    if (classes_build(b, p, mt, d) != DEM2D_OK)
+        return DEM2D_ERUN;
+    n_pieces = (p->n + BOOK_PIECE - 1) / BOOK_PIECE;
+    if (n_pieces > b->cap_pieces) {
+        double *q2 = util_realloc(b->piece, 2 * n_pieces, sizeof *q2);
+        if (!q2)
+            return DEM2D_ERUN;
+        b->piece = q2;
+        b->cap_pieces = n_pieces;
+    }
+    (void)n_threads;
+#pragma omp parallel for num_threads(n_threads) schedule(dynamic, 1) if (n_pieces > 1 && n_threads > 1)
+    for (q = 0; q < (long)n_pieces; q++) {
+        size_t i0 = (size_t)q * BOOK_PIECE, i1 = i0 + BOOK_PIECE < p->n ? i0 + BOOK_PIECE : p->n;
+        book_range(b, p, mt, d, ws, i0, i1, &b->piece[2 * q], &b->piece[2 * q + 1]);
+    }
+    for (i = 0; i < n_pieces; i++) {
+        *pairs += b->piece[2 * i];
+        *gravity += b->piece[2 * i + 1];
+    }
     return DEM2D_OK;
 }
