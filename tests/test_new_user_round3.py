@@ -128,6 +128,9 @@ def test_run_prints_its_paths(dem2d, case):
     assert f"dem2d: input [particles] file = {(case / 'cfg' / 'rows.csv').resolve()}\n" in r.stderr
     assert f"dem2d: output = {(case / 'sub' / 'run').resolve()}\n" in r.stderr
     assert "input" not in run(dem2d, ["cfg/melt.ini", "-o", "q", "--quiet"], case).stderr
+    # a directory not made yet, named through . and ..: the path the run will make
+    r = run(dem2d, ["cfg/melt.ini", "-o", "cfg/../new/./x/../run", "--check"], case)
+    assert f"dem2d: --check: output = {(case / 'new' / 'run').resolve()}\n" in r.stderr
 
 
 @pytest.mark.parametrize("word", ["yes", "no", "on", "off", "1", "0", "True"])

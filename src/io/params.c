@@ -1855,6 +1855,62 @@ static int resolve_paths(struct params *p)
     return DEM2D_OK;
 }
 
+/* An absolute path as the system would resolve it, where its end does not
+ * exist yet (an output directory a run will make): the realpath of the
+ * longest part that exists, then the rest with its "." and ".." taken as
+ * make_dirs will meet them (the rest holds no link). A new string, or
+ * path itself where no part resolves or memory runs out. */
+static char *clean_path(char *path)
+{
+    size_t n = strlen(path), cut = n;
+    char *real = NULL;
+    while (cut > 1) {
+        char keep = path[cut];
+        path[cut] = '\0';
+        real = realpath(path, NULL);
+        path[cut] = keep;
+        if (real)
+            break;
+        while (cut > 1 && path[--cut] != '/')
+            ;
+    }
+    if (!real)
+        return path;
+    {
+        struct textbuf t = {0};
+        const char *rest = path + cut;
+        textbuf_printf(&t, "%s", strcmp(real, "/") == 0 ? "" : real);
+        free(real);
+        while (*rest) {
+            const char *end;
+            size_t len;
+            while (*rest == '/')
+                rest++;
+            end = strchr(rest, '/');
+            len = end ? (size_t)(end - rest) : strlen(rest);
+            if (len == 0)
+                break;
+            if (len == 2 && rest[0] == '.' && rest[1] == '.') {
+                char *slash = t.s ? strrchr(t.s, '/') : NULL;
+                if (slash) {
+                    *slash = '\0';
+                    t.len = (size_t)(slash - t.s);
+                }
+            } else if (!(len == 1 && rest[0] == '.'))
+                textbuf_printf(&t, "/%.*s", (int)len, rest);
+            rest += len;
+        }
+        if (!t.failed && (!t.s || !t.len))
+            textbuf_printf(&t, "/");
+        if (t.failed || !t.s) {
+            textbuf_free(&t);
+            return path;
+        }
+        free(path);
+        return t.s;
+    }
+}
+
 int params_write_paths(const struct params *p, const char *prefix, struct textbuf *out)
 {
     size_t i, k;
@@ -1873,6 +1929,7 @@ int params_write_paths(const struct params *p, const char *prefix, struct textbu
     /* the output directory is relative to the working directory, not to the file */
     if (!(dir = absolute_path("", params_output(p)->dir)))
         return DEM2D_ERUN;
+    dir = clean_path(dir);
     textbuf_printf(out, "%soutput = %s\n", prefix, dir);
     free(dir);
     return out->failed ? DEM2D_ERUN : DEM2D_OK;
