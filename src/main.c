@@ -467,7 +467,7 @@ static int print_paths(const struct params *prm, const char *prefix, FILE *f)
  * step dt = auto resolves to), the files the run would read and write, and
  * what it would find in its directory. */
 static int print_check(const struct params *prm, const struct sim *sim, const struct textbuf *ini, int force,
-                       int quiet)
+                       int quiet, int holds)
 {
     const char *dir = params_output(prm)->dir;
     int rc;
@@ -481,7 +481,7 @@ static int print_check(const struct params *prm, const struct sim *sim, const st
             sim->dt_auto ? " (auto: the critical step times dt_safety, at step 0)" : "");
     if ((rc = print_paths(prm, "dem2d: --check: ", stderr)) != DEM2D_OK)
         return rc;
-    if (output_holds_run(dir))
+    if (holds)
         fprintf(stderr, "dem2d: --check: %s holds an earlier run's results: a run there needs --force%s\n", dir,
                 force ? " (given), which replaces them" : " to replace them, or -o for another directory");
     return DEM2D_OK;
@@ -503,7 +503,7 @@ int main(int argc, char **argv)
     const char **groups = NULL;
     long long log_step = -1;
     size_t k;
-    int rc;
+    int rc, holds = 0;
 
     memory_setup();
     h5util_init();
@@ -566,19 +566,16 @@ int main(int argc, char **argv)
     }
     /* a new run's directory: refused if it holds results (without
      * --force) or another run writes there, then locked and cleared;
-     * --check writes nothing, so it only says what a run would find */
-    if (rc == DEM2D_OK && opt.check && output_in_use(params_output(&prm)->dir))
-        rc = DEM2D_EINPUT; /* another dem2d writes there now: a run would be refused, whatever --force says */
-    if (rc == DEM2D_OK && opt.check && !opt.resume)
-        rc = output_check_dir(params_output(&prm)->dir, 1, 0); /* not a directory, unreadable: as a run */
-    if (rc == DEM2D_OK && opt.check)
-        rc = print_check(&prm, &sim, &ini, opt.force, opt.quiet);
-    if (rc == DEM2D_OK && !opt.resume && !opt.check && output_in_use(params_output(&prm)->dir))
+     * --check makes the same checks but writes nothing, so beside an
+     * earlier run's results it only says that a run would need --force */
+    if (rc == DEM2D_OK && !opt.resume && output_in_use(params_output(&prm)->dir))
         rc = DEM2D_EINPUT;
-    if (rc == DEM2D_OK && !opt.resume && !opt.check)
-        rc = output_check_dir(params_output(&prm)->dir, opt.force, 0);
+    if (rc == DEM2D_OK && !opt.resume)
+        rc = output_check_dir(params_output(&prm)->dir, opt.force || opt.check, 0, &holds);
+    if (rc == DEM2D_OK && opt.check)
+        rc = print_check(&prm, &sim, &ini, opt.force, opt.quiet, holds);
     if (rc == DEM2D_OK && !opt.resume && !opt.check && (rc = output_lock(&lock, params_output(&prm)->dir)) == DEM2D_OK)
-        rc = output_check_dir(params_output(&prm)->dir, opt.force, 1);
+        rc = output_check_dir(params_output(&prm)->dir, opt.force, 1, NULL);
     if (rc == DEM2D_OK && !opt.check && !opt.quiet)
         rc = print_paths(&prm, "dem2d: ", stderr);
     if (rc == DEM2D_OK && !opt.check && install_signals() != DEM2D_OK)

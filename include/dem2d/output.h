@@ -105,11 +105,9 @@ struct output {
  * With force and clear, everything an earlier run left there is removed
  * (its log, config, probe rows, snapshots, checkpoints and temporary
  * files), so that nothing of it can be taken for the new run's; other files
- * are left alone. Creates nothing. */
-int output_check_dir(const char *dir, int force, int clear);
-/** 1 when dir holds files of a run (what output_check_dir refuses to
- * replace without --force), else 0; prints nothing. */
-int output_holds_run(const char *dir);
+ * are left alone. Creates nothing. *holds (when not NULL): 1 where it held
+ * results, else 0. */
+int output_check_dir(const char *dir, int force, int clear, int *holds);
 /** One writer per run directory: an exclusive lock on DIR/.dem2d.lock
  * (flock; a POSIX lock where the file system has no flock), taken before
  * anything in DIR is read for a resume or removed by --force, and held

@@ -127,26 +127,13 @@ static int sweep_top(const char *dir, int clear, int *found)
     return rc;
 }
 
-int output_holds_run(const char *dir)
+int output_check_dir(const char *dir, int force, int clear, int *holds)
 {
     struct stat st;
     size_t k;
     int found = 0;
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return 0;
-    if (sweep_top(dir, SWEEP_LOOK, &found) != DEM2D_OK)
-        return 0;
-    for (k = 0; k < N_OF(run_folders) && !found; k++)
-        if (sweep_folder(dir, k, SWEEP_LOOK, &found) != DEM2D_OK)
-            return 0;
-    return found;
-}
-
-int output_check_dir(const char *dir, int force, int clear)
-{
-    struct stat st;
-    size_t k;
-    int found = 0;
+    if (holds)
+        *holds = 0;
     if (stat(dir, &st) != 0)
         return DEM2D_OK;
     if (!S_ISDIR(st.st_mode)) {
@@ -158,6 +145,8 @@ int output_check_dir(const char *dir, int force, int clear)
     for (k = 0; k < N_OF(run_folders); k++)
         if (sweep_folder(dir, k, SWEEP_LOOK, &found) != DEM2D_OK)
             return DEM2D_ERUN;
+    if (holds)
+        *holds = found;
     if (!found)
         return DEM2D_OK;
     if (!force) {
