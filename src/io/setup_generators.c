@@ -418,25 +418,22 @@ static int generate_expand(struct setup *su, const struct block_params *b, int m
                          "before the expansion): enlarge the region",
                          n, res.fraction);
             break;
-        case PACK_JAMMED:
+        case PACK_JAMMED: {
             /* what failed is the overlap; the radii may well have reached the fraction */
+            char where[128];
             if (res.fraction >= b->area_fraction * (1.0 - 1e-6))
-                params_error(errs, o->file, o->line, s->name, "area_fraction",
-                             "%g is reached only with overlapping disks: they jammed, and their mean overlap stays "
-                             "at %.3g of the mean radius, above overlap_tolerance %g, after %lld iterations and %d "
-                             "annealings; lower area_fraction (random packings of such disks jam near 0.84 in a "
-                             "periodic box, less between walls) or raise overlap_tolerance",
-                             b->area_fraction, res.mean_overlap / res.mean_radius, b->overlap_tolerance,
-                             res.iterations, res.anneals);
+                snprintf(where, sizeof where, "is reached only with overlapping disks: they jammed, and");
             else
-                params_error(errs, o->file, o->line, s->name, "area_fraction",
-                             "%g is not reached: the disks jam at an area fraction of %.4g, where their mean overlap "
-                             "stays at %.3g of the mean radius, above overlap_tolerance %g, after %lld iterations "
-                             "and %d annealings; lower area_fraction (random packings of such disks jam near 0.84 "
-                             "in a periodic box, less between walls) or raise overlap_tolerance",
-                             b->area_fraction, res.fraction, res.mean_overlap / res.mean_radius,
-                             b->overlap_tolerance, res.iterations, res.anneals);
+                snprintf(where, sizeof where, "is not reached: the disks jam at an area fraction of %.4g, where",
+                         res.fraction);
+            params_error(errs, o->file, o->line, s->name, "area_fraction",
+                         "%g %s their mean overlap stays at %.3g of the mean radius, above overlap_tolerance %g, "
+                         "after %lld iterations and %d annealings; lower area_fraction (random packings of such "
+                         "disks jam near 0.84 in a periodic box, less between walls) or raise overlap_tolerance",
+                         b->area_fraction, where, res.mean_overlap / res.mean_radius, b->overlap_tolerance,
+                         res.iterations, res.anneals);
             break;
+        }
         case PACK_TIMEOUT:
             params_key_error(errs, s, "max_seconds",
                              "%g s passed (%lld iterations) at an area fraction of %.4g with a mean overlap of %.3g of "
