@@ -53,6 +53,19 @@ int growth_book_begin(struct growth_book *b, const struct particles *p)
     return DEM2D_OK;
 }
 
+/* A byte a disk for n disks in *a (capacity *cap), grown by half again. */
+static int reserve_bytes(unsigned char **a, size_t *cap, size_t n)
+{
+    unsigned char *c;
+    if (n <= *cap)
+        return DEM2D_OK;
+    if (!(c = util_realloc(*a, n + n / 2 + 16, sizeof *c)))
+        return DEM2D_ERUN;
+    *a = c;
+    *cap = n + n / 2 + 16;
+    return DEM2D_OK;
+}
+
 static int alive(const struct particles *p, size_t j)
 {
     return p->motion[j] != MOTION_DEAD;
@@ -251,13 +264,8 @@ static int classes_build(struct growth_book *b, const struct particles *p, const
     size_t i;
     double rmin = INFINITY;
     int k;
-    if (p->n > b->cap_class) {
-        unsigned char *c = util_realloc(b->class_of, p->n + p->n / 2 + 16, sizeof *c);
-        if (!c)
-            return DEM2D_ERUN;
-        b->class_of = c;
-        b->cap_class = p->n + p->n / 2 + 16;
-    }
+    if (reserve_bytes(&b->class_of, &b->cap_class, p->n) != DEM2D_OK)
+        return DEM2D_ERUN;
     for (i = 0; i < p->n; i++) {
         double r = reach_radius(b, p, i);
         rmin = r > 0 && r < rmin ? r : rmin;
@@ -347,13 +355,8 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
     size_t i, n_changed = 0, n_pieces;
     long q;
     *pairs = *gravity = 0;
-    if (p->n > b->cap_chg) {
-        unsigned char *c = util_realloc(b->chg, p->n + p->n / 2 + 16, sizeof *c);
-        if (!c)
-            return DEM2D_ERUN;
-        b->chg = c;
-        b->cap_chg = p->n + p->n / 2 + 16;
-    }
+    if (reserve_bytes(&b->chg, &b->cap_chg, p->n) != DEM2D_OK)
+        return DEM2D_ERUN;
     for (i = 0; i < p->n; i++)
         n_changed += (b->chg[i] = (unsigned char)(changed(b, p, i) != 0));
     if (n_changed == 0)
