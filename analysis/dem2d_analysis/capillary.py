@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from . import mie, pore
+from . import mie, pore, stats
 
 
 def _material(config, name):
@@ -68,9 +68,8 @@ def _window(run, from_step):
 
 
 def _mean_se(values):
-    v = np.asarray(values, float)
-    se = float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan")
-    return float(np.mean(v)), se
+    mean, _, se = stats.mean_sd_se(values)
+    return mean, se
 
 
 def _union_length(intervals):

@@ -16,7 +16,7 @@ import sys
 
 import numpy as np
 
-from . import figures, pore, surface, tension
+from . import campaign, figures, pore, surface, tension
 from .run import Run
 
 
@@ -52,12 +52,13 @@ def slab_table(runs):
 
 
 def _kernels(run_dir):
-    """The kernel set a run's summary.json records ("?" without one)."""
+    """The kernel set a run's summary.json records ("?" without one, or
+    with one dem2d did not write whole)."""
     try:
-        with open(os.path.join(run_dir, "summary.json"), encoding="utf-8") as f:
-            return json.load(f).get("kernels") or "?"
-    except (OSError, ValueError):
+        s = campaign.read_summary(Run(run_dir))
+    except ValueError:
         return "?"
+    return (s or {}).get("kernels") or "?"
 
 
 def main(argv=None):

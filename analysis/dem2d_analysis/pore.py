@@ -45,7 +45,7 @@ import math
 
 import numpy as np
 
-from . import io
+from . import io, stats
 
 #: a pore whose grains moved apart by more than this fraction of a grain
 #: diameter, on average, is called grain-displacing
@@ -549,16 +549,6 @@ def _order(value):
     return (2, 0.0, str(value))
 
 
-def _mean_sd_se(values):
-    """Mean, standard deviation (ddof 1) and standard error of the mean
-    (sd / sqrt(n)); sd and se are nan for a single value."""
-    x = np.asarray(values, dtype=float)
-    if x.size < 2:
-        return float(x.mean()), math.nan, math.nan
-    sd = float(np.std(x, ddof=1))
-    return float(x.mean()), sd, sd / math.sqrt(x.size)
-
-
 def _is_stress_key(key):
     return key.startswith("wall.") and key.endswith(".target_stress")
 
@@ -673,7 +663,7 @@ def texture_map(campaign_dir, hydrate="hydrate"):
              "gamma": rs[0]["gamma"], "max_pressure": rs[0]["max_pressure"], "keys": dict(rs[0]["keys"]),
              "n": len(rs), "runs": [r["run"] for r in rs]}
         for m in MAP_MEASURES:
-            p[m], p[f"{m}_sd"], p[f"{m}_se"] = _mean_sd_se([r[m] for r in rs])
+            p[m], p[f"{m}_sd"], p[f"{m}_se"] = stats.mean_sd_se([r[m] for r in rs])
         p.update({"displacing_share": float(np.mean(o > DISPLACING_OPENING)), "limited_share": limited,
                   "texture": ("grain-displacing" if p["opening"] > DISPLACING_OPENING else
                               "growth-limited" if limited > 0.5 else "pore-filling"),

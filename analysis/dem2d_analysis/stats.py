@@ -17,6 +17,10 @@ above ``std / sqrt(n)``; :func:`block_error` gives it by block averaging.
   of normality (scipy's ``normaltest``).
 
 Each takes a 1-D array of finite numbers and raises ValueError otherwise.
+
+* :func:`mean_sd_se`: mean, standard deviation and standard error of
+  independent replicates (seeds, packings), where ``sd / sqrt(n)`` is the
+  error.
 """
 import math
 
@@ -133,3 +137,14 @@ def normal_fit(x):
     return {"mean": float(mu), "std": float(sd), "skew": float(stats.skew(a)),
             "excess_kurtosis": float(stats.kurtosis(a)),
             "normality_p": float(stats.normaltest(a).pvalue), "n": int(a.size)}
+
+
+def mean_sd_se(values):
+    """Mean, standard deviation (ddof 1) and standard error of the mean
+    (sd / sqrt(n)) of independent values; sd and se are nan for a single
+    value."""
+    x = np.asarray(values, dtype=float)
+    if x.size < 2:
+        return float(x.mean()), math.nan, math.nan
+    sd = float(np.std(x, ddof=1))
+    return float(x.mean()), sd, sd / math.sqrt(x.size)
