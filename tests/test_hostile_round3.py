@@ -16,23 +16,9 @@ import subprocess
 
 import pytest
 
-MELT = """[run]
-steps = {steps}
-dt = 0.1
-seed = 1
-[domain]
-xmin = 0
-xmax = 20
-ymin = 0
-ymax = 20
-periodic_x = true
-periodic_y = true
-[material.fluid]
-density = 1000
-gamma = 0.039
-[particles]
-{particles}
-[output]
+from cases import SMALL_FLUID_ROWS, small_fluid
+
+MELT = small_fluid() + """[output]
 log_every = 10
 snapshot_every = 0
 checkpoint_every = 10
@@ -43,7 +29,7 @@ checkpoint_every = 10
 SANITIZED = bool(os.environ.get("DEM2D_SANITIZED"))
 plain_only = pytest.mark.skipif(SANITIZED, reason="long or analysis-only: run on the plain build")
 
-ROWS = "x,y,radius,material\n" + "".join(f"{2 + 4 * i},{2 + 4 * j},0.5,fluid\n" for i in range(5) for j in range(5))
+ROWS = SMALL_FLUID_ROWS
 
 
 @pytest.fixture(scope="module")

@@ -23,32 +23,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cases import SMALL_FLUID_ROWS, small_fluid
+
 REPO = Path(__file__).resolve().parent.parent
 SANITIZED = bool(os.environ.get("DEM2D_SANITIZED"))
 plain_only = pytest.mark.skipif(SANITIZED, reason="long or analysis-only: run on the plain build")
 
-MELT = """[run]
-steps = 20
-dt = auto
-seed = 1
-[domain]
-xmin = 0
-xmax = 20
-ymin = 0
-ymax = 20
-periodic_x = true
-periodic_y = true
-[material.fluid]
-density = 1000
-gamma = 0.039
-[particles]
-file = rows.csv
-[output]
+MELT = small_fluid(steps=20, dt="auto", particles="file = rows.csv") + """[output]
 dir = out
 log_every = 10
 snapshot_every = 10
 """
-ROWS = "x,y,radius,material\n" + "".join(f"{2 + 4 * i},{2 + 4 * j},0.5,fluid\n" for i in range(5) for j in range(5))
+ROWS = SMALL_FLUID_ROWS
 
 
 def run(dem2d, args, cwd, timeout=120):
