@@ -231,7 +231,7 @@ int sim_step(struct sim *s, unsigned what)
     if (thermostats_apply(&s->thermo, &s->p, s->step, dt, &work) != DEM2D_OK)
         return DEM2D_ERUN;
     s->ledger.work_thermostat += work;
-    if (growth_apply(&s->growth, &s->p, &s->mt, d, &s->walls, s->nb.n_builds, s->step, dt, &ge) != DEM2D_OK)
+    if (growth_apply(&s->growth, &s->p, &s->mt, d, &s->walls, &s->nb, s->step, dt, &ge) != DEM2D_OK)
         return DEM2D_ERUN;
     s->ledger.kinetic_growth += ge.kinetic;
     s->ledger.removed += ge.removed;

@@ -13,7 +13,8 @@ gravity, to 1e-12 of the energy changed.
 import math
 
 import numpy as np
-
+import pytest
+from conftest import KERNEL_SETS, kernels_runnable
 from dem2d_analysis import io
 
 GAMMA, RHO_H, KN_Q, K_WALL, K_EDGE, G = 0.078, 1000.0, 1000.0, 2000.0, 3000.0, -9.81
@@ -110,11 +111,11 @@ def energy(x, y, r, mat, free):
     return u
 
 
-def run_case(run_dem2d, tmp_path, extra=""):
-    (tmp_path / "p.csv").write_text(DISKS)
+def run_case(run_dem2d, tmp_path, extra="", disks=DISKS, args=()):
+    (tmp_path / "p.csv").write_text(disks)
     (tmp_path / "c.ini").write_text(CONFIG.format(K_EDGE=K_EDGE, G=G, RHO_H=RHO_H, GAMMA=GAMMA, CUTOFF=CUTOFF,
                                                   KN_Q=KN_Q, K_WALL=K_WALL, extra=extra))
-    res = run_dem2d(["c.ini", "-o", "out", "--quiet"], cwd=tmp_path)
+    res = run_dem2d(["c.ini", "-o", "out", "--quiet", *args], cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     run = tmp_path / "out"
     snaps = {s.step: s for s in (io.read_snapshot(f) for f in io.list_snapshots(run))}
@@ -143,6 +144,37 @@ def test_one_expansion_is_booked_to_1e12(run_dem2d, tmp_path):
     assert abs(got - want) <= 1e-12 * abs(want), (got, want)
     # no growth after stop_step: nothing more is booked
     assert e["work_growth"][e["step"] == 3][0] == got
+
+
+# 64 hydrate disks of radii 0.018-0.022 m, 2 mm apart on a square lattice,
+# left of the wall: each has its 8 lattice neighbours within the cutoff
+BLOCK = "x,y,radius,material,motion\n" + "".join(
+    f"{0.1 + 0.044 * i},{0.1 + 0.044 * j},{0.018 + 0.004 * ((3 * i + 5 * j) % 7) / 6},hydrate,free\n"
+    for i in range(8) for j in range(8))
+
+
+@pytest.mark.parametrize("kernel_set", KERNEL_SETS)
+@pytest.mark.parametrize("skin", ["0.05", "1e-9"])
+def test_a_block_is_booked_to_1e12_on_every_kernel_set(run_dem2d, tmp_path, monkeypatch, kernel_set, skin):
+    """The pairs of disks that were there before are booked through the
+    step's neighbour lists and the set's booking kernel when the lists hold
+    every pair at both radii (a skin of 5 cm), and through a grid of their
+    own when they do not (a skin of 1 nm, less than one step's growth): the
+    same energy either way, against the brute force to 1e-12."""
+    why = kernels_runnable(kernel_set)
+    if why:
+        pytest.skip(why)
+    monkeypatch.setenv("DEM2D_SIMD", kernel_set)
+    snaps, e = run_case(run_dem2d, tmp_path, "max_radius = 0.05", disks=BLOCK, args=("--set", f"run.skin={skin}"))
+    (p0, mats), (p1, _) = columns(snaps[0]), columns(snaps[1])
+    order0, order1 = np.argsort(p0["id"]), np.argsort(p1["id"])
+    x, y, r1, r0 = p1["x"][order1], p1["y"][order1], p1["radius"][order1], p0["radius"][order0]
+    assert np.all(r1 > r0)
+    free = [True] * len(x)
+    want = energy(x, y, r1, ["hydrate"] * len(x), free) - energy(x, y, r0, ["hydrate"] * len(x), free)
+    assert abs(want) > 1e-3
+    got = e["work_growth"][e["step"] == 2][0]
+    assert abs(got - want) <= 1e-12 * abs(want), (got, want)
 
 
 def test_one_split_is_booked_to_1e12(run_dem2d, tmp_path):

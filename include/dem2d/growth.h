@@ -46,6 +46,8 @@
 #include "dem2d/state.h"
 #include "dem2d/walls.h"
 
+struct neighbours;
+
 /** The grid of the non-growing disks for the split radius (growth.c). */
 struct grain_grid {
     int built;
@@ -60,13 +62,17 @@ struct grain_grid {
  * put in at fixed positions (growth_book.c): the disks before the changes. */
 struct growth_book {
     size_t n, cap;            /**< the particles before the changes */
+    uint64_t version, order;  /**< the store's then (particles.h) */
     double *r0, *m0;          /**< their radii and masses */
-    unsigned char *live0;     /**< 1: alive before */
+    unsigned char *motion0;   /**< how they moved (enum motion_kind; MOTION_DEAD: not alive) */
     /* every disk by size class (radii within a factor of 4), each class in a grid of its own */
     unsigned char *class_of;
     size_t cap_class;
     unsigned char *chg;       /**< 1: the step changed the disk (growth_book_end's pass) */
     size_t cap_chg;
+    double *rn, *rb;          /**< radii now and before, NaN when not alive then (the booking kernel's) */
+    double *e;                /**< each row's energy change through the lists */
+    size_t cap_rad;
     double *piece;            /**< the sum's pieces: pairs, gravity of each BOOK_PIECE disks */
     size_t cap_pieces;
     int n_classes;
@@ -131,13 +137,14 @@ void growth_set_threads(struct growth *g, int n_threads);
  * last), or 0 without growth. */
 double growth_auto_radius(const struct growth *g, const struct particles *p);
 
-/** Act on the step from `step` to step + 1 with its dt, after `builds`
- * list builds: growth (with its splits), then decay, and the energy they
+/** Act on the step from `step` to step + 1 with its dt, after the step's
+ * force evaluation with lists nb: growth (with its splits), then decay, and the energy they
  * put in at the step's positions: U(new radii) - U(old radii) of the pairs
  * of every disk they changed, its walls and edges (pending_work, booked
  * after the next force evaluation), and gravity's change (e->work, now). */
 int growth_apply(struct growth *g, struct particles *p, const struct materials *mt, const struct domain_params *d,
-                 const struct walls *ws, int64_t builds, long long step, double dt, struct growth_energy *e);
+                 const struct walls *ws, const struct neighbours *nb, long long step, double dt,
+                 struct growth_energy *e);
 
 /** The pending work of the last step's changes, now taken (0 after). */
 double growth_take_pending(struct growth *g);
@@ -150,8 +157,8 @@ int growth_book_begin(struct growth_book *b, const struct particles *p);
  * pieces of a fixed number of disks, added in order, so that it is the
  * same on any thread count. */
 int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
-                    const struct domain_params *d, const struct walls *ws, int n_threads, double *pairs,
-                    double *gravity);
+                    const struct domain_params *d, const struct walls *ws, const struct neighbours *nb, int n_threads,
+                    double *pairs, double *gravity);
 void growth_book_free(struct growth_book *b);
 
 /** The total area of the growing material's disks [m^2] (0 without growth). */

@@ -44,6 +44,26 @@ struct mie_args {
 typedef void (*mie_rows_fn)(const struct mie_args *a, unsigned what, size_t i0, size_t i1,
                             struct force_totals *tot);
 
+/** One call of the booking kernel (growth_book.c): for each row i of
+ * [i0, i1) of the Mie list l, e[i] += the sum over its pairs of
+ * W(r; rn_i + rn_j) - W(r; rb_i + rb_j) at the positions now, each term
+ * within its own cutoff, a NaN radius leaving its pairs out (a disk not
+ * alive then). rn, rb and chg hold p->n values and, past them, room for
+ * KERNELS_MAX_WIDTH more; a window whose disks all have chg 0 is skipped
+ * (it adds exactly zero). The pair energy is the force step's, on the same
+ * set, so that the booking and the log's energies agree to rounding. */
+struct book_args {
+    const struct particles *p;
+    const struct neighbours *nb;
+    const struct pair_list *l;
+    const struct materials *mt;
+    const double *rn, *rb;
+    const unsigned char *chg;
+    double *e;
+};
+
+typedef void (*book_rows_fn)(const struct book_args *a, size_t i0, size_t i1);
+
 /** The list build's candidates j of [b, e) (consecutive particles of a
  * cell) within cf (ri + r_j) + skin of (xi, yi): their entries
  * entry_b + (j - b) appended to out, which has room for e - b + KERNELS_FILTER_SLACK;
@@ -63,6 +83,7 @@ struct kernel_set {
     unsigned width;            /**< doubles a vector: the Mie list's windows are this many j (neighbours.h) */
     mie_rows_fn mie_rows;
     filter_fn filter;
+    book_rows_fn book_rows;
 };
 
 /** The name of an instruction set, as DEM2D_SIMD and [run] simd spell it. */

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dem2d/neighbours.h"
 #include "dem2d/thermostat.h"
 #include "dem2d/util.h"
 
@@ -459,7 +460,8 @@ static void decay(struct growth *g, struct particles *p, const struct materials 
 }
 
 int growth_apply(struct growth *g, struct particles *p, const struct materials *mt, const struct domain_params *d,
-                 const struct walls *ws, int64_t builds, long long step, double dt, struct growth_energy *e)
+                 const struct walls *ws, const struct neighbours *nb, long long step, double dt,
+                 struct growth_energy *e)
 {
     int grows = g->on && !g->done && step >= g->start && (g->stop < 0 || step < g->stop);
     int decays = g->decay_on && step >= g->decay_start;
@@ -469,11 +471,12 @@ int growth_apply(struct growth *g, struct particles *p, const struct materials *
         return DEM2D_OK;
     if (growth_book_begin(&g->book, p) != DEM2D_OK)
         return DEM2D_ERUN;
-    if (grows && grow(g, p, mt, d, builds, step, dt, &e->kinetic) != DEM2D_OK)
+    if (grows && grow(g, p, mt, d, nb->n_builds, step, dt, &e->kinetic) != DEM2D_OK)
         return DEM2D_ERUN;
     if (decays)
         decay(g, p, mt, dt, &e->kinetic, &e->removed);
-    if (growth_book_end(&g->book, p, mt, d, ws, g->n_threads > 0 ? g->n_threads : 1, &pairs, &e->work) != DEM2D_OK)
+    if (growth_book_end(&g->book, p, mt, d, ws, nb, g->n_threads > 0 ? g->n_threads : 1, &pairs, &e->work) !=
+        DEM2D_OK)
         return DEM2D_ERUN;
     g->pending_work += pairs;
     return DEM2D_OK;

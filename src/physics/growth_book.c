@@ -2,14 +2,22 @@
  * The energy that growth, splits and decay put in at fixed positions
  * (growth.h, docs/model.md "Growth's energy"): the state of the disks
  * before the step's changes, then, after them, the pair, wall, edge and
- * gravity energy of every disk they changed, before and after, found
- * through a grid of all the disks at the positions of the step. */
+ * gravity energy of every disk they changed, before and after.
+ *
+ * The pairs of the disks that were there before come from the neighbour
+ * lists of the step, through the kernel set's booking kernel (kernels.h),
+ * when the lists still hold every pair within reach at both radii (the
+ * lists' own rule, neighbours_stale, with each disk's larger radius); the
+ * pairs of a split's children, and every pair when the lists do not
+ * cover, through a grid of all the disks made for the booking. */
 #include "dem2d/growth.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "dem2d/kernels.h"
+#include "dem2d/neighbours.h"
 #include "dem2d/pair.h"
 #include "dem2d/util.h"
 
@@ -18,9 +26,12 @@ void growth_book_free(struct growth_book *b)
     int k;
     free(b->r0);
     free(b->m0);
-    free(b->live0);
+    free(b->motion0);
     free(b->class_of);
     free(b->chg);
+    free(b->rn);
+    free(b->rb);
+    free(b->e);
     free(b->piece);
     for (k = 0; k < GROWTH_BOOK_CLASSES; k++)
         disk_grid_free(&b->grid[k]);
@@ -40,16 +51,18 @@ int growth_book_begin(struct growth_book *b, const struct particles *p)
         if (!(m0 = util_realloc(b->m0, cap, sizeof *m0)))
             return DEM2D_ERUN;
         b->m0 = m0;
-        if (!(l0 = util_realloc(b->live0, cap, sizeof *l0)))
+        if (!(l0 = util_realloc(b->motion0, cap, sizeof *l0)))
             return DEM2D_ERUN;
-        b->live0 = l0;
+        b->motion0 = l0;
         b->cap = cap;
     }
     b->n = p->n;
+    b->version = p->version;
+    b->order = p->order;
     memcpy(b->r0, p->radius, p->n * sizeof *b->r0);
     memcpy(b->m0, p->mass, p->n * sizeof *b->m0);
     for (i = 0; i < p->n; i++)
-        b->live0[i] = p->motion[i] != MOTION_DEAD;
+        b->motion0[i] = (unsigned char)p->motion[i];
     return DEM2D_OK;
 }
 
@@ -73,7 +86,13 @@ static int alive(const struct particles *p, size_t j)
 
 static int was_alive(const struct growth_book *b, size_t j)
 {
-    return j < b->n && b->live0[j];
+    return j < b->n && b->motion0[j] != MOTION_DEAD;
+}
+
+/* How disk j moves, or moved before the step killed it. */
+static int motion_of(const struct growth_book *b, const struct particles *p, size_t j)
+{
+    return p->motion[j] == MOTION_DEAD && j < b->n ? (int)b->motion0[j] : (int)p->motion[j];
 }
 
 /* The Mie law's energy with its overlap spring at distance r (1 / r:
@@ -100,6 +119,12 @@ static double pair_change(const struct growth_book *b, const struct materials *m
     const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
     int now = alive(p, i) && alive(p, j), before = was_alive(b, i) && was_alive(b, j);
     double r, rinv, w = 0;
+    int mi = motion_of(b, p, i), mj = motion_of(b, p, j);
+    /* the pairs the lists leave out (neighbours.h), which no force or energy counts */
+    if ((mi == MOTION_FIXED && mj == MOTION_FIXED) ||
+        (mi == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i]) ||
+        (mj == MOTION_PRESCRIBED && p->group[j] >= 0 && p->group[i] == p->group[j]))
+        return 0.0;
     if (law->kind == PAIR_MIE) {
         /* the cutoff in r^2, as pair_mie_spring tests it */
         double s1 = p->radius[i] + p->radius[j], s0 = before ? b->r0[i] + b->r0[j] : 0;
@@ -171,7 +196,7 @@ static int changed(const struct growth_book *b, const struct particles *p, size_
 {
     if (i >= b->n)
         return 1;
-    if (!b->live0[i])
+    if (b->motion0[i] == MOTION_DEAD)
         return 0;
     return p->motion[i] == MOTION_DEAD || p->radius[i] != b->r0[i] || p->mass[i] != b->m0[i];
 }
@@ -181,13 +206,21 @@ struct book_visit {
     const struct materials *mt;
     const struct domain_params *d;
     size_t i;
+    size_t first;     /* the grid books the changed disks from this index on, the lists the rest */
     long kx, ky;      /* images to take beyond the nearest along x, y (a small periodic box), else 0 */
     double reach2;    /* the squared reach of i's pairs with the class visited */
     double sum;       /* energy after - before of the pairs of i */
 };
 
+/* Is pair (i, j) booked from j rather than from i? Each pair once: from the
+ * smaller index when the grid books both. */
+static inline int booked_from_j(const struct book_visit *v, size_t j)
+{
+    return j < v->i && j >= v->first && v->b->chg[j];
+}
+
 /* Pair (i, j) at separation (dx, dy): after - before, half for an image
- * of i itself; each pair once, from the smaller index when both changed. */
+ * of i itself. */
 static void visit_pair(struct book_visit *v, const struct particles *p, size_t j, double dx0, double dy0,
                        double reach2)
 {
@@ -195,7 +228,7 @@ static void visit_pair(struct book_visit *v, const struct particles *p, size_t j
     size_t i = v->i;
     double lx = v->d->xmax - v->d->xmin, ly = v->d->ymax - v->d->ymin;
     long a, c;
-    if (j < i && b->chg[j])
+    if (booked_from_j(v, j))
         return;
     for (a = -v->kx; a <= v->kx; a++)
         for (c = -v->ky; c <= v->ky; c++) {
@@ -220,7 +253,7 @@ static inline void visit_near(void *ctx, const struct particles *p, size_t j, do
     }
     /* the common case, visit_pair's with one image: most candidates leave at the first test */
     r2 = dx * dx + dy * dy;
-    if (r2 >= v->reach2 || j == v->i || (j < v->i && v->b->chg[j]))
+    if (r2 >= v->reach2 || j == v->i || booked_from_j(v, j))
         return;
     v->sum += pair_change(v->b, v->mt, p, v->i, j, r2);
 }
@@ -301,11 +334,12 @@ static int classes_build(struct growth_book *b, const struct particles *p, const
     return DEM2D_OK;
 }
 
-/* The pairs of the changed disks [i0, i1) and their walls, edges and
- * gravity: one piece of growth_book_end's sum. */
+/* The changed disks [i0, i1): the pairs through the grid of those from
+ * `first` on, the walls, edges and gravity of all: one piece of
+ * growth_book_end's sum. */
 static void book_range(const struct growth_book *b, const struct particles *p, const struct materials *mt,
-                       const struct domain_params *d, const struct walls *ws, size_t i0, size_t i1, double *pairs,
-                       double *gravity)
+                       const struct domain_params *d, const struct walls *ws, size_t first, size_t i0, size_t i1,
+                       double *pairs, double *gravity)
 {
     double lx = d->xmax - d->xmin, ly = d->ymax - d->ymin, grav = 0;
     struct book_visit v;
@@ -315,13 +349,14 @@ static void book_range(const struct growth_book *b, const struct particles *p, c
     v.b = b;
     v.mt = mt;
     v.d = d;
+    v.first = first;
     for (i = i0; i < i1; i++) {
         double ri;
         if (!b->chg[i])
             continue;
         v.i = i;
         ri = reach_radius(b, p, i);
-        for (k = 0; k < b->n_classes; k++) {
+        for (k = 0; i >= first && k < b->n_classes; k++) {
             double reach = reach_factor(b, mt, p->material[i], k) * (ri + b->rmax[k]);
             if (!(reach > 0) || b->grid[k].n == 0)
                 continue;
@@ -348,20 +383,136 @@ static void book_range(const struct growth_book *b, const struct particles *p, c
  * they are added in, do not depend on the thread count. */
 #define BOOK_PIECE 512
 
-int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
-                    const struct domain_params *d, const struct walls *ws, int n_threads, double *pairs,
-                    double *gravity)
+/* Do the lists of the step hold every pair of the disks that were there
+ * before within reach at both radii? They were made for those disks (the
+ * store's version and order then), and neighbours_stale's rule holds with
+ * each disk's larger radius of before and after. */
+static int lists_cover(const struct growth_book *b, const struct particles *p, const struct neighbours *nb,
+                       int n_threads)
 {
-    size_t i, n_changed = 0, n_pieces;
+    double d2max = 0, grow = 0;
+    long i;
+    if (!nb || nb->n_builds == 0 || nb->version != b->version || nb->order != b->order || p->order != b->order ||
+        nb->n != b->n || !nb->kernels || !nb->kernels->book_rows)
+        return 0;
+    (void)n_threads;
+#pragma omp parallel for num_threads(n_threads) schedule(static) reduction(max : d2max, grow) if (b->n > 10000)
+    for (i = 0; i < (long)b->n; i++) {
+        double dx = p->x[i] - nb->x0[i], dy = p->y[i] - nb->y0[i], d2 = dx * dx + dy * dy;
+        double r = b->r0[i] > p->radius[i] ? b->r0[i] : p->radius[i], g = r - nb->r0[i];
+        d2max = d2 > d2max ? d2 : d2max;
+        grow = g > grow ? g : grow;
+    }
+    return 2.0 * sqrt(d2max) + 2.0 * nb->max_cutoff_factor * grow <= nb->skin;
+}
+
+/* The radii now and before for the booking kernel (NaN: not alive then),
+ * each row's sum cleared, and room past the disks for a window. */
+static int kernel_arrays(struct growth_book *b, const struct particles *p)
+{
+    size_t i, need = p->n + KERNELS_MAX_WIDTH;
+    if (need > b->cap_rad) {
+        size_t cap = need + need / 2;
+        double *rn = util_realloc(b->rn, cap, sizeof *rn), *rb, *e;
+        if (!rn)
+            return DEM2D_ERUN;
+        b->rn = rn;
+        if (!(rb = util_realloc(b->rb, cap, sizeof *rb)))
+            return DEM2D_ERUN;
+        b->rb = rb;
+        if (!(e = util_realloc(b->e, cap, sizeof *e)))
+            return DEM2D_ERUN;
+        b->e = e;
+        b->cap_rad = cap;
+    }
+    for (i = 0; i < p->n; i++) {
+        b->rn[i] = alive(p, i) ? p->radius[i] : NAN;
+        b->rb[i] = was_alive(b, i) ? b->r0[i] : NAN;
+        b->e[i] = 0;
+    }
+    for (; i < need; i++)
+        b->rn[i] = b->rb[i] = NAN;
+    return DEM2D_OK;
+}
+
+/* Rows [i0, i1) of block k of the lists: the Mie pairs through the kernel,
+ * the contact pairs one by one, each row's change into b->e. */
+static void book_block_rows(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                            const struct neighbours *nb, int k, size_t i0, size_t i1)
+{
+    struct pair_list v;
+    struct book_args a;
+    size_t i, q;
+    neighbours_block(nb, &nb->mie, k, &v);
+    a.p = p;
+    a.nb = nb;
+    a.l = &v;
+    a.mt = mt;
+    a.rn = b->rn;
+    a.rb = b->rb;
+    a.chg = b->chg;
+    a.e = b->e;
+    nb->kernels->book_rows(&a, i0, i1);
+    neighbours_block(nb, &nb->contact, k, &v);
+    for (i = i0; i < i1; i++)
+        for (q = v.start[i]; q < v.start[i + 1]; q++) {
+            size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
+            double dx, dy;
+            if (!b->chg[i] && !b->chg[j])
+                continue;
+            dx = p->x[i] - p->x[j] - nb->shift_x[code];
+            dy = p->y[i] - p->y[j] - nb->shift_y[code];
+            b->e[i] += pair_change(b, mt, p, i, j, dx * dx + dy * dy);
+        }
+}
+
+/* The pairs of the disks that were there before, through the lists, in
+ * pieces of BOOK_PIECE rows: each row's sum is its own, whichever thread
+ * takes it. */
+static void book_lists(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                       const struct neighbours *nb, int n_threads)
+{
+    size_t n_pieces = (b->n + BOOK_PIECE - 1) / BOOK_PIECE;
+    long q;
+    (void)n_threads;
+#pragma omp parallel for num_threads(n_threads) schedule(dynamic, 1) if (n_pieces > 1 && n_threads > 1)
+    for (q = 0; q < (long)n_pieces; q++) {
+        size_t i0 = (size_t)q * BOOK_PIECE, i1 = i0 + BOOK_PIECE < b->n ? i0 + BOOK_PIECE : b->n;
+        int k;
+        for (k = 0; k < nb->n_blocks; k++) {
+            size_t lo = i0 > nb->block_row[k] ? i0 : nb->block_row[k];
+            size_t hi = i1 < nb->block_row[k + 1] ? i1 : nb->block_row[k + 1];
+            if (lo < hi)
+                book_block_rows(b, p, mt, nb, k, lo, hi);
+        }
+    }
+}
+
+int growth_book_end(struct growth_book *b, const struct particles *p, const struct materials *mt,
+                    const struct domain_params *d, const struct walls *ws, const struct neighbours *nb, int n_threads,
+                    double *pairs, double *gravity)
+{
+    size_t i, n_changed = 0, n_pieces, first = 0;
     long q;
     *pairs = *gravity = 0;
-    if (reserve_bytes(&b->chg, &b->cap_chg, p->n) != DEM2D_OK)
+    if (reserve_bytes(&b->chg, &b->cap_chg, p->n + KERNELS_MAX_WIDTH) != DEM2D_OK)
         return DEM2D_ERUN;
     for (i = 0; i < p->n; i++)
         n_changed += (b->chg[i] = (unsigned char)(changed(b, p, i) != 0));
+    memset(b->chg + p->n, 0, KERNELS_MAX_WIDTH);
     if (n_changed == 0)
         return DEM2D_OK;
-    if (classes_build(b, p, mt, d) != DEM2D_OK)
+    if (lists_cover(b, p, nb, n_threads)) {
+        if (kernel_arrays(b, p) != DEM2D_OK)
+            return DEM2D_ERUN;
+        book_lists(b, p, mt, nb, n_threads);
+        for (i = 0; i < b->n; i++)
+            *pairs += b->e[i];
+        first = b->n;
+    }
+    /* the grid for the pairs of the disks from `first` on: every changed
+     * disk, or only a split's children */
+    if (first < p->n && classes_build(b, p, mt, d) != DEM2D_OK)
         return DEM2D_ERUN;
     n_pieces = (p->n + BOOK_PIECE - 1) / BOOK_PIECE;
     if (n_pieces > b->cap_pieces) {
@@ -375,7 +526,7 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
 #pragma omp parallel for num_threads(n_threads) schedule(dynamic, 1) if (n_pieces > 1 && n_threads > 1)
     for (q = 0; q < (long)n_pieces; q++) {
         size_t i0 = (size_t)q * BOOK_PIECE, i1 = i0 + BOOK_PIECE < p->n ? i0 + BOOK_PIECE : p->n;
-        book_range(b, p, mt, d, ws, i0, i1, &b->piece[2 * q], &b->piece[2 * q + 1]);
+        book_range(b, p, mt, d, ws, first, i0, i1, &b->piece[2 * q], &b->piece[2 * q + 1]);
     }
     for (i = 0; i < n_pieces; i++) {
         *pairs += b->piece[2 * i];

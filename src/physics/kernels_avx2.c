@@ -68,4 +68,4 @@ static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned b
 #include "mie_kernel.h"
 
 const struct kernel_set kernels_avx2 = {"avx2", "AVX2 + FMA, 4 doubles", KERNEL_AVX2, KW, kernels_avx2_mie_rows,
-                                        kernels_avx2_filter};
+                                        kernels_avx2_filter, kernels_avx2_book_rows};

@@ -53,4 +53,4 @@ static inline void k_scatter_add_hw(double *restrict base, ki idx, kd v, unsigne
 #include "mie_kernel.h"
 
 const struct kernel_set kernels_avx512 = {"avx512", "AVX-512F, 8 doubles", KERNEL_AVX512, KW, kernels_avx512_mie_rows,
-                                          kernels_avx512_filter};
+                                          kernels_avx512_filter, kernels_avx512_book_rows};

@@ -85,4 +85,4 @@ static inline void k_scatter_add(double *restrict base, ki idx, kd v, unsigned b
 
 const struct kernel_set kernels_portable = {"portable", "no intrinsics: 2-double GCC vectors", KERNEL_PORTABLE, KW,
                                             kernels_portable_mie_rows,
-                                            kernels_portable_filter};
+                                            kernels_portable_filter, kernels_portable_book_rows};

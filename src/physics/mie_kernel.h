@@ -416,6 +416,148 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
     tot->n_pairs += acc.n_pairs;
 }
 
+/* The energy W(r) of one law at contact distance sigma, lane by lane, as
+ * the force step's K_NAME(chunk) gives it: the Mie branch, or past contact
+ * the core's value and the overlap spring (its divide only when a lane
+ * overlaps). rinv = 1 / r, r = r2 rinv. */
+static inline kd K_NAME(w_law)(const struct K_NAME(law) *L, kd sigma, kd r2, kd rinv)
+{
+    const kd one = k_set1(1.0);
+    kd s = sigma * rinv, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s, gsig = L->g * sigma;
+    kd w = MIE_LAW_W_MIE(gsig, s6, s7, L->shift);
+    km over = k_lt(one, s);
+    if (k_bits(over)) {
+        kd krep = L->kfg / sigma, d = sigma - r2 * rinv;
+        w = k_sel(over, MIE_LAW_W_CORE(gsig, L->shift) + MIE_LAW_W_SPRING(krep, d), w);
+    }
+    return w;
+}
+
+/* One window of row i for the booking (K_NAME(book_rows)): the lanes of m
+ * within the cutoff at the radii now (rn) add W, those within it at the
+ * radii before (rb) take W off; a NaN radius (a disk not alive then) puts
+ * its lanes out of both. */
+static inline __attribute__((always_inline)) kd
+K_NAME(book_chunk)(const struct book_args *a, const struct K_NAME(law) *law1, const double *t_g,
+                   const double *t_kf, const double *t_c2, const double *t_sh, int stride, kd xi, kd yi, kd rin,
+                   kd rib, int lrow, size_t j0, size_t code, unsigned m, ki jv, const int run, const int one_law)
+{
+    const struct particles *p = a->p;
+    const struct neighbours *nb = a->nb;
+    const kd zero = k_set1(0.0), one = k_set1(1.0);
+    struct K_NAME(law) L;
+    kd xj, yj, rjn, rjb, dx, dy, r2, sn, sb, rinv, w;
+    km in_n, in_b, in;
+    unsigned bits_n, bits_b;
+    if (run) {
+        xj = K_NAME(load)(p->x + j0);
+        yj = K_NAME(load)(p->y + j0);
+        rjn = K_NAME(load)(a->rn + j0);
+        rjb = K_NAME(load)(a->rb + j0);
+    } else {
+        xj = k_gather(p->x, jv);
+        yj = k_gather(p->y, jv);
+        rjn = k_gather(a->rn, jv);
+        rjb = k_gather(a->rb, jv);
+    }
+    dx = (xi - xj) - k_set1(nb->shift_x[code]);
+    dy = (yi - yj) - k_set1(nb->shift_y[code]);
+    r2 = k_fma(dx, dx, dy * dy);
+    if (one_law)
+        L = *law1;
+    else {
+        ki mj, lv;
+        if (run)
+            memcpy(&mj, p->material + j0, sizeof mj);
+        else
+            mj = k_gatheri(p->material, jv);
+        lv = (mj + (unsigned)lrow) * (unsigned)stride;
+        L.g = k_gather(t_g, lv);
+        L.kfg = k_gather(t_kf, lv) * L.g;
+        L.cut2 = k_gather(t_c2, lv);
+        L.shift = k_gather(t_sh, lv);
+    }
+    sn = rin + rjn;
+    sb = rib + rjb;
+    in_n = k_and(k_lt(r2, L.cut2 * (sn * sn)), k_mask(m));
+    in_b = k_and(k_lt(r2, L.cut2 * (sb * sb)), k_mask(m));
+    bits_n = k_bits(in_n);
+    bits_b = k_bits(in_b);
+    if (!(bits_n | bits_b))
+        return zero;
+    in = k_mask(bits_n | bits_b);
+    rinv = K_NAME(rsqrt)(k_sel(in, r2, one));
+    w = k_sel(in_n, K_NAME(w_law)(&L, k_sel(in_n, sn, one), r2, rinv), zero);
+    return w - k_sel(in_b, K_NAME(w_law)(&L, k_sel(in_b, sb, one), r2, rinv), zero);
+}
+
+static inline __attribute__((always_inline)) void K_NAME(book)(const struct book_args *a, size_t i0, size_t i1,
+                                                               const int one_law)
+{
+    const struct particles *p = a->p;
+    const struct neighbours *nb = a->nb;
+    const struct pair_list *l = a->l;
+    const struct materials *mt = a->mt;
+    const int ib = nb->index_bits;
+    const uint32_t imask = (1u << ib) - 1u;
+    const size_t n = p->n;
+    const char *tab = (const char *)mt->law;
+    const int stride = (int)(sizeof(struct pair_law) / sizeof(double));
+    const double *t_g = (const double *)(tab + offsetof(struct pair_law, g));
+    const double *t_kf = (const double *)(tab + offsetof(struct pair_law, k_factor));
+    const double *t_c2 = (const double *)(tab + offsetof(struct pair_law, cutoff2));
+    const double *t_sh = (const double *)(tab + offsetof(struct pair_law, shift));
+    struct K_NAME(law) law1;
+    ki iota;
+    size_t i;
+    int k;
+    for (k = 0; k < KW; k++)
+        iota[k] = (uint32_t)k;
+    memset(&law1, 0, sizeof law1);
+    if (one_law) {
+        const struct pair_law *L = &mt->law[mt->one_mie];
+        law1.g = k_set1(L->g);
+        law1.kfg = k_set1(L->k_factor) * law1.g;
+        law1.cut2 = k_set1(L->cutoff2);
+        law1.shift = k_set1(L->shift);
+    }
+    for (i = i0; i < i1; i++) {
+        const kd xi = k_set1(p->x[i]), yi = k_set1(p->y[i]), rin = k_set1(a->rn[i]), rib = k_set1(a->rb[i]);
+        const int lrow = p->material[i] * (int)mt->n;
+        const unsigned ci = a->chg[i];
+        size_t q = l->start[i], qe = l->start[i + 1];
+        kd acc = k_set1(0.0);
+        for (; q < qe; q++) {
+            const uint32_t e = l->j[q];
+            const size_t j0 = e & imask, code = e >> ib;
+            unsigned m = l->mask[q], cj = 0;
+            /* a window of no changed disk adds exactly zero: the same bits before and after */
+            for (k = 0; k < KW; k++)
+                cj |= (unsigned)a->chg[j0 + (size_t)k] << k;
+            if (!ci && !(cj & m))
+                continue;
+            if (j0 + KW <= n)
+                acc += K_NAME(book_chunk)(a, &law1, t_g, t_kf, t_c2, t_sh, stride, xi, yi, rin, rib, lrow, j0, code, m,
+                                          iota, 1, one_law);
+            else {
+                ki jv = (uint32_t)j0 + iota, keep = (ki)(jv < (uint32_t)n);
+                jv = (jv & keep) | (~keep & (uint32_t)i);
+                acc += K_NAME(book_chunk)(a, &law1, t_g, t_kf, t_c2, t_sh, stride, xi, yi, rin, rib, lrow, j0, code, m,
+                                          jv, 0, one_law);
+            }
+        }
+        a->e[i] += K_NAME(sum)(acc);
+    }
+}
+
+static void K_NAME(book_rows)(const struct book_args *a, size_t i0, size_t i1)
+{
+    if (a->mt->one_mie >= 0)
+        K_NAME(book)(a, i0, i1, 1);
+    else
+        K_NAME(book)(a, i0, i1, 0);
+}
+
 /* The list builder's inner loop (neighbours.c): append to out the entries
  * entry_b + (j - b) of every j of [b, e) closer to (xi, yi) than
  * cf (ri + r_j) + skin, in order; returns how many. The distance and reach
