@@ -1,16 +1,17 @@
 """The paper's 3.2 (figures 8-10) from configs/paper/random_block.ini: a probe
 moved out of a fixed random block (generator = expand, radius ratio 1.3,
-area fraction 0.70), the work against the attraction recorded.
+area fraction 0.80 between walls), the work against the attraction recorded.
 
 - figure 9: the work oscillates around zero while the probe is inside the
   block and rises to a plateau once it is out;
-- the normalised extraction energy E / (6 d gamma) of the 97-disk block is
-  about 1.06 (the paper, with PFC's denser, overlapping block: about 1.2);
+- the normalised extraction energy E / (6 d gamma) of the 111-disk block of
+  seed 1 is 1.135 (10 seeds: 1.161 +- 0.019; the paper: about 1.2); figure
+  10's packing numbers (contacts, overlap, area fraction) against a brute force;
 - cutoff: 3 d is acceptable (4 % short of 8 d), 6 d quasi-perfect (0.2 %);
 - the probe's size: a probe smaller than the block's mean disk gives a
   smaller E / (6 d gamma), a larger one a larger, the opposite of the
   paper's statement, because a probe placed into a fixed block overlaps
-  more disks the larger it is (3, 4 and 4 at radii 0.9, 1.15 and 1.4 mm),
+  more disks the larger it is (2.7, 3.4 and 3.8 on average over 10 seeds at radii 0.9, 1.15 and 1.4 mm),
   each giving the full well depth g sigma;
 - dem2d-analysis draws figures 8, 9 and 10 from the runs.
 """
@@ -90,4 +91,19 @@ def test_figures_8_to_10_are_drawn_from_the_runs(block, tmp_path):
         assert png.stat().st_size > 10000
         out = json.loads(res.stdout)
         if n == "10":
-            assert out["sizes"][0]["disks"] == 97
+            row = out["sizes"][0]
+            assert row["disks"] == 111 and row["runs"] == 1
+            # the packing against a brute force over every pair of the 111 fixed disks
+            p = Run(block).snapshots[0].particles
+            fixed = p["motion"] == 1
+            x, y, r = p["x"][fixed], p["y"][fixed], p["radius"][fixed]
+            i, j = np.triu_indices(len(x), 1)
+            ov = r[i] + r[j] - np.hypot(x[i] - x[j], y[i] - y[j])
+            assert row["coordination"] == pytest.approx(2 * np.sum(ov > 0) / len(x), rel=1e-12)
+            assert row["mean_overlap"] == pytest.approx(ov[ov > 0].mean() / r.mean(), rel=1e-9)
+            assert 0 < row["mean_overlap"] <= 1e-4      # the generator's overlap_tolerance
+            assert row["area_fraction"] == pytest.approx(0.80, rel=1e-9)   # exact by construction
+            k = np.flatnonzero(p["motion"] == 2)[0]
+            gap = np.hypot(x - p["x"][k], y - p["y"][k]) - r - p["radius"][k]
+            assert out["probe"] == "superposed" and row["probe_overlaps"] == np.sum(gap < 0) > 0
+            assert out["plateau"]["runs"] == 1 and out["plateau"]["area_fraction"] == row["area_fraction"]

@@ -459,11 +459,40 @@ def figure_9(path, *dirs):
     return {"png": _save(fig, path), "runs": out}
 
 
+def block_packing(run, k):
+    """What the block of a probe run (configs/paper/random_block.ini) is
+    like at step 0: its area fraction (the fixed disks' area over the
+    region of [particles.block]), its coordination (contacts, pairs closer
+    than the sum of their radii, per disk, both sides), its contacts' mean
+    overlap over the mean radius, and how many of its disks the probe
+    (index k) overlaps: the probe is laid on the block (superposed), no
+    disk is taken out for it."""
+    from scipy.spatial import cKDTree
+
+    p = run.snapshots[0].particles
+    b = run.config["particles.block"]
+    block = np.flatnonzero(np.arange(len(p["x"])) != k)
+    x, y, r = p["x"][block], p["y"][block], p["radius"][block]
+    area = (float(b["xmax"]) - float(b["xmin"])) * (float(b["ymax"]) - float(b["ymin"]))
+    pairs = cKDTree(np.column_stack([x, y])).query_pairs(2.0 * r.max(), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    overlap = r[i] + r[j] - np.hypot(x[i] - x[j], y[i] - y[j])
+    touch = overlap > 0
+    gap = p["radius"][k] + r - np.hypot(x - p["x"][k], y - p["y"][k])
+    return {"area_fraction": float(np.sum(np.pi * r ** 2) / area),
+            "coordination": float(2.0 * np.count_nonzero(touch) / len(block)),
+            "mean_overlap": float(np.mean(overlap[touch]) / np.mean(r)) if touch.any() else 0.0,
+            "probe_overlaps": int(np.count_nonzero(gap > 0))}
+
+
 def figure_10(path, *dirs):
     """Paper figure 10: the normalised extraction energy E / (6 d gamma)
     against the number of disks in the block (log scale), the mean and
     standard deviation over the runs of one block size (its seeds), and each
-    run as a dot."""
+    run as a dot. Each size also gets the standard error of its mean and its
+    blocks' packing (block_packing: area fraction, coordination, mean
+    overlap, the disks the superposed probe overlaps); ``plateau`` pools the
+    runs of blocks of at least 100 disks."""
     if not dirs:
         raise NeedsCampaign("figure 10 needs runs of configs/paper/random_block.ini (DIR ...)")
     by_size = {}
@@ -471,24 +500,38 @@ def figure_10(path, *dirs):
         run, ex, k, x = _probe_run(d)
         n = int(len(run.snapshots[0].particles["x"]) - 1)
         key = float(run.config["particles.block"]["xmax"]) - float(run.config["particles.block"]["xmin"])
-        by_size.setdefault(key, []).append((n, ex.normalised))
+        by_size.setdefault(key, []).append((n, ex.normalised, block_packing(run, k)))
     fig, ax = _figure()
     ax = ax[0][0]
-    rows = []
+    rows, big = [], []
     for side in sorted(by_size):
-        n = np.array([a for a, _ in by_size[side]], dtype=float)
-        e = np.array([b for _, b in by_size[side]], dtype=float)
+        n = np.array([a for a, _, _ in by_size[side]], dtype=float)
+        e = np.array([b for _, b, _ in by_size[side]], dtype=float)
+        packs = [c for _, _, c in by_size[side]]
+        sd = float(e.std(ddof=1)) if len(e) > 1 else 0.0
         ax.plot(n, e, ".", color="0.6")
-        ax.errorbar([n.mean()], [e.mean()], yerr=[e.std(ddof=1) if len(e) > 1 else 0.0], fmt="ko", capsize=3)
-        rows.append({"side": side, "disks": float(n.mean()), "normalised": float(e.mean()),
-                     "sd": float(e.std(ddof=1)) if len(e) > 1 else 0.0, "runs": len(e)})
+        ax.errorbar([n.mean()], [e.mean()], yerr=[sd], fmt="ko", capsize=3)
+        row = {"side": side, "disks": float(n.mean()), "normalised": float(e.mean()), "sd": sd,
+               "se": sd / np.sqrt(len(e)), "runs": len(e)}
+        for key in ("area_fraction", "coordination", "mean_overlap", "probe_overlaps"):
+            row[key] = float(np.mean([c[key] for c in packs]))
+        rows.append(row)
+        big += [(a, b, c) for a, b, c in by_size[side] if a >= 100]
+    out = {"png": None, "sizes": rows, "probe": "superposed", "plateau": None}
+    if big:
+        e = np.array([b for _, b, _ in big], dtype=float)
+        out["plateau"] = {"disks_min": 100, "runs": len(e), "normalised": float(e.mean()),
+                          "se": float(e.std(ddof=1) / np.sqrt(len(e))) if len(e) > 1 else float("nan"),
+                          "area_fraction": float(np.mean([c["area_fraction"] for _, _, c in big]))}
+        ax.axhline(out["plateau"]["normalised"], color="0.6", lw=0.6, ls="--")
     ax.set_xscale("log")
     from matplotlib.ticker import NullFormatter
 
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("disks in the block")
     ax.set_ylabel("E / (6 d gamma)")
-    return {"png": _save(fig, path), "sizes": rows}
+    out["png"] = _save(fig, path)
+    return out
 
 
 # ---------------------------------------------------------------- figure 16

@@ -61,6 +61,22 @@ def _kernels(run_dir):
     return (s or {}).get("kernels") or "?"
 
 
+def blocks_section(f10):
+    """The 3.2 section of docs/paper_results.md from figure 10's result."""
+    lines = ["## 3.2: E / (6 d gamma) by block size", "",
+             _table(["side [m]", "disks", "area fraction", "contacts per disk", "E / (6 d gamma)", "sd", "error",
+                     "runs"],
+                    [(f"{r['side']:g}", f"{r['disks']:.0f}", f"{r['area_fraction']:.2f}", f"{r['coordination']:.2f}",
+                      f"{r['normalised']:.4f}", f"{r['sd']:.4f}", f"{r['se']:.4f}", r["runs"])
+                     for r in f10["sizes"]]), ""]
+    pl = f10.get("plateau")
+    if pl:
+        lines += [f"Blocks of {pl['disks_min']} disks or more ({pl['runs']} runs, area fraction "
+                  f"{pl['area_fraction']:.2f}): E / (6 d gamma) = {pl['normalised']:.4f} +- {pl['se']:.4f}. "
+                  f"The probe is {f10['probe']} (laid on the block, no disk taken out).", ""]
+    return lines
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
@@ -87,10 +103,7 @@ def main(argv=None):
     fig("9", _dirs(os.path.join(runs, "blocks", "L24_seed*")))
     f10 = fig("10", _dirs(os.path.join(runs, "blocks", "*")))
     if f10:
-        lines += ["## 3.2: E / (6 d gamma) by block size", "",
-                  _table(["side [m]", "disks", "E / (6 d gamma)", "sd", "runs"],
-                         [(f"{r['side']:g}", f"{r['disks']:.0f}", f"{r['normalised']:.4f}", f"{r['sd']:.4f}",
-                           r["runs"]) for r in f10["sizes"]]), ""]
+        lines += blocks_section(f10)
     seeds = _dirs(os.path.join(runs, "du_nouy", "seed*"))
     for n in ("11", "12", "13", "14", "15"):
         fig(n, seeds[:1])

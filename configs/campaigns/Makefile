@@ -79,7 +79,7 @@ clean:
 
 # ------------------------------------------------------------------ 3.2
 # A probe moved out of a fixed random block (generator = expand, radii 1 to
-# 1.3 mm, area fraction 0.70) of side L mm, at 20 mm/s in steps of 0.1 ms
+# 1.3 mm, area fraction BLOCK_PHI) of side L mm, at 20 mm/s in steps of 0.1 ms
 # for L/2 + 16 mm (past the cutoff): steps = (L/2 + 16) / 0.002.
 block_dir = $(OUT)/$(1)
 
@@ -96,7 +96,12 @@ $(OUT)/$(1)/.done: $(PAPER)/random_block.ini $(wildcard $(PAPER)/random_probe*.c
 	@touch $$@
 endef
 
-$(foreach l,$(BLOCK_L),$(foreach s,$(BLOCK_SEEDS),$(eval $(call block_run,blocks/L$(l)_seed$(s),$(l),$(s),))))
+# each side with its area fraction (grids.mk: BLOCK_L and BLOCK_PHI, one for one)
+block_side = $(word 1,$(subst :, ,$(1)))
+block_phi = $(word 2,$(subst :, ,$(1)))
+$(if $(filter-out $(words $(BLOCK_L)),$(words $(BLOCK_PHI))),$(error grids: BLOCK_L has $(words $(BLOCK_L)) sides and BLOCK_PHI $(words $(BLOCK_PHI)) area fractions; give one for each side))
+BLOCK_SIZES := $(join $(BLOCK_L),$(addprefix :,$(BLOCK_PHI)))
+$(foreach b,$(BLOCK_SIZES),$(foreach s,$(BLOCK_SEEDS),$(eval $(call block_run,blocks/L$(call block_side,$(b))_seed$(s),$(call block_side,$(b)),$(s),--set particles.block.area_fraction=$(call block_phi,$(b))))))
 BLOCKS_DONE := $(foreach l,$(BLOCK_L),$(foreach s,$(BLOCK_SEEDS),$(OUT)/blocks/L$(l)_seed$(s)/.done))
 $(foreach c,$(CUTOFFS),$(eval $(call block_run,cutoff/c$(c),24,1,--set material.disk.cutoff_factor=$(c))))
 CUTOFF_DONE := $(foreach c,$(CUTOFFS),$(OUT)/cutoff/c$(c)/.done)

@@ -4,8 +4,12 @@
 # (tests/test_snakemake.py) checks that their dem2d commands are the same.
 SHELLS_K := 1 2 3 4 5 6 7 8 9 10
 SHELLS_S := 20 50 200 2000 20000
-BLOCK_L := 12 16 24 32 48 64
-BLOCK_SEEDS := 1 2 3 4 5
+# block sides [mm] and, one for one, the area fraction each packs to between
+# walls for every seed (docs/model.md §19.1: a small walled block packs
+# looser; 0.80 from 24 mm, 110 disks, on)
+BLOCK_L := 8 10 12 16 24 32 48 64
+BLOCK_PHI := 0.68 0.72 0.74 0.78 0.80 0.80 0.80 0.80
+BLOCK_SEEDS := 1 2 3 4 5 6 7 8 9 10
 CUTOFFS := 2 3 4 6 8
 PROBES := small large
 TEX_SCALE := 1 0.33 0.1
