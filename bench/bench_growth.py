@@ -73,8 +73,12 @@ def log(*args):
 
 
 def pore_case(folder, rings=2, fill=0.3, seeds=3, cutoff=6.0, damping=0.3, seed=1, grains="fixed",
-              skin_factor=None):
+              skin_factor=None, tile=1):
     """Write p.csv and growth.ini for the silt pore; return a dict of its numbers.
+
+    tile: a sample of tile x tile copies of the pore's cell side by side
+    (bench_sample.py), each with seeds of its own radii, the target area
+    that many times the pore's.
 
     The split radius is GRAIN_RADIUS / RADIUS_RATIO through [growth]
     max_radius_fraction, the grains found by grain_search = 1.05 times the
@@ -86,8 +90,8 @@ def pore_case(folder, rings=2, fill=0.3, seeds=3, cutoff=6.0, damping=0.3, seed=
     skin_factor: [run] skin as a multiple of dem2d's automatic one with
     growth, 0.3 times the diameter of the smallest child (None: auto).
     """
-    if rings < 1 or seeds < 1 or not 0 < fill < 1 or grains not in ("fixed", "free"):
-        raise ValueError("need rings >= 1, seeds >= 1, 0 < fill < 1 and grains fixed or free")
+    if rings < 1 or seeds < 1 or not 0 < fill < 1 or grains not in ("fixed", "free") or tile < 1:
+        raise ValueError("need rings >= 1, seeds >= 1, 0 < fill < 1, grains fixed or free and tile >= 1")
     rg = GRAIN_RADIUS
     r_split = rg / RADIUS_RATIO
     a = 2 * rg * (1 + GRAIN_GAP)
@@ -104,10 +108,14 @@ def pore_case(folder, rings=2, fill=0.3, seeds=3, cutoff=6.0, damping=0.3, seed=
     inradius = min(math.hypot(x - cx, y - cy) for x, y in kept) - rg
     rng = np.random.default_rng(seed)
     hydrate = []
-    for k in range(seeds):
-        d, ang = (0.0 if seeds == 1 else 0.8 * rg), 2 * math.pi * k / seeds
-        hydrate.append((cx + d * math.cos(ang), cy + d * math.sin(ang),
-                        float(rng.uniform(*SEED_RADII)) * r_split))
+    for t in range(tile * tile):
+        ox, oy = (t % tile) * lx, (t // tile) * ly
+        for k in range(seeds):
+            d, ang = (0.0 if seeds == 1 else 0.8 * rg), 2 * math.pi * k / seeds
+            hydrate.append((ox + cx + d * math.cos(ang), oy + cy + d * math.sin(ang),
+                            float(rng.uniform(*SEED_RADII)) * r_split))
+    kept = [(x + (t % tile) * lx, y + (t // tile) * ly) for t in range(tile * tile) for x, y in kept]
+    lx, ly = tile * lx, tile * ly
     k_rep = STIFFNESS * HYDRATE_GAMMA / (2 * r_split)
     t_h = math.sqrt(HYDRATE_DENSITY * math.pi * r_split**2 / k_rep)
     folder.mkdir(parents=True, exist_ok=True)
@@ -117,7 +125,7 @@ def pore_case(folder, rings=2, fill=0.3, seeds=3, cutoff=6.0, damping=0.3, seed=
             f.write(f"{x!r},{y!r},{rg!r},silt,{grains}\n")
         for x, y, r in hydrate:
             f.write(f"{x!r},{y!r},{r!r},hydrate,free\n")
-    target = fill * pore
+    target = fill * pore * tile * tile
     skin = "auto" if skin_factor is None else skin_factor * 0.3 * 2 * CHILD * r_split
     config = folder / "growth.ini"
     io.write_config(config, {
@@ -134,7 +142,7 @@ def pore_case(folder, rings=2, fill=0.3, seeds=3, cutoff=6.0, damping=0.3, seed=
         "growth": dict(material="hydrate", max_radius_fraction=1 / RADIUS_RATIO,
                        grain_search=1.05 * inradius, target_area=target),
     })
-    return dict(config=config, n_grains=len(kept), grains=grains, removed=removed, seeds=seeds,
+    return dict(config=config, n_grains=len(kept), grains=grains, removed=removed, seeds=seeds, tile=tile,
                 lx=lx, ly=ly, pore=pore, inradius=inradius, target=target, fill=fill, r_split=r_split,
                 cutoff=cutoff, damping=damping, c=damping / t_h, skin=skin,
                 seed_radii=[r for _, _, r in hydrate])
