@@ -94,7 +94,7 @@ bench: build $(VENV)/.installed
 CAMPAIGN_OUT := $(if $(filter 1,$(words $(OUT))),$(abspath $(if $(filter /%,$(OUT)),,$(if $(and \
     $(filter /%,$(PWD)),$(wildcard $(PWD)/.)),$(PWD),$(CURDIR))/)$(OUT)))
 paper: build $(VENV)/.installed
-	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) shells blocks cutoff probe du_nouy slab capillary hydrate texture
+	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) shells blocks cutoff probe du_nouy slab slab-reference capillary hydrate texture
 	$(MAKE) -C configs/campaigns $(if $(CAMPAIGN_OUT),OUT=$(CAMPAIGN_OUT)) texture TEX_PMAX=1e6
 	$(PY) -m dem2d_analysis.paper $(or $(CAMPAIGN_OUT),configs/campaigns/runs) docs
 

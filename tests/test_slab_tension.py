@@ -180,3 +180,38 @@ def test_capillary_heights_and_the_slope_of_the_width():
         Fake().compute([42.0, 42.0, 42.0])
     with pytest.raises(ValueError, match="three runs"):
         Fake().compute([42.0, 84.0])
+
+
+REFERENCE = SLAB.parent / "slab_reference.ini"
+
+
+def test_the_reference_table_pairs_the_cutoffs_on_the_same_seeds(run_dem2d, tmp_path):
+    """paper.slab_reference_table on a small campaign of
+    configs/paper/slab_reference.ini (two seeds at 6 and 8 sigma, 2000 steps,
+    the tension from step 1000): the mean, error and paired difference are
+    those of the runs' own tensions, recomputed here."""
+    from dem2d_analysis import paper
+    runs = tmp_path / "runs"
+    state = {}
+    for cut in (6, 8):
+        for seed in (1, 2):
+            name = f"t0.35_c{cut}_s{seed}"
+            res = run_dem2d([REFERENCE, "-o", runs / "slab_reference" / name, "--quiet", "--set", "run.steps=2000",
+                             "--set", f"run.seed={seed}", "--set", f"material.fluid.cutoff_factor={cut}",
+                             "--set", "domain.xmax=21", "--set", "output.snapshot_every=1000"], cwd=tmp_path)
+            assert res.returncode == 0, res.stderr
+            (runs / "slab_reference" / name / ".done").touch()   # as the campaign marks a finished run
+            state[cut, seed] = tension.slab_state(runs / "slab_reference" / name, from_step=1000)
+    rows = {r["point"]: r for r in paper.slab_reference_table(str(runs), from_step=1000)}
+    assert set(rows) == {"t0.35_c6", "t0.35_c8"}
+    for cut in (6, 8):
+        ratios = [state[cut, s]["ratio"] for s in (1, 2)]
+        r = rows[f"t0.35_c{cut}"]
+        assert r["n"] == 2 and r["cutoff"] == cut
+        assert r["ratio"] == pytest.approx(np.mean(ratios), rel=1e-12)
+        assert r["se"] == pytest.approx(np.std(ratios, ddof=1) / np.sqrt(2), rel=1e-12)
+        assert r["reduced_temperature"] == pytest.approx(0.35, rel=0.1)   # the thermostat's, over 1000 steps
+    diff = [state[8, s]["ratio"] - state[6, s]["ratio"] for s in (1, 2)]
+    assert rows["t0.35_c8"]["minus_6"] == pytest.approx(np.mean(diff), rel=1e-12)
+    assert rows["t0.35_c8"]["minus_6_se"] == pytest.approx(np.std(diff, ddof=1) / np.sqrt(2), rel=1e-12)
+    assert "minus_6" not in rows["t0.35_c6"]

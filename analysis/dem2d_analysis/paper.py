@@ -51,6 +51,54 @@ def slab_table(runs):
     return rows
 
 
+#: slab_reference.ini's settling: the production is the log from this step on
+SLABREF_FROM_STEP = 16000
+
+
+def slab_reference_table(runs, from_step=SLABREF_FROM_STEP):
+    """The slab-reference campaign (slab_reference/t<T>_c<cut>_s<seed>): per
+    point the mean gamma / g over the seeds with its error, and for each
+    cutoff beyond 6 sigma the difference from 6 sigma on the same seeds
+    (paired, with its error); the tension from ``from_step`` on."""
+    by = {}
+    for d in _dirs(os.path.join(runs, "slab_reference", "*")):
+        point, seed = os.path.basename(d).rsplit("_s", 1)
+        by.setdefault(point, {})[seed] = tension.slab_state(Run(d), from_step=from_step)
+    rows = []
+    for point in sorted(by):
+        st = by[point]
+        ratio = np.array([v["ratio"] for v in st.values()])
+        n = len(ratio)
+        sd = float(np.std(ratio, ddof=1)) if n > 1 else float("nan")
+        t, cut = point.split("_c")
+        row = {"point": point, "n": n, "reduced_temperature": float(np.mean([v["reduced_temperature"]
+                                                                              for v in st.values()])),
+               "cutoff": float(cut), "ratio": float(ratio.mean()), "sd": sd,
+               "se": sd / np.sqrt(n) if n > 1 else float("nan"), "g": float(next(iter(st.values()))["g"])}
+        base = by.get(f"{t}_c6")
+        if cut != "6" and base:
+            same = sorted(set(st) & set(base))
+            diff = np.array([st[k]["ratio"] - base[k]["ratio"] for k in same])
+            row["minus_6"] = float(diff.mean()) if len(diff) else float("nan")
+            row["minus_6_se"] = float(np.std(diff, ddof=1) / np.sqrt(len(diff))) if len(diff) > 1 else float("nan")
+        rows.append(row)
+    return rows
+
+
+def slab_reference_section(rows):
+    """The slab-reference section of docs/paper_results.md from slab_reference_table's rows."""
+    return ["## The 3.3 fluid's slab: the reference", "",
+            "slab_reference.ini (the polydisperse Du Noüy fluid, g = 0.0312 J/m^2), the production from step "
+            f"{SLABREF_FROM_STEP} on; gamma in units of g; the last column: the cutoff's change from 6 sigma "
+            "on the same seeds.", "",
+            _table(["point", "seeds", "kT / (g sigma)", "cutoff [sigma]", "gamma / g", "sd", "error",
+                    "minus 6 sigma"],
+                   [(r["point"], r["n"], f"{r['reduced_temperature']:.3f}", f"{r['cutoff']:g}",
+                     f"{r['ratio']:.4f}", f"{r['sd']:.4f}", f"{r['se']:.4f}",
+                     f"{r['minus_6']:+.4f} +- {r['minus_6_se']:.4f}" if "minus_6" in r else "")
+                    for r in rows]), ""]
+
+
 def _kernels(run_dir):
     """The kernel set a run's summary.json records ("?" without one, or
     with one dem2d did not write whole)."""
@@ -139,6 +187,11 @@ def main(argv=None):
                            f"{r['se']:.4f}") for r in srows]), ""]
     else:
         missing.append("slab: no runs (make -C configs/campaigns slab)")
+    rrows = slab_reference_table(runs)
+    if rrows:
+        lines += slab_reference_section(rrows)
+    else:
+        missing.append("slab-reference: no runs (make -C configs/campaigns slab-reference)")
     cap = _dirs(os.path.join(runs, "capillary", "L*"))
     try:
         c = tension.CapillaryWaves().compute([Run(d) for d in cap])

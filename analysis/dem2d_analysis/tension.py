@@ -201,14 +201,15 @@ def calibrate_correction(points, gamma, kinetic_energy, sigma):
             "ratio": float(np.interp(t0, ts, fs))}
 
 
-def slab_state(run):
+def slab_state(run, from_step=None):
     """A slab run's tension in its law's own units: a dict of ``gamma`` (its
-    Kirkwood-Buff tension), ``kinetic_energy`` (per disk), ``g`` (gamma x
-    correction of its one attracting material), ``sigma`` (the first
-    snapshot's mean disk diameter), ``reduced_temperature`` (kT / (g sigma))
-    and ``ratio`` (gamma / g)."""
+    Kirkwood-Buff tension from ``from_step`` on, SlabTension's default
+    without), ``kinetic_energy`` (per disk), ``g`` (gamma x correction of its
+    one attracting material), ``sigma`` (the first snapshot's mean disk
+    diameter), ``reduced_temperature`` (kT / (g sigma)) and ``ratio``
+    (gamma / g)."""
     run = run if isinstance(run, Run) else Run(run)
-    t = SlabTension().compute(run)
+    t = SlabTension(from_step=from_step).compute(run)
     mats = [k for k, v in run.config.items() if k.startswith("material.") and v.get("attraction", True)
             is not False and "gamma" in v]
     if len(mats) != 1:

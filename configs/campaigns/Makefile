@@ -208,6 +208,33 @@ $(foreach s,$(SLAB_SEEDS),$(eval $(call slab_run,dunouy_s$(s),$(s),0.015,--set m
 slab: $(SLAB_DONE)
 all: slab
 
+# ------------------------------------------------------------------ the 3.3 fluid's slab
+# The reference for the Du Nouy reading (slab_reference.ini: the polydisperse
+# 3.3 fluid, g = 0.0312 J/m^2, 16 000 steps to settle and 90 000 of
+# production) at each kT / (g sigma) of SLABREF_T, kinetic energy T g sigma
+# per disk, SLABREF_SEEDS seeds; at the first T also at the cutoffs of
+# SLABREF_CUT on the same seeds.
+#   make -C configs/campaigns -j2 slab-reference
+#   dem2d-analysis slab-tension configs/campaigns/runs/slab_reference/t0.35_c6_s1 --from-step 16000 --json
+SLABREF := $(OUT)/slab_reference
+slabref_ke = $$$$(awk 'BEGIN { printf "%.10g", $(1) * 0.0312 }')
+
+define slabref_run
+$(SLABREF)/$(1)/.done: $(PAPER)/slab_reference.ini $(DEM2D)
+	@mkdir -p $(SLABREF)
+	$(RUN) $(SLABREF)/$(1) $(PAPER)/slab_reference.ini --set run.seed=$(2) \
+	    --set particles.slab.kinetic_energy=$(call slabref_ke,$(3)) \
+	    --set thermostat.heat.kinetic_energy=$(call slabref_ke,$(3)) --set material.fluid.cutoff_factor=$(4)
+	@touch $$@
+SLABREF_DONE += $(SLABREF)/$(1)/.done
+endef
+$(foreach t,$(SLABREF_T),$(foreach s,$(SLABREF_SEEDS),$(eval $(call slabref_run,t$(t)_c6_s$(s),$(s),$(t),6))))
+$(foreach c,$(SLABREF_CUT),$(foreach s,$(SLABREF_SEEDS),$(eval $(call slabref_run,t$(firstword $(SLABREF_T))_c$(c)_s$(s),$(s),$(firstword $(SLABREF_T)),$(c)))))
+
+.PHONY: slab-reference
+slab-reference: $(SLABREF_DONE)
+all: slab-reference
+
 # ------------------------------------------------------------------ figure 16
 # The shipped pore runs, sand and silt at 100 kPa.
 define hyd_run

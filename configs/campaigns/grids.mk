@@ -19,5 +19,10 @@ TEX_STEPS := 30000
 DN_SEEDS := 1 2 3 4 5 6 7 8 9 10
 SLAB_KT := 0.02 0.025 0.03 0.035 0.04
 SLAB_SEEDS := 1 2 3 4
+# the 3.3 fluid's slab (slab_reference.ini): kT / (g sigma), seeds, and the
+# cutoffs [sigma] run at the first temperature on the same seeds
+SLABREF_T := 0.35 0.40 0.45
+SLABREF_SEEDS := 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20
+SLABREF_CUT := 8
 CAP_L := 42 84
 CAP_SEEDS := 1 2
