@@ -254,7 +254,9 @@ static inline int consider(const struct neighbours *nb, const struct particles *
     double reach = law->cutoff_factor * (p->radius[i] + p->radius[j]) + nb->skin;
     if (dx * dx + dy * dy >= reach * reach || law->kind == PAIR_NONE)
         return DEM2D_OK;
-    if (p->motion[i] == MOTION_PRESCRIBED && p->group[i] >= 0 && p->group[j] == p->group[i])
+    /* either way round, so that a pair's lists do not depend on which disk is the row */
+    if (p->group[i] >= 0 && p->group[j] == p->group[i] &&
+        (p->motion[i] == MOTION_PRESCRIBED || p->motion[j] == MOTION_PRESCRIBED))
         return DEM2D_OK;
     if (p->motion[i] == MOTION_FIXED && p->motion[j] == MOTION_FIXED)
         return DEM2D_OK;

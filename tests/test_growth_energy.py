@@ -10,6 +10,7 @@ snapshots before and after: the Mie law with its overlap spring, the
 hydrate-quartz contact spring, a wall's and the domain's edge springs and
 gravity, to 1e-12 of the energy changed.
 """
+import json
 import math
 
 import numpy as np
@@ -175,6 +176,9 @@ def test_a_block_is_booked_to_1e12_on_every_kernel_set(run_dem2d, tmp_path, monk
     assert abs(want) > 1e-3
     got = e["work_growth"][e["step"] == 2][0]
     assert abs(got - want) <= 1e-12 * abs(want), (got, want)
+    # the one step of growth took the path the skin allows
+    booking = json.loads((tmp_path / "out" / "summary.json").read_text())["growth_booking"]
+    assert booking == ({"by_lists": 1, "by_grid": 0} if skin == "0.05" else {"by_lists": 0, "by_grid": 1})
 
 
 def test_one_split_is_booked_to_1e12(run_dem2d, tmp_path):

@@ -512,7 +512,7 @@ def figure_10(path, *dirs):
         ax.plot(n, e, ".", color="0.6")
         ax.errorbar([n.mean()], [e.mean()], yerr=[sd], fmt="ko", capsize=3)
         row = {"side": side, "disks": float(n.mean()), "normalised": float(e.mean()), "sd": sd,
-               "se": sd / np.sqrt(len(e)), "runs": len(e)}
+               "se": sd / np.sqrt(len(e)) if len(e) > 1 else None, "runs": len(e)}
         for key in ("area_fraction", "coordination", "mean_overlap", "probe_overlaps"):
             row[key] = float(np.mean([c[key] for c in packs]))
         rows.append(row)
@@ -520,8 +520,12 @@ def figure_10(path, *dirs):
     out = {"png": None, "sizes": rows, "probe": "superposed", "plateau": None}
     if big:
         e = np.array([b for _, b, _ in big], dtype=float)
-        out["plateau"] = {"disks_min": 100, "runs": len(e), "normalised": float(e.mean()),
-                          "se": float(e.std(ddof=1) / np.sqrt(len(e))) if len(e) > 1 else float("nan"),
+        means = np.array([r["normalised"] for r in rows if r["disks"] >= 100])
+        out["plateau"] = {"disks_min": 100, "runs": len(e), "sizes": len(means), "normalised": float(e.mean()),
+                          # the runs pooled as one sample, and the sizes' means as one (the
+                          # larger when the sizes differ by more than their runs' scatter)
+                          "se": float(e.std(ddof=1) / np.sqrt(len(e))) if len(e) > 1 else None,
+                          "se_sizes": float(means.std(ddof=1) / np.sqrt(len(means))) if len(means) > 1 else None,
                           "area_fraction": float(np.mean([c["area_fraction"] for _, _, c in big]))}
         ax.axhline(out["plateau"]["normalised"], color="0.6", lw=0.6, ls="--")
     ax.set_xscale("log")

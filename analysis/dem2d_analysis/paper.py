@@ -12,6 +12,7 @@ they were; the exit status is then 1.
 import glob
 import json
 import os
+import re
 import sys
 
 import numpy as np
@@ -62,8 +63,10 @@ def slab_reference_table(runs, from_step=SLABREF_FROM_STEP):
     (paired, with its error); the tension from ``from_step`` on."""
     by = {}
     for d in _dirs(os.path.join(runs, "slab_reference", "*")):
-        point, seed = os.path.basename(d).rsplit("_s", 1)
-        by.setdefault(point, {})[seed] = tension.slab_state(Run(d), from_step=from_step)
+        m = re.fullmatch(r"(t[^_]+_c[^_]+)_s(\d+)", os.path.basename(d))
+        if not m:
+            raise ValueError(f"{d}: not a run of the slab-reference campaign (t<T>_c<cutoff>_s<seed>)")
+        by.setdefault(m.group(1), {})[m.group(2)] = tension.slab_state(Run(d), from_step=from_step)
     rows = []
     for point in sorted(by):
         st = by[point]
@@ -85,11 +88,11 @@ def slab_reference_table(runs, from_step=SLABREF_FROM_STEP):
     return rows
 
 
-def slab_reference_section(rows):
+def slab_reference_section(rows, from_step=SLABREF_FROM_STEP):
     """The slab-reference section of docs/paper_results.md from slab_reference_table's rows."""
     return ["## The 3.3 fluid's slab: the reference", "",
             "slab_reference.ini (the polydisperse Du Noüy fluid, g = 0.0312 J/m^2), the production from step "
-            f"{SLABREF_FROM_STEP} on; gamma in units of g; the last column: the cutoff's change from 6 sigma "
+            f"{from_step} on; gamma in units of g; the last column: the cutoff's change from 6 sigma "
             "on the same seeds.", "",
             _table(["point", "seeds", "kT / (g sigma)", "cutoff [sigma]", "gamma / g", "sd", "error",
                     "minus 6 sigma"],
@@ -115,14 +118,19 @@ def blocks_section(f10):
              _table(["side [m]", "disks", "area fraction", "contacts per disk", "E / (6 d gamma)", "sd", "error",
                      "runs"],
                     [(f"{r['side']:g}", f"{r['disks']:.0f}", f"{r['area_fraction']:.2f}", f"{r['coordination']:.2f}",
-                      f"{r['normalised']:.4f}", f"{r['sd']:.4f}", f"{r['se']:.4f}", r["runs"])
+                      f"{r['normalised']:.4f}", f"{r['sd']:.4f}", _num(r["se"]), r["runs"])
                      for r in f10["sizes"]]), ""]
     pl = f10.get("plateau")
     if pl:
-        lines += [f"Blocks of {pl['disks_min']} disks or more ({pl['runs']} runs, area fraction "
-                  f"{pl['area_fraction']:.2f}): E / (6 d gamma) = {pl['normalised']:.4f} +- {pl['se']:.4f}. "
-                  f"The probe is {f10['probe']} (laid on the block, no disk taken out).", ""]
+        lines += [f"Blocks of {pl['disks_min']} disks or more ({pl['runs']} runs of {pl['sizes']} sizes, area "
+                  f"fraction {pl['area_fraction']:.2f}): E / (6 d gamma) = {pl['normalised']:.4f} +- {_num(pl['se'])} "
+                  f"(the runs as one sample; +- {_num(pl['se_sizes'])} from the sizes' means). The probe is "
+                  f"{f10['probe']} (laid on the block, no disk taken out).", ""]
     return lines
+
+
+def _num(v):
+    return "-" if v is None else f"{v:.4f}"
 
 
 def main(argv=None):
@@ -187,11 +195,16 @@ def main(argv=None):
                            f"{r['se']:.4f}") for r in srows]), ""]
     else:
         missing.append("slab: no runs (make -C configs/campaigns slab)")
-    rrows = slab_reference_table(runs)
+    try:
+        rrows = slab_reference_table(runs)
+    except ValueError as e:  # a run the table cannot read (too short, not of the campaign)
+        rrows, why = None, str(e)
+    else:
+        why = "no runs (make -C configs/campaigns slab-reference)"
     if rrows:
         lines += slab_reference_section(rrows)
     else:
-        missing.append("slab-reference: no runs (make -C configs/campaigns slab-reference)")
+        missing.append(f"slab-reference: {why}")
     cap = _dirs(os.path.join(runs, "capillary", "L*"))
     try:
         c = tension.CapillaryWaves().compute([Run(d) for d in cap])

@@ -229,7 +229,8 @@ $(SLABREF)/$(1)/.done: $(PAPER)/slab_reference.ini $(DEM2D)
 SLABREF_DONE += $(SLABREF)/$(1)/.done
 endef
 $(foreach t,$(SLABREF_T),$(foreach s,$(SLABREF_SEEDS),$(eval $(call slabref_run,t$(t)_c6_s$(s),$(s),$(t),6))))
-$(foreach c,$(SLABREF_CUT),$(foreach s,$(SLABREF_SEEDS),$(eval $(call slabref_run,t$(firstword $(SLABREF_T))_c$(c)_s$(s),$(s),$(firstword $(SLABREF_T)),$(c)))))
+$(if $(and $(SLABREF_CUT),$(if $(SLABREF_T),,x)),$(error grids: SLABREF_CUT needs a temperature in SLABREF_T to run at))
+$(foreach c,$(filter-out 6,$(SLABREF_CUT)),$(foreach s,$(SLABREF_SEEDS),$(eval $(call slabref_run,t$(firstword $(SLABREF_T))_c$(c)_s$(s),$(s),$(firstword $(SLABREF_T)),$(c)))))
 
 .PHONY: slab-reference
 slab-reference: $(SLABREF_DONE)

@@ -73,6 +73,8 @@ struct growth_book {
     double *rn, *rb;          /**< radii now and before, NaN when not alive then (the booking kernel's) */
     double *e;                /**< each row's energy change through the lists */
     size_t cap_rad;
+    int64_t by_lists, by_grid;  /**< steps of this process booked through the lists (a split's children
+                                     through the grid), and through the grid alone (summary.json) */
     double *piece;            /**< the sum's pieces: pairs, gravity of each BOOK_PIECE disks */
     size_t cap_pieces;
     int n_classes;

@@ -161,6 +161,8 @@ int summary_write(const struct sim *s, const struct summary_info *in)
     fprintf(f, ", \"other\": ");
     json_number(f, other_time(t));
     fprintf(f, "},\n  \"neighbour_list_builds\": %lld,\n  \"peak_memory_bytes\": %.0f,\n", t->builds, peak_memory());
+    fprintf(f, "  \"growth_booking\": {\"by_lists\": %lld, \"by_grid\": %lld},\n", (long long)s->growth.book.by_lists,
+            (long long)s->growth.book.by_grid);
     format_list(run->formats, "\"", ", ", formats, sizeof formats);
     fprintf(f, "  \"files\": {\"snapshots\": %lld, \"snapshot_formats\": [%s], \"log_rows\": %lld, "
                "\"checkpoints\": %lld}\n}\n", t->snapshots, formats, t->log_rows, t->checkpoints);

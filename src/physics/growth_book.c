@@ -509,7 +509,9 @@ int growth_book_end(struct growth_book *b, const struct particles *p, const stru
         for (i = 0; i < b->n; i++)
             *pairs += b->e[i];
         first = b->n;
-    }
+        b->by_lists++;
+    } else
+        b->by_grid++;
     /* the grid for the pairs of the disks from `first` on: every changed
      * disk, or only a split's children */
     if (first < p->n && classes_build(b, p, mt, d) != DEM2D_OK)

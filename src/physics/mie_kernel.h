@@ -418,14 +418,14 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
 
 /* The energy W(r) of one law at contact distance sigma, lane by lane, as
  * the force step's K_NAME(chunk) gives it: the Mie branch, or past contact
- * the core's value and the overlap spring (its divide only when a lane
- * overlaps). rinv = 1 / r, r = r2 rinv. */
-static inline kd K_NAME(w_law)(const struct K_NAME(law) *L, kd sigma, kd r2, kd rinv)
+ * the core's value and the overlap spring (its divide only when a lane of
+ * `lanes` overlaps). rinv = 1 / r, r = r2 rinv. */
+static inline kd K_NAME(w_law)(const struct K_NAME(law) *L, kd sigma, kd r2, kd rinv, km lanes)
 {
     const kd one = k_set1(1.0);
     kd s = sigma * rinv, s2 = s * s, s6 = s2 * s2 * s2, s7 = s6 * s, gsig = L->g * sigma;
     kd w = MIE_LAW_W_MIE(gsig, s6, s7, L->shift);
-    km over = k_lt(one, s);
+    km over = k_and(k_lt(one, s), lanes);
     if (k_bits(over)) {
         kd krep = L->kfg / sigma, d = sigma - r2 * rinv;
         w = k_sel(over, MIE_LAW_W_CORE(gsig, L->shift) + MIE_LAW_W_SPRING(krep, d), w);
@@ -487,8 +487,8 @@ K_NAME(book_chunk)(const struct book_args *a, const struct K_NAME(law) *law1, co
         return zero;
     in = k_mask(bits_n | bits_b);
     rinv = K_NAME(rsqrt)(k_sel(in, r2, one));
-    w = k_sel(in_n, K_NAME(w_law)(&L, k_sel(in_n, sn, one), r2, rinv), zero);
-    return w - k_sel(in_b, K_NAME(w_law)(&L, k_sel(in_b, sb, one), r2, rinv), zero);
+    w = k_sel(in_n, K_NAME(w_law)(&L, k_sel(in_n, sn, one), r2, rinv, in_n), zero);
+    return w - k_sel(in_b, K_NAME(w_law)(&L, k_sel(in_b, sb, one), r2, rinv, in_b), zero);
 }
 
 static inline __attribute__((always_inline)) void K_NAME(book)(const struct book_args *a, size_t i0, size_t i1,
