@@ -13,7 +13,8 @@ Viscous damping of --damping over the mass-spring time of a disk at the
 split radius takes out the energy the expansions put in, so the cluster
 grows compact and never reaches the grains (the hydrate-grain pair is the
 soft repulsive spring, which a squeezed cluster overruns). dt = auto,
-skin = auto (or --skin-factor times it).
+skin = auto (or --skin-factor times 0.3 times the smallest child's
+diameter: dem2d's automatic skin with growth is 0.9 times it, factor 3).
 
 How it is timed. dem2d prints one rate for a whole run, with the disk count
 at its end, and the count changes as disks split. So the run is cut into
@@ -87,8 +88,9 @@ def pore_case(folder, rings=2, fill=0.3, seeds=3, cutoff=6.0, damping=0.3, seed=
     damping [1/s], t_h = sqrt(m / k_rep) of a hydrate disk at the split
     radius. grains: their motion, "fixed" or "free" (free grains stay at
     rest: none touches another and the cluster stays clear of them).
-    skin_factor: [run] skin as a multiple of dem2d's automatic one with
-    growth, 0.3 times the diameter of the smallest child (None: auto).
+    skin_factor: [run] skin as a multiple of 0.3 times the diameter of the
+    smallest child (dem2d's automatic skin with growth until 2026-12-25; it
+    is 0.9 times that diameter since, factor 3; None: auto).
     """
     if rings < 1 or seeds < 1 or not 0 < fill < 1 or grains not in ("fixed", "free") or tile < 1:
         raise ValueError("need rings >= 1, seeds >= 1, 0 < fill < 1, grains fixed or free and tile >= 1")
@@ -366,7 +368,7 @@ def table(case, rows, binary, args):
     model, cores = machine()
     when = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     um = 1e6
-    skin = "auto" if case["skin"] == "auto" else f"{case['skin'] * um:.4g} um ({args.skin_factor:g} x auto)"
+    skin = "auto" if case["skin"] == "auto" else f"{case['skin'] * um:.4g} um ({args.skin_factor:g} x 0.3 child diameters)"
     lines = [
         f"dem2d growth benchmark, {when}",
         f"machine: {model}, {cores} logical cores, {cpu_flags()}; binary {binary.resolve()} "
@@ -428,7 +430,8 @@ def main(argv=None):
                     help="viscous damping times the mass-spring time of a disk at the split radius")
     ap.add_argument("--grains", choices=("fixed", "free"), default="fixed", help="the grains' motion")
     ap.add_argument("--skin-factor", type=float, default=None,
-                    help="[run] skin as a multiple of the automatic one (default: auto)")
+                    help="[run] skin as a multiple of 0.3 times the smallest child's diameter (dem2d's "
+                         "automatic skin with growth is factor 3; default: auto)")
     ap.add_argument("--seed", type=int, default=1, help="run seed, and the seeds' radii")
     ap.add_argument("--segment-factor", type=float, default=2.0,
                     help="a segment ends where the disk count has grown by this factor")

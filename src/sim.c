@@ -104,12 +104,14 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
     skin = run->skin;
     if (skin == 0) {
         /* growing disks: the radius of a just-split child, not of a seed
-         * however small; a resume restores the skin of the run it goes on */
+         * however small, and three times the skin, since growth wears the
+         * skin away too (docs/model.md §13); a resume restores the skin of
+         * the run it goes on */
         double rmin = s->growth.on ? growth_auto_radius(&s->growth, &s->p) : INFINITY;
         for (i = 0; i < s->p.n; i++)
             if (!s->growth.on || s->p.material[i] != s->growth.material)
                 rmin = s->p.radius[i] < rmin ? s->p.radius[i] : rmin;
-        skin = 0.3 * 2.0 * rmin;
+        skin = (s->growth.on ? 0.9 : 0.3) * 2.0 * rmin;
     }
     if ((rc = forces_ws_init(&s->ws, (int)run->threads)) != DEM2D_OK ||
         (rc = neighbours_init(&s->nb, skin, s->ws.n_threads)) != DEM2D_OK || (rc = choose_kernels(s, prm)) != DEM2D_OK)

@@ -107,8 +107,8 @@ def grow(run_dem2d, tmp_path, name, stress, steps=30000):
 def test_confinement_decides_whether_the_hydrate_pushes_the_grains(run_dem2d, tmp_path):
     free = pore.texture(grow(run_dem2d, tmp_path, "silt", 0))
     held = pore.texture(grow(run_dem2d, tmp_path, "sand", 1e5))
-    # measured (avx2): the silt free 1.87 % (its pore +15 %; the texture
-    # campaign's three packings 1.61-5.4 %), the sand at 100 kPa 0.38 % (+2.9 %)
+    # measured (avx2, skin = auto of 2026-12-25): the silt free 1.93 % (its
+    # pore +16 %), the sand at 100 kPa 0.35 % (+2.7 %)
     assert free["texture"] == "grain-displacing" and free["opening"] > pore.DISPLACING_OPENING
     assert held["texture"] == "pore-filling" and held["opening"] < pore.DISPLACING_OPENING
     assert free["opening"] > 2 * held["opening"]

@@ -102,6 +102,21 @@ def slab_reference_section(rows, from_step=SLABREF_FROM_STEP):
                     for r in rows]), ""]
 
 
+def texture_section(name, tm):
+    """A texture campaign's section of docs/paper_results.md from pore.texture_map's result."""
+    return [f"## 3.4: the texture map ({name})", "",
+            _table(["d [um]", "sigma' [Pa]", "opening [% d]", "se", "sd", "displacing", "saturation", "texture"],
+                   [(f"{1e6 * p['grain_diameter']:.3g}", f"{p['stress']:g}", f"{100 * p['opening']:.2f}",
+                     f"{100 * p['opening_se']:.2f}", f"{100 * p['opening_sd']:.2f}",
+                     f"{p['displacing_share'] * p['n']:.0f}/{p['n']}",
+                     f"{p['saturation_initial']:.2f}", p["texture"]) for p in tm["points"]]), "",
+            "Boundaries: " + "; ".join(
+                f"d = {1e6 * b['grain_diameter']:.3g} um: " +
+                (f"{b['stress']:.3g} Pa, gamma / (sigma' d) = {b['pi']:.3g}" if b["stress"] else
+                 "all displacing" if b["all_displacing"] else "all filling" if b["all_filling"] else
+                 "no single crossing") for b in tm["boundary"]) + ".", ""]
+
+
 def _kernels(run_dir):
     """The kernel set a run's summary.json records ("?" without one, or
     with one dem2d did not write whole)."""
@@ -228,17 +243,7 @@ def main(argv=None):
             missing.append(f"{name}: {e}")
             continue
         figures.plot_texture_map(os.path.join(figs, png), tm)
-        lines += [f"## 3.4: the texture map ({name})", "",
-                  _table(["d [um]", "sigma' [Pa]", "opening [% d]", "se", "sd", "displacing", "saturation", "texture"],
-                         [(f"{1e6 * p['grain_diameter']:.3g}", f"{p['stress']:g}", f"{100 * p['opening']:.2f}",
-                           f"{100 * p['opening_se']:.2f}", f"{100 * p['opening_sd']:.2f}",
-                           f"{p['displacing_share'] * p['n']:.0f}/{p['n']}",
-                           f"{p['saturation_initial']:.2f}", p["texture"]) for p in tm["points"]]), "",
-                  "Boundaries: " + "; ".join(
-                      f"d = {1e6 * b['grain_diameter']:.3g} um: " +
-                      (f"{b['stress']:.3g} Pa, gamma / (sigma' d) = {b['pi']:.3g}" if b["stress"] else
-                       "all displacing" if b["all_displacing"] else "all filling" if b["all_filling"] else
-                       "no single crossing") for b in tm["boundary"]) + ".", ""]
+        lines += texture_section(name, tm)
     if missing:
         lines += ["## Missing", ""] + [f"- {m}" for m in missing] + [""]
     with open(os.path.join(docs, "paper_results.md"), "w") as f:

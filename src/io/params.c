@@ -36,7 +36,7 @@ static const struct param_key run_keys[] = {
     {"seed", PARAM_INT, OFF(run_params, seed), "1", 0, 4294967295.0, 0, "1", NULL,
      "seed of the random generator (initial velocities, random fills)"},
     {"skin", PARAM_REAL, OFF(run_params, skin), "auto", 0, BIG, PARAM_MIN_OPEN | PARAM_AUTO, "m", NULL,
-     "neighbour-list skin; auto: 0.3 times the smallest disk diameter"},
+     "neighbour-list skin; auto: 0.3 times the smallest disk diameter (with growth: 0.9 times the diameter of the smallest child a split makes)"},
     {"rebuild_every", PARAM_INT, OFF(run_params, rebuild_every), "0", 0, 1e15, 0, "1", NULL,
      "also rebuild the neighbour lists (and sort the particles) every N steps (0: only when the skin "
      "requires); results do not depend on it beyond rounding"},
