@@ -38,19 +38,24 @@ void growth_book_free(struct growth_book *b)
     memset(b, 0, sizeof *b);
 }
 
+/* *a to room for cap doubles (its contents kept). */
+static int resize_doubles(double **a, size_t cap)
+{
+    double *c = util_realloc(*a, cap, sizeof *c);
+    if (!c)
+        return DEM2D_ERUN;
+    *a = c;
+    return DEM2D_OK;
+}
+
 int growth_book_begin(struct growth_book *b, const struct particles *p)
 {
     size_t i;
     if (p->n > b->cap) {
         size_t cap = p->n + p->n / 2 + 16;
-        double *r0 = util_realloc(b->r0, cap, sizeof *r0), *m0;
         unsigned char *l0;
-        if (!r0)
+        if (resize_doubles(&b->r0, cap) != DEM2D_OK || resize_doubles(&b->m0, cap) != DEM2D_OK)
             return DEM2D_ERUN;
-        b->r0 = r0;
-        if (!(m0 = util_realloc(b->m0, cap, sizeof *m0)))
-            return DEM2D_ERUN;
-        b->m0 = m0;
         if (!(l0 = util_realloc(b->motion0, cap, sizeof *l0)))
             return DEM2D_ERUN;
         b->motion0 = l0;
@@ -413,16 +418,9 @@ static int kernel_arrays(struct growth_book *b, const struct particles *p)
     size_t i, need = p->n + KERNELS_MAX_WIDTH;
     if (need > b->cap_rad) {
         size_t cap = need + need / 2;
-        double *rn = util_realloc(b->rn, cap, sizeof *rn), *rb, *e;
-        if (!rn)
+        if (resize_doubles(&b->rn, cap) != DEM2D_OK || resize_doubles(&b->rb, cap) != DEM2D_OK ||
+            resize_doubles(&b->e, cap) != DEM2D_OK)
             return DEM2D_ERUN;
-        b->rn = rn;
-        if (!(rb = util_realloc(b->rb, cap, sizeof *rb)))
-            return DEM2D_ERUN;
-        b->rb = rb;
-        if (!(e = util_realloc(b->e, cap, sizeof *e)))
-            return DEM2D_ERUN;
-        b->e = e;
         b->cap_rad = cap;
     }
     for (i = 0; i < p->n; i++) {
