@@ -527,7 +527,9 @@ def figure_10(path, *dirs):
                           "se": float(e.std(ddof=1) / np.sqrt(len(e))) if len(e) > 1 else None,
                           "se_sizes": float(means.std(ddof=1) / np.sqrt(len(means))) if len(means) > 1 else None,
                           "area_fraction": float(np.mean([c["area_fraction"] for _, _, c in big]))}
-        ax.axhline(out["plateau"]["normalised"], color="0.6", lw=0.6, ls="--")
+        ax.axhline(out["plateau"]["normalised"], color="0.6", lw=0.6, ls="--",
+                   label=f"blocks of 100 disks or more: {out['plateau']['normalised']:.3f}")
+        ax.legend(fontsize=8, loc="lower right")
     ax.set_xscale("log")
     from matplotlib.ticker import NullFormatter
 
