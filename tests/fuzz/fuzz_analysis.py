@@ -29,23 +29,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 READERS = ("snapshot", "snapshot-resealed", "energy", "summary", "config")
 
-SEED_CONFIG = """[run]
-steps = 20
-dt = 0.1
-seed = 1
-[domain]
-xmin = 0
-xmax = 20
-ymin = 0
-ymax = 20
-periodic_x = true
-periodic_y = true
-[material.fluid]
-density = 1000
-gamma = 0.039
-[particles]
-file = p.csv
-[output]
+sys.path.insert(0, os.path.join(REPO, "tests"))
+from cases import SMALL_FLUID_ROWS, small_fluid  # noqa: E402
+
+SEED_CONFIG = small_fluid(steps=20, particles="file = p.csv") + """[output]
 log_every = 5
 snapshot_every = 10
 checkpoint_every = 0
@@ -56,8 +43,7 @@ def make_seed_run(dem2d, where):
     """A small real run to mutate: its directory."""
     os.makedirs(where, exist_ok=True)
     with open(os.path.join(where, "p.csv"), "w") as f:
-        f.write("x,y,radius,material\n" + "".join(f"{2 + 4 * i},{2 + 4 * j},0.5,fluid\n"
-                                                  for i in range(5) for j in range(5)))
+        f.write(SMALL_FLUID_ROWS)
     with open(os.path.join(where, "c.ini"), "w") as f:
         f.write(SEED_CONFIG)
     subprocess.run([dem2d, "c.ini", "-o", "run", "--quiet", "--force"], cwd=where, check=True)
@@ -108,7 +94,6 @@ def batch(run, reader, examples, seed):
     """Hypothesis over one reader in this process: returns the findings."""
     from hypothesis import HealthCheck, given, settings, strategies as st
 
-    sys.path.insert(0, os.path.join(REPO, "tests"))
     import sumblock
 
     path = target_file(run, reader)
