@@ -129,6 +129,50 @@ struct K_NAME(law) {
     kd c42g, kfg, cut2, g, shift;
 };
 
+/* The materials' table of laws as gather bases: law[k].field is base[k * stride]. */
+struct K_NAME(table) {
+    const double *g, *kf, *c2, *sh;
+    int stride;
+};
+
+static inline struct K_NAME(table) K_NAME(table_of)(const struct materials *mt)
+{
+    const char *tab = (const char *)mt->law;
+    struct K_NAME(table) t;
+    t.stride = (int)(sizeof(struct pair_law) / sizeof(double));
+    t.g = (const double *)(tab + offsetof(struct pair_law, g));
+    t.kf = (const double *)(tab + offsetof(struct pair_law, k_factor));
+    t.c2 = (const double *)(tab + offsetof(struct pair_law, cutoff2));
+    t.sh = (const double *)(tab + offsetof(struct pair_law, shift));
+    return t;
+}
+
+/* Law L in every lane (the one law of every Mie pair). */
+static inline struct K_NAME(law) K_NAME(law_one)(const struct pair_law *L)
+{
+    struct K_NAME(law) v;
+    v.g = k_set1(L->g);
+    v.kfg = k_set1(L->k_factor) * v.g;
+    v.c42g = k_set1(42.0) * v.g;
+    v.cut2 = k_set1(L->cutoff2);
+    v.shift = k_set1(L->shift);
+    return v;
+}
+
+/* The laws between a row of material m_i (lrow = m_i times the
+ * materials' count) and the lanes' materials mj, gathered from the table. */
+static inline struct K_NAME(law) K_NAME(law_at)(const struct K_NAME(table) *t, ki mj, int lrow)
+{
+    ki lv = (mj + (unsigned)lrow) * (unsigned)t->stride;
+    struct K_NAME(law) L;
+    L.g = k_gather(t->g, lv);
+    L.kfg = k_gather(t->kf, lv) * L.g;
+    L.c42g = k_set1(42.0) * L.g;
+    L.cut2 = k_gather(t->c2, lv);
+    L.shift = k_gather(t->sh, lv);
+    return L;
+}
+
 /* What a row and a call sum up, lane by lane. */
 struct K_NAME(acc) {
     kd fxi, fyi, fxai, fyai, pei, kri;         /* row i's */
@@ -146,8 +190,8 @@ struct K_NAME(fixed) {
     double *restrict fx, *restrict fy, *restrict fxa, *restrict fya, *restrict pe, *restrict stiff;
     struct K_NAME(law) law1;
     kd sig_u, cut_u, krep_u, lim_v, lim_r;
-    int repeats, stride;
-    const double *t_g, *t_kf, *t_c2, *t_sh;
+    int repeats;
+    struct K_NAME(table) tab;
 };
 
 /* KW doubles in memory at any double's address. Unlike a memcpy or an
@@ -201,17 +245,12 @@ K_NAME(chunk)(const struct K_NAME(fixed) *c, struct K_NAME(acc) *acc, size_t i, 
     if (one_law)
         L = c->law1;
     else {
-        ki mj, lv;
+        ki mj;
         if (run)
             memcpy(&mj, p->material + j0, sizeof mj);
         else
             mj = k_gatheri(p->material, jv);
-        lv = (mj + (unsigned)lrow) * (unsigned)c->stride;
-        L.g = k_gather(c->t_g, lv);
-        L.kfg = k_gather(c->t_kf, lv) * L.g;
-        L.c42g = k_set1(42.0) * L.g;
-        L.cut2 = k_gather(c->t_c2, lv);
-        L.shift = k_gather(c->t_sh, lv);
+        L = K_NAME(law_at)(&c->tab, mj, lrow);
     }
     if (uniform && one_law) {
         rj = ri;
@@ -324,7 +363,6 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
     const uint32_t imask = (1u << ib) - 1u;
     const size_t n = p->n;
     const kd zero = k_set1(0.0);
-    const char *tab = (const char *)mt->law;
     ki iota;
     struct K_NAME(fixed) c;
     struct K_NAME(acc) acc;
@@ -345,19 +383,9 @@ K_NAME(rows)(const struct mie_args *a, size_t i0, size_t i1, const unsigned what
     c.stiff = a->stiff;
     c.repeats = nb->repeats_j;
     c.lim_v = k_set1(mt->max_overlap);
-    /* the table's fields as gather bases: law[k].field is base[k * stride] */
-    c.stride = (int)(sizeof(struct pair_law) / sizeof(double));
-    c.t_g = (const double *)(tab + offsetof(struct pair_law, g));
-    c.t_kf = (const double *)(tab + offsetof(struct pair_law, k_factor));
-    c.t_c2 = (const double *)(tab + offsetof(struct pair_law, cutoff2));
-    c.t_sh = (const double *)(tab + offsetof(struct pair_law, shift));
+    c.tab = K_NAME(table_of)(mt);
     if (one_law) {
-        const struct pair_law *L = &mt->law[mt->one_mie];
-        c.law1.g = k_set1(L->g);
-        c.law1.kfg = k_set1(L->k_factor) * c.law1.g;
-        c.law1.c42g = k_set1(42.0) * c.law1.g;
-        c.law1.cut2 = k_set1(L->cutoff2);
-        c.law1.shift = k_set1(L->shift);
+        c.law1 = K_NAME(law_one)(&mt->law[mt->one_mie]);
         if (uniform) {
             c.sig_u = k_set1(a->uniform) + k_set1(a->uniform);
             c.cut_u = c.law1.cut2 * (c.sig_u * c.sig_u);
@@ -438,9 +466,9 @@ static inline kd K_NAME(w_law)(const struct K_NAME(law) *L, kd sigma, kd r2, kd 
  * radii before (rb) take W off; a NaN radius (a disk not alive then) puts
  * its lanes out of both. */
 static inline __attribute__((always_inline)) kd
-K_NAME(book_chunk)(const struct book_args *a, const struct K_NAME(law) *law1, const double *t_g,
-                   const double *t_kf, const double *t_c2, const double *t_sh, int stride, kd xi, kd yi, kd rin,
-                   kd rib, int lrow, size_t j0, size_t code, unsigned m, ki jv, const int run, const int one_law)
+K_NAME(book_chunk)(const struct book_args *a, const struct K_NAME(law) *law1, const struct K_NAME(table) *tab,
+                   kd xi, kd yi, kd rin, kd rib, int lrow, size_t j0, size_t code, unsigned m, ki jv, const int run,
+                   const int one_law)
 {
     const struct particles *p = a->p;
     const struct neighbours *nb = a->nb;
@@ -466,16 +494,12 @@ K_NAME(book_chunk)(const struct book_args *a, const struct K_NAME(law) *law1, co
     if (one_law)
         L = *law1;
     else {
-        ki mj, lv;
+        ki mj;
         if (run)
             memcpy(&mj, p->material + j0, sizeof mj);
         else
             mj = k_gatheri(p->material, jv);
-        lv = (mj + (unsigned)lrow) * (unsigned)stride;
-        L.g = k_gather(t_g, lv);
-        L.kfg = k_gather(t_kf, lv) * L.g;
-        L.cut2 = k_gather(t_c2, lv);
-        L.shift = k_gather(t_sh, lv);
+        L = K_NAME(law_at)(tab, mj, lrow);
     }
     sn = rin + rjn;
     sb = rib + rjb;
@@ -501,12 +525,7 @@ static inline __attribute__((always_inline)) void K_NAME(book)(const struct book
     const int ib = nb->index_bits;
     const uint32_t imask = (1u << ib) - 1u;
     const size_t n = p->n;
-    const char *tab = (const char *)mt->law;
-    const int stride = (int)(sizeof(struct pair_law) / sizeof(double));
-    const double *t_g = (const double *)(tab + offsetof(struct pair_law, g));
-    const double *t_kf = (const double *)(tab + offsetof(struct pair_law, k_factor));
-    const double *t_c2 = (const double *)(tab + offsetof(struct pair_law, cutoff2));
-    const double *t_sh = (const double *)(tab + offsetof(struct pair_law, shift));
+    const struct K_NAME(table) tab = K_NAME(table_of)(mt);
     struct K_NAME(law) law1;
     ki iota;
     size_t i;
@@ -514,13 +533,8 @@ static inline __attribute__((always_inline)) void K_NAME(book)(const struct book
     for (k = 0; k < KW; k++)
         iota[k] = (uint32_t)k;
     memset(&law1, 0, sizeof law1);
-    if (one_law) {
-        const struct pair_law *L = &mt->law[mt->one_mie];
-        law1.g = k_set1(L->g);
-        law1.kfg = k_set1(L->k_factor) * law1.g;
-        law1.cut2 = k_set1(L->cutoff2);
-        law1.shift = k_set1(L->shift);
-    }
+    if (one_law)
+        law1 = K_NAME(law_one)(&mt->law[mt->one_mie]);
     for (i = i0; i < i1; i++) {
         const kd xi = k_set1(p->x[i]), yi = k_set1(p->y[i]), rin = k_set1(a->rn[i]), rib = k_set1(a->rb[i]);
         const int lrow = p->material[i] * (int)mt->n;
@@ -537,13 +551,11 @@ static inline __attribute__((always_inline)) void K_NAME(book)(const struct book
             if (!ci && !(cj & m))
                 continue;
             if (j0 + KW <= n)
-                acc += K_NAME(book_chunk)(a, &law1, t_g, t_kf, t_c2, t_sh, stride, xi, yi, rin, rib, lrow, j0, code, m,
-                                          iota, 1, one_law);
+                acc += K_NAME(book_chunk)(a, &law1, &tab, xi, yi, rin, rib, lrow, j0, code, m, iota, 1, one_law);
             else {
                 ki jv = (uint32_t)j0 + iota, keep = (ki)(jv < (uint32_t)n);
                 jv = (jv & keep) | (~keep & (uint32_t)i);
-                acc += K_NAME(book_chunk)(a, &law1, t_g, t_kf, t_c2, t_sh, stride, xi, yi, rin, rib, lrow, j0, code, m,
-                                          jv, 0, one_law);
+                acc += K_NAME(book_chunk)(a, &law1, &tab, xi, yi, rin, rib, lrow, j0, code, m, jv, 0, one_law);
             }
         }
         a->e[i] += K_NAME(sum)(acc);
