@@ -31,6 +31,11 @@ static const struct column probe_columns[] = {
     LEDGER_PROBE_COLUMNS(DEM2D_ROW)
 #undef DEM2D_ROW
 };
+static const struct column face_columns[] = {
+#define DEM2D_ROW(name, unit, meaning) {#name, unit, meaning, "state"},
+    LEDGER_FACE_COLUMNS(DEM2D_ROW)
+#undef DEM2D_ROW
+};
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
 
 size_t ledger_n_base(void)
@@ -55,11 +60,12 @@ static int add(struct ledger_columns *c, const char *prefix, const struct column
 }
 
 int ledger_columns_init(struct ledger_columns *c, const char *const *walls, size_t n_walls,
-                        const char *const *probes, size_t n_probes)
+                        const char *const *probes, size_t n_probes, int face)
 {
     size_t k, j;
     memset(c, 0, sizeof *c);
-    c->cap = ledger_n_base() + N_OF(wall_columns) * n_walls + N_OF(probe_columns) * n_probes;
+    c->cap = ledger_n_base() + N_OF(wall_columns) * n_walls + N_OF(probe_columns) * n_probes +
+             (face ? N_OF(face_columns) : 0);
     c->name = util_calloc(c->cap, sizeof *c->name);
     c->unit = util_calloc(c->cap, sizeof *c->unit);
     c->meaning = util_calloc(c->cap, sizeof *c->meaning);
@@ -94,6 +100,9 @@ int ledger_columns_init(struct ledger_columns *c, const char *const *walls, size
         if (k)
             return DEM2D_ERUN;
     }
+    for (k = 0; face && k < N_OF(face_columns); k++)
+        if (add(c, "", &face_columns[k], "") != DEM2D_OK)
+            return DEM2D_ERUN;
     return DEM2D_OK;
 }
 
@@ -173,4 +182,6 @@ void ledger_write_markdown(FILE *f)
                 wall_columns[k].meaning);
     fprintf(f, "\nThen, for the prescribed groups (`_NAME` appended to each when there are several):\n\n");
     table(f, probe_columns, N_OF(probe_columns));
+    fprintf(f, "\nLast, with `[growth] crystallisation_pressure` (the crystal-face bound, docs/model.md §13.2):\n\n");
+    table(f, face_columns, N_OF(face_columns));
 }

@@ -93,7 +93,8 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
     s->resumed = restored != NULL;
     walls = walls_names(&s->walls);
     probes = probes_names(&s->probes);
-    rc = walls && probes ? ledger_columns_init(&s->columns, walls, s->walls.n, probes, s->probes.n_prescribed)
+    rc = walls && probes ? ledger_columns_init(&s->columns, walls, s->walls.n, probes, s->probes.n_prescribed,
+                                                             s->growth.on && s->growth.p_cap > 0)
                          : DEM2D_ERUN;
     free((void *)walls);
     free((void *)probes);

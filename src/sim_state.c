@@ -160,6 +160,7 @@ void sim_log(struct sim *s)
     now->mass_split = s->growth.mass_split;
     ledger_values(now, &s->ledger, s->values);
     n += walls_log(&s->walls, s->values + n);
-    probes_log(&s->probes, s->values + n);
+    n += probes_log(&s->probes, s->values + n);
+    growth_face_log(&s->growth, s->values + n);
 }
 

@@ -161,8 +161,10 @@ def test_commands_run_from_anywhere_with_their_keys(run_dem2d, tmp_path, command
     ini = REPO / "configs" / "paper" / ("pore_rigid.ini" if command == "pore-stress" else "laplace.ini")
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    over = (["--set", "growth.max_radius_fraction=0.0666666666666667", "--set", "run.steps=6000"]
-            if command == "pore-stress" else ["--set", "run.steps=4000"])
+    # coarse (1/15) and four times the shipped growth rate, so that the run reaches its target and rests
+    over = (["--set", "growth.max_radius_fraction=0.0666666666666667", "--set", "run.steps=60000",
+             "--set", "growth.area_rate=4e6"]
+            if command == "pore-stress" else ["--set", "run.steps=60000", "--set", "growth.area_rate=4e6"])
     res = run_dem2d([ini, "-o", "out", "--quiet", *over], cwd=elsewhere)
     assert res.returncode == 0, res.stderr
     out = subprocess.run([sys.executable, "-m", "dem2d_analysis", command, "out", "--json"], cwd=elsewhere,
@@ -172,6 +174,11 @@ def test_commands_run_from_anywhere_with_their_keys(run_dem2d, tmp_path, command
     assert keys <= set(t)
     assert t["gamma_input"] == pytest.approx(0.078)
     if command == "pore-stress":
-        assert 0.75 < t["saturation"] < 0.85 and 0.1 < t["r_c_over_d"] < 0.2 and t["p_face"] > 0
+        # the disks cover 0.6 of the void and their liquid fills its phase at about 0.75
+        assert 0.55 < t["saturation_disks"] < 0.65 and 0.7 < t["saturation"] < 0.9 and t["p_face"] > 0
+        assert 0 < t["r_c_over_d"] < 0.2 and 0 < t["film"] < 5 * t["hydrate_radius"]
     else:
-        assert t["R"] == pytest.approx(2e-6, rel=0.01) and math.isfinite(t["dp"])
+        # a drop of the phase's radius: the disks' area over its fill fraction
+        assert t["R"] == pytest.approx(t["R_disks"] / math.sqrt(t["phi_core"]), rel=0.01)
+        # at most 2e-6 m: some of the disks are the drop's vapour, outside R
+        assert 1.5e-6 < t["R"] < 2.1e-6 and 0.6 < t["phi_core"] < 0.85 and math.isfinite(t["dp"])

@@ -129,8 +129,11 @@ def columns(s):
     return p, mats
 
 
-def test_one_expansion_is_booked_to_1e12(run_dem2d, tmp_path):
-    snaps, e = run_case(run_dem2d, tmp_path)
+@pytest.mark.parametrize("rule", ["", "rule = capillary\narea_rate = 30\n"])
+def test_one_expansion_is_booked_to_1e12(run_dem2d, tmp_path, rule):
+    """The paper's rule, and the capillary rule (docs/model.md §13): one
+    booking whatever made the radii change."""
+    snaps, e = run_case(run_dem2d, tmp_path, extra=rule)
     before, after = columns(snaps[0]), columns(snaps[1])
     p0, mats = before
     p1, _ = after

@@ -431,12 +431,29 @@ xmin = 1
 xmax = 4
 ymin = 6
 ymax = 9
+
+[material.ice]
+density = 900
+gamma = 0.05
+
+[growth]
+material = ice
+rule = capillary
+area_rate = 1
+crystallisation_pressure = 100
+max_radius = 0.1
+
+[thermostat.t]
+material = ice
+method = langevin
+reduced_temperature = 0.4
+damping = 1
 """
 
 # which section of BASE each key of a [kind.NAME] pattern is tried on: the
 # one that uses it (a key the section does not use is refused, which says nothing)
 TARGETS = {"material.NAME": lambda k: "material.fluid", "pair.NAME1.NAME2": lambda k: "pair.fluid.grain",
-           "group.NAME": lambda k: "group.g",
+           "group.NAME": lambda k: "group.g", "thermostat.NAME": lambda k: "thermostat.t",
            "wall.NAME": lambda k: "wall.mover" if k in ("vx", "vy") else "wall.servo",
            "particles.NAME": lambda k: ("particles.csv" if k == "file" else
                                         "particles.rnd" if k in ("radius_min", "radius_max", "count", "max_attempts")
@@ -491,7 +508,7 @@ def test_every_key_refuses_or_reads_back_what_it_takes(dem2d, tmp_path):
     d.mkdir()
     (d / "c.ini").write_text(BASE)
     (d / "p.csv").write_text("x,y,radius,material\n6,3,0.2,fluid\n")
-    (d / "q.csv").write_text("x,y,radius,material\n8,3,0.2,grain\n")
+    (d / "q.csv").write_text("x,y,radius,material\n8,3,0.2,grain\n9.5,4.5,0.05,ice\n")
     (d / ("d/" * 100)).mkdir(parents=True)
     for t in TEXTS:
         (d / t).write_text("x,y,radius,material\n6,6,0.2,fluid\n")

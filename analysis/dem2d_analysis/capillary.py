@@ -7,18 +7,22 @@ size) or with something the disks' size sets:
 
 - :func:`pore_stress`, on a pore whose grains are fixed
   (``configs/paper/pore_rigid.ini``): ``p_face``, the hydrate's normal
-  force on the pore's grains over the arc of their perimeters it wets, and
-  ``r_c``, the pore's capillary radius at the saturation reached: the
-  radius rho of the disks whose union, over every place in the pore such a
-  disk fits without entering a grain, covers that fraction of the pore's
-  void (a non-wetting phase of curvature 1/rho, computed on a grid from the
-  actual grains). A capillary hydrate presses with ``gamma_eff / r_c``.
+  force on the pore's grains over the arc of their perimeters it wets
+  (its disks within their own diameter of them), and ``r_c``, the pore's
+  capillary radius at the saturation reached: the radius rho of the disks
+  whose union, over every place in the pore such a disk fits without
+  entering a grain, covers that fraction of the void (a non-wetting phase
+  of curvature 1/rho, computed on a grid from the actual grains), the
+  grains inflated by the film the hydrate keeps from them
+  (:func:`depletion`). A capillary hydrate presses with ``gamma / r_c``.
 - :func:`laplace`, on a free cluster (``configs/paper/laplace.ini``): the
   pressure inside minus outside by the virial (the disks within half the
-  cluster's radius; outside is empty) and ``gamma_eff = dp R``.
+  drop's radius; outside, its vapour) and ``gamma_eff = dp R``.
 
 Both average over the snapshots from ``from_step`` on (default: the last
-third of the run's snapshots) with the standard error of those values.
+third of the run's snapshots), with blocked standard errors; pore_stress
+also reads the face bound's own averages from the log when the run has
+them (``[growth] crystallisation_pressure``).
 """
 import math
 
@@ -99,10 +103,14 @@ def _union_length(intervals):
 
 
 def face_stress(snap, config, grain_ids, hydrate="hydrate"):
-    """The hydrate's normal force on the grains ``grain_ids`` summed, the arc
-    of their perimeters its disks wet (the union over each grain of the
-    angles its touching hydrate disks subtend at its centre, times its
-    radius) and their ratio ``p_face`` [Pa], at one snapshot."""
+    """The hydrate's normal force on the grains ``grain_ids`` summed (each
+    hydrate-grain overlap's kn times the overlap), the arc of their
+    perimeters it wets (per grain, the union of the angles that the hydrate
+    disks within their own diameter of its surface subtend at its centre,
+    times its radius: a thermalised hydrate touches a grain now here, now
+    there, and the arc is where its phase lies against it) and their ratio
+    ``p_face`` [Pa], at one snapshot. The same measure as the face bound of
+    ``[growth] crystallisation_pressure`` (docs/model.md §13.2)."""
     p, box = snap.particles, snap.box
     names = snap.materials["name"]
     h = p["material"] == names.index(hydrate)
@@ -120,13 +128,15 @@ def face_stress(snap, config, grain_ids, hydrate="hydrate"):
             dy -= ly * np.round(dy / ly)
         d = np.hypot(dx, dy)
         rg = p["radius"][k]
-        touch = (d < rg + hr) & (d > 0)
-        if not np.any(touch):
+        wet = (d - rg - hr <= 2 * hr) & (d > 0)
+        if not np.any(wet):
             continue
-        kn = contact_kn(config, names[p["material"][k]], hydrate, np.full(touch.sum(), rg), hr[touch])
-        force += float(np.sum(kn * (rg + hr[touch] - d[touch])))
-        ang = np.arctan2(dy[touch], dx[touch])
-        half = np.arcsin(np.clip(hr[touch] / d[touch], 0.0, 1.0))
+        touch = wet & (d < rg + hr)
+        if np.any(touch):
+            kn = contact_kn(config, names[p["material"][k]], hydrate, np.full(touch.sum(), rg), hr[touch])
+            force += float(np.sum(kn * (rg + hr[touch] - d[touch])))
+        ang = np.arctan2(dy[wet], dx[wet])
+        half = np.arcsin(np.clip(hr[wet] / d[wet], 0.0, 1.0))
         arc += rg * _union_length(list(zip(ang - half, ang + half)))
     return force, arc, (force / arc if arc > 0 else 0.0)
 
@@ -194,15 +204,19 @@ def _pore_grid(snap, triangles, centre, resolution):
     return X, Y, h, void, gap
 
 
-def capillary_curve(snap, triangles, centre, resolution=600):
+def capillary_curve(snap, triangles, centre, resolution=600, inflate=0.0):
     """The saturation a non-wetting phase of curvature 1/rho reaches in the
     pore, for rho on a grid: ``(rho, saturation)`` arrays, rho decreasing
     from the pore's inscribed radius. The pore is the triangles' union less
     the grains (all the snapshot's grains, at their images near centre); a
-    place is wet by a disk of radius rho when the disk fits there."""
+    place is wet by a disk of radius rho when the disk fits there. With
+    ``inflate`` [m] every grain is that much larger: the pore a phase sees
+    that keeps a film of that thickness from the grains."""
     from scipy import ndimage
 
     X, Y, h, void, gap = _pore_grid(snap, triangles, centre, resolution)
+    if inflate > 0:
+        void, gap = void & (gap > inflate), gap - inflate
     n_void = int(void.sum())
     rho_max = float(gap[void].max())
     rhos = np.linspace(rho_max, 2 * h, 80)
@@ -219,15 +233,12 @@ def capillary_curve(snap, triangles, centre, resolution=600):
     return rhos, np.maximum.accumulate(np.array(sat))
 
 
-def envelope_saturation(snap, triangles, centre, hydrate="hydrate", resolution=600):
-    """The fraction of the pore's void the hydrate phase covers: its disks,
-    with the gaps between neighbours closed (a morphological closing by a
-    disk of their mean radius), on the grid of :func:`capillary_curve`. A
-    cluster of disks fills its outline at an area fraction below one, so
-    this is larger than the disks' area over the void."""
+def _hydrate_masks(snap, X, Y, h, centre, hydrate="hydrate"):
+    """On the grid: the cells the hydrate's disks cover, and its phase (the
+    disks with the gaps between neighbours closed, a morphological closing
+    by a disk of their mean radius); and that mean radius."""
     from scipy import ndimage
 
-    X, Y, h, void, gap = _pore_grid(snap, triangles, centre, resolution)
     p, box = snap.particles, snap.box
     hyd = p["material"] == snap.materials["name"].index(hydrate)
     lx = box.xmax - box.xmin if box.periodic_x else None
@@ -236,7 +247,8 @@ def envelope_saturation(snap, triangles, centre, hydrate="hydrate", resolution=6
     hy = np.array([centre[1] + pore._min_image(v - centre[1], ly) for v in p["y"][hyd]])
     hr = p["radius"][hyd]
     eps = float(np.mean(hr))
-    covered = np.zeros(X.shape, bool)
+    disks = np.zeros(X.shape, bool)
+    grown = np.zeros(X.shape, bool)
     x0, y0 = X[0, 0], Y[0, 0]
     for cx, cy, r in zip(hx, hy, hr):
         reach = r + eps
@@ -244,17 +256,69 @@ def envelope_saturation(snap, triangles, centre, hydrate="hydrate", resolution=6
         j0, j1 = int(max(0, (cx - reach - x0) // h)), int(min(X.shape[1], (cx + reach - x0) // h + 2))
         if i0 >= i1 or j0 >= j1:
             continue
-        sub = (X[i0:i1, j0:j1] - cx) ** 2 + (Y[i0:i1, j0:j1] - cy) ** 2 <= reach * reach
-        covered[i0:i1, j0:j1] |= sub
+        d2 = (X[i0:i1, j0:j1] - cx) ** 2 + (Y[i0:i1, j0:j1] - cy) ** 2
+        grown[i0:i1, j0:j1] |= d2 <= reach * reach
+        disks[i0:i1, j0:j1] |= d2 <= r * r
     # dilated by eps above; erode by eps back (what lies more than eps from the uncovered)
-    closed = ndimage.distance_transform_edt(covered) * h > eps
+    closed = ndimage.distance_transform_edt(grown) * h > eps
+    return disks, closed, eps
+
+
+def envelope_saturation(snap, triangles, centre, hydrate="hydrate", resolution=600):
+    """The fraction of the pore's void the hydrate phase covers: its disks,
+    with the gaps between neighbours closed (a morphological closing by a
+    disk of their mean radius), on the grid of :func:`capillary_curve`. A
+    cluster of disks fills its outline at an area fraction below one, so
+    this is larger than the disks' area over the void."""
+    X, Y, h, void, gap = _pore_grid(snap, triangles, centre, resolution)
+    _, closed, _ = _hydrate_masks(snap, X, Y, h, centre, hydrate)
     return float((void & closed).sum()) / float(void.sum())
 
 
-def capillary_radius(snap, triangles, centre, saturation, resolution=600):
+def depletion(snaps, triangles, centre, hydrate="hydrate", resolution=600, reach=5.0):
+    """How far the hydrate phase keeps from the grains: the thickness delta of
+    the film it leaves (a Gibbs deficit), ``integral (1 - c(g) / c_bulk) dg``
+    over the gap g to the nearest grain up to ``reach`` mean hydrate radii,
+    c(g) the fraction of the void cells at gap g that its disks cover, among
+    those within ``reach`` radii of its phase, and c_bulk that of the phase
+    farther than ``reach`` from every grain; averaged over ``snaps``. A
+    liquid whose disks attract each other and not the grain leaves such a
+    film (drying), about two of its radii thick (docs/model.md §14).
+    Returns ``{"delta", "c_bulk", "radius"}`` (delta and radius in m)."""
+    from scipy import ndimage
+
+    X, Y, h, void, gap = _pore_grid(snaps[-1], triangles, centre, resolution)
+    covered = counted = 0.0
+    bulk_in = bulk_n = 0
+    edges = None
+    cov = cnt = None
+    radii = []
+    for s in snaps:
+        disks, closed, eps = _hydrate_masks(s, X, Y, h, centre, hydrate)
+        radii.append(eps)
+        if edges is None:
+            edges = np.linspace(0.0, reach * eps, 21)
+            cov, cnt = np.zeros(20), np.zeros(20)
+        near = void & (gap < edges[-1]) & (ndimage.distance_transform_edt(~closed) * h <= edges[-1])
+        b = np.digitize(gap[near], edges) - 1
+        ok = (b >= 0) & (b < 20)
+        np.add.at(cov, b[ok], disks[near][ok])
+        np.add.at(cnt, b[ok], 1)
+        inner = void & closed & (gap >= edges[-1])
+        bulk_in += int((disks & inner).sum())
+        bulk_n += int(inner.sum())
+    if bulk_n == 0 or not np.any(cnt):
+        return {"delta": math.nan, "c_bulk": math.nan, "radius": float(np.mean(radii))}
+    c_bulk = bulk_in / bulk_n
+    c = np.where(cnt > 0, cov / np.maximum(cnt, 1), c_bulk)
+    delta = float(np.sum((1.0 - c / c_bulk) * np.diff(edges)))
+    return {"delta": delta, "c_bulk": float(c_bulk), "radius": float(np.mean(radii))}
+
+
+def capillary_radius(snap, triangles, centre, saturation, resolution=600, inflate=0.0):
     """The pore's capillary radius r_c at ``saturation`` (interpolated on
-    :func:`capillary_curve`) [m]."""
-    rhos, sat = capillary_curve(snap, triangles, centre, resolution)
+    :func:`capillary_curve`, grains inflated by ``inflate``) [m]."""
+    rhos, sat = capillary_curve(snap, triangles, centre, resolution, inflate)
     # sat rises as rho falls, along the arrays
     return float(np.interp(saturation, sat, rhos))
 
@@ -266,38 +330,68 @@ def gamma_input(config, hydrate="hydrate"):
 
 
 def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
-    """``p_face`` of a rigid pore over the snapshots from ``from_step`` on,
-    with its standard error, the saturation, the pore's capillary radius
-    there and ``gamma_eff = p_face r_c``, the tension a capillary hydrate
-    would need to press so."""
+    """``p_face`` of a rigid pore over the snapshots from ``from_step`` on
+    (the window's summed force over its summed wetted arc, :func:`face_stress`),
+    with its standard error (blocked over the snapshots), and what a
+    capillary hydrate would press there: the phase's saturation (its disks'
+    area over the bulk cover fraction c_bulk of its phase, over the pore's
+    void), the film of thickness delta it keeps from the grains
+    (:func:`depletion`), the pore's capillary radius ``r_c`` at the
+    saturation of the void the film leaves it (the grains inflated by
+    delta), and ``gamma_eff = p_face r_c``, the tension that would press
+    so; ``r_c_no_film`` is the radius without the film."""
     run = pore._run(run)
     first = run.snapshots[0]
     centre, triangles, area0 = pore.seed_pore(first, hydrate, throat_fraction)
     _, ids = _pore_polygon(first, triangles, centre)
     chosen = _window(run, from_step)
-    p_face, sats = [], []
+    forces, arcs, p_face, disk_area = [], [], [], []
     for s in chosen:
         p = s.particles
         g = p["material"] != s.materials["name"].index(hydrate)
         if np.any(p["motion"][g] != 1) if "motion" in p else False:
             raise ValueError(f"{run.path}: the grains move: pore-stress needs a pore of fixed grains "
                              f"(configs/paper/pore_rigid.ini)")
-        _, _, pf = face_stress(s, run.config, ids, hydrate)
+        f, a, pf = face_stress(s, run.config, ids, hydrate)
+        forces.append(f)
+        arcs.append(a)
         p_face.append(pf)
-        h = ~g
-        sats.append(float(np.sum(math.pi * p["radius"][h] ** 2)) / area0)
-    mean, se = _mean_se(p_face)
-    sat = float(np.mean(sats))
-    env = envelope_saturation(chosen[-1], triangles, centre, hydrate)
-    r_c = capillary_radius(chosen[-1], triangles, centre, sat)
-    r_env = capillary_radius(chosen[-1], triangles, centre, env)
+        disk_area.append(float(np.sum(math.pi * p["radius"][~g] ** 2)))
+    mean = float(np.sum(forces) / np.sum(arcs)) if np.sum(arcs) > 0 else 0.0
+    se = stats.block_error(p_face, min_blocks=8)["se"] if len(p_face) >= 16 else _mean_se(p_face)[1]
+    last = chosen[-1]
+    env = envelope_saturation(last, triangles, centre, hydrate)
+    film = depletion(chosen[::max(1, len(chosen) // 10)], triangles, centre, hydrate)
+    X, Y, h, void, gap = _pore_grid(last, triangles, centre, 600)
+    n_void = float(void.sum())
+    sat_disks = float(np.mean(disk_area)) / area0
+    c_bulk, delta = film["c_bulk"], film["delta"]
+    sat = sat_disks / c_bulk if c_bulk > 0 else math.nan
+    delta_used = max(delta, 0.0) if math.isfinite(delta) else 0.0
+    n_acc = float((void & (gap > delta_used)).sum())
+    sat_acc = min(1.0, sat * n_void / n_acc) if n_acc > 0 else math.nan
+    r_c = capillary_radius(last, triangles, centre, sat_acc, inflate=delta_used)
+    r_no = capillary_radius(last, triangles, centre, min(1.0, sat))
     _, _, radii = _grain_images(first, ids, centre)
     d = float(np.mean(2 * radii))
-    return {"run": str(run.path), "p_face": mean, "p_face_se": se, "r_c": r_c, "gamma_eff": mean * r_c,
-            "gamma_input": gamma_input(run.config, hydrate), "saturation": sat, "grain_diameter": d,
-            "r_c_over_d": r_c / d, "saturation_envelope": env, "r_c_envelope": r_env,
-            "gamma_eff_envelope": mean * r_env, "n_snapshots": len(chosen), "from_step": chosen[0].step,
-            "n_hydrate": int(np.sum(chosen[-1].particles["material"] == first.materials["name"].index(hydrate)))}
+    # the bound's own averages, logged every row (a liquid's contacts decorrelate within a few steps: the
+    # log's rows sample it far more often than the snapshots)
+    p_log = p_log_se = math.nan
+    e = run.energy
+    if e is not None and "face_pressure" in e.dtype.names:
+        rows = e["face_pressure"][e["step"] >= chosen[0].step]
+        if rows.size >= 16:
+            b = stats.block_error(rows, min_blocks=8)
+            p_log, p_log_se = b["mean"], b["se"]
+        elif rows.size:
+            p_log, p_log_se = _mean_se(rows)
+    return {"run": str(run.path), "p_face": mean, "p_face_se": se, "p_face_log": p_log, "p_face_log_se": p_log_se,
+            "r_c": r_c, "gamma_eff": mean * r_c,
+            "gamma_input": gamma_input(run.config, hydrate), "saturation": sat, "saturation_disks": sat_disks,
+            "saturation_envelope": env, "saturation_accessible": sat_acc, "film": delta, "c_bulk": c_bulk,
+            "hydrate_radius": film["radius"], "r_c_no_film": r_no, "grain_diameter": d, "r_c_over_d": r_c / d,
+            "n_snapshots": len(chosen), "from_step": chosen[0].step,
+            "n_hydrate": int(np.sum(last.particles["material"] == first.materials["name"].index(hydrate)))}
 
 
 def _pair_virial(snap, config, hydrate):
@@ -336,15 +430,23 @@ def _pair_virial(snap, config, hydrate):
 
 
 def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
-    """A free hydrate cluster's pressure inside (the disks within ``inner``
-    times its radius of its centre) minus outside (the disks beyond
-    ``outer`` times it, a vapour when the cluster is thermalised, over the
-    rest of the box) by the virial,
-    ``dp`` with its standard error over the snapshots, the cluster's radius
-    R (of a disk of its area) and ``gamma_eff = dp R``."""
+    """A free hydrate cluster's pressure inside minus outside by the virial,
+    ``dp``, with its standard error (blocked over the snapshots), its radius
+    ``R`` and ``gamma_eff = dp R``.
+
+    R is the radius of the cluster's phase, not of a disk of its disks'
+    area: a thermalised cluster is a liquid whose disks fill a fraction
+    phi of its area (phi_core, measured within ``inner`` times the disk
+    radius R_disks = sqrt(sum r^2) of its centre), so R = R_disks /
+    sqrt(phi_core) (the equimolar radius). Inside: the disks within
+    ``inner`` R of the centre, their kinetic ``m v^2`` and half of each of
+    their pairs' ``r_ij . F_ij``, over pi (inner R)^2; outside: the disks
+    beyond ``outer`` R (the vapour), over the rest of the box. The disks
+    beyond 2.5 R_disks (the vapour) are left out of R_disks and of the
+    centre."""
     run = pore._run(run)
     chosen = _window(run, from_step)
-    dps, radii = [], []
+    dps, radii, phis, rdisks = [], [], [], []
     for s in chosen:
         p, box = s.particles, s.box
         if np.any(p["material"] != s.materials["name"].index(hydrate)):
@@ -359,21 +461,38 @@ def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
             dx -= lx * np.round(dx / lx)
         if box.periodic_y:
             dy -= ly * np.round(dy / ly)
-        R = math.sqrt(float(np.sum(p["radius"] ** 2)))
-        vir, kin = _pair_virial(s, run.config, hydrate)
+        r2 = p["radius"] ** 2
+        R0 = math.sqrt(float(np.sum(r2)))
+        for _ in range(3):  # the cluster without its vapour, and its centre among its own disks
+            dist = np.hypot(dx, dy)
+            own = dist <= 2.5 * R0
+            cx, cy = cx + float(np.mean(dx[own])), cy + float(np.mean(dy[own]))
+            dx, dy = x - cx, y - cy
+            if box.periodic_x:
+                dx -= lx * np.round(dx / lx)
+            if box.periodic_y:
+                dy -= ly * np.round(dy / ly)
         dist = np.hypot(dx, dy)
+        R0 = math.sqrt(float(np.sum(r2[dist <= 2.5 * R0])))
+        core0 = dist < inner * R0
+        phi = float(np.sum(math.pi * r2[core0])) / (math.pi * (inner * R0) ** 2)
+        R = R0 / math.sqrt(phi) if phi > 0 else R0
+        vir, kin = _pair_virial(s, run.config, hydrate)
         core, far = dist < inner * R, dist > outer * R
         a_in, a_out = math.pi * (inner * R) ** 2, lx * ly - math.pi * (outer * R) ** 2
         p_out = float(np.sum(kin[far] + vir[far])) / (2 * a_out) if a_out > 0 else 0.0
         dps.append(float(np.sum(kin[core] + vir[core])) / (2 * a_in) - p_out)
         radii.append(R)
-    dp, dp_se = _mean_se(dps)
+        phis.append(phi)
+        rdisks.append(R0)
+    dp = float(np.mean(dps))
+    dp_se = stats.block_error(dps, min_blocks=8)["se"] if len(dps) >= 16 else _mean_se(dps)[1]
     R = float(np.mean(radii))
     last = chosen[-1].particles
     return {"run": str(run.path), "R": R, "R_over_r": R / float(np.mean(last["radius"])), "dp": dp,
             "dp_se": dp_se, "gamma_input": gamma_input(run.config, hydrate), "gamma_eff": dp * R,
-            "gamma_eff_se": dp_se * R, "n_disks": int(len(last["radius"])), "n_snapshots": len(chosen),
-            "from_step": chosen[0].step}
+            "gamma_eff_se": dp_se * R, "R_disks": float(np.mean(rdisks)), "phi_core": float(np.mean(phis)),
+            "n_disks": int(len(last["radius"])), "n_snapshots": len(chosen), "from_step": chosen[0].step}
 
 
 def _periodic_mean(v, lo, hi, periodic):

@@ -280,10 +280,14 @@ def cmd_pore_stress(args):
         _print_json(t)
         return 0
     print(f"{t['run']}: the hydrate presses its pore's grains with p_face = {t['p_face']:.5g} Pa "
-          f"(+- {t['p_face_se']:.2g}, {t['n_snapshots']} snapshots from step {t['from_step']}) at saturation "
-          f"{t['saturation']:.4f}, {t['n_hydrate']} disks")
-    print(f"the pore's capillary radius there r_c = {t['r_c']:.5g} m = {t['r_c_over_d']:.4f} d: a capillary "
-          f"hydrate of tension {t['gamma_input']:g} J/m^2 would press {t['gamma_input'] / t['r_c']:.5g} Pa; "
+          f"(+- {t['p_face_se']:.2g}, {t['n_snapshots']} snapshots from step {t['from_step']}), {t['n_hydrate']} disks")
+    if math.isfinite(t["p_face_log"]):
+        print(f"the face bound's own average over the log's rows: {t['p_face_log']:.5g} Pa (+- {t['p_face_log_se']:.2g})")
+    print(f"its phase fills {t['saturation']:.4f} of the void (its disks {t['saturation_disks']:.4f}, at "
+          f"{t['c_bulk']:.3f} of its own area) and keeps a film of {t['film']:.3g} m "
+          f"({t['film'] / t['hydrate_radius']:.2f} of its disks' radius) from the grains")
+    print(f"the pore's capillary radius at {t['saturation_accessible']:.4f} of the void the film leaves, r_c = "
+          f"{t['r_c']:.5g} m = {t['r_c_over_d']:.4f} d (without the film {t['r_c_no_film']:.5g} m); "
           f"p_face r_c = {t['gamma_eff']:.4g} J/m^2")
     return 0
 
@@ -293,10 +297,11 @@ def cmd_laplace(args):
     if args.json:
         _print_json(t)
         return 0
-    print(f"{t['run']}: a cluster of {t['n_disks']} disks, R = {t['R']:.5g} m ({t['R_over_r']:.1f} mean radii): "
-          f"dp = {t['dp']:.5g} Pa (+- {t['dp_se']:.2g}, {t['n_snapshots']} snapshots from step {t['from_step']})")
-    print(f"gamma_eff = dp R = {t['gamma_eff']:.4g} J/m^2 against the input {t['gamma_input']:g} "
-          f"(ratio {t['gamma_eff'] / t['gamma_input']:.3f})")
+    print(f"{t['run']}: a drop of {t['n_disks']} disks, R = {t['R']:.5g} m ({t['R_over_r']:.1f} mean radii; its "
+          f"disks fill {t['phi_core']:.3f} of it): dp = {t['dp']:.5g} Pa (+- {t['dp_se']:.2g}, {t['n_snapshots']} "
+          f"snapshots from step {t['from_step']})")
+    print(f"gamma_eff = dp R = {t['gamma_eff']:.4g} +- {t['gamma_eff_se']:.2g} J/m^2 against the input "
+          f"{t['gamma_input']:g} (ratio {t['gamma_eff'] / t['gamma_input']:.3f})")
     return 0
 
 

@@ -90,9 +90,55 @@ struct growth_energy {
     double work;              /**< potential energy the changes put in now: gravity's -dm g.x [J] */
 };
 
+/** A growing disk near a grain in a step (rule = capillary with a face bound). */
+struct growth_face_rec {
+    size_t slot, disk;        /**< the grain's slot in the face tables, the disk's index */
+    int64_t id;               /**< the disk's id (the order of ties) */
+    double lo, hi;            /**< the angles it subtends at the grain's centre */
+    double force;             /**< its repulsive normal force on the grain [N] */
+    double R;                 /**< the grain's radius [m] */
+};
+
+/** The crystal face against each grain (rule = capillary with a face bound):
+ * the live non-growing disks by id, each with the growing material's force
+ * on it and the arc of its perimeter it wets, exponentially averaged. */
+struct growth_face {
+    size_t n, cap;
+    int64_t *id;              /**< the grains' ids, ascending */
+    double *force, *arc;      /**< averaged [N], [m]; saved in checkpoints */
+    double *now_force, *now_arc;
+    size_t *slot_of;          /**< per particle index: its slot, or (size_t)-1 */
+    size_t cap_slot;
+    double *factor;           /**< per particle index: the growth factor of its zone, or -1: none */
+    size_t cap_factor;
+    struct growth_face_rec *rec;
+    size_t n_rec, cap_rec;
+    double sum_force, sum_arc;  /**< the averages summed over the grains [N], [m] */
+    double pressure;          /**< their ratio: the pressure on all the grains together [Pa] */
+    double all;               /**< the growth factor of the disks near no grain, max(0, 1 - pressure / p_cap) */
+};
+
+/** Under rule = capillary a disk grows where it is condensed: in a cluster
+ * of at least GROWTH_NUCLEUS disks of its material, each within
+ * GROWTH_SHELL times the contact distance of another (a liquid's first
+ * shell ends near 1.3 sigma), or while no cluster is that large. */
+#define GROWTH_SHELL 1.25
+#define GROWTH_NUCLEUS 10
+
 struct growth {
     int on;                   /**< [growth] given */
     int32_t material;
+    int rule;                 /**< enum growth_rule */
+    double area_rate;         /**< capillary: relative area growth rate [1/s] */
+    double p_cap;             /**< capillary: crystallisation pressure [Pa]; 0: none */
+    double window;            /**< capillary: the face averages' window [steps] */
+    struct growth_face face;
+    struct disk_grid mine;    /**< capillary: the growing disks, for their neighbours */
+    unsigned char *condensed; /**< capillary: per index, 1 where the disk may grow this step */
+    size_t *cluster, *cluster_size;  /**< capillary: per index, the union-find of the clusters, their sizes */
+    size_t cap_condensed;
+    int64_t largest_cluster;  /**< capillary: disks in the largest cluster at the last growing step */
+    double rmax_growing;      /**< capillary: the largest growing radius this step [m] */
     double fract, fraction, grain_search, max_radius, target_area;  /**< max_radius, target_area 0: none */
     double max_pressure;      /**< crystallisation pressure [Pa]; 0: none */
     long long start, stop;    /**< grows in the steps from start to stop (-1: never stops) */
@@ -172,6 +218,11 @@ int growth_state(struct growth *g, struct state *st);
 /** Check the counters a saved state gave (a file is not trusted):
  * DEM2D_EINPUT with what is wrong in why. */
 int growth_restored(const struct growth *g, char *why, size_t size);
+
+/** With a face bound, the LEDGER_FACE_COLUMNS values (the averaged force
+ * on every grain, the arc wetted, their ratio) into v; returns how many (3,
+ * or 0 without the bound). */
+size_t growth_face_log(const struct growth *g, double *v);
 
 /** The radius of the children of a disk of radius R: R / (1 + 2 / sqrt(3)). */
 double growth_child_radius(double R);

@@ -107,6 +107,15 @@
     X(probe_work_attractive, work_attractive, "J", "the work done against the attractive part so far, eq. (18)")   \
     X(probe_work_total, work_total, "J", "the work done against the whole force so far")
 
+/* X(name, unit, meaning): the columns of the crystal face, with [growth]
+ * crystallisation_pressure (growth_face_log) */
+#define LEDGER_FACE_COLUMNS(X)                                                                                      \
+    X(face_force, "N",                                                                                              \
+      "the growing material's normal force on the other disks, summed, averaged over [growth] face_window steps")  \
+    X(face_arc, "m",                                                                                                \
+      "the arc of their perimeters it wets (its disks within their own diameter of them), likewise averaged")      \
+    X(face_pressure, "Pa", "face_force / face_arc: its pressure on them, which the face bound holds below the cap")
+
 struct ledger {
 #define DEM2D_LEDGER_MEMBER(name, unit, role, meaning) double name;
     LEDGER_ACCOUNTS(DEM2D_LEDGER_MEMBER)
@@ -128,10 +137,11 @@ struct ledger_columns {
     const char **role;  /**< "state", "out" or "in" (accounts), "wall", "probe" */
 };
 
-/** The columns for these walls and prescribed groups (their NAMEs); the
- * group columns get _NAME appended when there is more than one. */
+/** The columns for these walls and prescribed groups (their NAMEs), and
+ * with `face` those of the crystal face; the group columns get _NAME
+ * appended when there is more than one. */
 int ledger_columns_init(struct ledger_columns *c, const char *const *walls, size_t n_walls,
-                        const char *const *probes, size_t n_probes);
+                        const char *const *probes, size_t n_probes, int face);
 void ledger_columns_free(struct ledger_columns *c);
 /** The number of columns before the walls': state and accounts. */
 size_t ledger_n_base(void);

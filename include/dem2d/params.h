@@ -142,14 +142,23 @@ struct thermostat_params {
     int method;                /**< enum thermostat_method */
     char *material, *group;    /**< the disks it acts on (neither: every free disk) */
     double kinetic_energy;     /**< target mean translational kinetic energy per disk, k_B T in 2D [J] */
+    double reduced_temperature; /**< or kT / (g sigma), sigma the set's mean diameter at each step; 0: not given */
     double damping;            /**< langevin: friction [1/s] */
     long long start_step, stop_step;
     int remove_drift;
 };
 
+/** How growing disks expand (docs/model.md §13): the paper's step rule, or
+ * a slow rate bounded by the pressure on the crystal's face. */
+enum growth_rule { GROWTH_PAPER, GROWTH_CAPILLARY };
+
 /** [growth] (docs/model.md §13): the material whose disks grow and split. */
 struct growth_params {
     char *material;
+    int rule;                    /**< enum growth_rule */
+    double area_rate;            /**< capillary: each disk's area grows at this rate relative to it [1/s] */
+    double crystallisation_pressure;  /**< capillary: no growth where the face presses a grain harder [Pa]; 0: none */
+    long long face_window;       /**< capillary: steps over which the face's force and arc are averaged */
     double fract;                /**< overlap energy of an expansion / |w(sigma)| */
     double max_radius_fraction;  /**< split at this fraction of the smallest grain radius near the disk */
     double grain_search;         /**< gap within which a grain counts as near [m]; 0: auto */

@@ -24,7 +24,9 @@
 struct thermostat {
     int method;                 /**< enum thermostat_method */
     int32_t material, group;    /**< the disks it acts on; -1: any */
-    double target;              /**< mean kinetic energy per disk [J] */
+    double target;              /**< mean kinetic energy per disk [J] (with reduced: of the last step it acted) */
+    double reduced;             /**< kT / (g sigma) with sigma the set's mean diameter; 0: target is fixed */
+    double g;                   /**< with reduced: the like pair's g of its material [J/m^2] */
     double damping;             /**< langevin friction [1/s] */
     long long start, stop;      /**< acts in the steps from start to stop (stop -1: never stops) */
     int remove_drift;

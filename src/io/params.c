@@ -219,8 +219,13 @@ static const struct param_key thermostat_keys[] = {
      "act on the free disks of this material (default: every free disk)"},
     {"group", PARAM_STRING, T_OFF(group), NULL, 0, 0, PARAM_OPTIONAL, "", NULL,
      "act on the free disks of this [group.NAME] (default: every free disk)"},
-    {"kinetic_energy", PARAM_REAL, T_OFF(kinetic_energy), NULL, 0, BIG, PARAM_REQUIRED | PARAM_MIN_OPEN, "J", NULL,
-     "target mean translational kinetic energy per disk (k_B T in 2D)"},
+    {"kinetic_energy", PARAM_REAL, T_OFF(kinetic_energy), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "J", NULL,
+     "target mean translational kinetic energy per disk (k_B T in 2D); this or reduced_temperature"},
+    {"reduced_temperature", PARAM_REAL, T_OFF(reduced_temperature), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN,
+     "1", NULL,
+     "or the target as kT / (g sigma): g of the like pair of its material (a Mie law), sigma the mean diameter "
+     "of its disks at each step, so that a growing material's liquid keeps its state whatever its disks' size "
+     "(docs/model.md §11)"},
     {"damping", PARAM_REAL, T_OFF(damping), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "1/s", NULL,
      "langevin: the friction rate gamma of F = -gamma m v + sqrt(2 gamma m kT / dt) xi"},
     {"start_step", PARAM_INT, T_OFF(start_step), "0", 0, 1e15, 0, "1", NULL, "first step it acts at"},
@@ -235,6 +240,23 @@ static const struct param_key growth_keys[] = {
     {"material", PARAM_STRING, GR_OFF(material), NULL, 0, 0, PARAM_REQUIRED, "", NULL,
      "the material that grows: its free disks (from the particle file or blocks) are the seeds; a seed may be "
      "tiny"},
+    {"rule", PARAM_CHOICE, GR_OFF(rule), "paper", 0, 0, 0, "", "paper|capillary",
+     "paper: every disk expands each step by min(dr_E, dr_t) whatever presses on it (eq. 15-17); capillary: each "
+     "disk's area grows at area_rate (a spread of 0.5-1.5 per disk), bounded by fract, and not where the face "
+     "presses a grain harder than crystallisation_pressure: for a hydrate kept a liquid by a thermostat, which "
+     "relaxes to its Laplace pressure as it grows (docs/model.md §13)"},
+    {"area_rate", PARAM_REAL, GR_OFF(area_rate), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "1/s", NULL,
+     "capillary: each disk's area grows at this rate relative to itself, times its spread factor (0.5-1.5, "
+     "keyed by seed and id); required by rule = capillary"},
+    {"crystallisation_pressure", PARAM_REAL, GR_OFF(crystallisation_pressure), NULL, 0, BIG,
+     PARAM_OPTIONAL | PARAM_MIN_OPEN, "Pa", NULL,
+     "capillary: the crystal-face bound: a disk at a grain grows at area_rate (1 - p / this), not at all above "
+     "it, p the material's normal force on that grain over the arc of its perimeter the material wets, averaged "
+     "over face_window steps; the other disks by the same factor with p of all the grains together (Correns: "
+     "(R T / V_m) ln S, about 18 MPa ln S for methane hydrate; docs/model.md §13.2; default: none)"},
+    {"face_window", PARAM_INT, GR_OFF(face_window), "500", 1, 1e15, 0, "1", NULL,
+     "capillary with crystallisation_pressure: the face's force and arc are exponential averages over this many "
+     "steps (a liquid's contacts with a grain come and go)"},
     {"fract", PARAM_REAL, GR_OFF(fract), "0.2", 0, 1, PARAM_MIN_OPEN, "1", NULL,
      "energy limit of one expansion: the overlap energy of two expanding disks is this fraction of g sigma "
      "(docs/model.md §13, eq. 15-16)"},
@@ -255,8 +277,8 @@ static const struct param_key growth_keys[] = {
     {"max_pressure", PARAM_REAL, GR_OFF(max_pressure), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "Pa", NULL,
      "crystallisation pressure: no disk of the growing material expands in a step in which (before any grows) "
      "the material presses the other materials' disks harder than this (the repulsive normal forces of its "
-     "overlaps with them over the summed width 2 r of its disks that touch them; docs/model.md, \"Growth against "
-     "confinement\"; default: none, the paper's rule: a disk expands whatever presses on it)"},
+     "overlaps with them over the summed width 2 r of its disks that touch them; rule = paper only; docs/model.md "
+     "§13.3; default: none, the paper's rule: a disk expands whatever presses on it)"},
     {"start_step", PARAM_INT, GR_OFF(start_step), "0", 0, 1e15, 0, "1", NULL, "first step it grows at"},
     {"stop_step", PARAM_INT, GR_OFF(stop_step), NULL, 0, 1e15, PARAM_OPTIONAL, "1", NULL,
      "step from which it no longer grows (default: never)"},
@@ -1497,6 +1519,12 @@ static const char *motion_needed(const struct param_section *s, const char *key)
     } else if (s->kind == SECTION_THERMOSTAT) {
         if (!strcmp(key, "damping"))
             return ((const struct thermostat_params *)s->data)->method == THERMOSTAT_LANGEVIN ? NULL : "langevin";
+    } else if (s->kind == SECTION_GROWTH) {
+        int r = ((const struct growth_params *)s->data)->rule;
+        if (!strcmp(key, "area_rate") || !strcmp(key, "crystallisation_pressure") || !strcmp(key, "face_window"))
+            return r == GROWTH_CAPILLARY ? NULL : "capillary";
+        if (!strcmp(key, "max_pressure"))
+            return r == GROWTH_PAPER ? NULL : "paper";
     } else if (s->kind == SECTION_GROUP) {
         int m = ((const struct group_params *)s->data)->motion;
         if (!strcmp(key, "vx") || !strcmp(key, "vy") || !strcmp(key, "start_step") || !strcmp(key, "stop_step") ||
@@ -1516,7 +1544,7 @@ static void check_motion_keys(struct params *p, struct param_section *s)
         if (need && params_is_set(s, d->keys[k].key)) {
             const struct param_origin *o = params_origin(s, d->keys[k].key);
             params_error(p, o->file, o->line, s->name, d->keys[k].key, "only used by %s = %s",
-                         s->kind == SECTION_THERMOSTAT ? "method" : "motion", need);
+                         s->kind == SECTION_THERMOSTAT ? "method" : s->kind == SECTION_GROWTH ? "rule" : "motion", need);
         }
     }
 }
@@ -1533,6 +1561,14 @@ static void validate_growth(struct params *p)
     if (g && params_is_set(gs, "material") && !params_find(p, SECTION_MATERIAL, g->material)) {
         o = params_origin(gs, "material");
         params_error(p, o->file, o->line, "growth", "material", "'%s' is not a [material.NAME]", g->material);
+    }
+    if (g) {
+        check_motion_keys(p, gs);
+        if (g->rule == GROWTH_CAPILLARY && !params_is_set(gs, "area_rate"))
+            params_error(p, p->path, gs->line, "growth", "area_rate", "required by rule = capillary");
+        if (g->rule == GROWTH_CAPILLARY && params_is_set(gs, "face_window") &&
+            !params_is_set(gs, "crystallisation_pressure"))
+            params_key_error(p, gs, "face_window", "only used with crystallisation_pressure");
     }
     if (g && params_is_set(gs, "stop_step") && g->stop_step <= g->start_step) {
         o = params_origin(gs, "stop_step");
@@ -1673,6 +1709,14 @@ static void validate(struct params *p)
         check_motion_keys(p, s);
         if (t->method == THERMOSTAT_LANGEVIN && !params_is_set(s, "damping"))
             params_error(p, p->path, s->line, s->name, "damping", "required by method = langevin");
+        if (params_is_set(s, "kinetic_energy") && params_is_set(s, "reduced_temperature"))
+            params_key_error(p, s, "reduced_temperature", "give kinetic_energy or reduced_temperature, not both");
+        else if (!params_is_set(s, "kinetic_energy") && !params_is_set(s, "reduced_temperature"))
+            params_error(p, p->path, s->line, s->name, "kinetic_energy",
+                         "required (or reduced_temperature): the target kinetic energy per disk");
+        else if (params_is_set(s, "reduced_temperature") && !params_is_set(s, "material"))
+            params_key_error(p, s, "reduced_temperature",
+                             "needs material: its like pair's g sets the energy scale g sigma");
         if (params_is_set(s, "material") && params_is_set(s, "group"))
             params_error(p, p->path, s->line, s->name, "group", "give material or group, not both");
         else if (params_is_set(s, "material") && !params_find(p, SECTION_MATERIAL, t->material))

@@ -14,6 +14,8 @@
 /* The purpose of the keyed number that orients a split (thermostats use
  * k * 8 + 0..3 for thermostat k). */
 #define PURPOSE_SPLIT UINT64_C(0x9e3779b97f4a7c15)
+/* ... and of the number that sets a disk's growth rate under rule = capillary */
+#define PURPOSE_RATE UINT64_C(0x6a09e667f3bcc909)
 
 double growth_child_radius(double R)
 {
@@ -50,6 +52,8 @@ static int check_free(struct params *prm, const struct particles *p, int32_t m, 
 }
 
 static int check_seeds(struct growth *g, struct params *prm, const struct particles *p);
+static int face_init(struct growth_face *f, const struct growth *g, const struct particles *p);
+static void face_free(struct growth_face *f);
 
 int growth_init(struct growth *g, struct params *prm, const struct materials *mt, const struct particles *p,
                 int restored)
@@ -91,6 +95,11 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
         g->max_radius = params_is_set(s, "max_radius") ? gp->max_radius : 0;
         g->target_area = params_is_set(s, "target_area") ? gp->target_area : 0;
         g->max_pressure = params_is_set(s, "max_pressure") ? gp->max_pressure : 0;
+        g->rule = gp->rule;
+        g->area_rate = gp->rule == GROWTH_CAPILLARY ? gp->area_rate : 0;
+        g->p_cap = gp->rule == GROWTH_CAPILLARY && params_is_set(s, "crystallisation_pressure")
+                       ? gp->crystallisation_pressure : 0;
+        g->window = (double)gp->face_window;
         g->start = gp->start_step;
         g->stop = params_is_set(s, "stop_step") ? gp->stop_step : -1;
         for (i = 0; i < p->n; i++)
@@ -108,6 +117,8 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
             return DEM2D_EINPUT;
         if (!restored && (rc = check_seeds(g, prm, p)) != DEM2D_OK)
             return rc;
+        if (g->p_cap > 0 && face_init(&g->face, g, p) != DEM2D_OK)
+            return DEM2D_ERUN;
     }
     if (params_count(prm, SECTION_DECAY)) {
         const struct decay_params *dp = params_nth(prm, SECTION_DECAY, 0)->data;
@@ -125,7 +136,12 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
 void growth_free(struct growth *g)
 {
     disk_grid_free(&g->grid.d);
+    disk_grid_free(&g->mine);
+    free(g->condensed);
+    free(g->cluster);
+    free(g->cluster_size);
     growth_book_free(&g->book);
+    face_free(&g->face);
     free(g->split);
     memset(g, 0, sizeof *g);
 }
@@ -284,6 +300,361 @@ static int pressed(const struct growth *g, const struct particles *p, const stru
     return width > 0 && force > g->max_pressure * width;
 }
 
+/* ------------------------------------------- the crystal face (capillary) */
+
+static int by_value(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* The table of the live grains, by id, its averages zero. */
+static int face_init(struct growth_face *f, const struct growth *g, const struct particles *p)
+{
+    size_t i, n = 0;
+    for (i = 0; i < p->n; i++)
+        n += is_grain(g, p, i) != 0;
+    f->cap = n ? n : 1;
+    if (!(f->id = util_calloc(f->cap, sizeof *f->id)) || !(f->force = util_calloc(f->cap, sizeof *f->force)) ||
+        !(f->arc = util_calloc(f->cap, sizeof *f->arc)) ||
+        !(f->now_force = util_calloc(f->cap, sizeof *f->now_force)) ||
+        !(f->now_arc = util_calloc(f->cap, sizeof *f->now_arc)))
+        return DEM2D_ERUN;
+    for (i = 0, f->n = 0; i < p->n; i++)
+        if (is_grain(g, p, i))
+            f->id[f->n++] = p->id[i];
+    qsort(f->id, f->n, sizeof *f->id, by_value);
+    return DEM2D_OK;
+}
+
+static void face_free(struct growth_face *f)
+{
+    free(f->id);
+    free(f->force);
+    free(f->arc);
+    free(f->now_force);
+    free(f->now_arc);
+    free(f->slot_of);
+    free(f->factor);
+    free(f->rec);
+    memset(f, 0, sizeof *f);
+}
+
+static size_t face_slot(const struct growth_face *f, int64_t id)
+{
+    size_t lo = 0, hi = f->n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (f->id[mid] < id)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < f->n && f->id[lo] == id ? lo : (size_t)-1;
+}
+
+/* Each particle's slot (or -1); grains that died leave the table (now_arc
+ * marks the slots seen). */
+static void face_slots(struct growth_face *f, const struct growth *g, const struct particles *p)
+{
+    size_t i, s, k;
+    for (s = 0; s < f->n; s++)
+        f->now_arc[s] = -1;
+    for (i = 0; i < p->n; i++) {
+        f->slot_of[i] = is_grain(g, p, i) ? face_slot(f, p->id[i]) : (size_t)-1;
+        if (f->slot_of[i] != (size_t)-1)
+            f->now_arc[f->slot_of[i]] = 0;
+    }
+    for (s = 0, k = 0; s < f->n; s++)
+        if (f->now_arc[s] == 0) {
+            f->id[k] = f->id[s];
+            f->force[k] = f->force[s];
+            f->arc[k++] = f->arc[s];
+        }
+    if (k < f->n) {
+        f->n = k;
+        for (i = 0; i < p->n; i++)
+            f->slot_of[i] = is_grain(g, p, i) ? face_slot(f, p->id[i]) : (size_t)-1;
+    }
+}
+
+struct face_ctx {
+    struct growth_face *f;
+    const struct materials *mt;
+    size_t i;
+    int64_t id;
+    int32_t material;
+    double r;
+    int failed;
+};
+
+/* A growing disk within its own diameter of grain j's surface wets the
+ * angles it subtends at the grain's centre, and presses it with its
+ * repulsive normal force. */
+static void visit_face(void *ctx, const struct particles *p, size_t j, double dx, double dy)
+{
+    struct face_ctx *q = ctx;
+    struct growth_face *f = q->f;
+    double dist = sqrt(dx * dx + dy * dy), gap = dist - q->r - p->radius[j], th, w, force = 0;
+    struct growth_face_rec *r;
+    if (gap > 2 * q->r || f->slot_of[j] == (size_t)-1 || !(dist > 0))
+        return;
+    if (gap < 0) {
+        const struct pair_law *law = materials_law(q->mt, q->material, p->material[j]);
+        if (law->kind == PAIR_MIE)
+            force = law->k_factor * law->g / (q->r + p->radius[j]) * -gap;
+        else if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
+            force = materials_contact_kn(law, &q->mt->m[q->material], q->r, &q->mt->m[p->material[j]],
+                                         p->radius[j]) * -gap;
+    }
+    if (f->n_rec == f->cap_rec) {
+        size_t cap = f->cap_rec ? 2 * f->cap_rec : 64;
+        struct growth_face_rec *nr = util_realloc(f->rec, cap, sizeof *nr);
+        if (!nr) {
+            q->failed = 1;
+            return;
+        }
+        f->rec = nr;
+        f->cap_rec = cap;
+    }
+    th = atan2(-dy, -dx); /* the disk as the grain's centre sees it */
+    w = q->r < dist ? asin(q->r / dist) : DEM2D_PI / 2;
+    r = &f->rec[f->n_rec++];
+    r->slot = f->slot_of[j];
+    r->disk = q->i;
+    r->id = q->id;
+    r->lo = th - w;
+    r->hi = th + w;
+    r->force = force;
+    r->R = p->radius[j];
+}
+
+static int by_slot_angle(const void *a, const void *b)
+{
+    const struct growth_face_rec *x = a, *y = b;
+    if (x->slot != y->slot)
+        return x->slot < y->slot ? -1 : 1;
+    if (x->lo != y->lo)
+        return x->lo < y->lo ? -1 : 1;
+    return (x->id > y->id) - (x->id < y->id);
+}
+
+static int by_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The length of the union of angular intervals [lo, hi) (each shorter than
+ * 2 pi) on the circle: each is brought to start in [0, 2 pi), one that
+ * passes 2 pi is cut in two, and the pieces are merged in order. piece
+ * holds room for 4 numbers per interval. */
+static double union_angle(const struct growth_face_rec *r, size_t n, double *piece)
+{
+    const double two_pi = 2 * DEM2D_PI;
+    size_t k, m = 0;
+    double total = 0, lo, hi;
+    for (k = 0; k < n; k++) {
+        double a = r[k].lo - two_pi * floor(r[k].lo / two_pi), b = a + (r[k].hi - r[k].lo);
+        if (b > two_pi) {
+            piece[2 * m] = a;
+            piece[2 * m++ + 1] = two_pi;
+            piece[2 * m] = 0;
+            piece[2 * m++ + 1] = b - two_pi;
+        } else {
+            piece[2 * m] = a;
+            piece[2 * m++ + 1] = b;
+        }
+    }
+    qsort(piece, m, 2 * sizeof *piece, by_double);
+    lo = piece[0];
+    hi = piece[1];
+    for (k = 1; k < m; k++) {
+        if (piece[2 * k] > hi) {
+            total += hi - lo;
+            lo = piece[2 * k];
+        }
+        if (piece[2 * k + 1] > hi)
+            hi = piece[2 * k + 1];
+    }
+    return total + hi - lo;
+}
+
+/* The crystal face this step, at its positions and before any disk grows:
+ * per grain, the growing material's normal force on it and the arc of its
+ * perimeter the disks within their own diameter of it wet, averaged
+ * exponentially over the window; per growing disk near a grain, the
+ * smallest growth factor max(0, 1 - p / p_cap) of the grains it is near
+ * (factor[i]; -1 for the others, which take that of all the grains
+ * together, all). */
+static int face_pass(struct growth *g, const struct particles *p, const struct materials *mt,
+                     const struct domain_params *d)
+{
+    struct growth_face *f = &g->face;
+    struct face_ctx q;
+    size_t i, s, k, n_max = 0;
+    double sum_f = 0, sum_a = 0, a = 1 / g->window, *piece = NULL;
+    if (f->cap_slot < p->n) {
+        size_t *so = util_realloc(f->slot_of, p->n, sizeof *so);
+        double *fa;
+        if (!so)
+            return DEM2D_ERUN;
+        f->slot_of = so;
+        if (!(fa = util_realloc(f->factor, p->n, sizeof *fa)))
+            return DEM2D_ERUN;
+        f->factor = fa;
+        f->cap_slot = f->cap_factor = p->n;
+    }
+    face_slots(f, g, p);
+    memset(&q, 0, sizeof q);
+    q.f = f;
+    q.mt = mt;
+    f->n_rec = 0;
+    for (i = 0; i < p->n; i++) {
+        f->factor[i] = -1;
+        if (!of_material(p, i, g->material))
+            continue;
+        q.i = i;
+        q.id = p->id[i];
+        q.material = p->material[i];
+        q.r = p->radius[i];
+        near_grains(g, p, d, i, 3 * q.r + g->grid.d.rmax + g->skin, visit_face, &q);
+        if (q.failed)
+            return DEM2D_ERUN;
+    }
+    if (f->n_rec > 1)
+        qsort(f->rec, f->n_rec, sizeof *f->rec, by_slot_angle);
+    for (s = 0; s < f->n; s++)
+        f->now_force[s] = f->now_arc[s] = 0;
+    for (k = 0; k < f->n_rec;) {
+        size_t e = k;
+        while (e < f->n_rec && f->rec[e].slot == f->rec[k].slot)
+            e++;
+        n_max = e - k > n_max ? e - k : n_max;
+        k = e;
+    }
+    if (n_max && !(piece = util_calloc(4 * n_max, sizeof *piece)))
+        return DEM2D_ERUN;
+    for (k = 0; k < f->n_rec;) {
+        size_t e = k, slot = f->rec[k].slot;
+        double force = 0;
+        while (e < f->n_rec && f->rec[e].slot == slot)
+            force += f->rec[e++].force;
+        f->now_force[slot] = force;
+        f->now_arc[slot] = f->rec[k].R * union_angle(f->rec + k, e - k, piece);
+        k = e;
+    }
+    free(piece);
+    for (s = 0; s < f->n; s++) {
+        f->force[s] += a * (f->now_force[s] - f->force[s]);
+        f->arc[s] += a * (f->now_arc[s] - f->arc[s]);
+        sum_f += f->force[s];
+        sum_a += f->arc[s];
+    }
+    f->pressure = sum_a > 0 ? sum_f / sum_a : 0;
+    f->sum_force = sum_f;
+    f->sum_arc = sum_a;
+    f->all = fmax(0, 1 - f->pressure / g->p_cap);
+    for (k = 0; k < f->n_rec; k++) {
+        const struct growth_face_rec *r = &f->rec[k];
+        double fs = f->arc[r->slot] > 0 ? fmax(0, 1 - f->force[r->slot] / f->arc[r->slot] / g->p_cap) : 1;
+        if (f->factor[r->disk] < 0 || fs < f->factor[r->disk])
+            f->factor[r->disk] = fs;
+    }
+    return DEM2D_OK;
+}
+
+/* ------------------------------------------- the condensed phase (capillary) */
+
+static int keep_growing(const void *ctx, const struct particles *p, size_t i)
+{
+    return of_material(p, i, ((const struct growth *)ctx)->material);
+}
+
+struct shell_ctx { struct growth *g; size_t i; double r; };
+
+static size_t uf_root(size_t *up, size_t i)
+{
+    while (up[i] != i) {
+        up[i] = up[up[i]];
+        i = up[i];
+    }
+    return i;
+}
+
+/* Join disk i's cluster with that of j, a disk of the material within
+ * GROWTH_SHELL times their contact distance (each pair once: j > i). */
+static void visit_shell(void *ctx, const struct particles *p, size_t j, double dx, double dy)
+{
+    struct shell_ctx *q = ctx;
+    size_t *up = q->g->cluster, a, b;
+    double s = GROWTH_SHELL * (q->r + p->radius[j]);
+    if (j <= q->i || p->motion[j] == MOTION_DEAD || dx * dx + dy * dy >= s * s)
+        return;
+    a = uf_root(up, q->i);
+    b = uf_root(up, j);
+    if (a != b) {
+        /* the smaller index is the root: the clusters do not depend on the order of the joins */
+        if (a < b)
+            up[b] = a;
+        else
+            up[a] = b;
+    }
+}
+
+/* Which growing disks belong to the condensed phase this step: those of a
+ * cluster of at least GROWTH_NUCLEUS disks (disks of the material within
+ * GROWTH_SHELL times their contact distance of each other, the liquid's
+ * first shell, joined), or every disk while no cluster is that large (a
+ * seed and its first children). A thermalised liquid of attracting disks
+ * has a vapour; its disks are not the crystal's face and do not grow.
+ * condensed[i] for every index. */
+static int condensed_pass(struct growth *g, const struct particles *p, const struct domain_params *d)
+{
+    size_t i, largest = 0;
+    if (g->cap_condensed < p->n) {
+        unsigned char *c = util_realloc(g->condensed, p->n, sizeof *c);
+        size_t *u, *z;
+        if (!c)
+            return DEM2D_ERUN;
+        g->condensed = c;
+        if (!(u = util_realloc(g->cluster, p->n, sizeof *u)))
+            return DEM2D_ERUN;
+        g->cluster = u;
+        if (!(z = util_realloc(g->cluster_size, p->n, sizeof *z)))
+            return DEM2D_ERUN;
+        g->cluster_size = z;
+        g->cap_condensed = p->n;
+    }
+    if (disk_grid_build(&g->mine, p, d, 0, (2 * GROWTH_SHELL - 1) * g->rmax_growing, 2, 16, keep_growing, g) !=
+        DEM2D_OK)
+        return DEM2D_ERUN;
+    for (i = 0; i < p->n; i++) {
+        g->cluster[i] = i;
+        g->cluster_size[i] = 0;
+    }
+    for (i = 0; i < p->n; i++) {
+        struct shell_ctx q;
+        if (!of_material(p, i, g->material))
+            continue;
+        q.g = g;
+        q.i = i;
+        q.r = p->radius[i];
+        disk_grid_visit(&g->mine, p, d, p->x[i], p->y[i], GROWTH_SHELL * (q.r + g->mine.rmax), visit_shell, &q);
+    }
+    for (i = 0; i < p->n; i++)
+        if (of_material(p, i, g->material)) {
+            size_t r = uf_root(g->cluster, i);
+            if (++g->cluster_size[r] > largest)
+                largest = g->cluster_size[r];
+        }
+    g->largest_cluster = (int64_t)largest;
+    for (i = 0; i < p->n; i++)
+        g->condensed[i] = of_material(p, i, g->material) &&
+                          (largest < GROWTH_NUCLEUS || g->cluster_size[uf_root(g->cluster, i)] >= GROWTH_NUCLEUS);
+    return DEM2D_OK;
+}
+
 /* Does disk i, of radius r, split? The smaller of max_radius and fraction
  * times the smallest grain near it; no rule, no split. *near: that grain's
  * radius when it was searched (INFINITY: none near), else 0. */
@@ -388,22 +759,39 @@ static double resize(struct particles *p, const struct materials *mt, size_t i, 
     return dm;
 }
 
-static int grow(struct growth *g, struct particles *p, const struct materials *mt, const struct domain_params *d,
-                int64_t builds, long long step, double dt, double *kinetic)
+/* The grain grid, rebuilt at its first use after every list build. */
+static int grid_current(struct growth *g, const struct particles *p, const struct domain_params *d, int64_t builds)
 {
-    size_t i, n = p->n, n_split = 0;
-    double near;
-    int held;
-    if (g->target_area > 0 && growth_area(g, p) >= g->target_area) {
-        g->done = 1;
-        return DEM2D_OK;
-    }
     if (!g->grid.built || g->grid.builds != builds) {
         if (grid_build(g, p, d) != DEM2D_OK)
             return DEM2D_ERUN;
         g->grid.builds = builds;
     }
-    held = g->max_pressure > 0 && pressed(g, p, mt, d);
+    return DEM2D_OK;
+}
+
+static int grow(struct growth *g, struct particles *p, const struct materials *mt, const struct domain_params *d,
+                int64_t builds, long long step, double dt, double *kinetic)
+{
+    size_t i, n = p->n, n_split = 0;
+    double near, all = 1;
+    int held;
+    if (g->target_area > 0 && growth_area(g, p) >= g->target_area) {
+        g->done = 1;
+        return DEM2D_OK;
+    }
+    if (grid_current(g, p, d, builds) != DEM2D_OK)
+        return DEM2D_ERUN;
+    held = g->rule == GROWTH_PAPER && g->max_pressure > 0 && pressed(g, p, mt, d);
+    all = g->face.all;
+    if (g->rule == GROWTH_CAPILLARY) {
+        g->rmax_growing = 0;
+        for (i = 0; i < n; i++)
+            if (of_material(p, i, g->material) && p->radius[i] > g->rmax_growing)
+                g->rmax_growing = p->radius[i];
+        if (condensed_pass(g, p, d) != DEM2D_OK)
+            return DEM2D_ERUN;
+    }
     for (i = 0; i < n; i++) {
         double r, sigma, D, drE, drt;
         if (!of_material(p, i, g->material))
@@ -412,9 +800,17 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
         sigma = 2 * r;
         D = g->k_factor * g->g / sigma;
         drE = sqrt(g->fract * g->g * sigma / (2 * D));
-        drt = D * drE * dt * dt / (2 * p->mass[i]);
-        if (!held)
+        if (g->rule == GROWTH_CAPILLARY) {
+            /* the area at area_rate times the disk's spread (0.5 - 1.5) times its face's factor, at most drE */
+            double f = g->p_cap > 0 ? (g->face.factor[i] >= 0 ? g->face.factor[i] : all) : 1;
+            double w = 0.5 + thermostat_uniform(g->seed, p->id[i], 0, PURPOSE_RATE);
+            double dr = r * (sqrt(1 + g->area_rate * w * f * dt) - 1);
+            if (f > 0 && g->condensed[i])
+                g->mass_grown += resize(p, mt, i, r + (dr < drE ? dr : drE), kinetic);
+        } else if (!held) {
+            drt = D * drE * dt * dt / (2 * p->mass[i]);
             g->mass_grown += resize(p, mt, i, r + (drE < drt ? drE : drt), kinetic);
+        }
         if (passes(g, p, d, i, p->radius[i], &near)) {
             if (n_split == g->cap_split) {
                 size_t cap = g->cap_split ? 2 * g->cap_split : 16;
@@ -467,6 +863,10 @@ int growth_apply(struct growth *g, struct particles *p, const struct materials *
     int decays = g->decay_on && step >= g->decay_start;
     double pairs;
     memset(e, 0, sizeof *e);
+    /* the face is measured at every step from the start, growing or not (its log columns) */
+    if (g->on && g->p_cap > 0 && step >= g->start &&
+        (grid_current(g, p, d, nb->n_builds) != DEM2D_OK || face_pass(g, p, mt, d) != DEM2D_OK))
+        return DEM2D_ERUN;
     if (!grows && !decays)
         return DEM2D_OK;
     if (growth_book_begin(&g->book, p) != DEM2D_OK)
@@ -501,6 +901,11 @@ int growth_state(struct growth *g, struct state *st)
     err |= state_add(st, "growth", "mass_split", STATE_F64, &g->mass_split, 1);
     err |= state_add(st, "growth", "grain_search", STATE_F64, &g->grain_search, 1);
     err |= state_add(st, "growth", "pending_work", STATE_F64, &g->pending_work, 1);
+    if (g->on && g->p_cap > 0) {
+        err |= state_add(st, "growth", "face_id", STATE_I64, g->face.id, g->face.n);
+        err |= state_add(st, "growth", "face_force", STATE_F64, g->face.force, g->face.n);
+        err |= state_add(st, "growth", "face_arc", STATE_F64, g->face.arc, g->face.n);
+    }
     return err ? DEM2D_ERUN : DEM2D_OK;
 }
 
@@ -523,9 +928,28 @@ int growth_restored(const struct growth *g, char *why, size_t size)
         bad = "growth/pending_work is not a finite energy";
     else if (g->on && !(g->grain_search >= 0 && g->grain_search <= 1e300))
         bad = "growth/grain_search is not a length >= 0 that a configuration could give";
+    else if (g->on && g->p_cap > 0) {
+        size_t k;
+        for (k = 0; k < g->face.n && !bad; k++)
+            if (!(g->face.force[k] >= 0 && g->face.force[k] < INFINITY && g->face.arc[k] >= 0 &&
+                  g->face.arc[k] < INFINITY))
+                bad = "growth/face_force or face_arc holds a value that is not a finite number >= 0";
+            else if (k > 0 && g->face.id[k] <= g->face.id[k - 1])
+                bad = "growth/face_id is not in ascending order";
+    }
     if (bad) {
         snprintf(why, size, "%s", bad);
         return DEM2D_EINPUT;
     }
     return DEM2D_OK;
+}
+
+size_t growth_face_log(const struct growth *g, double *v)
+{
+    if (!(g->on && g->p_cap > 0))
+        return 0;
+    v[0] = g->face.sum_force;
+    v[1] = g->face.sum_arc;
+    v[2] = g->face.pressure;
+    return 3;
 }

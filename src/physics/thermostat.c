@@ -47,7 +47,12 @@ int thermostats_init(struct thermostats *th, const struct params *prm, const str
             for (g = 0; g < params_count(prm, SECTION_GROUP); g++)
                 if (strcmp(params_nth(prm, SECTION_GROUP, g)->sub[0], tp->group) == 0)
                     t->group = (int32_t)g;
-        t->target = tp->kinetic_energy;
+        t->target = params_is_set(s, "kinetic_energy") ? tp->kinetic_energy : 0;
+        if (params_is_set(s, "reduced_temperature") && t->material >= 0) {
+            const struct pair_law *law = materials_law(mt, t->material, t->material);
+            t->reduced = tp->reduced_temperature;
+            t->g = law->kind == PAIR_MIE ? law->g : 0;
+        }
         t->damping = params_is_set(s, "damping") ? tp->damping : 0;
         t->start = tp->start_step;
         t->stop = params_is_set(s, "stop_step") ? tp->stop_step : -1;
@@ -73,6 +78,12 @@ int thermostats_check(const struct thermostats *th, struct params *prm, const st
         size_t n = 0;
         for (i = 0; i < p->n; i++)
             n += acts_on(&th->t[k], p, i) != 0;
+        if (th->t[k].reduced > 0 && !(th->t[k].g > 0)) {
+            params_key_error(prm, s, "reduced_temperature",
+                             "material '%s' does not attract itself under the Mie law: no g sets its energy scale",
+                             ((const struct thermostat_params *)s->data)->material);
+            rc = DEM2D_EINPUT;
+        }
         if (n == 0) {
             const char *key = params_is_set(s, "group") ? "group" : params_is_set(s, "material") ? "material" : NULL;
             params_key_error(prm, s, key ? key : "method",
@@ -278,6 +289,13 @@ int thermostats_apply(struct thermostats *th, struct particles *p, long long ste
         for (i = 0, n = 0; i < p->n; i++)
             if (acts_on(t, p, i))
                 th->idx[n++] = i;
+        if (t->reduced > 0) {
+            /* kT = T* g sigma, sigma the mean diameter of the disks it acts on now */
+            double sum = 0;
+            for (j = 0; j < n; j++)
+                sum += 2 * p->radius[th->idx[j]];
+            th->t[k].target = n ? t->reduced * t->g * sum / (double)n : 0;
+        }
         for (j = 0; j < n; j++)
             before += kinetic(p, th->idx[j]);
         if (t->method == THERMOSTAT_KICK)
