@@ -94,7 +94,7 @@ int sim_restore(struct sim *s, const struct state_source *saved)
     }
     {
         char why[256];
-        if (growth_restored(&s->growth, why, sizeof why) != DEM2D_OK) {
+        if (growth_restored(&s->growth, &s->p, why, sizeof why) != DEM2D_OK) {
             DEM2D_ERROR("the saved state: %s", why);
             return DEM2D_EINPUT;
         }

@@ -182,3 +182,33 @@ def test_commands_run_from_anywhere_with_their_keys(run_dem2d, tmp_path, command
         assert t["R"] == pytest.approx(t["R_disks"] / math.sqrt(t["phi_core"]), rel=0.01)
         # at most 2e-6 m: some of the disks are the drop's vapour, outside R
         assert 1.5e-6 < t["R"] < 2.1e-6 and 0.6 < t["phi_core"] < 0.85 and math.isfinite(t["dp"])
+
+
+def test_a_hydrate_bridge_presses_with_a_capillary_pressure(run_dem2d, tmp_path):
+    """The capillary hydrate (rule = capillary, a liquid at kT = 0.45 g
+    sigma) as bridges 6 and 12 um long between two walls 2 um apart
+    (configs/paper/laplace_slit.ini, at rest for the last 90 000 of 200 000
+    steps): the slope of their force on the walls against their
+    length is the pressure of the liquid against them, its menisci taken
+    out. It is a capillary pressure, gamma over a radius the slit sets:
+    p w/2 between half and two and a half times the tension of its slab,
+    0.039 J/m^2 (docs/model.md §14; measured 1.6 times it, the film the
+    liquid keeps from the walls shrinking its menisci); the paper's
+    athermal rule presses with the disks' own stiffness, megapascals."""
+    from conftest import REPO
+
+    ini = REPO / "configs" / "paper" / "laplace_slit.ini"
+    runs = []
+    for area in (9e-12, 1.8e-11):
+        out = tmp_path / f"a{area:g}"
+        res = run_dem2d([ini, "-o", out, "--quiet", "--set", "run.steps=200000",
+                         "--set", "wall.roof.y1=2e-6", "--set", "wall.roof.y2=2e-6", "--set", "domain.ymax=3e-6",
+                         "--set", f"growth.target_area={area}"], cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+        runs.append(capillary.slit(out, from_step=110000))
+    assert runs[1]["length"] > 1.5 * runs[0]["length"]
+    fit = capillary.slit_fit(runs)
+    (w,) = fit["widths"]
+    assert w["w"] == 2e-6 and w["n"] == 2
+    assert 0.5 < w["p_half_w"] / 0.039 < 2.5, w
+    assert math.isnan(fit["gamma"])          # one width: no film fitted

@@ -43,13 +43,15 @@ def spread(seed, ident):
 
 
 def capillary_radii(r0, rate, w, dt, n, fract=0.2):
-    """r <- r sqrt(1 + rate w dt), the step at most dr_E (docs/model.md §13)."""
+    """r <- r sqrt(1 + rate w dt), the step at most dr_E (docs/model.md §13),
+    written r x / (1 + sqrt(1 + x)) as dem2d does (no cancellation as x -> 0)."""
     r = [r0]
     for _ in range(n):
         sigma = 2 * r[-1]
         D = K_FACTOR * GAMMA / sigma
         drE = math.sqrt(fract * GAMMA * sigma / (2 * D))
-        r.append(r[-1] + min(r[-1] * (math.sqrt(1 + rate * w * dt) - 1), drE))
+        x = rate * w * dt
+        r.append(r[-1] + min(r[-1] * x / (1 + math.sqrt(1 + x)), drE))
     return np.array(r)
 
 
@@ -159,17 +161,50 @@ def test_a_resume_continues_the_face_averages_bit_for_bit(run_dem2d, tmp_path):
         np.testing.assert_array_equal(a[k], b[k])
 
 
+def test_a_grain_that_decay_deletes_leaves_the_face_before_the_checkpoint(run_dem2d, tmp_path):
+    """A free disk of another material (a grain to the face bound) shrinks
+    under [decay] and is deleted in the first step, long before growth (and
+    its face passes) start at step 25: the checkpoint of step 20 holds the
+    face of the live grains only, and a resume from it goes on bit for
+    bit."""
+    ice = ("[material.ice]\ndensity = 900\nattraction = false\nkn = 1e6\n"
+           "[decay]\nmaterial = ice\nrate = 2\nmin_radius = 0.01\n")
+    face_case(tmp_path, 30.0, steps=30, window=10, extra="start_step = 25\n")
+    rows = (tmp_path / "p.csv").read_text() + "8,2,0.06,ice,0,0,0,free\n"
+    (tmp_path / "p.csv").write_text(rows)
+    text = (tmp_path / "c.ini").read_text().replace("checkpoint_every = 0", "checkpoint_every = 10") + ice
+    (tmp_path / "c.ini").write_text(text)
+    whole = run_ok(run_dem2d, tmp_path)
+    shutil.copytree(whole, tmp_path / "half")
+    for f in (tmp_path / "half" / "checkpoints").iterdir():
+        if f.name != "ckpt_0000000020.h5":
+            f.unlink()
+    res = run_dem2d(["--resume", "half", "--quiet"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    a = (whole / "energy.csv").read_bytes()
+    b = (tmp_path / "half" / "energy.csv").read_bytes()
+    assert a == b
+    assert io.read_snapshot(io.list_snapshots(whole)[-1]).particles["radius"].size == 3
+
+
 def test_a_crafted_face_state_is_refused_on_resume(run_dem2d, tmp_path):
     import sumblock
     face_case(tmp_path, 30.0, steps=40, window=10)
     text = (tmp_path / "c.ini").read_text().replace("checkpoint_every = 0", "checkpoint_every = 40")
     (tmp_path / "c.ini").write_text(text)
     run_ok(run_dem2d, tmp_path)
+    shutil.copytree(tmp_path / "out", tmp_path / "ids")
     with sumblock.edit(tmp_path / "out" / "checkpoints" / "ckpt_0000000040.h5") as h:
         h["growth/face_force"][0] = -1.0
     res = run_dem2d(["--resume", "out", "--set", "run.steps=50"], cwd=tmp_path)
     assert res.returncode == 2, res.stderr
     assert "growth/face_force or face_arc" in res.stderr
+    # ids of no live grain would switch the bound off unseen
+    with sumblock.edit(tmp_path / "ids" / "checkpoints" / "ckpt_0000000040.h5") as h:
+        h["growth/face_id"][...] = h["growth/face_id"][...] + 100
+    res = run_dem2d(["--resume", "ids", "--set", "run.steps=50"], cwd=tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert "growth/face_id does not list every live grain" in res.stderr
 
 
 BAD = [

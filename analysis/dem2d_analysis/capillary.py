@@ -332,7 +332,7 @@ def gamma_input(config, hydrate="hydrate"):
 def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
     """``p_face`` of a rigid pore over the snapshots from ``from_step`` on
     (the window's summed force over its summed wetted arc, :func:`face_stress`),
-    with its standard error (blocked over the snapshots), and what a
+    with the standard error of the snapshots' own ratios (blocked), and what a
     capillary hydrate would press there: the phase's saturation (its disks'
     area over the bulk cover fraction c_bulk of its phase, over the pore's
     void), the film of thickness delta it keeps from the grains
@@ -369,9 +369,11 @@ def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
     sat = sat_disks / c_bulk if c_bulk > 0 else math.nan
     delta_used = max(delta, 0.0) if math.isfinite(delta) else 0.0
     n_acc = float((void & (gap > delta_used)).sum())
-    sat_acc = min(1.0, sat * n_void / n_acc) if n_acc > 0 else math.nan
-    r_c = capillary_radius(last, triangles, centre, sat_acc, inflate=delta_used)
-    r_no = capillary_radius(last, triangles, centre, min(1.0, sat))
+    sat_acc = min(1.0, sat * n_void / n_acc) if n_acc > 0 and math.isfinite(sat) else math.nan
+    # no bulk to measure the phase against (a pore too small for it): no saturation, no radius
+    r_c = capillary_radius(last, triangles, centre, sat_acc, inflate=delta_used) if math.isfinite(sat_acc) \
+        else math.nan
+    r_no = capillary_radius(last, triangles, centre, min(1.0, sat)) if math.isfinite(sat) else math.nan
     _, _, radii = _grain_images(first, ids, centre)
     d = float(np.mean(2 * radii))
     # the bound's own averages, logged every row (a liquid's contacts decorrelate within a few steps: the
@@ -493,6 +495,114 @@ def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
             "dp_se": dp_se, "gamma_input": gamma_input(run.config, hydrate), "gamma_eff": dp * R,
             "gamma_eff_se": dp_se * R, "R_disks": float(np.mean(rdisks)), "phi_core": float(np.mean(phis)),
             "n_disks": int(len(last["radius"])), "n_snapshots": len(chosen), "from_step": chosen[0].step}
+
+
+def _longest_run(xs, L, gap):
+    """The longest extent along a periodic axis of length L covered by the
+    sorted positions xs without a gap wider than ``gap``."""
+    gaps = np.diff(np.concatenate([xs, [xs[0] + L]]))
+    cut = np.flatnonzero(gaps > gap)
+    if cut.size == 0:
+        return L
+    ends = np.concatenate([cut, [cut[0] + xs.size]])
+    xx = np.concatenate([xs, xs + L])
+    return max(float(xx[ends[k + 1]] - xx[ends[k] + 1]) for k in range(cut.size))
+
+
+def slit(run, hydrate="hydrate", from_step=None, floor="floor", roof="roof"):
+    """A hydrate bridge between two flat walls w apart, periodic along them
+    (``configs/paper/laplace_slit.ini``): ``force``, the walls' mean normal
+    force (the log's ``wall_NAME_fy``, every row from ``from_step``, with
+    its blocked error), and ``length``, the bridge's length at mid-height
+    (the periodic x-extent of its disks within w/4 of the middle, the
+    longest run without a gap of four mean radii: its vapour left out;
+    averaged over the snapshots). A capillary liquid of tension gamma that
+    keeps a film delta from the walls ends in two menisci of radius
+    R = w/2 - delta, lies against each wall over length - 2 R, and presses
+    it with gamma / R: force = gamma (length - 2 R) / R. Two widths or more
+    give gamma and delta (:func:`slit_fit`); ``p_no_film`` is the pressure
+    with delta = 0."""
+    run = pore._run(run)
+    cfg = run.config
+    if f"wall.{floor}" not in cfg or f"wall.{roof}" not in cfg:
+        raise ValueError(f"{run.path}: no [wall.{floor}] and [wall.{roof}]: laplace-slit needs the walls of "
+                         f"configs/paper/laplace_slit.ini")
+    y0 = float(cfg[f"wall.{floor}"]["y1"])
+    w = abs(float(cfg[f"wall.{roof}"]["y1"]) - y0)
+    chosen = _window(run, from_step)
+    e = run.energy
+    for name in (floor, roof):
+        if f"wall.{name}" not in cfg or e is None or f"wall_{name}_fy" not in e.dtype.names:
+            raise ValueError(f"{run.path}: no [wall.{name}] with its log columns: laplace-slit needs the walls "
+                             f"'{floor}' and '{roof}' of configs/paper/laplace_slit.ini")
+    rows = e["step"] >= chosen[0].step
+    force = 0.5 * (np.abs(e[f"wall_{roof}_fy"][rows]) + np.abs(e[f"wall_{floor}_fy"][rows]))
+    b = stats.block_error(force, min_blocks=8) if force.size >= 16 else {"mean": float(np.mean(force)),
+                                                                         "se": _mean_se(force)[1]}
+    lengths, radii = [], []
+    for s in chosen:
+        p, box = s.particles, s.box
+        hyd = p["material"] == s.materials["name"].index(hydrate)
+        x, y, r = p["x"][hyd], p["y"][hyd], p["radius"][hyd]
+        rbar = float(np.mean(r))
+        radii.append(rbar)
+        xs = np.sort((x[np.abs(y - y0 - w / 2) < w / 4] - box.xmin) % (box.xmax - box.xmin))
+        if xs.size >= 2:
+            lengths.append(_longest_run(xs, box.xmax - box.xmin, 4 * rbar))
+    if not lengths:
+        raise ValueError(f"{run.path}: no hydrate in the middle of the slit: no bridge")
+    length, length_se = _mean_se(lengths)
+    flat = length - w
+    return {"run": str(run.path), "w": w, "force": b["mean"], "force_se": b["se"], "length": length,
+            "length_se": length_se, "p_no_film": b["mean"] / flat if flat > 0 else math.nan,
+            "hydrate_radius": float(np.mean(radii)), "gamma_input": gamma_input(cfg, hydrate),
+            "n_snapshots": len(chosen), "from_step": chosen[0].step}
+
+
+def slit_fit(results):
+    """The pressure of the bridges of :func:`slit`, from their length: at
+    each width w with two lengths or more, the slope p of force = p length
+    + c (least squares weighted by the forces' errors), the pressure of the
+    flat part against the walls, the menisci at the ends taken out (they
+    add the same to every length); ``p_half_w = p w / 2``, the tension a
+    liquid whose menisci span the whole slit would need; and across two
+    widths or more the gamma and delta of p = gamma / (w/2 - delta), delta
+    the film the liquid keeps from the walls:
+    ``{"widths": [{"w", "p", "p_se", "p_half_w", "n"}], "gamma", "gamma_se", "delta", "delta_se"}``
+    (the last four NaN with fewer than two widths)."""
+    from scipy.optimize import curve_fit
+
+    by = {}
+    for t in results:
+        by.setdefault(t["w"], []).append(t)
+    widths = []
+    for w, ts in sorted(by.items()):
+        L = np.array([t["length"] for t in ts])
+        F = np.array([t["force"] for t in ts])
+        se = np.array([t["force_se"] for t in ts])
+        if len(ts) < 2 or np.ptp(L) <= 0:
+            continue
+        wt = 1.0 / np.maximum(se, 1e-300) ** 2
+        A = np.column_stack([L, np.ones_like(L)])
+        cov = np.linalg.inv(A.T @ (A * wt[:, None]))
+        slope = float((cov @ (A.T @ (wt * F)))[0])
+        widths.append({"w": float(w), "p": slope, "p_se": float(math.sqrt(cov[0, 0])),
+                       "p_half_w": slope * w / 2, "n": len(ts)})
+    if not widths:
+        raise ValueError("slit_fit needs bridges of two lengths or more at one width")
+    out = {"widths": widths, "gamma": math.nan, "gamma_se": math.nan, "delta": math.nan, "delta_se": math.nan}
+    if len(widths) >= 2:
+        w = np.array([x["w"] for x in widths])
+        p = np.array([x["p"] for x in widths])
+        pse = np.array([x["p_se"] for x in widths])
+
+        def law(w, gamma, delta):
+            return gamma / (w / 2 - delta)
+
+        opt, cov = curve_fit(law, w, p, p0=[float(np.mean(p * w / 2)), 0.0], sigma=pse, absolute_sigma=True)
+        out.update(gamma=float(opt[0]), gamma_se=float(math.sqrt(cov[0, 0])), delta=float(opt[1]),
+                   delta_se=float(math.sqrt(cov[1, 1])))
+    return out
 
 
 def _periodic_mean(v, lo, hi, periodic):

@@ -15,6 +15,7 @@ its figure where it has one):
     hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
     pore-stress DIR [--from-step S]                    the hydrate's pressure on a rigid pore against gamma / r_c
     laplace DIR [--from-step S]                        a free hydrate cluster's Laplace pressure and gamma_eff
+    laplace-slit DIR [DIR ...] [--from-step S]         hydrate bridges between walls: their pressure, p w/2
     texture-map DIR [--csv FILE]                       the texture campaign's table and map
     render DIR [--step N] [--color C] [--zoom Z|--full] [-o FILE]   a snapshot drawn as disks to scale (PNG)
     movie DIR [-o FILE.gif|.mp4] [--every K] [--zoom Z|--full]     the snapshots as an animation
@@ -289,6 +290,24 @@ def cmd_pore_stress(args):
     print(f"the pore's capillary radius at {t['saturation_accessible']:.4f} of the void the film leaves, r_c = "
           f"{t['r_c']:.5g} m = {t['r_c_over_d']:.4f} d (without the film {t['r_c_no_film']:.5g} m); "
           f"p_face r_c = {t['gamma_eff']:.4g} J/m^2")
+    return 0
+
+
+def cmd_laplace_slit(args):
+    runs = [capillary.slit(d, args.hydrate, args.from_step) for d in args.dirs]
+    fit = capillary.slit_fit(runs) if any(sum(t["w"] == u["w"] for u in runs) >= 2 for t in runs) else None
+    if args.json:
+        _print_json({"runs": runs, "fit": fit})
+        return 0
+    for t in runs:
+        print(f"{t['run']}: w = {t['w']:.4g} m, the walls' force {t['force']:.5g} N (+- {t['force_se']:.2g}), the "
+              f"bridge {t['length']:.4g} m long at mid-height; with half-circle menisci p = {t['p_no_film']:.5g} Pa")
+    for x in (fit or {}).get("widths", []):
+        print(f"w = {x['w']:.4g} m, from {x['n']} lengths: p = {x['p']:.5g} Pa (+- {x['p_se']:.2g}), "
+              f"p w/2 = {x['p_half_w']:.4g} J/m^2")
+    if fit and math.isfinite(fit["gamma"]):
+        print(f"p = gamma / (w/2 - delta): gamma = {fit['gamma']:.4g} +- {fit['gamma_se']:.2g} J/m^2, delta = "
+              f"{fit['delta']:.3g} +- {fit['delta_se']:.2g} m")
     return 0
 
 
@@ -577,6 +596,15 @@ def parser():
                 "(configs/paper/laplace.ini), its radius R and gamma_eff = dp R")
     c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/laplace.ini)")
     c.add_argument("--hydrate", default="hydrate", help="the cluster's material (default hydrate)")
+    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
+    outputs(c, png=False)
+
+    c = command("laplace-slit", cmd_laplace_slit, "hydrate bridges between two flat walls w apart "
+                "(configs/paper/laplace_slit.ini): each one's force on the walls and length; with two lengths at "
+                "a width their pressure p and p w/2, and with two widths the gamma and delta of "
+                "p = gamma / (w/2 - delta)")
+    c.add_argument("dirs", metavar="DIR", nargs="+", help="run directories (configs/paper/laplace_slit.ini)")
+    c.add_argument("--hydrate", default="hydrate", help="the bridge's material (default hydrate)")
     c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
     outputs(c, png=False)
 

@@ -217,7 +217,7 @@ int growth_state(struct growth *g, struct state *st);
 
 /** Check the counters a saved state gave (a file is not trusted):
  * DEM2D_EINPUT with what is wrong in why. */
-int growth_restored(const struct growth *g, char *why, size_t size);
+int growth_restored(const struct growth *g, const struct particles *p, char *why, size_t size);
 
 /** With a face bound, the LEDGER_FACE_COLUMNS values (the averaged force
  * on every grain, the arc wetted, their ratio) into v; returns how many (3,

@@ -378,6 +378,29 @@ static void face_slots(struct growth_face *f, const struct growth *g, const stru
     }
 }
 
+/* Drop the grains that are no longer alive from the table (their
+ * averages with them), keeping the order of the rest. */
+static void face_compact(struct growth_face *f, const struct growth *g, const struct particles *p)
+{
+    size_t i, s, k, live = 0;
+    for (i = 0; i < p->n; i++)
+        live += is_grain(g, p, i) != 0;
+    if (live == f->n)
+        return;
+    for (s = 0; s < f->n; s++)
+        f->now_arc[s] = -1;
+    for (i = 0; i < p->n; i++)
+        if (is_grain(g, p, i) && (s = face_slot(f, p->id[i])) != (size_t)-1)
+            f->now_arc[s] = 0;
+    for (s = 0, k = 0; s < f->n; s++)
+        if (f->now_arc[s] == 0) {
+            f->id[k] = f->id[s];
+            f->force[k] = f->force[s];
+            f->arc[k++] = f->arc[s];
+        }
+    f->n = k;
+}
+
 struct face_ctx {
     struct growth_face *f;
     const struct materials *mt;
@@ -626,7 +649,7 @@ static int condensed_pass(struct growth *g, const struct particles *p, const str
         g->cluster_size = z;
         g->cap_condensed = p->n;
     }
-    if (disk_grid_build(&g->mine, p, d, 0, (2 * GROWTH_SHELL - 1) * g->rmax_growing, 2, 16, keep_growing, g) !=
+    if (disk_grid_build(&g->mine, p, d, 0, (2 * GROWTH_SHELL - 1) * g->rmax_growing, 64, 16, keep_growing, g) !=
         DEM2D_OK)
         return DEM2D_ERUN;
     for (i = 0; i < p->n; i++) {
@@ -804,7 +827,7 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
             /* the area at area_rate times the disk's spread (0.5 - 1.5) times its face's factor, at most drE */
             double f = g->p_cap > 0 ? (g->face.factor[i] >= 0 ? g->face.factor[i] : all) : 1;
             double w = 0.5 + thermostat_uniform(g->seed, p->id[i], 0, PURPOSE_RATE);
-            double dr = r * (sqrt(1 + g->area_rate * w * f * dt) - 1);
+            double x = g->area_rate * w * f * dt, dr = r * x / (1 + sqrt(1 + x)); /* r (sqrt(1 + x) - 1) */
             if (f > 0 && g->condensed[i])
                 g->mass_grown += resize(p, mt, i, r + (dr < drE ? dr : drE), kinetic);
         } else if (!held) {
@@ -873,8 +896,13 @@ int growth_apply(struct growth *g, struct particles *p, const struct materials *
         return DEM2D_ERUN;
     if (grows && grow(g, p, mt, d, nb->n_builds, step, dt, &e->kinetic) != DEM2D_OK)
         return DEM2D_ERUN;
-    if (decays)
+    if (decays) {
         decay(g, p, mt, dt, &e->kinetic, &e->removed);
+        /* a grain decay deleted leaves the face's table now, not at the next face pass: a checkpoint of this
+         * step holds only the live ones */
+        if (g->on && g->p_cap > 0)
+            face_compact(&g->face, g, p);
+    }
     if (growth_book_end(&g->book, p, mt, d, ws, nb, g->n_threads > 0 ? g->n_threads : 1, &pairs, &e->work) !=
         DEM2D_OK)
         return DEM2D_ERUN;
@@ -909,7 +937,7 @@ int growth_state(struct growth *g, struct state *st)
     return err ? DEM2D_ERUN : DEM2D_OK;
 }
 
-int growth_restored(const struct growth *g, char *why, size_t size)
+int growth_restored(const struct growth *g, const struct particles *p, char *why, size_t size)
 {
     const char *bad = NULL;
     if (!g->on && !g->decay_on)
@@ -936,6 +964,18 @@ int growth_restored(const struct growth *g, char *why, size_t size)
                 bad = "growth/face_force or face_arc holds a value that is not a finite number >= 0";
             else if (k > 0 && g->face.id[k] <= g->face.id[k - 1])
                 bad = "growth/face_id is not in ascending order";
+        if (!bad) {
+            /* exactly the live non-growing disks: a table of other ids would switch the bound off unseen */
+            size_t i, live = 0;
+            for (i = 0; i < p->n && !bad; i++)
+                if (is_grain(g, p, i)) {
+                    live++;
+                    if (face_slot(&g->face, p->id[i]) == (size_t)-1)
+                        bad = "growth/face_id does not list every live grain";
+                }
+            if (!bad && live != g->face.n)
+                bad = "growth/face_id lists disks that are not live grains";
+        }
     }
     if (bad) {
         snprintf(why, size, "%s", bad);
