@@ -95,7 +95,7 @@ def face_case(tmp_path, P, steps, dt=0.05, window=1, far=False, extra=""):
     (tmp_path / "p.csv").write_text(rows)
     grain = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
     growth = (f"[growth]\nmaterial = hydrate\nmax_radius_fraction = 1\nrule = capillary\narea_rate = 1\n"
-              f"crystallisation_pressure = {P}\nface_window = {window}\n{extra}")
+              f"nucleus = 1\ncrystallisation_pressure = {P}\nface_window = {window}\n{extra}")
     (tmp_path / "c.ini").write_text(BOX.format(steps=steps, dt=dt, L=10.0, log_every=100, snap=steps, seed=1)
                                     + grain + growth)
 
@@ -216,6 +216,8 @@ BAD = [
     ("rule = capillary\narea_rate = 0\n", "[growth] area_rate"),
     ("rule = capillary\narea_rate = 1\ncrystallisation_pressure = -5\n", "[growth] crystallisation_pressure"),
     ("rule = capillary\narea_rate = 1\ncrystallisation_pressure = 5\nface_window = 0\n", "[growth] face_window"),
+    ("rule = capillary\narea_rate = 1\nnucleus = 0\n", "[growth] nucleus"),
+    ("nucleus = 3\n", "[growth] nucleus: only used by rule = capillary"),
     ("rule = crystal\n", "[growth] rule"),
 ]
 

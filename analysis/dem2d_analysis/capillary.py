@@ -477,6 +477,9 @@ def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
         dist = np.hypot(dx, dy)
         R0 = math.sqrt(float(np.sum(r2[dist <= 2.5 * R0])))
         core0 = dist < inner * R0
+        if np.count_nonzero(core0) < 3:
+            raise ValueError(f"{run.path}: step {s.step}: no drop (fewer than 3 disks within {inner} of its radius "
+                             f"of the centre): it evaporated, or is not one cluster")
         phi = float(np.sum(math.pi * r2[core0])) / (math.pi * (inner * R0) ** 2)
         R = R0 / math.sqrt(phi) if phi > 0 else R0
         vir, kin = _pair_virial(s, run.config, hydrate)

@@ -119,11 +119,10 @@ struct growth_face {
 };
 
 /** Under rule = capillary a disk grows where it is condensed: in a cluster
- * of at least GROWTH_NUCLEUS disks of its material, each within
+ * of at least [growth] nucleus disks of its material, each within
  * GROWTH_SHELL times the contact distance of another (a liquid's first
  * shell ends near 1.3 sigma), or while no cluster is that large. */
 #define GROWTH_SHELL 1.25
-#define GROWTH_NUCLEUS 10
 
 struct growth {
     int on;                   /**< [growth] given */
@@ -132,6 +131,7 @@ struct growth {
     double area_rate;         /**< capillary: relative area growth rate [1/s] */
     double p_cap;             /**< capillary: crystallisation pressure [Pa]; 0: none */
     double window;            /**< capillary: the face averages' window [steps] */
+    size_t nucleus;           /**< capillary: the disks of the smallest cluster that grows and has a face */
     struct growth_face face;
     struct disk_grid mine;    /**< capillary: the growing disks, for their neighbours */
     unsigned char *condensed; /**< capillary: per index, 1 where the disk may grow this step */

@@ -159,6 +159,7 @@ struct growth_params {
     double area_rate;            /**< capillary: each disk's area grows at this rate relative to it [1/s] */
     double crystallisation_pressure;  /**< capillary: no growth where the face presses a grain harder [Pa]; 0: none */
     long long face_window;       /**< capillary: steps over which the face's force and arc are averaged */
+    long long nucleus;           /**< capillary: the smallest cluster that grows and has a face [disks] */
     double fract;                /**< overlap energy of an expansion / |w(sigma)| */
     double max_radius_fraction;  /**< split at this fraction of the smallest grain radius near the disk */
     double grain_search;         /**< gap within which a grain counts as near [m]; 0: auto */

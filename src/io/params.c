@@ -251,10 +251,16 @@ static const struct param_key growth_keys[] = {
     {"crystallisation_pressure", PARAM_REAL, GR_OFF(crystallisation_pressure), NULL, 0, BIG,
      PARAM_OPTIONAL | PARAM_MIN_OPEN, "Pa", NULL,
      "capillary: the crystal-face bound: a disk at a grain grows at area_rate (1 - p / this), not at all above "
-     "it, p the material's normal force on that grain over the arc of its perimeter the material wets, averaged "
+     "it, p the material's normal force on that grain over the arc of its perimeter it wets (its condensed "
+     "phase, not its vapour), averaged "
      "over face_window steps; the other disks by the same factor with p of all the grains together (Correns: "
      "(R T / V_m) ln S, about 18 MPa ln S for methane hydrate; docs/model.md §13.2; default: none)"},
-    {"face_window", PARAM_INT, GR_OFF(face_window), "500", 1, 1e15, 0, "1", NULL,
+    {"nucleus", PARAM_INT, GR_OFF(nucleus), "10", 1, 1e15, 0, "1", NULL,
+     "capillary: once a cluster of this many disks (within 1.25 contact distances of each other) exists, only "
+     "the disks of such clusters grow (the liquid's vapour does not), and only they press the face of "
+     "crystallisation_pressure; before, every disk grows and none has a face (a lone seed wanders as the "
+     "liquid's vapour does); 1: every disk grows and has a face"},
+    {"face_window", PARAM_INT, GR_OFF(face_window), "5000", 1, 1e15, 0, "1", NULL,
      "capillary with crystallisation_pressure: the face's force and arc are exponential averages over this many "
      "steps (a liquid's contacts with a grain come and go)"},
     {"fract", PARAM_REAL, GR_OFF(fract), "0.2", 0, 1, PARAM_MIN_OPEN, "1", NULL,
@@ -1521,7 +1527,8 @@ static const char *motion_needed(const struct param_section *s, const char *key)
             return ((const struct thermostat_params *)s->data)->method == THERMOSTAT_LANGEVIN ? NULL : "langevin";
     } else if (s->kind == SECTION_GROWTH) {
         int r = ((const struct growth_params *)s->data)->rule;
-        if (!strcmp(key, "area_rate") || !strcmp(key, "crystallisation_pressure") || !strcmp(key, "face_window"))
+        if (!strcmp(key, "area_rate") || !strcmp(key, "crystallisation_pressure") || !strcmp(key, "face_window") ||
+            !strcmp(key, "nucleus"))
             return r == GROWTH_CAPILLARY ? NULL : "capillary";
         if (!strcmp(key, "max_pressure"))
             return r == GROWTH_PAPER ? NULL : "paper";

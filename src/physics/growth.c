@@ -100,6 +100,7 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
         g->p_cap = gp->rule == GROWTH_CAPILLARY && params_is_set(s, "crystallisation_pressure")
                        ? gp->crystallisation_pressure : 0;
         g->window = (double)gp->face_window;
+        g->nucleus = (size_t)gp->nucleus;
         g->start = gp->start_step;
         g->stop = params_is_set(s, "stop_step") ? gp->stop_step : -1;
         for (i = 0; i < p->n; i++)
@@ -535,8 +536,8 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
     f->n_rec = 0;
     for (i = 0; i < p->n; i++) {
         f->factor[i] = -1;
-        if (!of_material(p, i, g->material))
-            continue;
+        if (!of_material(p, i, g->material) || g->condensed[i] != 2)
+            continue;  /* only a nucleus has a face: not the vapour, nor a seed still wandering alone */
         q.i = i;
         q.id = p->id[i];
         q.material = p->material[i];
@@ -626,12 +627,13 @@ static void visit_shell(void *ctx, const struct particles *p, size_t j, double d
 }
 
 /* Which growing disks belong to the condensed phase this step: those of a
- * cluster of at least GROWTH_NUCLEUS disks (disks of the material within
+ * cluster of at least `nucleus` disks (disks of the material within
  * GROWTH_SHELL times their contact distance of each other, the liquid's
  * first shell, joined), or every disk while no cluster is that large (a
  * seed and its first children). A thermalised liquid of attracting disks
  * has a vapour; its disks are not the crystal's face and do not grow.
- * condensed[i] for every index. */
+ * condensed[i] for every index: 2 in a nucleus (it grows, and only such
+ * disks make the face of §13.2), 1 growing before any nucleus, 0 not. */
 static int condensed_pass(struct growth *g, const struct particles *p, const struct domain_params *d)
 {
     size_t i, largest = 0;
@@ -649,6 +651,10 @@ static int condensed_pass(struct growth *g, const struct particles *p, const str
         g->cluster_size = z;
         g->cap_condensed = p->n;
     }
+    g->rmax_growing = 0;
+    for (i = 0; i < p->n; i++)
+        if (of_material(p, i, g->material) && p->radius[i] > g->rmax_growing)
+            g->rmax_growing = p->radius[i];
     if (disk_grid_build(&g->mine, p, d, 0, (2 * GROWTH_SHELL - 1) * g->rmax_growing, 64, 16, keep_growing, g) !=
         DEM2D_OK)
         return DEM2D_ERUN;
@@ -672,9 +678,11 @@ static int condensed_pass(struct growth *g, const struct particles *p, const str
                 largest = g->cluster_size[r];
         }
     g->largest_cluster = (int64_t)largest;
-    for (i = 0; i < p->n; i++)
-        g->condensed[i] = of_material(p, i, g->material) &&
-                          (largest < GROWTH_NUCLEUS || g->cluster_size[uf_root(g->cluster, i)] >= GROWTH_NUCLEUS);
+    /* 2: grows and makes the face (a nucleus), 1: grows (before any nucleus), 0: vapour */
+    for (i = 0; i < p->n; i++) {
+        size_t z = of_material(p, i, g->material) ? g->cluster_size[uf_root(g->cluster, i)] : 0;
+        g->condensed[i] = z == 0 ? 0 : z >= g->nucleus ? 2 : largest < g->nucleus ? 1 : 0;
+    }
     return DEM2D_OK;
 }
 
@@ -807,14 +815,7 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
         return DEM2D_ERUN;
     held = g->rule == GROWTH_PAPER && g->max_pressure > 0 && pressed(g, p, mt, d);
     all = g->face.all;
-    if (g->rule == GROWTH_CAPILLARY) {
-        g->rmax_growing = 0;
-        for (i = 0; i < n; i++)
-            if (of_material(p, i, g->material) && p->radius[i] > g->rmax_growing)
-                g->rmax_growing = p->radius[i];
-        if (condensed_pass(g, p, d) != DEM2D_OK)
-            return DEM2D_ERUN;
-    }
+
     for (i = 0; i < n; i++) {
         double r, sigma, D, drE, drt;
         if (!of_material(p, i, g->material))
@@ -886,7 +887,12 @@ int growth_apply(struct growth *g, struct particles *p, const struct materials *
     int decays = g->decay_on && step >= g->decay_start;
     double pairs;
     memset(e, 0, sizeof *e);
-    /* the face is measured at every step from the start, growing or not (its log columns) */
+    /* the condensed phase, for growth and the face; the face is measured at every step from the start,
+     * growing or not (its log columns), and only the condensed phase makes it: a disk of the liquid's
+     * vapour that hits a grain is no crystal face */
+    if (g->on && g->rule == GROWTH_CAPILLARY && (grows || (g->p_cap > 0 && step >= g->start)) &&
+        condensed_pass(g, p, d) != DEM2D_OK)
+        return DEM2D_ERUN;
     if (g->on && g->p_cap > 0 && step >= g->start &&
         (grid_current(g, p, d, nb->n_builds) != DEM2D_OK || face_pass(g, p, mt, d) != DEM2D_OK))
         return DEM2D_ERUN;
