@@ -8,7 +8,7 @@ size) or with something the disks' size sets:
 - :func:`pore_stress`, on a pore whose grains are fixed
   (``configs/paper/pore_rigid.ini``): ``p_face``, the hydrate's normal
   force on the pore's grains over the arc of their perimeters it wets
-  (its disks within their own diameter of them), and ``r_c``, the pore's
+  (its disks within six of their radii of them), and ``r_c``, the pore's
   capillary radius at the saturation reached: the radius rho of the disks
   whose union, over every place in the pore such a disk fits without
   entering a grain, covers that fraction of the void (a non-wetting phase
@@ -29,6 +29,12 @@ import math
 import numpy as np
 
 from . import mie, pore, stats
+
+
+#: a hydrate disk within this many of its radii of a grain's surface wets it (dem2d's GROWTH_WET): the
+#: liquid keeps a film of two to four radii from a grain that does not attract it, and its phase lies
+#: against the grain beyond that (docs/model.md §14)
+WET = 6.0
 
 
 def _material(config, name):
@@ -106,9 +112,10 @@ def face_stress(snap, config, grain_ids, hydrate="hydrate"):
     """The hydrate's normal force on the grains ``grain_ids`` summed (each
     hydrate-grain overlap's kn times the overlap), the arc of their
     perimeters it wets (per grain, the union of the angles that the hydrate
-    disks within their own diameter of its surface subtend at its centre,
-    times its radius: a thermalised hydrate touches a grain now here, now
-    there, and the arc is where its phase lies against it) and their ratio
+    disks within ``WET`` (6) of their radii of its surface subtend at its
+    centre, times its radius: a thermalised hydrate touches a grain now
+    here, now there, through the film it keeps from it, and the arc is
+    where its phase lies against it) and their ratio
     ``p_face`` [Pa], at one snapshot. The same measure as the face bound of
     ``[growth] crystallisation_pressure`` (docs/model.md §13.2)."""
     p, box = snap.particles, snap.box
@@ -128,7 +135,7 @@ def face_stress(snap, config, grain_ids, hydrate="hydrate"):
             dy -= ly * np.round(dy / ly)
         d = np.hypot(dx, dy)
         rg = p["radius"][k]
-        wet = (d - rg - hr <= 2 * hr) & (d > 0)
+        wet = (d - rg - hr <= WET * hr) & (d > 0)
         if not np.any(wet):
             continue
         touch = wet & (d < rg + hr)

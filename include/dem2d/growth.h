@@ -123,6 +123,11 @@ struct growth_face {
  * GROWTH_SHELL times the contact distance of another (a liquid's first
  * shell ends near 1.3 sigma), or while no cluster is that large. */
 #define GROWTH_SHELL 1.25
+/** A disk of the crystal within this many of its radii of a grain's
+ * surface is its face there (it wets the angles it subtends): the liquid
+ * keeps a film of two to four radii from a grain that does not attract it
+ * (docs/model.md §14), and its phase lies against the grain beyond it. */
+#define GROWTH_WET 6.0
 
 struct growth {
     int on;                   /**< [growth] given */

@@ -113,7 +113,7 @@
     X(face_force, "N",                                                                                              \
       "the growing material's normal force on the other disks, summed, averaged over [growth] face_window steps")  \
     X(face_arc, "m",                                                                                                \
-      "the arc of their perimeters it wets (its disks within their own diameter of them), likewise averaged")      \
+      "the arc of their perimeters it wets (its disks within six of their radii of them), likewise averaged")      \
     X(face_pressure, "Pa", "face_force / face_arc: its pressure on them, which the face bound holds below the cap")
 
 struct ledger {

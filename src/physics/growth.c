@@ -412,8 +412,8 @@ struct face_ctx {
     int failed;
 };
 
-/* A growing disk within its own diameter of grain j's surface wets the
- * angles it subtends at the grain's centre, and presses it with its
+/* A growing disk within GROWTH_WET of its radii of grain j's surface wets
+ * the angles it subtends at the grain's centre, and presses it with its
  * repulsive normal force. */
 static void visit_face(void *ctx, const struct particles *p, size_t j, double dx, double dy)
 {
@@ -421,7 +421,7 @@ static void visit_face(void *ctx, const struct particles *p, size_t j, double dx
     struct growth_face *f = q->f;
     double dist = sqrt(dx * dx + dy * dy), gap = dist - q->r - p->radius[j], th, w, force = 0;
     struct growth_face_rec *r;
-    if (gap > 2 * q->r || f->slot_of[j] == (size_t)-1 || !(dist > 0))
+    if (gap > GROWTH_WET * q->r || f->slot_of[j] == (size_t)-1 || !(dist > 0))
         return;
     if (gap < 0) {
         const struct pair_law *law = materials_law(q->mt, q->material, p->material[j]);
@@ -506,7 +506,7 @@ static double union_angle(const struct growth_face_rec *r, size_t n, double *pie
 
 /* The crystal face this step, at its positions and before any disk grows:
  * per grain, the growing material's normal force on it and the arc of its
- * perimeter the disks within their own diameter of it wet, averaged
+ * perimeter the disks within GROWTH_WET radii of it wet, averaged
  * exponentially over the window; per growing disk near a grain, the
  * smallest growth factor max(0, 1 - p / p_cap) of the grains it is near
  * (factor[i]; -1 for the others, which take that of all the grains
@@ -542,7 +542,7 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
         q.id = p->id[i];
         q.material = p->material[i];
         q.r = p->radius[i];
-        near_grains(g, p, d, i, 3 * q.r + g->grid.d.rmax + g->skin, visit_face, &q);
+        near_grains(g, p, d, i, (1 + GROWTH_WET) * q.r + g->grid.d.rmax + g->skin, visit_face, &q);
         if (q.failed)
             return DEM2D_ERUN;
     }
