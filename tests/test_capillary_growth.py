@@ -335,3 +335,25 @@ def test_only_the_condensed_phase_grows(run_dem2d, tmp_path, n_cluster):
             np.testing.assert_array_equal(rb[lone], ra[lone])
         else:
             assert np.all(rb[lone] > ra[lone])
+
+
+def test_a_disk_that_leaves_its_grain_grows_again(run_dem2d, tmp_path):
+    """A disk pressed into a fixed grain (a face stress far above the bound)
+    and moving off it at 1 m/s: it does not grow while it presses, and grows
+    again once it has left, although the grain's averaged force and arc,
+    both decaying, keep their ratio (the face is that of the grains the
+    crystal wets now)."""
+    rows = ("x,y,radius,material,vx,vy,omega,motion\n5,5,1,grain,0,0,0,fixed\n"
+            "6.07,5,0.09,hydrate,1,0,0,free\n")
+    (tmp_path / "p.csv").write_text(rows)
+    grain = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
+    growth = ("[growth]\nmaterial = hydrate\nmax_radius = 0.5\nmax_radius_fraction = 1\nrule = capillary\n"
+              "area_rate = 1\nnucleus = 1\n"
+              "crystallisation_pressure = 1\nface_window = 50\n")
+    (tmp_path / "c.ini").write_text(BOX.format(steps=200, dt=0.01, L=10.0, log_every=10, snap=10, seed=1)
+                                    + grain + growth)
+    snaps = snapshots(run_ok(run_dem2d, tmp_path))
+    r = {s.step: float(s.particles["radius"][s.particles["material"] == s.materials["name"].index("hydrate")][0])
+         for s in snaps}
+    assert r[10] == pytest.approx(0.09, rel=1e-12)        # pressed: no growth
+    assert r[200] > 1.3 * 0.09                            # off the grain: it grows on (1.10 if held)

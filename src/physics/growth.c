@@ -572,8 +572,12 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
     for (s = 0; s < f->n; s++) {
         f->force[s] += a * (f->now_force[s] - f->force[s]);
         f->arc[s] += a * (f->now_arc[s] - f->arc[s]);
-        sum_f += f->force[s];
-        sum_a += f->arc[s];
+        /* the grains the crystal wets now: a grain it has left keeps its averages' ratio while both decay,
+         * which would hold the crystal to a face it no longer has */
+        if (f->now_arc[s] > 0) {
+            sum_f += f->force[s];
+            sum_a += f->arc[s];
+        }
     }
     f->pressure = sum_a > 0 ? sum_f / sum_a : 0;
     f->sum_force = sum_f;
