@@ -357,3 +357,24 @@ def test_a_disk_that_leaves_its_grain_grows_again(run_dem2d, tmp_path):
          for s in snaps}
     assert r[10] == pytest.approx(0.09, rel=1e-12)        # pressed: no growth
     assert r[200] > 1.3 * 0.09                            # off the grain: it grows on (1.10 if held)
+
+
+@pytest.mark.parametrize("nucleus, held", [(10, False), (1, True)])
+def test_a_lone_seed_has_no_face_until_it_is_a_nucleus(run_dem2d, tmp_path, nucleus, held):
+    """A lone seed pressed into a fixed grain, far above the bound: with the
+    default nucleus of 10 disks it is not yet a crystal with a face (a seed
+    the liquid's temperature sends wandering would otherwise be held by
+    every grain it hits) and grows; with nucleus = 1 it is one, and is held."""
+    rows = "x,y,radius,material,vx,vy,omega,motion\n5,5,1,grain,0,0,0,fixed\n6.07,5,0.09,hydrate,0,0,0,free\n"
+    (tmp_path / "p.csv").write_text(rows)
+    grain = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
+    growth = ("[growth]\nmaterial = hydrate\nmax_radius = 0.5\nmax_radius_fraction = 1\nrule = capillary\n"
+              f"area_rate = 1\nnucleus = {nucleus}\ncrystallisation_pressure = 1\nface_window = 1\n")
+    (tmp_path / "c.ini").write_text(BOX.format(steps=10, dt=0.01, L=10.0, log_every=10, snap=10, seed=1)
+                                    + grain + growth)
+    last = snapshots(run_ok(run_dem2d, tmp_path))[-1]
+    r = float(last.particles["radius"][last.particles["material"] == last.materials["name"].index("hydrate")][0])
+    if held:
+        assert r == pytest.approx(0.09, rel=1e-12)
+    else:
+        assert r > 0.09 * (1 + 1e-4)
