@@ -109,10 +109,11 @@ struct growth_face {
     double *now_force, *now_arc;
     size_t *slot_of;          /**< per particle index: its slot, or (size_t)-1 */
     size_t cap_slot;
-    double *factor;           /**< per particle index: the growth factor of its zone, or -1: none */
-    size_t cap_factor;
+    double *factor;           /**< per particle index: the growth factor of its zone, or -1: none (cap_slot long) */
     struct growth_face_rec *rec;
     size_t n_rec, cap_rec;
+    double *piece;            /**< the arcs' union's scratch: 4 numbers per record of one grain */
+    size_t cap_piece;
     double sum_force, sum_arc;  /**< the averages summed over the grains [N], [m] */
     double pressure;          /**< their ratio: the pressure on all the grains together [Pa] */
     double all;               /**< the growth factor of the disks near no grain, max(0, 1 - pressure / p_cap) */
@@ -142,7 +143,6 @@ struct growth {
     unsigned char *condensed; /**< capillary: per index, 1 where the disk may grow this step */
     size_t *cluster, *cluster_size;  /**< capillary: per index, the union-find of the clusters, their sizes */
     size_t cap_condensed;
-    int64_t largest_cluster;  /**< capillary: disks in the largest cluster at the last growing step */
     double rmax_growing;      /**< capillary: the largest growing radius this step [m] */
     double fract, fraction, grain_search, max_radius, target_area;  /**< max_radius, target_area 0: none */
     double max_pressure;      /**< crystallisation pressure [Pa]; 0: none */

@@ -246,21 +246,27 @@ static double nearest_grains(const struct growth *g, const struct particles *p, 
     return q.best;
 }
 
+/* The repulsive normal force of an overlap of a disk (material mi, radius
+ * ri) with one of material mj and radius rj [N]: a contact or repulsive
+ * law's kn times the overlap, or a Mie pair's spring; 0 for no law. */
+static double overlap_force(const struct materials *mt, int32_t mi, double ri, int32_t mj, double rj, double overlap)
+{
+    const struct pair_law *law = materials_law(mt, mi, mj);
+    if (law->kind == PAIR_MIE)
+        return law->k_factor * law->g / (ri + rj) * overlap;
+    if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
+        return materials_contact_kn(law, &mt->m[mi], ri, &mt->m[mj], rj) * overlap;
+    return 0;
+}
+
 struct pressing { const struct materials *mt; int32_t material; double r, sum; };
 
 static void visit_pressing(void *ctx, const struct particles *p, size_t j, double dx, double dy)
 {
     struct pressing *q = ctx;
-    double sigma = q->r + p->radius[j], dist = sqrt(dx * dx + dy * dy), overlap = sigma - dist;
-    const struct pair_law *law;
-    if (overlap <= 0)
-        return;
-    law = materials_law(q->mt, q->material, p->material[j]);
-    if (law->kind == PAIR_MIE)
-        q->sum += law->k_factor * law->g / sigma * overlap;
-    else if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
-        q->sum += materials_contact_kn(law, &q->mt->m[q->material], q->r, &q->mt->m[p->material[j]],
-                                       p->radius[j]) * overlap;
+    double overlap = q->r + p->radius[j] - sqrt(dx * dx + dy * dy);
+    if (overlap > 0)
+        q->sum += overlap_force(q->mt, q->material, q->r, p->material[j], p->radius[j], overlap);
 }
 
 /* The repulsive normal forces of disk i's overlaps with the grains, summed
@@ -338,6 +344,7 @@ static void face_free(struct growth_face *f)
     free(f->slot_of);
     free(f->factor);
     free(f->rec);
+    free(f->piece);
     memset(f, 0, sizeof *f);
 }
 
@@ -354,33 +361,9 @@ static size_t face_slot(const struct growth_face *f, int64_t id)
     return lo < f->n && f->id[lo] == id ? lo : (size_t)-1;
 }
 
-/* Each particle's slot (or -1); grains that died leave the table (now_arc
- * marks the slots seen). */
-static void face_slots(struct growth_face *f, const struct growth *g, const struct particles *p)
-{
-    size_t i, s, k;
-    for (s = 0; s < f->n; s++)
-        f->now_arc[s] = -1;
-    for (i = 0; i < p->n; i++) {
-        f->slot_of[i] = is_grain(g, p, i) ? face_slot(f, p->id[i]) : (size_t)-1;
-        if (f->slot_of[i] != (size_t)-1)
-            f->now_arc[f->slot_of[i]] = 0;
-    }
-    for (s = 0, k = 0; s < f->n; s++)
-        if (f->now_arc[s] == 0) {
-            f->id[k] = f->id[s];
-            f->force[k] = f->force[s];
-            f->arc[k++] = f->arc[s];
-        }
-    if (k < f->n) {
-        f->n = k;
-        for (i = 0; i < p->n; i++)
-            f->slot_of[i] = is_grain(g, p, i) ? face_slot(f, p->id[i]) : (size_t)-1;
-    }
-}
-
 /* Drop the grains that are no longer alive from the table (their
- * averages with them), keeping the order of the rest. */
+ * averages with them), keeping the order of the rest; now_arc is the
+ * scratch that marks the slots seen. */
 static void face_compact(struct growth_face *f, const struct growth *g, const struct particles *p)
 {
     size_t i, s, k, live = 0;
@@ -402,6 +385,15 @@ static void face_compact(struct growth_face *f, const struct growth *g, const st
     f->n = k;
 }
 
+/* Each particle's slot in the table of the live grains (or -1). */
+static void face_slots(struct growth_face *f, const struct growth *g, const struct particles *p)
+{
+    size_t i;
+    face_compact(f, g, p);
+    for (i = 0; i < p->n; i++)
+        f->slot_of[i] = is_grain(g, p, i) ? face_slot(f, p->id[i]) : (size_t)-1;
+}
+
 struct face_ctx {
     struct growth_face *f;
     const struct materials *mt;
@@ -419,18 +411,10 @@ static void visit_face(void *ctx, const struct particles *p, size_t j, double dx
 {
     struct face_ctx *q = ctx;
     struct growth_face *f = q->f;
-    double dist = sqrt(dx * dx + dy * dy), gap = dist - q->r - p->radius[j], th, w, force = 0;
+    double dist = sqrt(dx * dx + dy * dy), gap = dist - q->r - p->radius[j], th, w;
     struct growth_face_rec *r;
     if (gap > GROWTH_WET * q->r || f->slot_of[j] == (size_t)-1 || !(dist > 0))
         return;
-    if (gap < 0) {
-        const struct pair_law *law = materials_law(q->mt, q->material, p->material[j]);
-        if (law->kind == PAIR_MIE)
-            force = law->k_factor * law->g / (q->r + p->radius[j]) * -gap;
-        else if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE)
-            force = materials_contact_kn(law, &q->mt->m[q->material], q->r, &q->mt->m[p->material[j]],
-                                         p->radius[j]) * -gap;
-    }
     if (f->n_rec == f->cap_rec) {
         size_t cap = f->cap_rec ? 2 * f->cap_rec : 64;
         struct growth_face_rec *nr = util_realloc(f->rec, cap, sizeof *nr);
@@ -449,7 +433,7 @@ static void visit_face(void *ctx, const struct particles *p, size_t j, double dx
     r->id = q->id;
     r->lo = th - w;
     r->hi = th + w;
-    r->force = force;
+    r->force = gap < 0 ? overlap_force(q->mt, q->material, q->r, p->material[j], p->radius[j], -gap) : 0;
     r->R = p->radius[j];
 }
 
@@ -517,7 +501,7 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
     struct growth_face *f = &g->face;
     struct face_ctx q;
     size_t i, s, k, n_max = 0;
-    double sum_f = 0, sum_a = 0, a = 1 / g->window, *piece = NULL;
+    double sum_f = 0, sum_a = 0, a = 1 / g->window, *piece;
     if (f->cap_slot < p->n) {
         size_t *so = util_realloc(f->slot_of, p->n, sizeof *so);
         double *fa;
@@ -527,7 +511,7 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
         if (!(fa = util_realloc(f->factor, p->n, sizeof *fa)))
             return DEM2D_ERUN;
         f->factor = fa;
-        f->cap_slot = f->cap_factor = p->n;
+        f->cap_slot = p->n;
     }
     face_slots(f, g, p);
     memset(&q, 0, sizeof q);
@@ -557,8 +541,14 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
         n_max = e - k > n_max ? e - k : n_max;
         k = e;
     }
-    if (n_max && !(piece = util_calloc(4 * n_max, sizeof *piece)))
-        return DEM2D_ERUN;
+    if (4 * n_max > f->cap_piece) {
+        double *np = util_realloc(f->piece, 4 * n_max, sizeof *np);
+        if (!np)
+            return DEM2D_ERUN;
+        f->piece = np;
+        f->cap_piece = 4 * n_max;
+    }
+    piece = f->piece;
     for (k = 0; k < f->n_rec;) {
         size_t e = k, slot = f->rec[k].slot;
         double force = 0;
@@ -568,7 +558,6 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
         f->now_arc[slot] = f->rec[k].R * union_angle(f->rec + k, e - k, piece);
         k = e;
     }
-    free(piece);
     for (s = 0; s < f->n; s++) {
         f->force[s] += a * (f->now_force[s] - f->force[s]);
         f->arc[s] += a * (f->now_arc[s] - f->arc[s]);
@@ -681,7 +670,6 @@ static int condensed_pass(struct growth *g, const struct particles *p, const str
             if (++g->cluster_size[r] > largest)
                 largest = g->cluster_size[r];
         }
-    g->largest_cluster = (int64_t)largest;
     /* 2: grows and makes the face (a nucleus), 1: grows (before any nucleus), 0: vapour */
     for (i = 0; i < p->n; i++) {
         size_t z = of_material(p, i, g->material) ? g->cluster_size[uf_root(g->cluster, i)] : 0;
@@ -809,7 +797,7 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
                 int64_t builds, long long step, double dt, double *kinetic)
 {
     size_t i, n = p->n, n_split = 0;
-    double near, all = 1;
+    double near;
     int held;
     if (g->target_area > 0 && growth_area(g, p) >= g->target_area) {
         g->done = 1;
@@ -818,8 +806,6 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
     if (grid_current(g, p, d, builds) != DEM2D_OK)
         return DEM2D_ERUN;
     held = g->rule == GROWTH_PAPER && g->max_pressure > 0 && pressed(g, p, mt, d);
-    all = g->face.all;
-
     for (i = 0; i < n; i++) {
         double r, sigma, D, drE, drt;
         if (!of_material(p, i, g->material))
@@ -830,7 +816,7 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
         drE = sqrt(g->fract * g->g * sigma / (2 * D));
         if (g->rule == GROWTH_CAPILLARY) {
             /* the area at area_rate times the disk's spread (0.5 - 1.5) times its face's factor, at most drE */
-            double f = g->p_cap > 0 ? (g->face.factor[i] >= 0 ? g->face.factor[i] : all) : 1;
+            double f = g->p_cap > 0 ? (g->face.factor[i] >= 0 ? g->face.factor[i] : g->face.all) : 1;
             double w = 0.5 + thermostat_uniform(g->seed, p->id[i], 0, PURPOSE_RATE);
             double x = g->area_rate * w * f * dt, dr = r * x / (1 + sqrt(1 + x)); /* r (sqrt(1 + x) - 1) */
             if (f > 0 && g->condensed[i])
