@@ -82,6 +82,16 @@ def _mean_se(values):
     return mean, se
 
 
+def _series_mean_se(values):
+    """Mean and standard error of a correlated series (snapshots, log rows):
+    blocked (:func:`stats.block_error`, at least 8 blocks) from 16 values on,
+    naive below."""
+    if len(values) >= 16:
+        b = stats.block_error(values, min_blocks=8)
+        return b["mean"], b["se"]
+    return _mean_se(values)
+
+
 def _union_length(intervals):
     """Total length of a union of angular intervals (lo, hi) on a circle."""
     if not intervals:
@@ -365,7 +375,7 @@ def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
         p_face.append(pf)
         disk_area.append(float(np.sum(math.pi * p["radius"][~g] ** 2)))
     mean = float(np.sum(forces) / np.sum(arcs)) if np.sum(arcs) > 0 else 0.0
-    se = stats.block_error(p_face, min_blocks=8)["se"] if len(p_face) >= 16 else _mean_se(p_face)[1]
+    se = _series_mean_se(p_face)[1]
     last = chosen[-1]
     env = envelope_saturation(last, triangles, centre, hydrate)
     film = depletion(chosen[::max(1, len(chosen) // 10)], triangles, centre, hydrate)
@@ -389,11 +399,8 @@ def pore_stress(run, hydrate="hydrate", from_step=None, throat_fraction=0.3):
     e = run.energy
     if e is not None and "face_pressure" in e.dtype.names:
         rows = e["face_pressure"][e["step"] >= chosen[0].step]
-        if rows.size >= 16:
-            b = stats.block_error(rows, min_blocks=8)
-            p_log, p_log_se = b["mean"], b["se"]
-        elif rows.size:
-            p_log, p_log_se = _mean_se(rows)
+        if rows.size:
+            p_log, p_log_se = _series_mean_se(rows)
     return {"run": str(run.path), "p_face": mean, "p_face_se": se, "p_face_log": p_log, "p_face_log_se": p_log_se,
             "r_c": r_c, "gamma_eff": mean * r_c,
             "gamma_input": gamma_input(run.config, hydrate), "saturation": sat, "saturation_disks": sat_disks,
@@ -497,8 +504,7 @@ def laplace(run, hydrate="hydrate", from_step=None, inner=0.5, outer=1.5):
         radii.append(R)
         phis.append(phi)
         rdisks.append(R0)
-    dp = float(np.mean(dps))
-    dp_se = stats.block_error(dps, min_blocks=8)["se"] if len(dps) >= 16 else _mean_se(dps)[1]
+    dp, dp_se = _series_mean_se(dps)
     R = float(np.mean(radii))
     last = chosen[-1].particles
     return {"run": str(run.path), "R": R, "R_over_r": R / float(np.mean(last["radius"])), "dp": dp,
@@ -528,10 +534,11 @@ def slit(run, hydrate="hydrate", from_step=None, floor="floor", roof="roof"):
     longest run without a gap of four mean radii: its vapour left out;
     averaged over the snapshots). A capillary liquid of tension gamma that
     keeps a film delta from the walls ends in two menisci of radius
-    R = w/2 - delta, lies against each wall over length - 2 R, and presses
-    it with gamma / R: force = gamma (length - 2 R) / R. Two widths or more
-    give gamma and delta (:func:`slit_fit`); ``p_no_film`` is the pressure
-    with delta = 0."""
+    R = w/2 - delta and presses the walls with gamma / R along its flat
+    part; bridges of two lengths give that pressure without the ends, and
+    of two widths gamma and delta (:func:`slit_fit`). ``p_no_film`` is
+    force / (length - w), the pressure were the menisci half circles across
+    the whole slit."""
     run = pore._run(run)
     cfg = run.config
     if f"wall.{floor}" not in cfg or f"wall.{roof}" not in cfg:
@@ -542,13 +549,12 @@ def slit(run, hydrate="hydrate", from_step=None, floor="floor", roof="roof"):
     chosen = _window(run, from_step)
     e = run.energy
     for name in (floor, roof):
-        if f"wall.{name}" not in cfg or e is None or f"wall_{name}_fy" not in e.dtype.names:
-            raise ValueError(f"{run.path}: no [wall.{name}] with its log columns: laplace-slit needs the walls "
+        if e is None or f"wall_{name}_fy" not in e.dtype.names:
+            raise ValueError(f"{run.path}: no log column wall_{name}_fy: laplace-slit needs the walls "
                              f"'{floor}' and '{roof}' of configs/paper/laplace_slit.ini")
     rows = e["step"] >= chosen[0].step
     force = 0.5 * (np.abs(e[f"wall_{roof}_fy"][rows]) + np.abs(e[f"wall_{floor}_fy"][rows]))
-    b = stats.block_error(force, min_blocks=8) if force.size >= 16 else {"mean": float(np.mean(force)),
-                                                                         "se": _mean_se(force)[1]}
+    force_mean, force_se = _series_mean_se(force)
     lengths, radii = [], []
     for s in chosen:
         p, box = s.particles, s.box
@@ -563,8 +569,8 @@ def slit(run, hydrate="hydrate", from_step=None, floor="floor", roof="roof"):
         raise ValueError(f"{run.path}: no hydrate in the middle of the slit: no bridge")
     length, length_se = _mean_se(lengths)
     flat = length - w
-    return {"run": str(run.path), "w": w, "force": b["mean"], "force_se": b["se"], "length": length,
-            "length_se": length_se, "p_no_film": b["mean"] / flat if flat > 0 else math.nan,
+    return {"run": str(run.path), "w": w, "force": force_mean, "force_se": force_se, "length": length,
+            "length_se": length_se, "p_no_film": force_mean / flat if flat > 0 else math.nan,
             "hydrate_radius": float(np.mean(radii)), "gamma_input": gamma_input(cfg, hydrate),
             "n_snapshots": len(chosen), "from_step": chosen[0].step}
 
