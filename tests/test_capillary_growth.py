@@ -83,6 +83,10 @@ def test_the_spread_differs_between_disks_and_repeats_with_the_seed(run_dem2d, t
     assert len(set(np.round(last["radius"], 15))) == 3
 
 
+# fixed grains without attraction, and the hydrate-grain contact's own kn
+GRAIN = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
+
+
 def face_case(tmp_path, P, steps, dt=0.05, window=1, far=False, extra=""):
     """A hydrate disk of 0.09 m midway between two fixed grains of 1 m whose
     surfaces are 2 h = 0.2 m apart (a contact law of kn = K with them), and
@@ -93,11 +97,10 @@ def face_case(tmp_path, P, steps, dt=0.05, window=1, far=False, extra=""):
             (5.0, 5.0, 0.09, "hydrate", "free"), (5.0 - R - h, 5.0, R, "grain", "fixed"),
             (5.0 + R + h, 5.0, R, "grain", "fixed")) + (((5.0, 8.5, 0.05, "hydrate", "free"),) if far else ()))
     (tmp_path / "p.csv").write_text(rows)
-    grain = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
     growth = (f"[growth]\nmaterial = hydrate\nmax_radius_fraction = 1\nrule = capillary\narea_rate = 1\n"
               f"nucleus = 1\ncrystallisation_pressure = {P}\nface_window = {window}\n{extra}")
     (tmp_path / "c.ini").write_text(BOX.format(steps=steps, dt=dt, L=10.0, log_every=100, snap=steps, seed=1)
-                                    + grain + growth)
+                                    + GRAIN + growth)
 
 
 def face_stress(r, h=0.1, R=1.0, K=1e3):
@@ -346,12 +349,11 @@ def test_a_disk_that_leaves_its_grain_grows_again(run_dem2d, tmp_path):
     rows = ("x,y,radius,material,vx,vy,omega,motion\n5,5,1,grain,0,0,0,fixed\n"
             "6.07,5,0.09,hydrate,1,0,0,free\n")
     (tmp_path / "p.csv").write_text(rows)
-    grain = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
     growth = ("[growth]\nmaterial = hydrate\nmax_radius = 0.5\nmax_radius_fraction = 1\nrule = capillary\n"
               "area_rate = 1\nnucleus = 1\n"
               "crystallisation_pressure = 1\nface_window = 50\n")
     (tmp_path / "c.ini").write_text(BOX.format(steps=200, dt=0.01, L=10.0, log_every=10, snap=10, seed=1)
-                                    + grain + growth)
+                                    + GRAIN + growth)
     snaps = snapshots(run_ok(run_dem2d, tmp_path))
     r = {s.step: float(s.particles["radius"][s.particles["material"] == s.materials["name"].index("hydrate")][0])
          for s in snaps}
@@ -367,11 +369,10 @@ def test_a_lone_seed_has_no_face_until_it_is_a_nucleus(run_dem2d, tmp_path, nucl
     every grain it hits) and grows; with nucleus = 1 it is one, and is held."""
     rows = "x,y,radius,material,vx,vy,omega,motion\n5,5,1,grain,0,0,0,fixed\n6.07,5,0.09,hydrate,0,0,0,free\n"
     (tmp_path / "p.csv").write_text(rows)
-    grain = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
     growth = ("[growth]\nmaterial = hydrate\nmax_radius = 0.5\nmax_radius_fraction = 1\nrule = capillary\n"
               f"area_rate = 1\nnucleus = {nucleus}\ncrystallisation_pressure = 1\nface_window = 1\n")
     (tmp_path / "c.ini").write_text(BOX.format(steps=10, dt=0.01, L=10.0, log_every=10, snap=10, seed=1)
-                                    + grain + growth)
+                                    + GRAIN + growth)
     last = snapshots(run_ok(run_dem2d, tmp_path))[-1]
     r = float(last.particles["radius"][last.particles["material"] == last.materials["name"].index("hydrate")][0])
     if held:
