@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from dem2d_analysis import io
-from test_growth import BOX, GAMMA, K_FACTOR, run_ok, snapshots, write_case
+from test_growth import BOX, GAMMA, K_FACTOR, RHO, run_ok, snapshots, write_case
 
 M64 = (1 << 64) - 1
 PURPOSE_RATE = 0x6a09e667f3bcc909
@@ -87,17 +87,20 @@ def test_the_spread_differs_between_disks_and_repeats_with_the_seed(run_dem2d, t
 GRAIN = "[material.grain]\ndensity = 2650\nattraction = false\nkn = 1e6\n[pair.grain.hydrate]\nkn = 1e3\n"
 
 
-def face_case(tmp_path, P, steps, dt=0.05, window=1, far=False, extra=""):
-    """A hydrate disk of 0.09 m midway between two fixed grains of 1 m whose
-    surfaces are 2 h = 0.2 m apart (a contact law of kn = K with them), and
-    optionally a second hydrate disk far from both."""
+def face_case(tmp_path, P, steps, dt=0.05, window=1, far=False, extra="", r0=0.09, fraction=1):
+    """A hydrate disk of r0 = 0.09 m midway between two fixed grains of 1 m
+    whose surfaces are 2 h = 0.2 m apart (a contact law of kn = K with
+    them), and optionally a second hydrate disk far from both. The split
+    radius is fraction times the grains' radius; a disk dissolves no
+    smaller than a split's child of it."""
     h, R = 0.1, 1.0
     rows = "x,y,radius,material,vx,vy,omega,motion\n" + "".join(
         f"{x},{y},{r},{m},0,0,0,{mo}\n" for x, y, r, m, mo in (
-            (5.0, 5.0, 0.09, "hydrate", "free"), (5.0 - R - h, 5.0, R, "grain", "fixed"),
+            (5.0, 5.0, r0, "hydrate", "free"), (5.0 - R - h, 5.0, R, "grain", "fixed"),
             (5.0 + R + h, 5.0, R, "grain", "fixed")) + (((5.0, 8.5, 0.05, "hydrate", "free"),) if far else ()))
     (tmp_path / "p.csv").write_text(rows)
-    growth = (f"[growth]\nmaterial = hydrate\nmax_radius_fraction = 1\nrule = capillary\narea_rate = 1\n"
+    growth = (f"[growth]\nmaterial = hydrate\nmax_radius_fraction = {fraction}\nrule = capillary\n"
+              f"area_rate = 1\n"
               f"nucleus = 1\ncrystallisation_pressure = {P}\nface_window = {window}\n{extra}")
     (tmp_path / "c.ini").write_text(BOX.format(steps=steps, dt=dt, L=10.0, log_every=100, snap=steps, seed=1)
                                     + GRAIN + growth)
@@ -129,6 +132,29 @@ def test_a_disk_between_fixed_grains_grows_until_its_face_stress_is_the_bound(ru
     (tmp_path / "c.ini").write_text(text)
     free = snapshots(run_ok(run_dem2d, tmp_path, "--force"))[-1].particles
     assert free["radius"][hyd][0] > 1.2 * r_star
+
+
+@pytest.mark.parametrize("fraction", [0.15, 0.25])
+def test_a_disk_pressed_above_the_bound_dissolves_back_to_it(run_dem2d, tmp_path, fraction):
+    """The face is two-way: a disk that starts at 0.12 m, pressing the
+    grains with three times the bound, dissolves as (1 - p / P), at most
+    -1, until p = P (the same r* as growth reaches from below), or until it
+    is a split's child of its split radius (0.25 m: child 0.116 m, above
+    r*), no smaller. The net mass grown is negative."""
+    from scipy.optimize import brentq
+    P = 30.0
+    face_case(tmp_path, P, steps=2000, r0=0.12, fraction=fraction)
+    assert float(face_stress(np.array(0.12))) > 3 * P
+    out = run_ok(run_dem2d, tmp_path)
+    snap = snapshots(out)[-1]
+    hyd = snap.particles["material"] == snap.materials["name"].index("hydrate")
+    r_star = brentq(lambda r: face_stress(np.array(r)) - P, 0.1 + 1e-9, 0.2)
+    child = fraction / (1 + 2 / math.sqrt(3))
+    want = max(r_star, child)
+    assert (child < r_star) == (fraction == 0.15)
+    assert snap.particles["radius"][hyd][0] == pytest.approx(want, rel=1e-9)
+    e = io.read_energy(out)
+    assert e["mass_grown"][-1] == pytest.approx(RHO * math.pi * (want ** 2 - 0.12 ** 2), rel=1e-9)
 
 
 def test_a_disk_away_from_every_grain_stops_with_the_face(run_dem2d, tmp_path):

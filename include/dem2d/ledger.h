@@ -84,7 +84,7 @@
     X(growth_area, "m^2", "total area of the growing material's disks ([growth]; 0 without)")                       \
     X(n_splits, "1", "splits so far ([growth])")                                                                    \
     X(n_deleted, "1", "disks deleted so far by [decay]")                                                            \
-    X(mass_grown, "kg", "mass created so far by expansion ([growth])")                                             \
+    X(mass_grown, "kg", "net mass created so far by expansion: less what the crystal face dissolved ([growth])")  \
     X(mass_split, "kg", "mass lost so far at splits, density pi (R^2 - 3 r_child^2) each ([growth])")
 
 /* X(name, member, unit, meaning): the columns wall_NAME_<name> of each

@@ -242,17 +242,17 @@ static const struct param_key growth_keys[] = {
      "tiny"},
     {"rule", PARAM_CHOICE, GR_OFF(rule), "paper", 0, 0, 0, "", "paper|capillary",
      "paper: every disk expands each step by min(dr_E, dr_t) whatever presses on it (eq. 15-17); capillary: each "
-     "disk's area grows at area_rate (a spread of 0.5-1.5 per disk), bounded by fract, and not where the face "
-     "presses a grain harder than crystallisation_pressure: for a hydrate kept a liquid by a thermostat, which "
+     "disk's area grows at area_rate (a spread of 0.5-1.5 per disk), bounded by fract, and dissolves where the "
+     "face presses a grain harder than crystallisation_pressure: for a hydrate kept a liquid by a thermostat, which "
      "relaxes to its Laplace pressure as it grows (docs/model.md §13)"},
     {"area_rate", PARAM_REAL, GR_OFF(area_rate), NULL, 0, BIG, PARAM_OPTIONAL | PARAM_MIN_OPEN, "1/s", NULL,
      "capillary: each disk's area grows at this rate relative to itself, times its spread factor (0.5-1.5, "
      "keyed by seed and id); required by rule = capillary"},
     {"crystallisation_pressure", PARAM_REAL, GR_OFF(crystallisation_pressure), NULL, 0, BIG,
      PARAM_OPTIONAL | PARAM_MIN_OPEN, "Pa", NULL,
-     "capillary: the crystal-face bound: a disk at a grain grows at area_rate (1 - p / this), not at all above "
-     "it, p the material's normal force on that grain over the arc of its perimeter it wets (its condensed "
-     "phase, not its vapour), averaged "
+     "capillary: the crystal-face bound, two-way: a disk at a grain grows at area_rate (1 - p / this), and "
+     "above it dissolves at that rate (at most area_rate) down to a split's child, p the material's normal force "
+     "on that grain over the arc of its perimeter it wets (its condensed phase, not its vapour), averaged "
      "over face_window steps; the other disks by the same factor with p of all the grains together (Correns: "
      "(R T / V_m) ln S, about 18 MPa ln S for methane hydrate; docs/model.md §13.2; default: none)"},
     {"nucleus", PARAM_INT, GR_OFF(nucleus), "10", 1, 1e15, 0, "1", NULL,

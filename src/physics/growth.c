@@ -492,9 +492,9 @@ static double union_angle(const struct growth_face_rec *r, size_t n, double *pie
  * per grain, the growing material's normal force on it and the arc of its
  * perimeter the disks within GROWTH_WET radii of it wet, averaged
  * exponentially over the window; per growing disk near a grain, the
- * smallest growth factor max(0, 1 - p / p_cap) of the grains it is near
- * (factor[i]; -1 for the others, which take that of all the grains
- * together, all). */
+ * smallest growth factor max(-1, 1 - p / p_cap) of the grains it is near
+ * (factor[i]; INFINITY for the others, which take that of all the grains
+ * together, all). A factor below 0 dissolves the disk: the face is two-way. */
 static int face_pass(struct growth *g, const struct particles *p, const struct materials *mt,
                      const struct domain_params *d)
 {
@@ -519,7 +519,7 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
     q.mt = mt;
     f->n_rec = 0;
     for (i = 0; i < p->n; i++) {
-        f->factor[i] = -1;
+        f->factor[i] = INFINITY;
         if (!of_material(p, i, g->material) || g->condensed[i] != 2)
             continue;  /* only a nucleus has a face: not the vapour, nor a seed still wandering alone */
         q.i = i;
@@ -571,11 +571,11 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
     f->pressure = sum_a > 0 ? sum_f / sum_a : 0;
     f->sum_force = sum_f;
     f->sum_arc = sum_a;
-    f->all = fmax(0, 1 - f->pressure / g->p_cap);
+    f->all = fmax(-1, 1 - f->pressure / g->p_cap);
     for (k = 0; k < f->n_rec; k++) {
         const struct growth_face_rec *r = &f->rec[k];
-        double fs = f->arc[r->slot] > 0 ? fmax(0, 1 - f->force[r->slot] / f->arc[r->slot] / g->p_cap) : 1;
-        if (f->factor[r->disk] < 0 || fs < f->factor[r->disk])
+        double fs = f->arc[r->slot] > 0 ? fmax(-1, 1 - f->force[r->slot] / f->arc[r->slot] / g->p_cap) : 1;
+        if (fs < f->factor[r->disk])
             f->factor[r->disk] = fs;
     }
     return DEM2D_OK;
@@ -797,7 +797,7 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
                 int64_t builds, long long step, double dt, double *kinetic)
 {
     size_t i, n = p->n, n_split = 0;
-    double near;
+    double near, floor = g->p_cap > 0 ? growth_auto_radius(g, p) : 0;
     int held;
     if (g->target_area > 0 && growth_area(g, p) >= g->target_area) {
         g->done = 1;
@@ -815,12 +815,15 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
         D = g->k_factor * g->g / sigma;
         drE = sqrt(g->fract * g->g * sigma / (2 * D));
         if (g->rule == GROWTH_CAPILLARY) {
-            /* the area at area_rate times the disk's spread (0.5 - 1.5) times its face's factor, at most drE */
-            double f = g->p_cap > 0 ? (g->face.factor[i] >= 0 ? g->face.factor[i] : g->face.all) : 1;
+            /* the area at area_rate times the disk's spread (0.5 - 1.5) times its face's factor (in -1 - 1), at
+             * most drE a step either way; a disk dissolves no smaller than a split's child (floor) */
+            double f = g->p_cap > 0 ? (g->face.factor[i] < INFINITY ? g->face.factor[i] : g->face.all) : 1;
             double w = 0.5 + thermostat_uniform(g->seed, p->id[i], 0, PURPOSE_RATE);
             double x = g->area_rate * w * f * dt, dr = r * x / (1 + sqrt(1 + x)); /* r (sqrt(1 + x) - 1) */
             if (f > 0 && g->condensed[i])
                 g->mass_grown += resize(p, mt, i, r + (dr < drE ? dr : drE), kinetic);
+            else if (f < 0 && g->condensed[i] && r > floor)
+                g->mass_grown += resize(p, mt, i, fmax(floor, r + (dr > -drE ? dr : -drE)), kinetic);
         } else if (!held) {
             drt = D * drE * dt * dt / (2 * p->mass[i]);
             g->mass_grown += resize(p, mt, i, r + (drE < drt ? drE : drt), kinetic);
@@ -944,8 +947,8 @@ int growth_restored(const struct growth *g, const struct particles *p, char *why
         bad = "growth/n_deleted is negative";
     else if (g->done != 0 && g->done != 1)
         bad = "growth/done is neither 0 nor 1";
-    else if (!(g->mass_grown >= 0 && g->mass_grown < INFINITY))
-        bad = "growth/mass_grown is not a finite mass >= 0";
+    else if (!isfinite(g->mass_grown))
+        bad = "growth/mass_grown is not a finite mass";
     else if (!(g->mass_split >= 0 && g->mass_split < INFINITY))
         bad = "growth/mass_split is not a finite mass >= 0";
     else if (!isfinite(g->pending_work))
