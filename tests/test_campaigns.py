@@ -80,6 +80,10 @@ def test_the_texture_campaign_makes_its_samples_and_maps_them(tmp_path):
 
     tm = pore.texture_map(tmp_path / "texture")
     assert sorted(r["stress"] for r in tm["runs"]) == [0.0, 1e5]
+    # each run has its no-growth control, and the map reads the openings against them
+    assert tm["opening_basis"] == "control" and sorted(c["run"] for c in tm["controls"]) == [
+        "d0.1_p0_s1_control", "d0.1_p1e5_s1_control"]
+    assert all(r["control"] == r["run"] + "_control" for r in tm["runs"])
     assert all(r["saturation_initial"] == pytest.approx(0.8, abs=0.02) for r in tm["runs"])
     assert all(abs(r["grain_diameter"] - 9.165e-6) < 1e-8 for r in tm["runs"])
     held = [r for r in tm["runs"] if r["stress"] == 1e5][0]
@@ -92,14 +96,14 @@ def test_the_texture_campaign_makes_its_samples_and_maps_them(tmp_path):
     assert paper.main([str(tmp_path), str(docs)]) == 1
     page = (docs / "paper_results.md").read_text()
     for p in tm["points"]:
-        assert f"| {1e6 * p['grain_diameter']:.3g} | {p['stress']:g} | {100 * p['opening']:.2f} |" in page
+        assert f"| {1e6 * p['grain_diameter']:.3g} | {p['stress']:g} | {100 * p['opening_rel']:.2f} |" in page
     for absent in ("du_nouy", "slab", "capillary", "texture_p1e6", "figure 16"):
         assert absent in page.split("## Missing")[1], absent
     assert (docs / "figures" / "texture_map.png").stat().st_size > 10000
     assert (docs / "figures" / "figure_1.png").is_file()                  # the analytic ones need no runs
     # nothing is run twice
     stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "texture").rglob(".done")}
-    assert len(stamps) == 3                       # the packing and two runs
+    assert len(stamps) == 5                       # the packing, two runs and their controls
     again = make(tmp_path, "texture", "TEX_SCALE=0.1", "TEX_STRESS=0 1e5", "TEX_SEEDS=1", "TEX_STEPS=15000",
                  f"ANALYSIS={sys.executable} -m dem2d_analysis")
     assert again.returncode == 0, again.stderr

@@ -248,6 +248,7 @@ BAD = [
     ("rule = capillary\narea_rate = 1\nnucleus = 0\n", "[growth] nucleus"),
     ("nucleus = 3\n", "[growth] nucleus: only used by rule = capillary"),
     ("rule = crystal\n", "[growth] rule"),
+    ("control = maybe\n", "[growth] control"),
 ]
 
 

@@ -134,3 +134,60 @@ def test_texture_refuses_a_run_without_growth_or_its_start(run_dem2d, tmp_path):
         pore.texture(out)
     with pytest.raises(ValueError, match="saturation"):
         pore.make_sample(tmp_path / "pack", saturation=1.5)
+
+
+def test_a_control_is_its_growth_run_without_growth_and_the_map_measures_against_it(run_dem2d, tmp_path):
+    """[growth] control = true: the seed does not grow, and up to start_step
+    the control is the growth run bit for bit; texture-map pairs the two and
+    reports the opening relative to the control, whose own numbers are
+    texture() of the control; a point whose runs all have controls says so."""
+    camp = tmp_path / "camp"
+    for name, extra in (("grown", []), ("control", ["--set", "growth.control=true"])):
+        res = run_dem2d([PAPER / "hydrate_silt.ini", "-o", camp / name, "--force", "--quiet",
+                         "--set", "run.steps=14000", "--set", "wall.lid.target_stress=0",
+                         "--set", "output.snapshot_every=2000", *extra], cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+    at = {name: {s.step: s for s in (io.read_snapshot(f) for f in io.list_snapshots(camp / name))}
+          for name in ("grown", "control")}
+    for key in ("x", "y", "radius", "vx"):
+        assert np.array_equal(at["grown"][10000].particles[key], at["control"][10000].particles[key])
+    c_last = at["control"][14000].particles
+    hyd = c_last["material"] == at["control"][14000].materials["name"].index("hydrate")
+    assert np.sum(hyd) == 1 and c_last["radius"][hyd][0] == at["control"][0].particles["radius"][hyd][0]
+    g_last = at["grown"][14000]
+    assert np.sum(g_last.particles["material"] == g_last.materials["name"].index("hydrate")) > 100
+    grown, control = pore.texture(camp / "grown"), pore.texture(camp / "control")
+    tm = pore.texture_map(camp)
+    (row,) = tm["runs"]
+    assert row["run"] == "grown" and row["control"] == "control"
+    assert row["control_opening"] == control["opening"]
+    assert row["opening_rel"] == grown["opening"] - control["opening"]
+    assert row["control_settled"] == (abs(control["opening"]) < 1e-3 and abs(control["pore_area_change"]) < 5e-3)
+    (p,) = tm["points"]
+    assert tm["opening_basis"] == p["opening_basis"] == "control"
+    assert p["opening_rel"] == row["opening_rel"] and all(math.isnan(v) for v in p["opening_ci"])  # one replicate
+    assert [c["run"] for c in tm["controls"]] == ["control"] and tm["controls"][0]["matched"]
+    # without the control the map reads from the start, and says so
+    import shutil
+    shutil.rmtree(camp / "control")
+    tm = pore.texture_map(camp)
+    assert tm["opening_basis"] == "start" and tm["runs"][0]["opening_rel"] is None and tm["controls"] == []
+
+
+def test_the_bootstrap_interval_of_a_crossing_lies_between_its_extremes():
+    """Two stresses whose replicates open 2-3 % and 0-0.1 %: every resample
+    crosses 1 %, between 10^(3 + 0.01 / 0.02) and 10^(3 + 0.02 / 0.029) Pa
+    (linear in log stress); the point intervals hold their means."""
+    from dem2d_analysis import stats
+    pts = [{"stress": 1e3, "_values": np.array([0.02, 0.03])}, {"stress": 1e4, "_values": np.array([0.0, 0.001])}]
+    lo, hi, share = pore._boundary_interval(pts)
+    assert share == 1.0
+    assert 10 ** (3 + 0.01 / 0.02) - 1e-6 <= lo <= hi <= 10 ** (3 + 0.02 / 0.029) + 1e-6
+    assert pore._boundary_interval(pts) == (lo, hi, share)
+    x = np.random.default_rng(5).normal(2.0, 1.0, size=200)
+    a, b = stats.bootstrap_interval(x)
+    half = 1.96 * np.std(x, ddof=1) / math.sqrt(x.size)
+    assert a < np.mean(x) < b and (b - a) / 2 == pytest.approx(half, rel=0.1)
+    assert all(math.isnan(v) for v in stats.bootstrap_interval([1.0]))
+    with pytest.raises(ValueError, match="finite"):
+        stats.bootstrap_interval([1.0, float("nan")])

@@ -333,7 +333,8 @@ def cmd_texture_map(args):
 
         keys = ["run", "grain_diameter", "stress", "gamma", "max_pressure", "pi", "texture", "opening",
                 "opening_max", "pore_area_change", "saturation_initial", "saturation", "reached_target",
-                "circularity", "solidity", "n_hydrate"]
+                "circularity", "solidity", "n_hydrate", "control", "control_opening", "control_pore_area_change",
+                "control_settled", "opening_rel"]
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(keys + [k for k in tm["point_keys"] if k not in keys])
@@ -349,24 +350,38 @@ def cmd_texture_map(args):
     shown = [k for k in tm["point_keys"] if not k.endswith(".target_stress")]
     over = (f"the replicates that differ in {', '.join(tm['replicate_keys'])}" if tm["replicate_keys"]
             else "the runs of one set-up (here no seed or packing differs)")
-    print(f"{len(tm['runs'])} runs in {len(tm['points'])} points; opening [% of d]: the mean over {over}, "
-          f"its standard error (se) and standard deviation (sd); grain-displacing above {100 * tm['threshold']:g} %")
+    basis = ("less its no-growth control's" if tm["opening_basis"] == "control"
+             else "from the growth's start (no controls: [growth] control = true)")
+    print(f"{len(tm['runs'])} runs in {len(tm['points'])} points; opening [% of d] {basis}: the mean over {over}, "
+          f"its standard error (se), standard deviation (sd) and 95 % bootstrap interval; grain-displacing above "
+          f"{100 * tm['threshold']:g} %")
+    if tm["controls"]:
+        bad = [c for c in tm["controls"] if c["matched"] and not c["settled"]]
+        print(f"controls: {sum(c['matched'] for c in tm['controls'])} matched, {len(bad)} not settled (opening "
+              f"over {100 * pore.CONTROL_OPENING:g} % of d or void area over {100 * pore.CONTROL_AREA:g} %)"
+              + "".join(f"\n  not settled: {c['run']}: opening {num(c['opening'])} %, void area "
+                        f"{num(c['pore_area_change'])} %" for c in bad[:10]))
     if tm["skipped"]:
         why = {}
         for s in tm["skipped"]:
             why.setdefault(s["reason"], []).append(s["run"])
         for reason, runs in why.items():
             print(f"skipped {len(runs)}: {reason} ({', '.join(runs[:3])}{', ...' if len(runs) > 3 else ''})")
-    print("   d [um]   sigma' [Pa]  n   opening   (se)   (sd)  displacing  saturation  circularity  texture"
-          + "".join(f"  {k}" for k in shown))
+    print("   d [um]   sigma' [Pa]  n   opening   (se)   (sd)   [95 % interval]  displacing  saturation  "
+          "circularity  texture" + "".join(f"  {k}" for k in shown))
+    rel = "opening_rel" if tm["opening_basis"] == "control" else "opening"
     for p in tm["points"]:
-        print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g} {p['n']:3d}   {num(p['opening']):>6} "
-              f"({num(p['opening_se']):>4}) ({num(p['opening_sd']):>4})   "
+        lo, hi = p["opening_ci"]
+        print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g} {p['n']:3d}   {num(p[rel]):>6} "
+              f"({num(p[rel + '_se']):>4}) ({num(p[rel + '_sd']):>4})   [{num(lo):>6}, {num(hi):>6}]  "
               f"{p['displacing_share'] * p['n']:3.0f}/{p['n']:<3d}      {p['saturation_initial']:.3f}"
               f"       {p['circularity']:.3f}     {p['texture']}"
               + "".join(f"  {p['keys'][k]}" for k in shown))
     for b in tm["boundary"]:
-        where = (f"sigma'_c = {b['stress']:.3g} Pa, gamma / (sigma'_c d) = {b['pi']:.3g}" if b["stress"]
+        lo, hi = b["pi_ci"]
+        ci = (f" (95 % bootstrap {lo:.3g} - {hi:.3g}, {100 * b['crossing_share']:.0f} % of resamples cross)"
+              if lo is not None and hi is not None else "")
+        where = (f"sigma'_c = {b['stress']:.3g} Pa, gamma / (sigma'_c d) = {b['pi']:.3g}{ci}" if b["stress"]
                  else "no confined run (stress > 0) to find it by" if not b["n_confined"]
                  else f"one stress only ({'displacing' if b['all_displacing'] else 'filling'}): no crossing to find"
                  if b["n_confined"] == 1

@@ -9,7 +9,7 @@ matplotlib is used without pyplot (no display, no global state).
 """
 import numpy as np
 
-from . import mie, mie_family, shells, splitting
+from . import mie, mie_family, pore, shells, splitting
 from .distributions import maxwell_boltzmann_speed
 
 
@@ -694,14 +694,15 @@ def plot_texture_map(path, tm):
             xs[i] = pts[i]["grain_diameter"] * 1e6 * step ** (j - (len(members) - 1) / 2)
             below[i] = j % 2 == 0          # neighbours' labels alternate below and above
     ys = [p["stress"] if p["stress"] > 0 else zero_at for p in pts]
-    op = [100 * p["opening"] for p in pts]
+    key = pore.opening_key(tm)
+    op = [100 * p[key] for p in pts]
     vmax = max(2.5, max(op))
     norm = colors.TwoSlopeNorm(vmin=min(min(op), -0.1), vcenter=100 * tm["threshold"], vmax=vmax)
     sc = ax.scatter(xs, ys, c=op, cmap="coolwarm", norm=norm, s=260 if spread < 3 else 160, edgecolors="k",
                     marker="s", zorder=3)
     for x, y, p, down in zip(xs, ys, pts, below):
-        se = p.get("opening_se")
-        text = f"{100 * p['opening']:.2f}" + (f" ±{100 * se:.2f}" if se is not None and math.isfinite(se) else "")
+        se = p.get(key + "_se")
+        text = f"{100 * p[key]:.2f}" + (f" ±{100 * se:.2f}" if se is not None and math.isfinite(se) else "")
         text += f"\n{p['displacing_share'] * p['n']:.0f}/{p['n']}"
         text += "".join(f"\n{k.rsplit('.', 1)[-1]}={p.get('keys', {}).get(k)}" for k in shown)
         ax.annotate(text, (x, y), textcoords="offset points", xytext=(0, -12 if down else 12), ha="center",
@@ -711,7 +712,8 @@ def plot_texture_map(path, tm):
         ax.plot([a for a, _ in lim], [b for _, b in lim], "kx", ms=14, mew=1.5, zorder=4,
                 label="growth-limited (stopped below its target area)")
     cb = fig.colorbar(sc, ax=ax)
-    cb.set_label("mean opening [% of d]; white at the threshold")
+    cb.set_label("mean opening [% of d]" + (", less the control's" if key == "opening_rel" else "")
+                 + "; white at the threshold")
     # one tick per size (the decade the points are grouped by), at its points' mean diameter
     decades = {}
     for p in pts:

@@ -104,10 +104,12 @@ def slab_reference_section(rows, from_step=SLABREF_FROM_STEP):
 
 def texture_section(name, tm):
     """A texture campaign's section of docs/paper_results.md from pore.texture_map's result."""
+    k = pore.opening_key(tm)
+    head = "opening less control [% d]" if k == "opening_rel" else "opening [% d]"
     return [f"## 3.4: the texture map ({name})", "",
-            _table(["d [um]", "sigma' [Pa]", "opening [% d]", "se", "sd", "displacing", "saturation", "texture"],
-                   [(f"{1e6 * p['grain_diameter']:.3g}", f"{p['stress']:g}", f"{100 * p['opening']:.2f}",
-                     f"{100 * p['opening_se']:.2f}", f"{100 * p['opening_sd']:.2f}",
+            _table(["d [um]", "sigma' [Pa]", head, "se", "sd", "displacing", "saturation", "texture"],
+                   [(f"{1e6 * p['grain_diameter']:.3g}", f"{p['stress']:g}", f"{100 * p[k]:.2f}",
+                     f"{100 * p[k + '_se']:.2f}", f"{100 * p[k + '_sd']:.2f}",
                      f"{p['displacing_share'] * p['n']:.0f}/{p['n']}",
                      f"{p['saturation_initial']:.2f}", p["texture"]) for p in tm["points"]]), "",
             "Boundaries: " + "; ".join(

@@ -498,6 +498,79 @@ HOW_KEYS = ("run.threads", "run.simd", "output.log_every", "output.snapshot_ever
 #: the texture measures averaged over a point's replicates (each with _sd and _se)
 MAP_MEASURES = ("opening", "opening_max", "pore_area_change", "saturation_initial", "saturation",
                 "circularity", "solidity")
+#: a control ([growth] control = true) has settled when its pore opened by
+#: less than this fraction of a diameter and its void area changed by less
+#: than CONTROL_AREA over the growth run's window (issue 26's controls)
+CONTROL_OPENING = 0.001
+CONTROL_AREA = 0.005
+#: the bootstrap of a point's interval and of the boundary's (stats.bootstrap_interval)
+BOOTSTRAP_LEVEL = 0.95
+BOOTSTRAP_RESAMPLES = 4000
+
+
+def opening_key(tm):
+    """The points' opening a :func:`texture_map` result is read by:
+    ``opening_rel`` (less the control's) where every run has a control,
+    else ``opening`` (from the growth's start)."""
+    return "opening_rel" if tm.get("opening_basis") == "control" else "opening"
+
+
+def is_control(run):
+    """True for a no-growth control run (``[growth] control = true``)."""
+    return run.config.get("growth", {}).get("control") is True
+
+
+#: keys a control and its growth run may differ in
+_CONTROL_FREE = ("output.dir", "growth.control")
+
+
+def control_signature(run):
+    """What a growth run and its control share: every configuration value
+    but where it was written, ``growth.control`` and the keys that change
+    only how a run is computed (HOW_KEYS)."""
+    items = []
+    for section, keys in run.config.items():
+        for k, v in keys.items():
+            key = f"{section}.{k}"
+            if key not in _CONTROL_FREE and key not in HOW_KEYS:
+                items.append((key, repr(v)))
+    return tuple(sorted(items))
+
+
+def _control_fields(row, control, rel):
+    """The control's numbers on a growth run's row; the opening relative to it."""
+    row["control"] = rel
+    if control is None:
+        row.update({"control_opening": None, "control_pore_area_change": None, "control_settled": None,
+                    "opening_rel": None})
+        return
+    row.update({"control_opening": control["opening"], "control_pore_area_change": control["pore_area_change"],
+                "control_settled": bool(abs(control["opening"]) < CONTROL_OPENING
+                                        and abs(control["pore_area_change"]) < CONTROL_AREA),
+                "opening_rel": row["opening"] - control["opening"]})
+
+
+def _boundary_interval(confined, seed=0):
+    """The bootstrap of a line's crossing stress: each point's replicates
+    resampled, their means' crossing (:func:`crossing_stress`) computed
+    again. ``(low, high, share)``: the interval at BOOTSTRAP_LEVEL of the
+    resamples that cross, and the share that does; nan where fewer than
+    two do."""
+    if len(confined) < 2 or any(len(p["_values"]) < 2 for p in confined):
+        return math.nan, math.nan, math.nan
+    rng = np.random.Generator(np.random.PCG64(seed))
+    stresses = [p["stress"] for p in confined]
+    found = []
+    for _ in range(BOOTSTRAP_RESAMPLES):
+        means = [float(np.mean(rng.choice(p["_values"], size=len(p["_values"])))) for p in confined]
+        c = crossing_stress(stresses, means)
+        if c is not None:
+            found.append(c)
+    share = len(found) / BOOTSTRAP_RESAMPLES
+    if len(found) < 2:
+        return math.nan, math.nan, share
+    lo, hi = np.quantile(found, [(1 - BOOTSTRAP_LEVEL) / 2, (1 + BOOTSTRAP_LEVEL) / 2])
+    return float(lo), float(hi), share
 
 
 def _is_replicate_key(key):
@@ -642,11 +715,29 @@ def texture_map(campaign_dir, hydrate="hydrate"):
             why[s["reason"]] = why.get(s["reason"], 0) + 1
         raise ValueError(f"{campaign_dir}: no complete growth run to measure under it (" +
                          "; ".join(f"{n} skipped: {r}" for r, n in why.items()) + ")")
+    controls = {}
+    for run, row in rows:
+        if is_control(run):
+            controls.setdefault(control_signature(run), []).append(row)
+    rows = [(run, row) for run, row in rows if not is_control(run)]
+    if not rows:
+        raise ValueError(f"{campaign_dir}: only controls ([growth] control = true), no growth run to measure")
+    used = set()
+    for run, row in rows:
+        mine = controls.get(control_signature(run), [])
+        _control_fields(row, mine[0] if mine else None, mine[0]["run"] if mine else None)
+        used.update(c["run"] for c in mine[:1])
     point_keys, replicate_keys = split_varied_keys([r for r, _ in rows], campaign.varied_keys([r for r, _ in rows]))
     runs = []
     for run, row in rows:
         row["keys"] = {k: run.value(k, None) for k in point_keys}
         runs.append(row)
+    control_rows = [{"run": c["run"], "opening": c["opening"], "pore_area_change": c["pore_area_change"],
+                     "settled": bool(abs(c["opening"]) < CONTROL_OPENING
+                                     and abs(c["pore_area_change"]) < CONTROL_AREA),
+                     "matched": c["run"] in used}
+                    for cs in controls.values() for c in cs]
+    controlled = bool(runs) and all(r["control"] is not None for r in runs)
     groups = {}
     for r in runs:
         # the sizes of one scale agree across seeds' packings only roughly
@@ -657,17 +748,25 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     points = []
     for key in sorted(groups, key=lambda g: (g[0], g[1], groups[g][0]["stress"])):
         rs = groups[key]
-        o = np.array([r["opening"] for r in rs])
+        # the opening relative to the control where every run has one, else from the start
+        o = np.array([r["opening_rel" if controlled else "opening"] for r in rs])
         limited = float(np.mean([r["texture"] == "growth-limited" for r in rs]))
         p = {"grain_diameter": float(np.mean([r["grain_diameter"] for r in rs])), "stress": rs[0]["stress"],
              "gamma": rs[0]["gamma"], "max_pressure": rs[0]["max_pressure"], "keys": dict(rs[0]["keys"]),
              "n": len(rs), "runs": [r["run"] for r in rs]}
-        for m in MAP_MEASURES:
+        for m in MAP_MEASURES + (("opening_rel",) if controlled else ()):
             p[m], p[f"{m}_sd"], p[f"{m}_se"] = stats.mean_sd_se([r[m] for r in rs])
-        p.update({"displacing_share": float(np.mean(o > DISPLACING_OPENING)), "limited_share": limited,
-                  "texture": ("grain-displacing" if p["opening"] > DISPLACING_OPENING else
+        if not controlled:
+            p["opening_rel"] = p["opening_rel_sd"] = p["opening_rel_se"] = None
+        lo, hi = stats.bootstrap_interval(o, level=BOOTSTRAP_LEVEL, resamples=BOOTSTRAP_RESAMPLES)
+        mean_o = float(np.mean(o))
+        p.update({"opening_basis": "control" if controlled else "start", "opening_ci": [lo, hi],
+                  "controls_settled": (all(r["control_settled"] for r in rs) if controlled else None),
+                  "displacing_share": float(np.mean(o > DISPLACING_OPENING)), "limited_share": limited,
+                  "texture": ("grain-displacing" if mean_o > DISPLACING_OPENING else
                               "growth-limited" if limited > 0.5 else "pore-filling"),
-                  "_size": key[0], "_rest": tuple(_order(p["keys"][k]) for k in rest)})
+                  "_size": key[0], "_rest": tuple(_order(p["keys"][k]) for k in rest), "_values": o,
+                  "_mean": mean_o})
         points.append(p)
     boundary = []
     lines = {}
@@ -676,17 +775,24 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     for key in sorted(lines):
         pts = lines[key]
         confined = [p for p in pts if p["stress"] > 0]
-        crossing = crossing_stress([p["stress"] for p in confined], [p["opening"] for p in confined])
+        crossing = crossing_stress([p["stress"] for p in confined], [p["_mean"] for p in confined])
         d_mean = float(np.mean([p["grain_diameter"] for p in pts]))
         gamma = pts[0]["gamma"]
+        lo, hi, share = _boundary_interval(confined)
+
+        def pi_of(stress):
+            return gamma / (stress * d_mean) if stress and math.isfinite(stress) and gamma is not None else None
         boundary.append({"grain_diameter": d_mean, "gamma": gamma, "keys": {k: pts[0]["keys"][k] for k in rest},
-                         "stress": crossing,
-                         "pi": gamma / (crossing * d_mean) if crossing and gamma is not None else None,
+                         "stress": crossing, "pi": pi_of(crossing),
+                         # Psi falls as the stress rises: the stress interval's high end is Psi's low one
+                         "stress_ci": [lo, hi], "pi_ci": [pi_of(hi), pi_of(lo)], "crossing_share": share,
                          "n_confined": len(confined),
-                         "all_displacing": bool(confined) and all(p["opening"] > DISPLACING_OPENING for p in confined),
-                         "all_filling": bool(confined) and all(p["opening"] <= DISPLACING_OPENING for p in confined)})
+                         "all_displacing": bool(confined) and all(p["_mean"] > DISPLACING_OPENING for p in confined),
+                         "all_filling": bool(confined) and all(p["_mean"] <= DISPLACING_OPENING for p in confined)})
     for p in points:
-        del p["_size"], p["_rest"]
+        del p["_size"], p["_rest"], p["_values"], p["_mean"]
     return {"runs": runs, "points": points, "boundary": boundary, "threshold": DISPLACING_OPENING,
             "pi_c_paper": PI_C_PAPER, "point_keys": point_keys, "replicate_keys": replicate_keys,
+            "opening_basis": "control" if controlled else "start", "controls": control_rows,
+            "controls_settled": (all(c["settled"] for c in control_rows if c["matched"]) if controlled else None),
             "skipped": skipped, "n_skipped": len(skipped)}

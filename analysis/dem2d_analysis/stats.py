@@ -21,6 +21,8 @@ Each takes a 1-D array of finite numbers and raises ValueError otherwise.
 * :func:`mean_sd_se`: mean, standard deviation and standard error of
   independent replicates (seeds, packings), where ``sd / sqrt(n)`` is the
   error.
+* :func:`bootstrap_interval`: a percentile bootstrap interval of a
+  statistic of independent replicates, repeatable (a fixed generator).
 """
 import math
 
@@ -148,3 +150,29 @@ def mean_sd_se(values):
         return float(x.mean()), math.nan, math.nan
     sd = float(np.std(x, ddof=1))
     return float(x.mean()), sd, sd / math.sqrt(x.size)
+
+
+def bootstrap_interval(values, statistic=np.mean, level=0.95, resamples=4000, seed=0):
+    """``(low, high)``: the percentile bootstrap interval at ``level`` of
+    ``statistic`` over independent ``values`` (Efron and Tibshirani 1993,
+    ch. 13), from ``resamples`` resamplings with replacement drawn by numpy's
+    PCG64 seeded with ``seed``: the same values give the same interval.
+    ``statistic`` maps a (resamples, n) array to one value per row
+    (``axis=1`` is passed); ``(nan, nan)`` for fewer than two values, which
+    no resampling can spread. A value that is not finite raises ValueError.
+    """
+    x = np.asarray(values, dtype=float).ravel()
+    if not np.all(np.isfinite(x)):
+        raise ValueError("bootstrap_interval needs finite values")
+    if not 0 < level < 1:
+        raise ValueError(f"level must be in (0, 1), not {level}")
+    if x.size < 2:
+        return math.nan, math.nan
+    rng = np.random.Generator(np.random.PCG64(seed))
+    picks = x[rng.integers(0, x.size, size=(int(resamples), x.size))]
+    stat = np.asarray(statistic(picks, axis=1), dtype=float)
+    stat = stat[np.isfinite(stat)]
+    if stat.size == 0:
+        return math.nan, math.nan
+    lo, hi = np.quantile(stat, [(1 - level) / 2, (1 + level) / 2])
+    return float(lo), float(hi)

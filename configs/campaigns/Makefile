@@ -121,7 +121,9 @@ all: blocks cutoff probe
 # servo lid (TEX_STRESS Pa; 0: unconfined, the paper's case), for TEX_SEEDS
 # packings each (the packing's seed and the growth's). A packing is made once
 # per seed; its sample (the seed in the widest middle pore, and the
-# configuration hydrate_sand.ini scaled to it) once per seed and size.
+# configuration hydrate_sand.ini scaled to it) once per seed and size. Each
+# run has its no-growth control (..._control: [growth] control = true), and
+# texture-map reads each opening relative to its control's.
 #   make -C configs/campaigns -j2 texture
 #   make -C configs/campaigns -j2 texture TEX_PMAX=1e6     # with a crystallisation pressure
 #   dem2d-analysis texture-map configs/campaigns/runs/texture --png map.png
@@ -150,6 +152,13 @@ $(TEX)/d$(2)_p$(3)_s$(1)/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
 	    --set output.snapshot_every=10000 $(if $(TEX_PMAX),--set growth.max_pressure=$(TEX_PMAX))
 	@touch $$@
 TEX_DONE += $(TEX)/d$(2)_p$(3)_s$(1)/.done
+$(TEX)/d$(2)_p$(3)_s$(1)_control/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
+	$(RUN) $(TEX)/d$(2)_p$(3)_s$(1)_control $(TEX)/sample_d$(2)_s$(1)/sample.ini \
+	    --set run.seed=$(1) --set wall.lid.target_stress=$(3) --set run.steps=$(TEX_STEPS) \
+	    --set output.snapshot_every=10000 $(if $(TEX_PMAX),--set growth.max_pressure=$(TEX_PMAX)) \
+	    --set growth.control=true
+	@touch $$@
+TEX_DONE += $(TEX)/d$(2)_p$(3)_s$(1)_control/.done
 endef
 $(foreach s,$(TEX_SEEDS),$(eval $(call tex_packing,$(s))))
 $(foreach s,$(TEX_SEEDS),$(foreach d,$(TEX_SCALE),$(eval $(call tex_sample,$(s),$(d)))))

@@ -134,6 +134,7 @@ struct growth {
     int on;                   /**< [growth] given */
     int32_t material;
     int rule;                 /**< enum growth_rule */
+    int control;              /**< [growth] control: nothing grows */
     double area_rate;         /**< capillary: relative area growth rate [1/s] */
     double p_cap;             /**< capillary: crystallisation pressure [Pa]; 0: none */
     double window;            /**< capillary: the face averages' window [steps] */

@@ -167,6 +167,7 @@ struct growth_params {
     double target_area;          /**< growth stops when the material's area reaches it [m^2]; 0: none */
     double max_pressure;         /**< no disk grows while the material presses the grains harder [Pa]; 0: none */
     long long start_step, stop_step;
+    int control;                 /**< 1: a no-growth control: everything as configured, nothing grows */
 };
 
 /** [decay]: the material whose disks shrink and are deleted. */

@@ -96,6 +96,7 @@ int growth_init(struct growth *g, struct params *prm, const struct materials *mt
         g->target_area = params_is_set(s, "target_area") ? gp->target_area : 0;
         g->max_pressure = params_is_set(s, "max_pressure") ? gp->max_pressure : 0;
         g->rule = gp->rule;
+        g->control = gp->control;
         g->area_rate = gp->rule == GROWTH_CAPILLARY ? gp->area_rate : 0;
         g->p_cap = gp->rule == GROWTH_CAPILLARY && params_is_set(s, "crystallisation_pressure")
                        ? gp->crystallisation_pressure : 0;
@@ -876,7 +877,7 @@ int growth_apply(struct growth *g, struct particles *p, const struct materials *
                  const struct walls *ws, const struct neighbours *nb, long long step, double dt,
                  struct growth_energy *e)
 {
-    int grows = g->on && !g->done && step >= g->start && (g->stop < 0 || step < g->stop);
+    int grows = g->on && !g->control && !g->done && step >= g->start && (g->stop < 0 || step < g->stop);
     int decays = g->decay_on && step >= g->decay_start;
     double pairs;
     memset(e, 0, sizeof *e);
