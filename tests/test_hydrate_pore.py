@@ -191,3 +191,26 @@ def test_the_bootstrap_interval_of_a_crossing_lies_between_its_extremes():
     assert all(math.isnan(v) for v in stats.bootstrap_interval([1.0]))
     with pytest.raises(ValueError, match="finite"):
         stats.bootstrap_interval([1.0, float("nan")])
+
+
+def test_a_sample_of_another_size_keeps_the_hydrates_rates_per_step(tmp_path):
+    """sample_config scales what carries a time with the hydrate's own time,
+    s^1.5 (docs/model.md §15): area_rate, a thermostat's damping and a
+    viscous damping by s^-1.5, a kinetic_energy by s (g sigma); gravity is
+    refused."""
+    text = (PAPER / "hydrate_sand.ini").read_text().replace("[growth]\n", "[growth]\nrule = capillary\narea_rate = 3e4\n")
+    text = text.replace("local_damping = 0.7\n\n[pair", "local_damping = 0.7\nviscous_damping = 50\n\n[pair")
+    text += ("\n[thermostat.liquid]\nmaterial = hydrate\nmethod = langevin\nkinetic_energy = 1e-9\ndamping = 6e4\n")
+    (tmp_path / "t.ini").write_text(text)
+    sample = {"packing_top": 1e-4, "target_area": 1e-12}
+    s = 0.1
+    sec = pore.sample_config(tmp_path / "t.ini", sample, s, "p.csv")
+    assert sec["growth"]["area_rate"] == pytest.approx(3e4 * s ** -1.5, rel=1e-15)
+    assert sec["thermostat.liquid"]["damping"] == pytest.approx(6e4 * s ** -1.5, rel=1e-15)
+    assert sec["thermostat.liquid"]["kinetic_energy"] == pytest.approx(1e-9 * s, rel=1e-15)
+    assert sec["material.hydrate"]["viscous_damping"] == pytest.approx(50 * s ** -1.5, rel=1e-15)
+    assert sec["domain"]["xmax"] == pytest.approx(9.2e-4 * s, rel=1e-15)
+    assert sec["material.hydrate"]["gamma"] == 0.078 and sec["pair.quartz.hydrate"]["kn"] == 1e8
+    (tmp_path / "g.ini").write_text(text.replace("wall_stiffness", "gravity_y = -9.81\nwall_stiffness"))
+    with pytest.raises(ValueError, match="gravity"):
+        pore.sample_config(tmp_path / "g.ini", sample, s, "p.csv")

@@ -430,6 +430,15 @@ def sample_config(template, sample, scale, particle_file):
     ``[particles] file`` to ``particle_file`` (relative to where the
     configuration is written) and ``[output] dir`` dropped (give -o). The
     stiffnesses, gamma, densities and the lid's stress stay as they are.
+
+    What carries a time is scaled with the hydrate's own time, which goes as
+    ``scale**1.5`` (docs/model.md §15), so that a liquid hydrate grows and is
+    thermalised at the same rates per step at every size: ``[growth]
+    area_rate``, a thermostat's ``damping`` and a material's
+    ``viscous_damping`` by ``scale**-1.5``, a thermostat's
+    ``kinetic_energy`` by ``scale`` (the Mie energy g sigma's). A
+    ``reduced_temperature`` needs nothing. A template with gravity is
+    refused: its scaling is not this one.
     """
     import configparser
 
@@ -441,6 +450,19 @@ def sample_config(template, sample, scale, particle_file):
         if sec not in cp:
             raise ValueError(f"{template}: a template needs [{sec}]")
     sections = io.config_dict(cp)
+    if any(float(sections["domain"].get(k, 0) or 0) != 0 for k in ("gravity_x", "gravity_y")):
+        raise ValueError(f"{template}: a template with gravity cannot be scaled to another grain size")
+    rate = scale ** -1.5
+    if "area_rate" in sections["growth"]:
+        sections["growth"]["area_rate"] = float(sections["growth"]["area_rate"]) * rate
+    for name, keys in sections.items():
+        if name.startswith("thermostat."):
+            if "damping" in keys:
+                keys["damping"] = float(keys["damping"]) * rate
+            if "kinetic_energy" in keys:
+                keys["kinetic_energy"] = float(keys["kinetic_energy"]) * scale
+        if name.startswith("material.") and "viscous_damping" in keys:
+            keys["viscous_damping"] = float(keys["viscous_damping"]) * rate
     for k in ("xmin", "xmax", "ymin", "ymax"):
         sections["domain"][k] = float(sections["domain"][k]) * scale
     lid = sections["wall.lid"]
