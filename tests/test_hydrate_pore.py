@@ -156,11 +156,15 @@ def test_a_control_is_its_growth_run_without_growth_and_the_map_measures_against
     assert np.sum(hyd) == 1 and c_last["radius"][hyd][0] == at["control"][0].particles["radius"][hyd][0]
     g_last = at["grown"][14000]
     assert np.sum(g_last.particles["material"] == g_last.materials["name"].index("hydrate")) > 100
-    grown, control = pore.texture(camp / "grown"), pore.texture(camp / "control")
+    grown = pore.texture(camp / "grown")
+    # the control is read at the growth run's end time (a growing hydrate changes dt = auto)
+    step = pore._snapshot_at_time(pore._run(camp / "control"), grown["time"])
+    control = pore.texture(camp / "control", step=step)
+    assert at["control"][step].time >= grown["time"] > at["control"][step - 2000].time
     tm = pore.texture_map(camp)
     (row,) = tm["runs"]
     assert row["run"] == "grown" and row["control"] == "control"
-    assert row["control_opening"] == control["opening"]
+    assert row["control_opening"] == control["opening"] and row["control_time"] == control["time"]
     assert row["opening_rel"] == grown["opening"] - control["opening"]
     assert row["control_settled"] == (abs(control["opening"]) < 1e-3 and abs(control["pore_area_change"]) < 5e-3)
     (p,) = tm["points"]

@@ -542,14 +542,15 @@ def is_control(run):
     return run.config.get("growth", {}).get("control") is True
 
 
-#: keys a control and its growth run may differ in
-_CONTROL_FREE = ("output.dir", "growth.control")
+#: keys a control and its growth run may differ in: where it was written, and
+#: its length (it is read at the growth run's end time)
+_CONTROL_FREE = ("output.dir", "growth.control", "run.steps")
 
 
 def control_signature(run):
     """What a growth run and its control share: every configuration value
-    but where it was written, ``growth.control`` and the keys that change
-    only how a run is computed (HOW_KEYS)."""
+    but where it was written, ``growth.control``, ``run.steps`` and the keys
+    that change only how a run is computed (HOW_KEYS)."""
     items = []
     for section, keys in run.config.items():
         for k, v in keys.items():
@@ -559,16 +560,41 @@ def control_signature(run):
     return tuple(sorted(items))
 
 
+def _snapshot_at_time(run, time):
+    """The step of the first snapshot of ``run`` at ``time`` or later (within
+    1e-9 of it), found by bisection; None when the run ends before it."""
+    snaps = run.snapshots
+    if len(snaps) == 0 or snaps[-1].time < time * (1 - 1e-9):
+        return None
+    lo, hi = 0, len(snaps) - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if snaps[mid].time >= time * (1 - 1e-9):
+            hi = mid
+        else:
+            lo = mid + 1
+    return snaps[lo].step
+
+
+def settled(control):
+    """A control's texture() settled: its pore opened by less than
+    CONTROL_OPENING of a diameter and its void area changed by less than
+    CONTROL_AREA."""
+    return bool(abs(control["opening"]) < CONTROL_OPENING and abs(control["pore_area_change"]) < CONTROL_AREA)
+
+
 def _control_fields(row, control, rel):
-    """The control's numbers on a growth run's row; the opening relative to it."""
+    """The control's numbers on a growth run's row (``control``: its
+    texture() at the growth run's end time, with ``covers`` False where it
+    ended before); the opening relative to it."""
     row["control"] = rel
     if control is None:
         row.update({"control_opening": None, "control_pore_area_change": None, "control_settled": None,
-                    "opening_rel": None})
+                    "control_time": None, "opening_rel": None})
         return
     row.update({"control_opening": control["opening"], "control_pore_area_change": control["pore_area_change"],
-                "control_settled": bool(abs(control["opening"]) < CONTROL_OPENING
-                                        and abs(control["pore_area_change"]) < CONTROL_AREA),
+                "control_time": control["time"],
+                "control_settled": control["covers"] and settled(control),
                 "opening_rel": row["opening"] - control["opening"]})
 
 
@@ -740,25 +766,36 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     controls = {}
     for run, row in rows:
         if is_control(run):
-            controls.setdefault(control_signature(run), []).append(row)
+            controls.setdefault(control_signature(run), []).append((run, row))
     rows = [(run, row) for run, row in rows if not is_control(run)]
     if not rows:
         raise ValueError(f"{campaign_dir}: only controls ([growth] control = true), no growth run to measure")
-    used = set()
     for run, row in rows:
         mine = controls.get(control_signature(run), [])
-        _control_fields(row, mine[0] if mine else None, mine[0]["run"] if mine else None)
-        used.update(c["run"] for c in mine[:1])
+        if not mine:
+            _control_fields(row, None, None)
+            continue
+        c_run, c_row = mine[0]
+        # over the growth run's own window in time: a growing hydrate changes dt = auto, the control's seed not
+        step = _snapshot_at_time(c_run, row["time"])
+        c = dict(c_row, covers=False) if step is None else dict(texture(c_run, hydrate, step=step), covers=True)
+        _control_fields(row, c, c_row["run"])
     point_keys, replicate_keys = split_varied_keys([r for r, _ in rows], campaign.varied_keys([r for r, _ in rows]))
     runs = []
     for run, row in rows:
         row["keys"] = {k: run.value(k, None) for k in point_keys}
         runs.append(row)
-    control_rows = [{"run": c["run"], "opening": c["opening"], "pore_area_change": c["pore_area_change"],
-                     "settled": bool(abs(c["opening"]) < CONTROL_OPENING
-                                     and abs(c["pore_area_change"]) < CONTROL_AREA),
-                     "matched": c["run"] in used}
-                    for cs in controls.values() for c in cs]
+    control_rows = []
+    for cs in controls.values():
+        for _, c in cs:
+            mine = [r for _, r in rows if r["control"] == c["run"]]
+            control_rows.append({"run": c["run"], "matched": bool(mine),
+                                 # as read against its growth run (at that run's end time), else at its own end
+                                 "opening": mine[0]["control_opening"] if mine else c["opening"],
+                                 "pore_area_change": mine[0]["control_pore_area_change"] if mine
+                                 else c["pore_area_change"],
+                                 "time": mine[0]["control_time"] if mine else c["time"],
+                                 "settled": bool(mine[0]["control_settled"]) if mine else settled(c)})
     controlled = bool(runs) and all(r["control"] is not None for r in runs)
     groups = {}
     for r in runs:

@@ -123,7 +123,9 @@ all: blocks cutoff probe
 # per seed; its sample (the seed in the widest middle pore, and the
 # configuration hydrate_sand.ini scaled to it) once per seed and size. Each
 # run has its no-growth control (..._control: [growth] control = true), and
-# texture-map reads each opening relative to its control's.
+# texture-map reads each opening relative to its control's at the growth
+# run's end time: the control keeps the seed's small dt = auto, so it runs
+# TEX_CONTROL_STEPS (6 x TEX_STEPS) with a snapshot every TEX_CONTROL_EVERY.
 #   make -C configs/campaigns -j2 texture
 #   make -C configs/campaigns -j2 texture TEX_PMAX=1e6     # with a crystallisation pressure
 #   dem2d-analysis texture-map configs/campaigns/runs/texture --png map.png
@@ -131,6 +133,8 @@ all: blocks cutoff probe
 TEX_PMAX   :=
 ANALYSIS   ?= $(ROOT)/.venv/bin/dem2d-analysis
 TEX        := $(OUT)/texture$(if $(TEX_PMAX),_p$(TEX_PMAX))
+TEX_CONTROL_STEPS := $(shell expr 6 \* $(TEX_STEPS))
+TEX_CONTROL_EVERY := 1000
 
 define tex_packing
 $(TEX)/pack_s$(1)/.done: $(PAPER)/pore_packing.ini $(DEM2D)
@@ -154,8 +158,8 @@ $(TEX)/d$(2)_p$(3)_s$(1)/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
 TEX_DONE += $(TEX)/d$(2)_p$(3)_s$(1)/.done
 $(TEX)/d$(2)_p$(3)_s$(1)_control/.done: $(TEX)/sample_d$(2)_s$(1)/sample.ini $(DEM2D)
 	$(RUN) $(TEX)/d$(2)_p$(3)_s$(1)_control $(TEX)/sample_d$(2)_s$(1)/sample.ini \
-	    --set run.seed=$(1) --set wall.lid.target_stress=$(3) --set run.steps=$(TEX_STEPS) \
-	    --set output.snapshot_every=10000 $(if $(TEX_PMAX),--set growth.max_pressure=$(TEX_PMAX)) \
+	    --set run.seed=$(1) --set wall.lid.target_stress=$(3) --set run.steps=$(TEX_CONTROL_STEPS) \
+	    --set output.snapshot_every=$(TEX_CONTROL_EVERY) $(if $(TEX_PMAX),--set growth.max_pressure=$(TEX_PMAX)) \
 	    --set growth.control=true
 	@touch $$@
 TEX_DONE += $(TEX)/d$(2)_p$(3)_s$(1)_control/.done
