@@ -20,7 +20,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 from PIL import Image
 
-from dem2d_analysis import cli, figures, io, render, shells
+from dem2d_analysis import cli, figures, io, pore, render, shells
 from dem2d_analysis.run import Run
 
 REPO = Path(__file__).resolve().parent.parent
@@ -49,6 +49,9 @@ def runs(tmp_path_factory, dem2d):
                         "group.probe.start_step=300", "group.probe.stop_step=900", "output.log_every=1",
                         "output.snapshot_every=500"),
         "shells": _run(dem2d, tmp, PAPER / "shells.ini", "shells", "run.steps=1"),
+        "silt_control": _run(dem2d, tmp, PAPER / "hydrate_silt.ini", "silt_control", "run.steps=1600",
+                             "growth.start_step=200", "growth.control=true", "output.snapshot_every=100",
+                             "output.log_every=20"),
     }
 
 
@@ -339,3 +342,11 @@ def test_figure_16_outlines_the_grains_where_the_hydrate_began(runs, tmp_path):
     for name in ("sand", "silt"):
         assert out[name]["start_step"] == 200 and out[name]["outlines"] == grains == 102
     assert Image.open(tmp_path / "f16.png").size == (1200, 1200)
+    # with the controls: their grains at the growth run's end time, and the opening less theirs
+    c = runs["silt_control"]
+    both = figures.figure("16", tmp_path / "f16c.png", [d, d, c, c])
+    step = pore._snapshot_at_time(Run(c), both["silt"]["time"])
+    assert both["silt"]["control_step"] == step
+    assert both["silt"]["opening_rel"] == both["silt"]["opening"] - pore.texture(c, step=step)["opening"]
+    with pytest.raises(ValueError, match="not a control"):
+        figures.figure("16", tmp_path / "x.png", [d, d, d, d])

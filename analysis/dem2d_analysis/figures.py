@@ -576,10 +576,11 @@ def _pore_panels(ax, dx, last, t, hydrate, headroom, unit=1e-6):
     dx.set_ylim(cy - half, cy + half)
 
 
-def _start_outlines(ax, first, hydrate, unit=1e-6):
+def _start_outlines(ax, first, hydrate, unit=1e-6, color="tab:red", style=":"):
     """The grains (every disk not of ``hydrate``) of the snapshot ``first``
-    as red dotted outlines over the disks in ``ax`` (lengths in ``unit``);
-    returns how many."""
+    as outlines (red dotted: where they were when the hydrate began; a
+    control's in another colour) over the disks in ``ax`` (lengths in
+    ``unit``); returns how many."""
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
@@ -587,7 +588,7 @@ def _start_outlines(ax, first, hydrate, unit=1e-6):
     g = p0["material"] != first.materials["name"].index(hydrate)
     ax.add_collection(PatchCollection([Circle((x / unit, y / unit), r / unit)
                                        for x, y, r in zip(p0["x"][g], p0["y"][g], p0["radius"][g])],
-                                      facecolor="none", edgecolor="tab:red", linestyle=":", linewidth=1.0,
+                                      facecolor="none", edgecolor=color, linestyle=style, linewidth=1.0,
                                       zorder=3))
     return int(np.count_nonzero(g))
 
@@ -622,15 +623,19 @@ def figure_16(path, *dirs):
     the detail the grains where they were when the hydrate began to grow
     (its growth's start_step) are outlined, dotted, over where they are at
     the end, so that the silt's pushed-open pore shows against the sand's
-    filled one."""
-    if len(dirs) != 2:
-        raise NeedsCampaign("figure 16 needs two runs: hydrate_sand.ini's and hydrate_silt.ini's (DIR DIR)")
+    filled one. Two more runs, the no-growth controls of the two (``[growth]
+    control = true``), add the controls' grains at the growth runs' end
+    time, dashed green: what the pore did without the hydrate."""
+    if len(dirs) not in (2, 4):
+        raise NeedsCampaign("figure 16 needs two runs, hydrate_sand.ini's and hydrate_silt.ini's (DIR DIR), "
+                            "and may take their controls after them (DIR DIR CONTROL CONTROL)")
     from . import pore
     from .run import Run
 
     fig, axes = _figure(2, 2, size=(10.0, 10.0))
     out = {}
-    for row, (d, name) in enumerate(zip(dirs, ("sand", "silt"))):
+    controls = dirs[2:] or (None, None)
+    for row, (d, c, name) in enumerate(zip(dirs[:2], controls, ("sand", "silt"))):
         run = Run(d)
         t = pore.texture(run)
         ax, dx = axes[row]
@@ -638,10 +643,24 @@ def figure_16(path, *dirs):
         first = run.snapshots.at_step(pore.growth_start(run))
         _pore_panels(ax, dx, last, t, "hydrate", 0.0)
         n = _start_outlines(dx, first, "hydrate")
-        ax.set_title(f"({'ab'[row]}) {name}, d = {t['grain_diameter'] / 1e-6:.3g} um")
-        dx.set_title(f"({'cd'[row]}) {t['texture']}: opening {100 * t['opening']:.2f} % of d\n"
-                     f"(red dotted: the grains at step {first.step}, when the hydrate began)", fontsize=10)
         out[name] = {**t, "start_step": int(first.step), "outlines": n}
+        title = f"({'cd'[row]}) {t['texture']}: opening {100 * t['opening']:.2f} % of d"
+        legend = f"red dotted: the grains at step {first.step}, when the hydrate began"
+        if c is not None:
+            crun = Run(c)
+            if not pore.is_control(crun):
+                raise ValueError(f"{c}: not a control ([growth] control = true)")
+            step = pore._snapshot_at_time(crun, t["time"])
+            if step is None:
+                raise ValueError(f"{c}: the control ends before its growth run's end time ({t['time']:.4g} s)")
+            ct = pore.texture(crun, step=step)
+            _start_outlines(dx, crun.snapshots.at_step(step), "hydrate", color="tab:green", style="--")
+            title += f", {100 * (t['opening'] - ct['opening']):.2f} % less the control's"
+            legend += ";\ngreen dashed: the control's at the same time"
+            out[name].update({"control_opening": ct["opening"], "control_step": int(step),
+                              "opening_rel": t["opening"] - ct["opening"]})
+        ax.set_title(f"({'ab'[row]}) {name}, d = {t['grain_diameter'] / 1e-6:.3g} um")
+        dx.set_title(f"{title}\n({legend})", fontsize=9)
     return {"png": _save(fig, path), **out}
 
 

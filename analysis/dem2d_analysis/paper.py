@@ -236,7 +236,9 @@ def main(argv=None):
                   ""]
     except ValueError as e:
         missing.append(f"capillary: {e}")
-    fig("16", _dirs(os.path.join(runs, "hydrate", "sand")) + _dirs(os.path.join(runs, "hydrate", "silt")))
+    pair = _dirs(os.path.join(runs, "hydrate", "sand")) + _dirs(os.path.join(runs, "hydrate", "silt"))
+    controls = _dirs(os.path.join(runs, "hydrate", "sand_control")) + _dirs(os.path.join(runs, "hydrate", "silt_control"))
+    fig("16", pair + controls if len(pair) == len(controls) == 2 else pair)
     for name, png in (("texture", "texture_map.png"), ("texture_p1e6", "texture_map_p1e6.png")):
         d = os.path.join(runs, name)
         try:

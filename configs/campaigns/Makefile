@@ -250,13 +250,21 @@ slab-reference: $(SLABREF_DONE)
 all: slab-reference
 
 # ------------------------------------------------------------------ figure 16
-# The shipped pore runs, sand and silt at 100 kPa.
+# The shipped pore runs, sand and silt at 100 kPa, and their no-growth
+# controls (six times the configurations' 30 000 steps: they are read at the
+# growth run's end time).
+HYD_CONTROL_STEPS := 180000
 define hyd_run
 $(OUT)/hydrate/$(1)/.done: $(PAPER)/hydrate_$(1).ini $(PAPER)/hydrate_$(1).csv $(DEM2D)
 	@mkdir -p $(OUT)/hydrate
 	$(RUN) $(OUT)/hydrate/$(1) $(PAPER)/hydrate_$(1).ini
 	@touch $$@
-HYD_DONE += $(OUT)/hydrate/$(1)/.done
+$(OUT)/hydrate/$(1)_control/.done: $(PAPER)/hydrate_$(1).ini $(PAPER)/hydrate_$(1).csv $(DEM2D)
+	@mkdir -p $(OUT)/hydrate
+	$(RUN) $(OUT)/hydrate/$(1)_control $(PAPER)/hydrate_$(1).ini --set growth.control=true \
+	    --set run.steps=$(HYD_CONTROL_STEPS) --set output.snapshot_every=1000
+	@touch $$@
+HYD_DONE += $(OUT)/hydrate/$(1)/.done $(OUT)/hydrate/$(1)_control/.done
 endef
 $(foreach n,sand silt,$(eval $(call hyd_run,$(n))))
 
