@@ -171,6 +171,11 @@ def test_a_control_is_its_growth_run_without_growth_and_the_map_measures_against
     assert tm["opening_basis"] == p["opening_basis"] == "control"
     assert p["opening_rel"] == row["opening_rel"] and all(math.isnan(v) for v in p["opening_ci"])  # one replicate
     assert [c["run"] for c in tm["controls"]] == ["control"] and tm["controls"][0]["matched"]
+    # a measured tension (the capillary liquid's, half the input) enters Psi in its place
+    half = pore.texture_map(camp, gamma_ratio=0.5)
+    assert half["runs"][0]["gamma_eff"] == 0.039 and half["runs"][0]["gamma"] == 0.078
+    with pytest.raises(ValueError, match="gamma_ratio"):
+        pore.texture_map(camp, gamma_ratio=0)
     # without the control the map reads from the start, and says so
     import shutil
     shutil.rmtree(camp / "control")

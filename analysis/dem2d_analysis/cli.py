@@ -16,7 +16,7 @@ its figure where it has one):
     pore-stress DIR [--from-step S]                    the hydrate's pressure on a rigid pore against gamma / r_c
     laplace DIR [--from-step S]                        a free hydrate cluster's Laplace pressure and gamma_eff
     laplace-slit DIR [DIR ...] [--from-step S]         hydrate bridges between walls: their pressure, p w/2
-    texture-map DIR [--csv FILE]                       the texture campaign's table and map
+    texture-map DIR [--csv FILE] [--gamma-ratio R]     the texture campaign's table and map
     render DIR [--step N] [--color C] [--zoom Z|--full] [-o FILE]   a snapshot drawn as disks to scale (PNG)
     movie DIR [-o FILE.gif|.mp4] [--every K] [--zoom Z|--full]     the snapshots as an animation
     report DIR [-o FILE.html]                          one self-contained HTML page for the run
@@ -325,13 +325,13 @@ def cmd_laplace(args):
 
 
 def cmd_texture_map(args):
-    tm = pore.texture_map(args.dir)
+    tm = pore.texture_map(args.dir, gamma_ratio=args.gamma_ratio)
     if args.png:
         figures.plot_texture_map(args.png, tm)
     if args.csv:
         import csv
 
-        keys = ["run", "grain_diameter", "stress", "gamma", "max_pressure", "pi", "texture", "opening",
+        keys = ["run", "grain_diameter", "stress", "gamma", "gamma_eff", "max_pressure", "pi", "texture", "opening",
                 "opening_max", "pore_area_change", "saturation_initial", "saturation", "reached_target",
                 "circularity", "solidity", "n_hydrate", "control", "control_opening", "control_pore_area_change",
                 "control_settled", "opening_rel"]
@@ -627,6 +627,9 @@ def parser():
                 "texture): opening, texture and boundary per grain size and effective stress")
     c.add_argument("dir", metavar="DIR", help="the campaign's directory (runs/texture)")
     c.add_argument("--csv", metavar="FILE", help="write one row per run into FILE")
+    c.add_argument("--gamma-ratio", type=float, default=1.0, metavar="R",
+                   help="the measured tension over the input gamma, for Psi = R gamma / (sigma' d) (default 1; "
+                        "0.5 for the capillary rule's liquid at T* = 0.45, the slab's 0.039 / 0.078)")
     outputs(c)
 
     c = command("distributions", cmd_distributions, "disk sizes, velocities against "

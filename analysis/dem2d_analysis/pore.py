@@ -698,7 +698,7 @@ def _skip_reason(run):
     return None
 
 
-def texture_map(campaign_dir, hydrate="hydrate"):
+def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
     """Tabulate the texture of every complete growth run under
     ``campaign_dir``: the texture campaign of configs/campaigns/Makefile, or
     any folder of runs (a sweep of one's own), at any depth.
@@ -713,9 +713,20 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     the grain size (its decade, as the sizes of one scale differ a little
     between packings).
 
+    A run with ``[growth] control = true`` is a no-growth control: it is
+    paired with the growth run whose configuration it shares
+    (:func:`control_signature`), read at that run's end time, and each
+    opening is then taken less its control's (``opening_rel``; the
+    ``opening_basis`` says which). ``gamma_ratio`` is the measured
+    tension over the input gamma (the slab's 0.039 / 0.078 = 0.5 for the
+    capillary rule's liquid at T* = 0.45, docs/model.md §14): Psi =
+    gamma_ratio gamma / (sigma' d).
+
     Returns a dict: ``runs`` (one row per run: run, grain_diameter, stress,
-    gamma, max_pressure, pi = gamma / (stress d) (inf unconfined), ``keys``
-    (the values of the point keys), and the :func:`texture` keys);
+    gamma, gamma_eff, max_pressure, pi = gamma_eff / (stress d) (inf
+    unconfined), ``keys`` (the values of the point keys), the
+    :func:`texture` keys and the control's: control, control_opening,
+    control_pore_area_change, control_time, control_settled, opening_rel);
     ``points`` (one per grain size and values of the point keys: ``keys``
     with those values, n and the runs, the mean, ``_sd`` and ``_se``
     (standard error of the mean over the replicates; nan for one) of each
@@ -724,14 +735,17 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     and values of the point keys other than the stress: the stress where
     the mean opening falls through :data:`DISPLACING_OPENING`, interpolated
     in log stress between the two stresses around it, and gamma / (stress d)
-    there; None where it does not cross); ``point_keys``,
-    ``replicate_keys``, ``skipped`` (``{"run", "reason"}`` each) and
-    ``n_skipped``.
+    there, with their bootstrap intervals; None where it does not cross);
+    ``point_keys``, ``replicate_keys``, ``opening_basis``, ``controls``,
+    ``controls_settled``, ``gamma_ratio``, ``skipped`` (``{"run",
+    "reason"}`` each) and ``n_skipped``.
     """
     import os
 
     from . import campaign
 
+    if not (isinstance(gamma_ratio, (int, float)) and gamma_ratio > 0 and math.isfinite(gamma_ratio)):
+        raise ValueError(f"gamma_ratio must be a positive number, not {gamma_ratio}")
     if not os.path.isdir(campaign_dir):
         raise ValueError(f"{campaign_dir}: not a folder")
     root = os.fspath(campaign_dir)
@@ -754,8 +768,9 @@ def texture_map(campaign_dir, hydrate="hydrate"):
             continue
         stress, gamma, limit = _run_point(run, hydrate)
         dg = t["grain_diameter"]
-        rows.append((run, {"run": rel, "stress": stress, "gamma": gamma, "max_pressure": limit,
-                           "pi": (gamma / (stress * dg) if stress > 0 else math.inf) if gamma is not None else None,
+        g_eff = gamma * gamma_ratio if gamma is not None else None
+        rows.append((run, {"run": rel, "stress": stress, "gamma": gamma, "gamma_eff": g_eff, "max_pressure": limit,
+                           "pi": (g_eff / (stress * dg) if stress > 0 else math.inf) if gamma is not None else None,
                            **t}))
     if not rows:
         why = {}
@@ -836,12 +851,13 @@ def texture_map(campaign_dir, hydrate="hydrate"):
         confined = [p for p in pts if p["stress"] > 0]
         crossing = crossing_stress([p["stress"] for p in confined], [p["_mean"] for p in confined])
         d_mean = float(np.mean([p["grain_diameter"] for p in pts]))
-        gamma = pts[0]["gamma"]
+        gamma = pts[0]["gamma"] * gamma_ratio if pts[0]["gamma"] is not None else None
         lo, hi, share = _boundary_interval(confined)
 
         def pi_of(stress):
             return gamma / (stress * d_mean) if stress and math.isfinite(stress) and gamma is not None else None
-        boundary.append({"grain_diameter": d_mean, "gamma": gamma, "keys": {k: pts[0]["keys"][k] for k in rest},
+        boundary.append({"grain_diameter": d_mean, "gamma": pts[0]["gamma"], "gamma_eff": gamma,
+                         "keys": {k: pts[0]["keys"][k] for k in rest},
                          "stress": crossing, "pi": pi_of(crossing),
                          # Psi falls as the stress rises: the stress interval's high end is Psi's low one
                          "stress_ci": [lo, hi], "pi_ci": [pi_of(hi), pi_of(lo)], "crossing_share": share,
@@ -851,6 +867,7 @@ def texture_map(campaign_dir, hydrate="hydrate"):
     for p in points:
         del p["_size"], p["_rest"], p["_values"], p["_mean"]
     return {"runs": runs, "points": points, "boundary": boundary, "threshold": DISPLACING_OPENING,
+            "gamma_ratio": gamma_ratio,
             "pi_c_paper": PI_C_PAPER, "point_keys": point_keys, "replicate_keys": replicate_keys,
             "opening_basis": "control" if controlled else "start", "controls": control_rows,
             "controls_settled": (all(c["settled"] for c in control_rows if c["matched"]) if controlled else None),
