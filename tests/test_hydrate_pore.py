@@ -223,3 +223,39 @@ def test_a_sample_of_another_size_keeps_the_hydrates_rates_per_step(tmp_path):
     (tmp_path / "g.ini").write_text(text.replace("wall_stiffness", "gravity_y = -9.81\nwall_stiffness"))
     with pytest.raises(ValueError, match="gravity"):
         pore.sample_config(tmp_path / "g.ini", sample, s, "p.csv")
+
+
+def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
+    """hydrate_sand_capillary.ini is hydrate_silt_capillary.ini ten times
+    larger: lengths x 10, the target area x 100, area_rate and the
+    thermostat's damping x 10^-1.5 (the hydrate's own time goes as the
+    length^1.5), the rest equal; and each grows on the paper
+    configuration's own sample (particles, domain, lid) to 0.75 of its
+    target, 0.6 of the pore's void."""
+    def read(name):
+        cp = configparser.ConfigParser(interpolation=None, inline_comment_prefixes=(";", "#"))
+        cp.optionxform = str
+        cp.read(PAPER / name)
+        return {s: dict(cp[s]) for s in cp.sections()}
+    silt, sand = read("hydrate_silt_capillary.ini"), read("hydrate_sand_capillary.ini")
+    assert silt.keys() == sand.keys()
+    scaled = {("domain", k): 10 for k in ("xmax", "ymax")} | {("wall.lid", k): 10 for k in ("x1", "y1", "y2")}
+    scaled |= {("growth", "target_area"): 100, ("growth", "area_rate"): 10 ** -1.5,
+               ("thermostat.liquid", "damping"): 10 ** -1.5}
+    differ = {("run", "steps"), ("growth", "start_step"), ("particles", "file"), ("output", "dir")}
+    for sec in silt:
+        assert silt[sec].keys() == sand[sec].keys(), sec
+        for k, v in silt[sec].items():
+            if (sec, k) in scaled:
+                assert float(sand[sec][k]) == pytest.approx(scaled[sec, k] * float(v), rel=1e-4), (sec, k)
+            elif (sec, k) not in differ:
+                assert sand[sec][k] == v, (sec, k)
+    for name, cap in (("silt", silt), ("sand", sand)):
+        paper = read(f"hydrate_{name}.ini")
+        assert cap["growth"]["rule"] == "capillary" and cap["particles"]["file"] == paper["particles"]["file"]
+        assert float(cap["growth"]["target_area"]) == pytest.approx(0.75 * float(paper["growth"]["target_area"]),
+                                                                   rel=1e-12)
+        for sec in ("domain", "wall.lid", "material.quartz", "pair.quartz.hydrate"):
+            assert cap[sec] == paper[sec], (name, sec)
+        # settled before the seed grows (docs/model.md §15: the controls move for hundreds of thousands of steps)
+        assert int(cap["growth"]["start_step"]) >= 600000 and int(cap["run"]["steps"]) > int(cap["growth"]["start_step"])
