@@ -158,7 +158,7 @@ def test_a_control_is_its_growth_run_without_growth_and_the_map_measures_against
     assert np.sum(g_last.particles["material"] == g_last.materials["name"].index("hydrate")) > 100
     grown = pore.texture(camp / "grown")
     # the control is read at the growth run's end time (a growing hydrate changes dt = auto)
-    step = pore._snapshot_at_time(pore._run(camp / "control"), grown["time"])
+    step = pore.snapshot_at_time(pore._run(camp / "control"), grown["time"])
     control = pore.texture(camp / "control", step=step)
     assert at["control"][step].time >= grown["time"] > at["control"][step - 2000].time
     tm = pore.texture_map(camp)
@@ -176,8 +176,18 @@ def test_a_control_is_its_growth_run_without_growth_and_the_map_measures_against
     assert half["runs"][0]["gamma_eff"] == 0.039 and half["runs"][0]["gamma"] == 0.078
     with pytest.raises(ValueError, match="gamma_ratio"):
         pore.texture_map(camp, gamma_ratio=0)
-    # without the control the map reads from the start, and says so
+    # a control that ends before its growth run says nothing of the rest: the map reads from the start, and says why
     import shutil
+    shutil.rmtree(camp / "control")
+    res = run_dem2d([PAPER / "hydrate_silt.ini", "-o", camp / "control", "--force", "--quiet", "--set", "run.steps=10200",
+                     "--set", "wall.lid.target_stress=0", "--set", "output.snapshot_every=2000",
+                     "--set", "growth.control=true"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    short = pore.texture_map(camp)
+    assert short["opening_basis"] == "start" and short["runs"][0]["opening_rel"] is None
+    assert short["runs"][0]["control_covers"] is False and not short["controls"][0]["settled"]
+    assert [u["run"] for u in short["uncontrolled"]] == ["grown"] and "ends at" in short["uncontrolled"][0]["reason"]
+    # without the control the map reads from the start, and says so
     shutil.rmtree(camp / "control")
     tm = pore.texture_map(camp)
     assert tm["opening_basis"] == "start" and tm["runs"][0]["opening_rel"] is None and tm["controls"] == []
@@ -193,6 +203,8 @@ def test_the_bootstrap_interval_of_a_crossing_lies_between_its_extremes():
     assert share == 1.0
     assert 10 ** (3 + 0.01 / 0.02) - 1e-6 <= lo <= hi <= 10 ** (3 + 0.02 / 0.029) + 1e-6
     assert pore._boundary_interval(pts) == (lo, hi, share)
+    psi_lo, psi_hi = pore.psi_interval(0.078, (lo, hi), 1e-5)
+    assert psi_lo == pytest.approx(0.078 / (hi * 1e-5)) and psi_lo <= 0.078 / (10 ** 3.6 * 1e-5) <= psi_hi
     x = np.random.default_rng(5).normal(2.0, 1.0, size=200)
     a, b = stats.bootstrap_interval(x)
     half = 1.96 * np.std(x, ddof=1) / math.sqrt(x.size)
@@ -202,13 +214,14 @@ def test_the_bootstrap_interval_of_a_crossing_lies_between_its_extremes():
         stats.bootstrap_interval([1.0, float("nan")])
 
 
-def test_a_sample_of_another_size_keeps_the_hydrates_rates_per_step(tmp_path):
+def test_a_sample_of_another_size_keeps_the_hydrates_rates_against_its_own_time(tmp_path):
     """sample_config scales what carries a time with the hydrate's own time,
-    s^1.5 (docs/model.md §15): area_rate, a thermostat's damping and a
-    viscous damping by s^-1.5, a kinetic_energy by s (g sigma); gravity is
-    refused."""
+    s^1.5 (docs/model.md §15): area_rate, a thermostat's damping and the
+    hydrate's viscous damping by s^-1.5, a kinetic_energy by s (g sigma);
+    the grains' damping stays; gravity is refused."""
     text = (PAPER / "hydrate_sand.ini").read_text().replace("[growth]\n", "[growth]\nrule = capillary\narea_rate = 3e4\n")
     text = text.replace("local_damping = 0.7\n\n[pair", "local_damping = 0.7\nviscous_damping = 50\n\n[pair")
+    text = text.replace("friction = 0.3\nlocal_damping = 0.7\n", "friction = 0.3\nlocal_damping = 0.7\nviscous_damping = 7\n", 1)
     text += ("\n[thermostat.liquid]\nmaterial = hydrate\nmethod = langevin\nkinetic_energy = 1e-9\ndamping = 6e4\n")
     (tmp_path / "t.ini").write_text(text)
     sample = {"packing_top": 1e-4, "target_area": 1e-12}
@@ -218,6 +231,7 @@ def test_a_sample_of_another_size_keeps_the_hydrates_rates_per_step(tmp_path):
     assert sec["thermostat.liquid"]["damping"] == pytest.approx(6e4 * s ** -1.5, rel=1e-15)
     assert sec["thermostat.liquid"]["kinetic_energy"] == pytest.approx(1e-9 * s, rel=1e-15)
     assert sec["material.hydrate"]["viscous_damping"] == pytest.approx(50 * s ** -1.5, rel=1e-15)
+    assert sec["material.quartz"]["viscous_damping"] == 7          # the grains' own time is another
     assert sec["domain"]["xmax"] == pytest.approx(9.2e-4 * s, rel=1e-15)
     assert sec["material.hydrate"]["gamma"] == 0.078 and sec["pair.quartz.hydrate"]["kn"] == 1e8
     (tmp_path / "g.ini").write_text(text.replace("wall_stiffness", "gravity_y = -9.81\nwall_stiffness"))
@@ -242,7 +256,8 @@ def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
     scaled = {("domain", k): 10 for k in ("xmax", "ymax")} | {("wall.lid", k): 10 for k in ("x1", "y1", "y2")}
     scaled |= {("growth", "target_area"): 100, ("growth", "area_rate"): 10 ** -1.5,
                ("thermostat.liquid", "damping"): 10 ** -1.5}
-    differ = {("run", "steps"), ("growth", "start_step"), ("particles", "file"), ("output", "dir")}
+    differ = {("run", "steps"), ("growth", "start_step"), ("thermostat.liquid", "start_step"), ("particles", "file"),
+              ("output", "dir")}
     for sec in silt:
         assert silt[sec].keys() == sand[sec].keys(), sec
         for k, v in silt[sec].items():
@@ -259,3 +274,5 @@ def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
             assert cap[sec] == paper[sec], (name, sec)
         # settled before the seed grows (docs/model.md §15: the controls move for hundreds of thousands of steps)
         assert int(cap["growth"]["start_step"]) >= 600000 and int(cap["run"]["steps"]) > int(cap["growth"]["start_step"])
+        # the liquid's thermostat starts with growth: a seed held at kT through the settling wanders off
+        assert cap["thermostat.liquid"]["start_step"] == cap["growth"]["start_step"]

@@ -345,7 +345,7 @@ def test_figure_16_outlines_the_grains_where_the_hydrate_began(runs, tmp_path):
     # with the controls: their grains at the growth run's end time, and the opening less theirs
     c = runs["silt_control"]
     both = figures.figure("16", tmp_path / "f16c.png", [d, d, c, c])
-    step = pore._snapshot_at_time(Run(c), both["silt"]["time"])
+    step = pore.snapshot_at_time(Run(c), both["silt"]["time"])
     assert both["silt"]["control_step"] == step
     assert both["silt"]["opening_rel"] == both["silt"]["opening"] - pore.texture(c, step=step)["opening"]
     with pytest.raises(ValueError, match="not a control"):

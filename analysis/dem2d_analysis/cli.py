@@ -334,7 +334,7 @@ def cmd_texture_map(args):
         keys = ["run", "grain_diameter", "stress", "gamma", "gamma_eff", "max_pressure", "pi", "texture", "opening",
                 "opening_max", "pore_area_change", "saturation_initial", "saturation", "reached_target",
                 "circularity", "solidity", "n_hydrate", "control", "control_opening", "control_pore_area_change",
-                "control_settled", "opening_rel"]
+                "control_time", "control_settled", "opening_rel", "texture_rel"]
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(keys + [k for k in tm["point_keys"] if k not in keys])
@@ -351,7 +351,7 @@ def cmd_texture_map(args):
     over = (f"the replicates that differ in {', '.join(tm['replicate_keys'])}" if tm["replicate_keys"]
             else "the runs of one set-up (here no seed or packing differs)")
     basis = ("less its no-growth control's" if tm["opening_basis"] == "control"
-             else "from the growth's start (no controls: [growth] control = true)")
+             else "from the growth's start (not every run has a control that covers it: [growth] control = true)")
     print(f"{len(tm['runs'])} runs in {len(tm['points'])} points; opening [% of d] {basis}: the mean over {over}, "
           f"its standard error (se), standard deviation (sd) and 95 % bootstrap interval; grain-displacing above "
           f"{100 * tm['threshold']:g} %")
@@ -360,7 +360,8 @@ def cmd_texture_map(args):
         print(f"controls: {sum(c['matched'] for c in tm['controls'])} matched, {len(bad)} not settled (opening "
               f"over {100 * pore.CONTROL_OPENING:g} % of d or void area over {100 * pore.CONTROL_AREA:g} %)"
               + "".join(f"\n  not settled: {c['run']}: opening {num(c['opening'])} %, void area "
-                        f"{num(c['pore_area_change'])} %" for c in bad[:10]))
+                        f"{num(c['pore_area_change'])} %" for c in bad[:10])
+              + "".join(f"\n  read from the start: {u['run']}: {u['reason']}" for u in tm["uncontrolled"][:10]))
     if tm["skipped"]:
         why = {}
         for s in tm["skipped"]:
@@ -627,7 +628,7 @@ def parser():
                 "texture): opening, texture and boundary per grain size and effective stress")
     c.add_argument("dir", metavar="DIR", help="the campaign's directory (runs/texture)")
     c.add_argument("--csv", metavar="FILE", help="write one row per run into FILE")
-    c.add_argument("--gamma-ratio", type=float, default=1.0, metavar="R",
+    c.add_argument("--gamma-ratio", type=_positive, default=1.0, metavar="R",
                    help="the measured tension over the input gamma, for Psi = R gamma / (sigma' d) (default 1; "
                         "0.5 for the capillary rule's liquid at T* = 0.45, the slab's 0.039 / 0.078)")
     outputs(c)

@@ -629,7 +629,6 @@ def figure_16(path, *dirs):
     if len(dirs) not in (2, 4):
         raise NeedsCampaign("figure 16 needs two runs, hydrate_sand.ini's and hydrate_silt.ini's (DIR DIR), "
                             "and may take their controls after them (DIR DIR CONTROL CONTROL)")
-    from . import pore
     from .run import Run
 
     fig, axes = _figure(2, 2, size=(10.0, 10.0))
@@ -650,7 +649,10 @@ def figure_16(path, *dirs):
             crun = Run(c)
             if not pore.is_control(crun):
                 raise ValueError(f"{c}: not a control ([growth] control = true)")
-            step = pore._snapshot_at_time(crun, t["time"])
+            if pore.control_signature(crun) != pore.control_signature(run):
+                raise ValueError(f"{c}: not the control of {d} (their configurations differ in more than "
+                                 "growth.control, run.steps, output.dir and how they are computed)")
+            step = pore.snapshot_at_time(crun, t["time"])
             if step is None:
                 raise ValueError(f"{c}: the control ends before its growth run's end time ({t['time']:.4g} s)")
             ct = pore.texture(crun, step=step)

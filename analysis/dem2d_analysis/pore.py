@@ -433,12 +433,15 @@ def sample_config(template, sample, scale, particle_file):
 
     What carries a time is scaled with the hydrate's own time, which goes as
     ``scale**1.5`` (docs/model.md §15), so that a liquid hydrate grows and is
-    thermalised at the same rates per step at every size: ``[growth]
-    area_rate``, a thermostat's ``damping`` and a material's
-    ``viscous_damping`` by ``scale**-1.5``, a thermostat's
+    thermalised at the same rates against its own relaxation at every
+    size: ``[growth] area_rate``, a thermostat's ``damping`` and the growing
+    material's ``viscous_damping`` by ``scale**-1.5``, a thermostat's
     ``kinetic_energy`` by ``scale`` (the Mie energy g sigma's). A
-    ``reduced_temperature`` needs nothing. A template with gravity is
-    refused: its scaling is not this one.
+    ``reduced_temperature`` needs nothing. Per step the rates differ where
+    the grains' fixed kn sets dt (it goes as ``scale``, not ``scale**1.5``):
+    the sand's growth takes about twice the silt's steps. The grains'
+    own damping stays. A template with gravity is refused: its scaling is
+    not this one.
     """
     import configparser
 
@@ -461,7 +464,7 @@ def sample_config(template, sample, scale, particle_file):
                 keys["damping"] = float(keys["damping"]) * rate
             if "kinetic_energy" in keys:
                 keys["kinetic_energy"] = float(keys["kinetic_energy"]) * scale
-        if name.startswith("material.") and "viscous_damping" in keys:
+        if name == f"material.{sections['growth'].get('material')}" and "viscous_damping" in keys:
             keys["viscous_damping"] = float(keys["viscous_damping"]) * rate
     for k in ("xmin", "xmax", "ymin", "ymax"):
         sections["domain"][k] = float(sections["domain"][k]) * scale
@@ -560,7 +563,7 @@ def control_signature(run):
     return tuple(sorted(items))
 
 
-def _snapshot_at_time(run, time):
+def snapshot_at_time(run, time):
     """The step of the first snapshot of ``run`` at ``time`` or later (within
     1e-9 of it), found by bisection; None when the run ends before it."""
     snaps = run.snapshots
@@ -574,6 +577,18 @@ def _snapshot_at_time(run, time):
         else:
             lo = mid + 1
     return snaps[lo].step
+
+
+def _psi(gamma, stress, d):
+    """gamma / (stress d); None without a finite stress or a gamma."""
+    return gamma / (stress * d) if stress and math.isfinite(stress) and gamma is not None else None
+
+
+def psi_interval(gamma, stress_interval, d):
+    """``[low, high]`` of Psi = gamma / (sigma' d) over a stress interval:
+    Psi falls as the stress rises, so the stress's high end is Psi's low one."""
+    lo, hi = stress_interval
+    return [_psi(gamma, hi, d), _psi(gamma, lo, d)]
 
 
 def settled(control):
@@ -590,12 +605,13 @@ def _control_fields(row, control, rel):
     row["control"] = rel
     if control is None:
         row.update({"control_opening": None, "control_pore_area_change": None, "control_settled": None,
-                    "control_time": None, "opening_rel": None})
+                    "control_time": None, "control_covers": None, "opening_rel": None})
         return
     row.update({"control_opening": control["opening"], "control_pore_area_change": control["pore_area_change"],
-                "control_time": control["time"],
+                "control_time": control["time"], "control_covers": control["covers"],
                 "control_settled": control["covers"] and settled(control),
-                "opening_rel": row["opening"] - control["opening"]})
+                # a control that ended before the growth run did says nothing of the rest of its window
+                "opening_rel": row["opening"] - control["opening"] if control["covers"] else None})
 
 
 def _boundary_interval(confined, seed=0):
@@ -792,8 +808,12 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
             continue
         c_run, c_row = mine[0]
         # over the growth run's own window in time: a growing hydrate changes dt = auto, the control's seed not
-        step = _snapshot_at_time(c_run, row["time"])
-        c = dict(c_row, covers=False) if step is None else dict(texture(c_run, hydrate, step=step), covers=True)
+        step = snapshot_at_time(c_run, row["time"])
+        try:
+            c = dict(c_row, covers=False) if step is None else dict(texture(c_run, hydrate, step=step), covers=True)
+        except ValueError as e:
+            skipped.append({"run": c_row["run"], "reason": f"control of {row['run']}: texture at step {step}: {e}"})
+            c = dict(c_row, covers=False)
         _control_fields(row, c, c_row["run"])
     point_keys, replicate_keys = split_varied_keys([r for r, _ in rows], campaign.varied_keys([r for r, _ in rows]))
     runs = []
@@ -811,7 +831,10 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
                                  else c["pore_area_change"],
                                  "time": mine[0]["control_time"] if mine else c["time"],
                                  "settled": bool(mine[0]["control_settled"]) if mine else settled(c)})
-    controlled = bool(runs) and all(r["control"] is not None for r in runs)
+    controlled = bool(runs) and all(r["opening_rel"] is not None for r in runs)
+    uncontrolled = [{"run": r["run"], "reason": "no control" if r["control"] is None else
+                     f"its control {r['control']} ends at {r['control_time']:.6g} s, before it ({r['time']:.6g} s)"}
+                    for r in runs if r["opening_rel"] is None]
     groups = {}
     for r in runs:
         # the sizes of one scale agree across seeds' packings only roughly
@@ -824,7 +847,11 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
         rs = groups[key]
         # the opening relative to the control where every run has one, else from the start
         o = np.array([r["opening_rel" if controlled else "opening"] for r in rs])
-        limited = float(np.mean([r["texture"] == "growth-limited" for r in rs]))
+        for r in rs:
+            # each run's texture by the same opening as its point's
+            r["texture_rel"] = (None if not controlled else "grain-displacing" if r["opening_rel"] > DISPLACING_OPENING
+                                else "pore-filling" if r["reached_target"] else "growth-limited")
+        limited = float(np.mean([r["texture_rel" if controlled else "texture"] == "growth-limited" for r in rs]))
         p = {"grain_diameter": float(np.mean([r["grain_diameter"] for r in rs])), "stress": rs[0]["stress"],
              "gamma": rs[0]["gamma"], "max_pressure": rs[0]["max_pressure"], "keys": dict(rs[0]["keys"]),
              "n": len(rs), "runs": [r["run"] for r in rs]}
@@ -853,14 +880,11 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
         d_mean = float(np.mean([p["grain_diameter"] for p in pts]))
         gamma = pts[0]["gamma"] * gamma_ratio if pts[0]["gamma"] is not None else None
         lo, hi, share = _boundary_interval(confined)
-
-        def pi_of(stress):
-            return gamma / (stress * d_mean) if stress and math.isfinite(stress) and gamma is not None else None
         boundary.append({"grain_diameter": d_mean, "gamma": pts[0]["gamma"], "gamma_eff": gamma,
                          "keys": {k: pts[0]["keys"][k] for k in rest},
-                         "stress": crossing, "pi": pi_of(crossing),
-                         # Psi falls as the stress rises: the stress interval's high end is Psi's low one
-                         "stress_ci": [lo, hi], "pi_ci": [pi_of(hi), pi_of(lo)], "crossing_share": share,
+                         "stress": crossing, "pi": _psi(gamma, crossing, d_mean),
+                         "stress_ci": [lo, hi], "pi_ci": psi_interval(gamma, (lo, hi), d_mean),
+                         "crossing_share": share,
                          "n_confined": len(confined),
                          "all_displacing": bool(confined) and all(p["_mean"] > DISPLACING_OPENING for p in confined),
                          "all_filling": bool(confined) and all(p["_mean"] <= DISPLACING_OPENING for p in confined)})
@@ -870,5 +894,7 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
             "gamma_ratio": gamma_ratio,
             "pi_c_paper": PI_C_PAPER, "point_keys": point_keys, "replicate_keys": replicate_keys,
             "opening_basis": "control" if controlled else "start", "controls": control_rows,
+            # the growth runs that leave the map reading from the start, where some have controls
+            "uncontrolled": uncontrolled if control_rows else [],
             "controls_settled": (all(c["settled"] for c in control_rows if c["matched"]) if controlled else None),
             "skipped": skipped, "n_skipped": len(skipped)}

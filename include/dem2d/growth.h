@@ -109,14 +109,14 @@ struct growth_face {
     double *now_force, *now_arc;
     size_t *slot_of;          /**< per particle index: its slot, or (size_t)-1 */
     size_t cap_slot;
-    double *factor;           /**< per particle index: the growth factor of its zone, or -1: none (cap_slot long) */
+    double *factor;           /**< per particle index: its zone's growth factor in [-1, 1], INFINITY: none */
     struct growth_face_rec *rec;
     size_t n_rec, cap_rec;
     double *piece;            /**< the arcs' union's scratch: 4 numbers per record of one grain */
     size_t cap_piece;
     double sum_force, sum_arc;  /**< the averages summed over the grains [N], [m] */
     double pressure;          /**< their ratio: the pressure on all the grains together [Pa] */
-    double all;               /**< the growth factor of the disks near no grain, max(0, 1 - pressure / p_cap) */
+    double all;               /**< the growth factor of the disks near no grain, max(-1, 1 - pressure / p_cap) */
 };
 
 /** Under rule = capillary a disk grows where it is condensed: in a cluster

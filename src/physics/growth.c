@@ -798,7 +798,7 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
                 int64_t builds, long long step, double dt, double *kinetic)
 {
     size_t i, n = p->n, n_split = 0;
-    double near, floor = g->p_cap > 0 ? growth_auto_radius(g, p) : 0;
+    double near, r_floor = g->p_cap > 0 ? growth_auto_radius(g, p) : 0;
     int held;
     if (g->target_area > 0 && growth_area(g, p) >= g->target_area) {
         g->done = 1;
@@ -817,14 +817,14 @@ static int grow(struct growth *g, struct particles *p, const struct materials *m
         drE = sqrt(g->fract * g->g * sigma / (2 * D));
         if (g->rule == GROWTH_CAPILLARY) {
             /* the area at area_rate times the disk's spread (0.5 - 1.5) times its face's factor (in -1 - 1), at
-             * most drE a step either way; a disk dissolves no smaller than a split's child (floor) */
+             * most drE a step either way; a disk dissolves no smaller than a split's child (r_floor) */
             double f = g->p_cap > 0 ? (g->face.factor[i] < INFINITY ? g->face.factor[i] : g->face.all) : 1;
             double w = 0.5 + thermostat_uniform(g->seed, p->id[i], 0, PURPOSE_RATE);
             double x = g->area_rate * w * f * dt, dr = r * x / (1 + sqrt(1 + x)); /* r (sqrt(1 + x) - 1) */
             if (f > 0 && g->condensed[i])
                 g->mass_grown += resize(p, mt, i, r + (dr < drE ? dr : drE), kinetic);
-            else if (f < 0 && g->condensed[i] && r > floor)
-                g->mass_grown += resize(p, mt, i, fmax(floor, r + (dr > -drE ? dr : -drE)), kinetic);
+            else if (f < 0 && g->condensed[i] && r > r_floor)
+                g->mass_grown += resize(p, mt, i, fmax(r_floor, r + (dr > -drE ? dr : -drE)), kinetic);
         } else if (!held) {
             drt = D * drE * dt * dt / (2 * p->mass[i]);
             g->mass_grown += resize(p, mt, i, r + (drE < drt ? drE : drt), kinetic);
