@@ -90,6 +90,9 @@ int sim_init(struct sim *s, struct params *prm, const struct state_source *resto
         (rc = sim_legend(s)) != DEM2D_OK || (rc = growth_init(&s->growth, prm, &s->mt, &s->p, restored != NULL)) != DEM2D_OK ||
         (!restored && (rc = thermostats_check(&s->thermo, prm, &s->p)) != DEM2D_OK))
         return rc;
+    /* a no-growth control's seeds are not heated either: the hydrate's heat is its effect (docs/model.md §15) */
+    if (s->growth.on && s->growth.control)
+        thermostats_leave_out(&s->thermo, s->growth.material);
     s->resumed = restored != NULL;
     walls = walls_names(&s->walls);
     probes = probes_names(&s->probes);

@@ -406,3 +406,25 @@ def test_a_lone_seed_has_no_face_until_it_is_a_nucleus(run_dem2d, tmp_path, nucl
         assert r == pytest.approx(0.09, rel=1e-12)
     else:
         assert r > 0.09 * (1 + 1e-4)
+
+
+@pytest.mark.parametrize("control", [False, True])
+def test_a_controls_seed_is_neither_grown_nor_heated(run_dem2d, tmp_path, control):
+    """[growth] control = true: the seed keeps its radius and no thermostat
+    acts on it (a heated seed would push the grains: the hydrate's heat is
+    its effect, docs/model.md §15); without it the same thermostat heats it
+    and it grows."""
+    thermo = ("[thermostat.liquid]\nmaterial = hydrate\nmethod = langevin\nkinetic_energy = 1e-6\n"
+              "damping = 5\nremove_drift = false\n")
+    write_case(tmp_path, [(0.5, 0.5, 0.01, "hydrate")],
+               "[growth]\nmaterial = hydrate\nmax_radius = 0.5\nrule = capillary\narea_rate = 1\n"
+               + ("control = true\n" if control else ""), steps=200, dt=1e-3, log_every=50, snap=200,
+               extra=thermo)
+    out = run_ok(run_dem2d, tmp_path)
+    e = io.read_energy(out)
+    last = snapshots(out)[-1].particles
+    if control:
+        assert last["radius"][0] == 0.01 and last["vx"][0] == 0 and last["vy"][0] == 0
+        assert np.all(e["work_thermostat"] == 0) and np.all(e["kinetic"] == 0)
+    else:
+        assert last["radius"][0] > 0.01 * (1 + 0.05) and e["kinetic"][-1] > 0 and e["work_thermostat"][-1] != 0

@@ -24,6 +24,7 @@
 struct thermostat {
     int method;                 /**< enum thermostat_method */
     int32_t material, group;    /**< the disks it acts on; -1: any */
+    int32_t left_out;           /**< a material it does not act on (thermostats_leave_out); -1: none */
     double target;              /**< mean kinetic energy per disk [J] (with reduced: of the last step it acted) */
     double reduced;             /**< kT / (g sigma) with sigma the set's mean diameter; 0: target is fixed */
     double g;                   /**< with reduced: the like pair's g of its material [J/m^2] */
@@ -50,6 +51,10 @@ int thermostats_init(struct thermostats *th, const struct params *prm, const str
  * prm's errors (DEM2D_EINPUT). */
 int thermostats_check(const struct thermostats *th, struct params *prm, const struct particles *p);
 void thermostats_free(struct thermostats *th);
+
+/** Act on no disk of material m from now on, whatever a thermostat's
+ * material or group: a no-growth control's seeds ([growth] control). */
+void thermostats_leave_out(struct thermostats *th, int32_t m);
 
 /** Act on the step from `step` to step + 1 (each thermostat whose range
  * holds it), with the step's dt; *work: the kinetic energy added [J]. */

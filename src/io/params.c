@@ -289,9 +289,9 @@ static const struct param_key growth_keys[] = {
     {"stop_step", PARAM_INT, GR_OFF(stop_step), NULL, 0, 1e15, PARAM_OPTIONAL, "1", NULL,
      "step from which it no longer grows (default: never)"},
     {"control", PARAM_BOOL, GR_OFF(control), "false", 0, 1, 0, "", NULL,
-     "true: a no-growth control run, everything else as configured (the seeds stay as they are, the grains "
-     "settle under the same stress over the same steps); the texture map measures each growth run against "
-     "its control (docs/model.md §15)"},
+     "true: a no-growth control run, everything else as configured: the seeds do not grow and no thermostat "
+     "acts on them (a seed kept at a temperature pushes the grains), the grains settle under the same stress; "
+     "the texture map measures each growth run against its control (docs/model.md §15)"},
 };
 
 #define DE_OFF(field) OFF(decay_params, field)

@@ -43,6 +43,7 @@ int thermostats_init(struct thermostats *th, const struct params *prm, const str
         t->method = tp->method;
         t->material = params_is_set(s, "material") ? materials_find(mt, tp->material) : -1;
         t->group = -1;
+        t->left_out = -1;
         if (params_is_set(s, "group"))
             for (g = 0; g < params_count(prm, SECTION_GROUP); g++)
                 if (strcmp(params_nth(prm, SECTION_GROUP, g)->sub[0], tp->group) == 0)
@@ -125,7 +126,14 @@ void thermostats_free(struct thermostats *th)
 static int acts_on(const struct thermostat *t, const struct particles *p, size_t i)
 {
     return p->motion[i] == MOTION_FREE && (t->material < 0 || p->material[i] == t->material) &&
-           (t->group < 0 || p->group[i] == t->group);
+           (t->group < 0 || p->group[i] == t->group) && p->material[i] != t->left_out;
+}
+
+void thermostats_leave_out(struct thermostats *th, int32_t m)
+{
+    size_t k;
+    for (k = 0; k < th->n; k++)
+        th->t[k].left_out = m;
 }
 
 static double kinetic(const struct particles *p, size_t i)
