@@ -71,7 +71,7 @@ def test_snakefile_and_makefile_run_the_same_commands(tmp_path):
     from_make = dem2d_commands(make.stdout, None)
     # a pore-sample's --config writes FILE.tmp then renames it: the same in both
     from_snake = dem2d_commands(smk.stdout + smk.stderr, "Shell command: ")
-    assert len(from_make) == 337   # 328 runs and 9 texture samples
+    assert len(from_make) == 384   # 375 runs (47 of them no-growth controls) and 9 texture samples
     assert from_snake == from_make, (sorted(from_make - from_snake)[:3], sorted(from_snake - from_make)[:3])
 
 
