@@ -276,3 +276,23 @@ def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
         assert int(cap["growth"]["start_step"]) >= 600000 and int(cap["run"]["steps"]) > int(cap["growth"]["start_step"])
         # the liquid's thermostat starts with growth: a seed held at kT through the settling wanders off
         assert cap["thermostat.liquid"]["start_step"] == cap["growth"]["start_step"]
+
+
+def test_pore_sample_seeds_the_pore_a_settled_run_left(run_dem2d, tmp_path):
+    """pore-sample --drop hydrate: a run that settled a sample (its seed
+    held back by [growth] control) is sampled again, its grains where they
+    settled, a new seed in its widest middle pore and the target from that
+    pore; without --drop its two materials are refused."""
+    res = run_dem2d([PAPER / "hydrate_silt.ini", "-o", "settle", "--force", "--quiet", "--set", "run.steps=3000",
+                     "--set", "growth.control=true", "--set", "output.snapshot_every=3000"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    with pytest.raises(ValueError, match="free disks of one grain material"):
+        pore.make_sample(tmp_path / "settle")
+    with pytest.raises(ValueError, match="no material 'ice'"):
+        pore.make_sample(tmp_path / "settle", drop="ice")
+    s = pore.make_sample(tmp_path / "settle", saturation=0.6, drop="hydrate")
+    last = io.read_snapshot(io.list_snapshots(tmp_path / "settle")[-1])
+    g = last.particles["material"] == last.materials["name"].index("quartz")
+    assert np.array_equal(s["x"][:-1], last.particles["x"][g]) and s["material"][-1] == "hydrate"
+    assert s["target_area"] == pytest.approx(0.6 * s["pore_area"], rel=1e-12)
+    assert s["packing_top"] == pytest.approx(float(np.max(last.particles["y"][g] + last.particles["radius"][g])))

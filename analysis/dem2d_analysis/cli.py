@@ -229,7 +229,7 @@ def cmd_surface_energy(args):
 def cmd_pore_sample(args):
     if (args.config is None) != (args.config_from is None):
         raise ValueError("--config and --config-from go together")
-    s = pore.make_sample(args.packing, args.scale, args.saturation)
+    s = pore.make_sample(args.packing, args.scale, args.saturation, drop=args.drop)
     pore.write_sample(s, args.output)
     if args.config:
         import os
@@ -585,6 +585,9 @@ def parser():
                    help="multiply every length by SCALE (0.1: the sand packing becomes silt; default 1)")
     c.add_argument("--saturation", type=float, default=0.8,
                    help="the pore saturation the target area is for (default 0.8)")
+    c.add_argument("--drop", metavar="MATERIAL",
+                   help="leave this material's disks out first: the seed of a run that settled a sample "
+                        "([growth] control = true), to seed the pore the settled grains make")
     c.add_argument("--config-from", metavar="TEMPLATE", help="a growth configuration at the packing's "
                    "scale (configs/paper/hydrate_sand.ini) to write a configuration for the sample from")
     c.add_argument("--config", metavar="INI", help="the configuration to write (with --config-from): "

@@ -352,7 +352,7 @@ SEED_FRACTION = 1.0 / 40.0
 
 
 def make_sample(packing_dir, scale=1.0, saturation=0.8, region=(0.3, 0.7),
-                seed_fraction=SEED_FRACTION, throat_fraction=0.3):
+                seed_fraction=SEED_FRACTION, throat_fraction=0.3, drop=None):
     """A grain packing with a hydrate seed in one of its pores.
 
     Takes the last snapshot of ``packing_dir`` (a run of
@@ -367,6 +367,10 @@ def make_sample(packing_dir, scale=1.0, saturation=0.8, region=(0.3, 0.7),
     ``[growth] target_area``), pore_grains, inscribed_radius (the seed
     point's gap to the nearest grain surface), packing_top (the grains'
     highest point: where the lid goes), all in the scaled lengths.
+
+    ``drop`` names a material whose disks are left out first: the seed of a
+    run that settled a sample (``[growth] control = true``), so that the
+    settled grains get a seed and a target of the pore they now make.
     """
     if not (scale > 0 and math.isfinite(scale)):
         raise ValueError(f"scale must be a positive number, not {scale}")
@@ -380,6 +384,12 @@ def make_sample(packing_dir, scale=1.0, saturation=0.8, region=(0.3, 0.7),
     snap = io.read_snapshot(snaps[-1])
     p = snap.particles
     box = snap.box
+    if drop is not None:
+        if drop not in snap.materials["name"]:
+            raise ValueError(f"{packing_dir}: no material {drop!r} to leave out (it has "
+                             f"{', '.join(snap.materials['name'])})")
+        keep = p["material"] != snap.materials["name"].index(drop)
+        p = {k: v[keep] for k, v in p.items()}
     if len(set(int(m) for m in p["material"])) != 1 or np.any(p["motion"] != 0):
         raise ValueError(f"{packing_dir}: a packing of free disks of one grain material is needed (it has "
                          f"{len(set(int(m) for m in p['material']))} materials and "
