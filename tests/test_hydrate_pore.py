@@ -243,9 +243,9 @@ def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
     """hydrate_sand_capillary.ini is hydrate_silt_capillary.ini ten times
     larger: lengths x 10, the target area x 100, area_rate and the
     thermostat's damping x 10^-1.5 (the hydrate's own time goes as the
-    length^1.5), the rest equal; and each grows on the paper
-    configuration's own sample (particles, domain, lid) to 0.75 of its
-    target, 0.6 of the pore's void."""
+    length^1.5), the rest equal, its settled sample the silt's times 10;
+    each with the paper configuration's domain and grains, its lid on the
+    settled grains, and its thermostat starting with its growth."""
     def read(name):
         cp = configparser.ConfigParser(interpolation=None, inline_comment_prefixes=(";", "#"))
         cp.optionxform = str
@@ -256,8 +256,8 @@ def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
     scaled = {("domain", k): 10 for k in ("xmax", "ymax")} | {("wall.lid", k): 10 for k in ("x1", "y1", "y2")}
     scaled |= {("growth", "target_area"): 100, ("growth", "area_rate"): 10 ** -1.5,
                ("thermostat.liquid", "damping"): 10 ** -1.5}
-    differ = {("run", "steps"), ("growth", "start_step"), ("thermostat.liquid", "start_step"), ("particles", "file"),
-              ("output", "dir")}
+    scaled |= {("wall.lid", "y1"): 10, ("wall.lid", "y2"): 10}
+    differ = {("run", "steps"), ("particles", "file"), ("output", "dir")}
     for sec in silt:
         assert silt[sec].keys() == sand[sec].keys(), sec
         for k, v in silt[sec].items():
@@ -265,15 +265,18 @@ def test_the_capillary_pore_configurations_are_one_sample_at_two_sizes():
                 assert float(sand[sec][k]) == pytest.approx(scaled[sec, k] * float(v), rel=1e-4), (sec, k)
             elif (sec, k) not in differ:
                 assert sand[sec][k] == v, (sec, k)
+    # the sand's sample is the silt's ten times larger
+    rows = {n: np.loadtxt(PAPER / f"hydrate_{n}_capillary.csv", delimiter=",", skiprows=1, usecols=(0, 1, 2))
+            for n in ("silt", "sand")}
+    assert rows["sand"] == pytest.approx(10 * rows["silt"], rel=1e-14)
     for name, cap in (("silt", silt), ("sand", sand)):
         paper = read(f"hydrate_{name}.ini")
-        assert cap["growth"]["rule"] == "capillary" and cap["particles"]["file"] == paper["particles"]["file"]
-        assert float(cap["growth"]["target_area"]) == pytest.approx(0.75 * float(paper["growth"]["target_area"]),
-                                                                   rel=1e-12)
-        for sec in ("domain", "wall.lid", "material.quartz", "pair.quartz.hydrate"):
+        assert cap["growth"]["rule"] == "capillary" and cap["particles"]["file"] == f"hydrate_{name}_capillary.csv"
+        for sec in ("domain", "material.quartz", "pair.quartz.hydrate"):
             assert cap[sec] == paper[sec], (name, sec)
-        # settled before the seed grows (docs/model.md §15: the controls move for hundreds of thousands of steps)
-        assert int(cap["growth"]["start_step"]) >= 600000 and int(cap["run"]["steps"]) > int(cap["growth"]["start_step"])
+        # the lid on the settled grains
+        top = np.max(rows[name][:-1, 1] + rows[name][:-1, 2])
+        assert float(cap["wall.lid"]["y1"]) == float(cap["wall.lid"]["y2"]) == pytest.approx(top, rel=1e-12)
         # the liquid's thermostat starts with growth: a seed held at kT through the settling wanders off
         assert cap["thermostat.liquid"]["start_step"] == cap["growth"]["start_step"]
 
