@@ -65,6 +65,7 @@ static void one_thermostat(struct thermostats *th, struct thermostat *t, int met
     t->method = method;
     t->material = 0;
     t->group = -1;
+    t->left_out = -1;
     t->target = target;
     t->damping = 0.5;
     t->stop = -1;
