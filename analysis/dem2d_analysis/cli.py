@@ -370,7 +370,7 @@ def cmd_texture_map(args):
             print(f"skipped {len(runs)}: {reason} ({', '.join(runs[:3])}{', ...' if len(runs) > 3 else ''})")
     print("   d [um]   sigma' [Pa]  n   opening   (se)   (sd)   [95 % interval]  displacing  saturation  "
           "circularity  texture" + "".join(f"  {k}" for k in shown))
-    rel = "opening_rel" if tm["opening_basis"] == "control" else "opening"
+    rel = pore.opening_key(tm)
     for p in tm["points"]:
         lo, hi = p["opening_ci"]
         print(f"{1e6 * p['grain_diameter']:9.3g} {p['stress']:12g} {p['n']:3d}   {num(p[rel]):>6} "

@@ -652,10 +652,10 @@ def figure_16(path, *dirs):
             if pore.control_signature(crun) != pore.control_signature(run):
                 raise ValueError(f"{c}: not the control of {d} (their configurations differ in more than "
                                  "growth.control, run.steps, output.dir and how they are computed)")
-            step = pore.snapshot_at_time(crun, t["time"])
-            if step is None:
+            ct = pore.control_texture(crun, t["time"])
+            if not ct["covers"]:
                 raise ValueError(f"{c}: the control ends before its growth run's end time ({t['time']:.4g} s)")
-            ct = pore.texture(crun, step=step)
+            step = ct["step"]
             _start_outlines(dx, crun.snapshots.at_step(step), "hydrate", color="tab:green", style="--")
             title += f", {100 * (t['opening'] - ct['opening']):.2f} % less the control's"
             legend += ";\ngreen dashed: the control's at the same time"

@@ -589,6 +589,17 @@ def snapshot_at_time(run, time):
     return snaps[lo].step
 
 
+def control_texture(control, time, hydrate="hydrate"):
+    """:func:`texture` of a control run (a :class:`Run`) over a growth run's
+    window: at its first snapshot at or after ``time``, the growth run's end
+    (dt = auto differs between the two), with ``covers`` True; at its own
+    end, with ``covers`` False, where it ends before that time."""
+    step = snapshot_at_time(control, time)
+    if step is None:
+        return dict(texture(control, hydrate), covers=False)
+    return dict(texture(control, hydrate, step=step), covers=True)
+
+
 def _psi(gamma, stress, d):
     """gamma / (stress d); None without a finite stress or a gamma."""
     return gamma / (stress * d) if stress and math.isfinite(stress) and gamma is not None else None
@@ -724,6 +735,12 @@ def _skip_reason(run):
     return None
 
 
+def _reason(run, error):
+    """A texture() error of ``run`` as a skipped run's reason, without the run's path."""
+    msg = str(error)
+    return "texture: " + (msg[len(run.path) + 2:] if msg.startswith(run.path + ": ") else msg)
+
+
 def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
     """Tabulate the texture of every complete growth run under
     ``campaign_dir``: the texture campaign of configs/campaigns/Makefile, or
@@ -782,15 +799,17 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
             measured.append(run)
         else:
             skipped.append({"run": os.path.relpath(run.path, root), "reason": why})
-    rows = []
+    rows, controls = [], {}
     for run in measured:
         rel = os.path.relpath(run.path, root)
+        if is_control(run):
+            # measured once, against the growth run it controls (below)
+            controls.setdefault(control_signature(run), []).append((run, rel))
+            continue
         try:
             t = texture(run, hydrate)
         except ValueError as e:
-            msg = str(e)
-            msg = msg[len(run.path) + 2:] if msg.startswith(run.path + ": ") else msg
-            skipped.append({"run": rel, "reason": f"texture: {msg}"})
+            skipped.append({"run": rel, "reason": _reason(run, e)})
             continue
         stress, gamma, limit = _run_point(run, hydrate)
         dg = t["grain_diameter"]
@@ -799,32 +818,29 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
                            "pi": (g_eff / (stress * dg) if stress > 0 else math.inf) if gamma is not None else None,
                            **t}))
     if not rows:
+        if controls:
+            raise ValueError(f"{campaign_dir}: only controls ([growth] control = true), no growth run to measure")
         why = {}
         for s in skipped:
             why[s["reason"]] = why.get(s["reason"], 0) + 1
         raise ValueError(f"{campaign_dir}: no complete growth run to measure under it (" +
                          "; ".join(f"{n} skipped: {r}" for r, n in why.items()) + ")")
-    controls = {}
-    for run, row in rows:
-        if is_control(run):
-            controls.setdefault(control_signature(run), []).append((run, row))
-    rows = [(run, row) for run, row in rows if not is_control(run)]
-    if not rows:
-        raise ValueError(f"{campaign_dir}: only controls ([growth] control = true), no growth run to measure")
+    read = {}                      # each control's texture, as its first growth run reads it
     for run, row in rows:
         mine = controls.get(control_signature(run), [])
         if not mine:
             _control_fields(row, None, None)
             continue
-        c_run, c_row = mine[0]
-        # over the growth run's own window in time: a growing hydrate changes dt = auto, the control's seed not
-        step = snapshot_at_time(c_run, row["time"])
+        c_run, c_rel = mine[0]
         try:
-            c = dict(c_row, covers=False) if step is None else dict(texture(c_run, hydrate, step=step), covers=True)
+            c = control_texture(c_run, row["time"], hydrate)
         except ValueError as e:
-            skipped.append({"run": c_row["run"], "reason": f"control of {row['run']}: texture at step {step}: {e}"})
-            c = dict(c_row, covers=False)
-        _control_fields(row, c, c_row["run"])
+            # a control that cannot be read leaves its run uncontrolled
+            skipped.append({"run": c_rel, "reason": f"control of {row['run']}: {_reason(c_run, e)}"})
+            _control_fields(row, None, None)
+            continue
+        read.setdefault(c_rel, c)
+        _control_fields(row, c, c_rel)
     point_keys, replicate_keys = split_varied_keys([r for r, _ in rows], campaign.varied_keys([r for r, _ in rows]))
     runs = []
     for run, row in rows:
@@ -832,15 +848,19 @@ def texture_map(campaign_dir, hydrate="hydrate", gamma_ratio=1.0):
         runs.append(row)
     control_rows = []
     for cs in controls.values():
-        for _, c in cs:
-            mine = [r for _, r in rows if r["control"] == c["run"]]
-            control_rows.append({"run": c["run"], "matched": bool(mine),
-                                 # as read against its growth run (at that run's end time), else at its own end
-                                 "opening": mine[0]["control_opening"] if mine else c["opening"],
-                                 "pore_area_change": mine[0]["control_pore_area_change"] if mine
-                                 else c["pore_area_change"],
-                                 "time": mine[0]["control_time"] if mine else c["time"],
-                                 "settled": bool(mine[0]["control_settled"]) if mine else settled(c)})
+        for c_run, c_rel in cs:
+            matched = c_rel in read
+            if not matched:
+                # at its own end
+                try:
+                    read[c_rel] = dict(texture(c_run, hydrate), covers=False)
+                except ValueError as e:
+                    skipped.append({"run": c_rel, "reason": _reason(c_run, e)})
+                    continue
+            c = read[c_rel]
+            control_rows.append({"run": c_rel, "matched": matched, "opening": c["opening"],
+                                 "pore_area_change": c["pore_area_change"], "time": c["time"],
+                                 "settled": bool(c["covers"] and settled(c)) if matched else settled(c)})
     controlled = bool(runs) and all(r["opening_rel"] is not None for r in runs)
     uncontrolled = [{"run": r["run"], "reason": "no control" if r["control"] is None else
                      f"its control {r['control']} ends at {r['control_time']:.6g} s, before it ({r['time']:.6g} s)"}
