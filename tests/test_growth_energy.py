@@ -87,8 +87,20 @@ def series(a, b):
     return a * b / (a + b)
 
 
-def energy(x, y, r, mat, free):
-    """Pairs, the wall, the edges and gravity of disks at x, y with radii r."""
+def adhesion(a, sigma, d, w, q):
+    """The adhesion of a hydrate disk of radius a at distance d of a grain
+    (docs/model.md §5): -e under overlap, the tail beyond, 0 past it."""
+    ell = q * sigma
+    e = 2 * math.pi * w * a * a / ell
+    if d < sigma:
+        return -e
+    x = (d - sigma) / ell
+    return -e * (1 - 3 * x * x + 2 * x ** 3) if x < 1 else 0.0
+
+
+def energy(x, y, r, mat, free, adh=None):
+    """Pairs, the wall, the edges and gravity of disks at x, y with radii r;
+    adh = (W, range): the hydrate-quartz pair's adhesion."""
     u = 0.0
     n = len(x)
     for i in range(n):
@@ -98,8 +110,11 @@ def energy(x, y, r, mat, free):
             d = math.hypot(x[i] - x[j], y[i] - y[j])
             if mat[i] == "hydrate" and mat[j] == "hydrate":
                 u += mie(r[i] + r[j], d)
-            elif d < r[i] + r[j]:
-                u += 0.5 * series(disk_kn(mat[i], r[i]), disk_kn(mat[j], r[j])) * (r[i] + r[j] - d) ** 2
+            else:
+                if d < r[i] + r[j]:
+                    u += 0.5 * series(disk_kn(mat[i], r[i]), disk_kn(mat[j], r[j])) * (r[i] + r[j] - d) ** 2
+                if adh and mat[i] != mat[j]:
+                    u += adhesion(r[i] if mat[i] == "hydrate" else r[j], r[i] + r[j], d, *adh)
         if not free[i]:
             continue
         if abs(x[i] - 0.553) < r[i]:
@@ -148,6 +163,29 @@ def test_one_expansion_is_booked_to_1e12(run_dem2d, tmp_path, rule):
     assert abs(got - want) <= 1e-12 * abs(want), (got, want)
     # no growth after stop_step: nothing more is booked
     assert e["work_growth"][e["step"] == 3][0] == got
+
+
+def test_the_adhesion_of_one_expansion_is_booked_to_1e12(run_dem2d, tmp_path):
+    """An adhesive hydrate-quartz pair (docs/model.md §5): A's binding in
+    its overlap with Q, and a fourth hydrate disk D in Q's tail, half its
+    reach from contact: the change of both as they grow, to 1e-12."""
+    w, q = 0.05, 0.1
+    disks = DISKS + "0.437,0.432,0.01,hydrate,free\n"
+    pair = f"[pair.hydrate.quartz]\nadhesion = {w}\nadhesion_range = {q}\n"
+    snaps, e = run_case(run_dem2d, tmp_path, extra=pair, disks=disks)
+    (p0, mats), (p1, _) = columns(snaps[0]), columns(snaps[1])
+    np.testing.assert_array_equal(p0["id"], p1["id"])
+    free = [m == "hydrate" for m in mats]
+    d = next(k for k, i in enumerate(p1["id"]) if i == 4)
+    gap = math.hypot(p1["x"][d] - 0.5, p1["y"][d] - 0.432) - p1["radius"][d] - 0.05
+    assert 0 < gap < q * (p1["radius"][d] + 0.05)           # D is in the tail
+    want = (energy(p1["x"], p1["y"], p1["radius"], mats, free, (w, q))
+            - energy(p1["x"], p1["y"], p0["radius"], mats, free, (w, q)))
+    without = (energy(p1["x"], p1["y"], p1["radius"], mats, free)
+               - energy(p1["x"], p1["y"], p0["radius"], mats, free))
+    assert abs(want - without) > 1e-3 * abs(want)          # the adhesion is a part of it
+    got = e["work_growth"][e["step"] == 2][0]
+    assert abs(got - want) <= 1e-12 * abs(want), (got, want)
 
 
 # 64 hydrate disks of radii 0.018-0.022 m, 2 mm apart on a square lattice,

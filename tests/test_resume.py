@@ -383,3 +383,20 @@ def test_a_grain_passing_a_seed_sets_its_split_radius_whenever_the_run_was_resum
     run_ok(run_dem2d, ["g.ini", "-o", "part"], tmp_path)
     run_ok(run_dem2d, ["--resume", "part", "--set", "run.steps=9000"], tmp_path)
     assert_same_run(tmp_path / "full", tmp_path / "part")
+
+
+def test_capillary_resume_is_bit_identical_with_an_adhesive_grain(run_dem2d, tmp_path):
+    """configs/paper/contact_angle.ini (the capillary rule without a face
+    bound, its Langevin liquid, an adhesive hydrate-grain pair), stopped
+    while it grows and resumed: the run it would have been, bit for bit.
+    Its own config.ini must read back: a face_window written without
+    crystallisation_pressure was refused."""
+    ini = Path(__file__).resolve().parent.parent / "configs" / "paper" / "contact_angle.ini"
+    sets = ["--set", "output.log_every=100", "--set", "output.snapshot_every=1000",
+            "--set", "output.checkpoint_every=0", "--set", "growth.area_rate=4e6"]
+    run_ok(run_dem2d, [ini, "-o", "full", "--set", "run.steps=12000", *sets], tmp_path)
+    run_ok(run_dem2d, [ini, "-o", "part", "--set", "run.steps=6000", *sets], tmp_path)
+    assert "\nface_window =" not in (tmp_path / "part" / "config.ini").read_text()
+    run_ok(run_dem2d, ["--resume", "part", "--set", "run.steps=12000"], tmp_path)
+    assert_same_run(tmp_path / "full", tmp_path / "part")
+    assert io.read_energy(tmp_path / "full")["n_particles"][-1] > 12      # it grew and split

@@ -64,6 +64,31 @@ def contact_kn(config, a, b, ra, rb):
     return ka * kb / (ka + kb)
 
 
+def adhesion_params(config, a, b):
+    """The adhesion of the pair of materials a and b (docs/model.md §5):
+    (W, range), or None when it has none."""
+    pair = config.get(f"pair.{a}.{b}") or config.get(f"pair.{b}.{a}") or {}
+    w = pair.get("adhesion")
+    if not isinstance(w, (int, float)) or not w > 0:
+        return None
+    return float(w), float(pair["adhesion_range"])
+
+
+def adhesion_force(adh, a, sigma, d):
+    """The adhesion tail's normal force (repulsive positive, so negative)
+    on a hydrate disk of radius a at distance d of a grain, sigma = a + R:
+    -6 e x (1 - x) / l at the gap x l, l = range sigma, e = 2 pi W a^2 / l,
+    0 under overlap and beyond the reach, as dem2d's pair_adhesion."""
+    a, sigma, d = (np.asarray(v, float) for v in (a, sigma, d))
+    if adh is None:
+        return np.zeros(np.broadcast(a, sigma, d).shape)
+    w, q = adh
+    ell = q * sigma
+    e = 2 * math.pi * w * a * a / ell
+    x = (d - sigma) / ell
+    return np.where((x >= 0) & (x < 1), -6 * e * x * (1 - x) / ell, 0.0)
+
+
 def _window(run, from_step):
     snaps = run.snapshots
     if len(snaps) == 0:
@@ -120,7 +145,8 @@ def _union_length(intervals):
 
 def face_stress(snap, config, grain_ids, hydrate="hydrate"):
     """The hydrate's normal force on the grains ``grain_ids`` summed (each
-    hydrate-grain overlap's kn times the overlap), the arc of their
+    hydrate-grain overlap's kn times the overlap, less an adhesive law's
+    pull across its tail, docs/model.md §5), the arc of their
     perimeters it wets (per grain, the union of the angles that the hydrate
     disks within ``WET`` (6) of their radii of its surface subtend at its
     centre, times its radius: a thermalised hydrate touches a grain now
@@ -152,6 +178,9 @@ def face_stress(snap, config, grain_ids, hydrate="hydrate"):
         if np.any(touch):
             kn = contact_kn(config, names[p["material"][k]], hydrate, np.full(touch.sum(), rg), hr[touch])
             force += float(np.sum(kn * (rg + hr[touch] - d[touch])))
+        adh = adhesion_params(config, names[p["material"][k]], hydrate)
+        if adh:
+            force += float(np.sum(adhesion_force(adh, hr[wet], rg + hr[wet], d[wet])))
         ang = np.arctan2(dy[wet], dx[wet])
         half = np.arcsin(np.clip(hr[wet] / d[wet], 0.0, 1.0))
         arc += rg * _union_length(list(zip(ang - half, ang + half)))
@@ -627,3 +656,168 @@ def _periodic_mean(v, lo, hi, periodic):
     L = hi - lo
     a = 2 * math.pi * (v - lo) / L
     return lo + L * (math.atan2(float(np.mean(np.sin(a))), float(np.mean(np.cos(a)))) % (2 * math.pi)) / (2 * math.pi)
+
+
+def _kasa_circle(x, y):
+    """The circle through the points (x, y) by least squares on
+    x^2 + y^2 + D x + E y + F = 0 (Kasa): centre and radius."""
+    A = np.column_stack([x, y, np.ones_like(x)])
+    rhs = -(x * x + y * y)
+    (D, E, F), *_ = np.linalg.lstsq(A, rhs, rcond=None)
+    cx, cy = -D / 2, -E / 2
+    return float(cx), float(cy), float(math.sqrt(max(cx * cx + cy * cy - F, 0.0)))
+
+
+def _drop(p, h, reach=1.25):
+    """The indices (into p) of the largest cluster of the disks h: disks
+    within ``reach`` times their contact distance of each other, joined,
+    as the capillary rule's condensed phase (docs/model.md §13.1)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    idx = np.flatnonzero(h)
+    x, y, r = p["x"][idx], p["y"][idx], p["radius"][idx]
+    tree = cKDTree(np.column_stack([x, y]))
+    pairs = tree.query_pairs(2 * reach * float(r.max()), output_type="ndarray")
+    if len(pairs):
+        d = np.hypot(x[pairs[:, 0]] - x[pairs[:, 1]], y[pairs[:, 0]] - y[pairs[:, 1]])
+        pairs = pairs[d < reach * (r[pairs[:, 0]] + r[pairs[:, 1]])]
+    n = len(idx)
+    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) if len(pairs) else \
+        coo_matrix((n, n))
+    _, label = connected_components(g, directed=False)
+    big = np.argmax(np.bincount(label))
+    return idx[label == big]
+
+
+def _lens(r1, r2, d):
+    """The area of the intersection of two disks of radii r1, r2 whose
+    centres are d apart."""
+    if d >= r1 + r2:
+        return 0.0
+    if d <= abs(r1 - r2):
+        return math.pi * min(r1, r2) ** 2
+    a1 = math.acos(max(-1.0, min(1.0, (d * d + r1 * r1 - r2 * r2) / (2 * d * r1))))
+    a2 = math.acos(max(-1.0, min(1.0, (d * d + r2 * r2 - r1 * r1) / (2 * d * r2))))
+    return r1 * r1 * (a1 - math.sin(2 * a1) / 2) + r2 * r2 * (a2 - math.sin(2 * a2) / 2)
+
+
+def drop_angle(snap, hydrate="hydrate", bins=72, exclude=None):
+    """The contact angle of a hydrate drop on a grain at one snapshot
+    (``configs/paper/contact_angle.ini``, docs/model.md §5).
+
+    The drop is the largest cluster of hydrate disks (:func:`_drop`), the
+    grain the non-hydrate disk nearest it. The face's centre F: a circle
+    fitted (Kasa) to the drop's outermost disk centre in each of ``bins``
+    angular bins about the drop's centroid, leaving out the bins whose ray
+    meets the grain within ``exclude`` (default: four of the largest disk
+    radii) beyond that disk, the contact. The face's radius rho: the
+    circle about F whose part outside the grain holds the drop's phase,
+    its disks' area over their own area fraction phi (measured two of the
+    largest radii inside the face and off the grain): the equimolar
+    face. The angle the circle meets the grain with, inside the liquid:
+    cos theta = (R^2 + rho^2 - D^2) / (2 R rho), D = |F - G|, held at
+    180 degrees when the circles do not meet (a drop on a film of its
+    vapour). A cap of lattice disks 100 times smaller than the grain reads
+    within 4 degrees from 90 to 180 degrees; below 90 its free face is
+    short and the centre's fit poor (60 reads 68). Returns a dict of
+    theta_deg, cos_theta, rho, the grain's R, the smallest gap between the drop's disks and the grain (``gap``,
+    negative an overlap), phi and the drop's disks."""
+    p, box = snap.particles, snap.box
+    if box.periodic_x or box.periodic_y:
+        raise ValueError("contact-angle needs a box without periodic sides (configs/paper/contact_angle.ini)")
+    names = snap.materials["name"]
+    if hydrate not in names:
+        raise ValueError(f"no material '{hydrate}' in the snapshot")
+    h = p["material"] == names.index(hydrate)
+    if np.count_nonzero(h) < 10 or np.all(h):
+        raise ValueError(f"step {snap.step}: contact-angle needs a drop of at least 10 {hydrate} disks and a grain")
+    drop = _drop(p, h)
+    x, y, r = p["x"][drop], p["y"][drop], p["radius"][drop]
+    a = math.pi * r * r
+    cx, cy = float(np.sum(a * x) / np.sum(a)), float(np.sum(a * y) / np.sum(a))
+    g = np.flatnonzero(~h)
+    k = g[np.argmin(np.hypot(p["x"][g] - cx, p["y"][g] - cy) - p["radius"][g])]
+    gx, gy, R = float(p["x"][k]), float(p["y"][k]), float(p["radius"][k])
+    rmax = float(r.max())
+    # the outermost disk of each bin about the centroid
+    ang = np.arctan2(y - cy, x - cx)
+    dist = np.hypot(x - cx, y - cy)
+    width = 2 * math.pi / bins
+    which = np.minimum(((ang + math.pi) / width).astype(int), bins - 1)
+    far = np.full(bins, -1.0)
+    np.maximum.at(far, which, dist)
+    mid = -math.pi + (np.arange(bins) + 0.5) * width
+    ux, uy = np.cos(mid), np.sin(mid)
+    # where each bin's ray from the centroid first meets the grain, inf where it does not
+    ox, oy = cx - gx, cy - gy
+    b = ux * ox + uy * oy
+    c = ox * ox + oy * oy - R * R
+    disc = b * b - c
+    t_hit = np.where(disc >= 0, -b - np.sqrt(np.maximum(disc, 0)), np.inf)
+    t_hit = np.where(t_hit > 0, t_hit, np.inf) if c > 0 else np.zeros(bins)
+    margin = exclude if exclude is not None else 4 * rmax
+    free = (far > 0) & (t_hit > far + margin)
+    if np.count_nonzero(free) < bins // 4:
+        raise ValueError(f"step {snap.step}: fewer than a quarter of the drop's face is free of the grain")
+    # the face's centre from the outermost centres; their circle lies inside the face by about a radius
+    sel = np.flatnonzero(free)
+    px = np.array([x[(which == q)][np.argmax(dist[which == q])] for q in sel])
+    py = np.array([y[(which == q)][np.argmax(dist[which == q])] for q in sel])
+    fx, fy, rho_c = _kasa_circle(px, py)
+    D = math.hypot(fx - gx, fy - gy)
+    # the drop's own area fraction, inside the face and off the grain
+    m = 2 * rmax
+    inner = max(rho_c - m, 0.0)
+    inside = (np.hypot(x - fx, y - fy) < inner) & (np.hypot(x - gx, y - gy) > R + m)
+    region = math.pi * inner * inner - _lens(inner, R + m, D)
+    if np.count_nonzero(inside) < 3 or region <= 0:
+        raise ValueError(f"step {snap.step}: the drop is too thin to measure its own area fraction")
+    phi = float(np.sum(a[inside])) / region
+    want = float(np.sum(a)) / phi
+    lo, hi = 0.0, rho_c + 10 * rmax
+    while math.pi * hi * hi - _lens(hi, R, D) < want:
+        hi *= 2
+    for _ in range(80):
+        mid_r = 0.5 * (lo + hi)
+        if math.pi * mid_r * mid_r - _lens(mid_r, R, D) < want:
+            lo = mid_r
+        else:
+            hi = mid_r
+    rho = 0.5 * (lo + hi)
+    cos_t = (R * R + rho * rho - D * D) / (2 * R * rho)
+    cos_t = min(1.0, max(-1.0, cos_t))
+    gap = float(np.min(np.hypot(x - gx, y - gy) - R - r))
+    return {"theta_deg": math.degrees(math.acos(cos_t)), "cos_theta": cos_t, "rho": rho, "R": R, "gap": gap,
+            "gap_over_r": gap / float(np.mean(r)), "n_drop": int(len(drop)), "phi": phi,
+            "free_bins": int(np.count_nonzero(free))}
+
+
+def contact_angle(run, hydrate="hydrate", from_step=None, bins=72, exclude=None):
+    """The contact angle of ``configs/paper/contact_angle.ini``'s drop on
+    its grain (:func:`drop_angle`) over the snapshots from ``from_step``
+    on (default: the last third): the mean of cos theta with its blocked
+    error, theta from it, the drop's radius, and the gap between the drop
+    and the grain. The adhesion of the pair, when it has one, is reported
+    beside it (``adhesion``, ``adhesion_range``) with the liquid's input
+    gamma."""
+    run = pore._run(run)
+    chosen = _window(run, from_step)
+    rows = [drop_angle(s, hydrate, bins, exclude) for s in chosen]
+    cos_m, cos_se = _series_mean_se([t["cos_theta"] for t in rows])
+    gap_m, gap_se = _series_mean_se([t["gap"] for t in rows])
+    theta = math.degrees(math.acos(min(1.0, max(-1.0, cos_m))))
+    # the error of theta from that of cos theta (d theta = d cos / sin theta)
+    sin_t = math.sqrt(max(1e-12, 1 - cos_m * cos_m))
+    names = chosen[-1].materials["name"]
+    grains = sorted({names[m] for m in chosen[-1].particles["material"] if names[m] != hydrate})
+    adh = adhesion_params(run.config, grains[0], hydrate) if grains else None
+    return {"run": str(run.path), "theta_deg": theta, "theta_se_deg": math.degrees(cos_se / sin_t),
+            "cos_theta": cos_m, "cos_theta_se": cos_se, "rho": float(np.mean([t["rho"] for t in rows])),
+            "R_grain": rows[-1]["R"], "gap": gap_m, "gap_se": gap_se,
+            "gap_over_r": float(np.mean([t["gap_over_r"] for t in rows])),
+            "n_drop": int(np.mean([t["n_drop"] for t in rows])), "phi": float(np.mean([t["phi"] for t in rows])),
+            "adhesion": adh[0] if adh else 0.0, "adhesion_range": adh[1] if adh else None,
+            "gamma_input": gamma_input(run.config, hydrate), "n_snapshots": len(chosen),
+            "from_step": chosen[0].step}

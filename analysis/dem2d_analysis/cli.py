@@ -15,6 +15,7 @@ its figure where it has one):
     hydrate-texture DIR                                the hydrate's texture in its pore (paper 3.4)
     pore-stress DIR [--from-step S]                    the hydrate's pressure on a rigid pore against gamma / r_c
     laplace DIR [--from-step S]                        a free hydrate cluster's Laplace pressure and gamma_eff
+    contact-angle DIR [--from-step S]                  a hydrate drop's contact angle on its grain
     laplace-slit DIR [DIR ...] [--from-step S]         hydrate bridges between walls: their pressure, p w/2
     texture-map DIR [--csv FILE] [--gamma-ratio R]     the texture campaign's table and map
     render DIR [--step N] [--color C] [--zoom Z|--full] [-o FILE]   a snapshot drawn as disks to scale (PNG)
@@ -324,6 +325,20 @@ def cmd_laplace(args):
     return 0
 
 
+def cmd_contact_angle(args):
+    t = capillary.contact_angle(args.dir, args.hydrate, args.from_step)
+    if args.json:
+        _print_json(t)
+        return 0
+    adh = (f"adhesion {t['adhesion']:g} J/m^2 over {t['adhesion_range']:g} of the contact distance"
+           if t["adhesion"] else "no adhesion")
+    print(f"{t['run']}: a drop of {t['n_drop']} disks (rho = {t['rho']:.4g} m) on a grain of R = {t['R_grain']:.4g} m, "
+          f"{adh}: theta = {t['theta_deg']:.1f} +- {t['theta_se_deg']:.1f} degrees (cos theta = "
+          f"{t['cos_theta']:.4f} +- {t['cos_theta_se']:.2g}; {t['n_snapshots']} snapshots from step {t['from_step']})")
+    print(f"the drop's nearest disk is {t['gap']:.3g} m ({t['gap_over_r']:.2f} mean radii) off the grain's surface")
+    return 0
+
+
 def cmd_texture_map(args):
     tm = pore.texture_map(args.dir, gamma_ratio=args.gamma_ratio)
     if args.png:
@@ -615,6 +630,13 @@ def parser():
                 "(configs/paper/laplace.ini), its radius R and gamma_eff = dp R")
     c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/laplace.ini)")
     c.add_argument("--hydrate", default="hydrate", help="the cluster's material (default hydrate)")
+    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
+    outputs(c, png=False)
+
+    c = command("contact-angle", cmd_contact_angle, "a hydrate drop's contact angle on its grain "
+                "(configs/paper/contact_angle.ini): the angle its free face, a circle, meets the grain with")
+    c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/contact_angle.ini)")
+    c.add_argument("--hydrate", default="hydrate", help="the drop's material (default hydrate)")
     c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
     outputs(c, png=False)
 

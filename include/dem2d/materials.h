@@ -46,6 +46,10 @@ struct pair_law {
     double kn;             /**< contact laws: the pair's normal stiffness [N/m], 0: the disks' in series */
     double ks;             /**< contact laws: the pair's shear stiffness [N/m] when own_ks */
     int own_ks;            /**< ks is the pair's own, not the disks' in series */
+    double adhesion;       /**< repulsive law: work of adhesion W [J/m^2], 0: none (docs/model.md §5) */
+    double adhesion_range; /**< its reach beyond contact, l = adhesion_range * sigma */
+    int adhesive_first;    /**< 1: the first material of law[a * n + b] (a) attracts, and its disk's
+                                radius sets the binding; 0: b's */
     struct law_params src; /**< the resolved keys, for the record */
 };
 
@@ -104,6 +108,19 @@ static inline double materials_contact_ks(const struct pair_law *law, const stru
                                           const struct material *mj)
 {
     return law->own_ks ? law->ks : materials_series(mi->ks, mj->ks);
+}
+
+/** The adhesion of a repulsive law between disks of radii ri and rj
+ * (materials of law[a * n + b] in that order) at contact distance sigma:
+ * the binding 2 pi W a^2 / l of the attracting disk (radius a) at contact
+ * [J], and its reach l = adhesion_range * sigma beyond contact in *ell
+ * [m] (docs/model.md §5). 0 without adhesion. */
+static inline double materials_adhesion_energy(const struct pair_law *law, double ri, double rj, double sigma,
+                                               double *ell)
+{
+    double a = law->adhesive_first ? ri : rj;
+    *ell = law->adhesion_range * sigma;
+    return law->adhesion > 0 ? 2.0 * 3.14159265358979323846 * law->adhesion * a * a / *ell : 0.0;
 }
 
 #endif

@@ -100,4 +100,19 @@ static inline void pair_contact(double overlap, double vn, double vt, double kn,
     }
 }
 
+/** The adhesion tail of a repulsive law beyond contact (docs/model.md §5):
+ * at a gap h = r - sigma in [0, l), x = h / l, the energy
+ * w = -e (1 - 3 x^2 + 2 x^3) and the normal force f = -dw/dr =
+ * -6 e x (1 - x) / l (attraction: negative), both zero at x = 1 and the
+ * force zero at contact, where the overlap spring takes over with the
+ * energy -e; *k = 6 e / l^2 is the largest |w''| (for the time step).
+ * e is the binding at contact [J], l the reach [m]. */
+static inline void pair_adhesion(double gap, double ell, double e, double *f, double *w, double *k)
+{
+    double x = gap / ell;
+    *w = -e * (1.0 - x * x * (3.0 - 2.0 * x));
+    *f = -6.0 * e * x * (1.0 - x) / ell;
+    *k = 6.0 * e / (ell * ell);
+}
+
 #endif

@@ -114,6 +114,8 @@ struct pair_params {
     int kind;                  /**< enum pair_kind */
     double friction;
     double kn, ks;             /**< the contact's own stiffnesses (contact and repulsive laws) [N/m] */
+    double adhesion;           /**< repulsive law: work of adhesion W [J/m^2] (docs/model.md §5) */
+    double adhesion_range;     /**< its reach beyond contact, a fraction of sigma */
 };
 
 enum wall_motion { WALL_FIXED, WALL_VELOCITY, WALL_SERVO };

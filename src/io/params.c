@@ -163,6 +163,14 @@ static const struct param_key pair_keys[] = {
     {"ks", PARAM_REAL, OFF(pair_params, ks), NULL, 0, BIG, PARAM_OPTIONAL, "N/m", NULL,
      "shear stiffness of the pair's contacts (law = contact, or repulsive with friction), instead of the two "
      "disks' ks in series (a hydrate has ks = 0 unless given)"},
+    {"adhesion", PARAM_REAL, OFF(pair_params, adhesion), NULL, 0, BIG, PARAM_OPTIONAL, "J/m^2", NULL,
+     "law = repulsive: the work of adhesion W that wets the grain, an attraction over the last adhesion_range "
+     "of the contact distance that binds the attracting disk of radius a by 2 pi W a^2 / l at contact "
+     "(l = adhesion_range * sigma); its contact angle is measured, not set (docs/model.md §5); default: none"},
+    {"adhesion_range", PARAM_REAL, OFF(pair_params, adhesion_range), NULL, 0, 1,
+     PARAM_OPTIONAL | PARAM_MIN_OPEN, "1", NULL,
+     "the reach of adhesion beyond contact as a fraction of the contact distance sigma (required with "
+     "adhesion)"},
 };
 
 #define W_OFF(field) OFF(wall_params, field)
@@ -1636,6 +1644,24 @@ static void check_pair_stiffness(struct params *p, const struct param_section *s
                      "has no effect: a repulsive pair has a shear force only with friction, and this pair's is 0 "
                      "(set friction here, or in both materials)");
     }
+    if (params_is_set(s, "adhesion") && (kind != PAIR_REPULSIVE || a->attraction == b->attraction)) {
+        o = params_origin(s, "adhesion");
+        params_error(p, o->file, o->line, s->name, "adhesion",
+                     "only used by law = repulsive between an attracting material and one that does not (this "
+                     "pair's law is %s%s)",
+                     law_names[kind],
+                     kind == PAIR_REPULSIVE ? (a->attraction ? ", and both materials attract" : ", and neither material attracts")
+                     : params_is_set(s, "law") ? "" : " by the materials' attraction");
+    } else if (params_is_set(s, "adhesion") && pp->adhesion > 0 && !params_is_set(s, "adhesion_range")) {
+        o = params_origin(s, "adhesion");
+        params_error(p, o->file, o->line, s->name, "adhesion_range",
+                     "required with adhesion: the reach of the attraction beyond contact, as a fraction of the "
+                     "contact distance (e.g. 0.05)");
+    } else if (params_is_set(s, "adhesion_range") && !params_is_set(s, "adhesion")) {
+        /* adhesion = 0 given with it is a control of the same pair (a sweep's end) */
+        o = params_origin(s, "adhesion_range");
+        params_error(p, o->file, o->line, s->name, "adhesion_range", "has no effect without adhesion");
+    }
 }
 
 /* Cross-field rules, each reported with the line of the key it concerns. */
@@ -2207,7 +2233,10 @@ int params_write_ini(const struct params *p, struct textbuf *out)
                 const struct param_key *key = &d->keys[k];
                 if ((s->kind == SECTION_BLOCK &&
                      !block_uses(((const struct block_params *)s->data)->generator, key->key)) ||
-                    motion_needed(s, key->key))
+                    motion_needed(s, key->key) ||
+                    /* the face's window without a face bound (validate_growth refuses it given) */
+                    (s->kind == SECTION_GROWTH && !strcmp(key->key, "face_window") &&
+                     !params_is_set(s, "crystallisation_pressure")))
                     continue;
                 if (s->kind == SECTION_BLOCK && strcmp(key->key, "motion") == 0 && params_is_set(s, "group")) {
                     /* the group says how its disks move (a motion given must agree) */

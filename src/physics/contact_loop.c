@@ -140,7 +140,7 @@ static inline int contact_pair(const struct particles *p, const struct materials
     /* the pair's own kn, ks where [pair.A.B] gives them, else the disks' in series */
     double kn = materials_contact_kn(law, mi, ri, mj, rj);
     double ks = law->kind == PAIR_CONTACT || law->friction > 0 ? materials_contact_ks(law, mi, mj) : 0.0;
-    double c = 0, fsx, fsy, fs_old = 0;
+    double c = 0, fsx, fsy, fs_old = 0, e_bind = 0;
     size_t slot = CONTACTS_NO_SLOT;
     struct contact_result res;
     if (law->damping > 0) {
@@ -164,9 +164,14 @@ static inline int contact_pair(const struct particles *p, const struct materials
         return DEM2D_ERUN;
     fsx = res.fn * nx + res.fs * tx;
     fsy = res.fn * ny + res.fs * ty;
+    if (law->adhesion > 0) {
+        /* the adhesion's binding at contact, where its tail ends (pair_adhesion) */
+        double ell;
+        e_bind = -materials_adhesion_energy(law, ri, rj, ri + rj, &ell);
+    }
     if (s->slot_of) {
         /* what i gains, j loses (a - b and a + (-b) are the same double) */
-        double w = 0.5 * (res.w_spring + res.w_shear);
+        double w = 0.5 * (res.w_spring + res.w_shear + e_bind);
         double vi[N_FIELDS], vj[N_FIELDS];
         vi[F_FX] = fsx;
         vi[F_FY] = fsy;
@@ -200,8 +205,8 @@ static inline int contact_pair(const struct particles *p, const struct materials
         f[F_TORQUE][i] -= ai * res.fs;
         f[F_TORQUE][j] -= aj * res.fs;
         if (f[F_PE]) {
-            f[F_PE][i] += 0.5 * (res.w_spring + res.w_shear);
-            f[F_PE][j] += 0.5 * (res.w_spring + res.w_shear);
+            f[F_PE][i] += 0.5 * (res.w_spring + res.w_shear + e_bind);
+            f[F_PE][j] += 0.5 * (res.w_spring + res.w_shear + e_bind);
         }
         if (f[F_STIFF]) {
             f[F_STIFF][i] += kn;
@@ -215,6 +220,7 @@ static inline int contact_pair(const struct particles *p, const struct materials
     tot->spring += res.w_spring;
     tot->shear += res.w_shear;
     tot->slip += res.slip;
+    tot->mie += e_bind;
     if (what & FORCES_ENERGY) {
         /* the pair virial r_ij,a F_ij,b with the whole force on i: normal, damping and shear */
         double fx_ij = fsx + res.fd * nx, fy_ij = fsy + res.fd * ny;
@@ -225,6 +231,51 @@ static inline int contact_pair(const struct particles *p, const struct materials
     tot->n_contacts++;
     tot->contact_force += sqrt((res.fn + res.fd) * (res.fn + res.fd) + res.fs * res.fs);
     return DEM2D_OK;
+}
+
+/* The adhesion tail of a repulsive law between disks i and j that do not
+ * overlap (sigma <= r < (1 + adhesion_range) sigma; docs/model.md §5): a
+ * central attraction with no history, no damping and no shear, its energy
+ * booked with the Mie pairs' (tot->mie) as the attraction it is. */
+static inline void adhesion_pair(const struct particles *p, const struct pair_law *law, unsigned what, size_t i,
+                                 size_t j, double dx, double dy, double r, struct sink *s, struct force_totals *tot)
+{
+    double ri = p->radius[i], rj = p->radius[j], sigma = ri + rj, ell, e, fn, w, k, fx, fy;
+    e = materials_adhesion_energy(law, ri, rj, sigma, &ell);
+    pair_adhesion(r - sigma, ell, e, &fn, &w, &k);
+    fx = fn * dx / r;
+    fy = fn * dy / r;
+    if (s->slot_of) {
+        double vi[N_FIELDS] = {0}, vj[N_FIELDS] = {0};
+        vi[F_FX] = fx;
+        vi[F_FY] = fy;
+        vi[F_PE] = vj[F_PE] = 0.5 * w;
+        vi[F_STIFF] = vj[F_STIFF] = k;
+        vj[F_FX] = -fx;
+        vj[F_FY] = -fy;
+        sink_row_add(s, i, vi);
+        sink_row_add(s, j, vj);
+    } else {
+        double **f = s->f;
+        f[F_FX][i] += fx;
+        f[F_FY][i] += fy;
+        f[F_FX][j] -= fx;
+        f[F_FY][j] -= fy;
+        if (f[F_PE]) {
+            f[F_PE][i] += 0.5 * w;
+            f[F_PE][j] += 0.5 * w;
+        }
+        if (f[F_STIFF]) {
+            f[F_STIFF][i] += k;
+            f[F_STIFF][j] += k;
+        }
+    }
+    tot->mie += w;
+    if (what & FORCES_ENERGY) {
+        tot->virial_xx += dx * fx;
+        tot->virial_yy += dy * fy;
+        tot->virial_xy += dx * fy;
+    }
 }
 
 /* The first row k in [i, i1) with contact pairs, i1 if none (rows i to
@@ -280,8 +331,17 @@ static int contact_rows(const struct particles *p, const struct neighbours *nb, 
             size_t j = neighbours_j(nb, v.j[q]), code = neighbours_code(nb, v.j[q]);
             double dx = p->x[i] - p->x[j] - nb->shift_x[code], dy = p->y[i] - p->y[j] - nb->shift_y[code];
             double r2 = dx * dx + dy * dy, sigma = p->radius[i] + p->radius[j];
-            if (r2 >= sigma * sigma || r2 == 0)
+            if (r2 == 0)
                 continue;
+            if (r2 >= sigma * sigma) {
+                /* only an adhesive repulsive law acts beyond contact */
+                const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
+                if (law->adhesion > 0 && r2 < law->cutoff2 * sigma * sigma) {
+                    acc.n_pairs++;
+                    adhesion_pair(p, law, what, i, j, dx, dy, sqrt(r2), s, &acc);
+                }
+                continue;
+            }
             acc.n_pairs++;
             rc = contact_pair(p, mt, materials_law(mt, p->material[i], p->material[j]), h, dt, what, i, j, dx, dy,
                               sqrt(r2), s, &acc);

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "dem2d/neighbours.h"
+#include "dem2d/pair.h"
 #include "dem2d/thermostat.h"
 #include "dem2d/util.h"
 
@@ -260,6 +261,26 @@ static double overlap_force(const struct materials *mt, int32_t mi, double ri, i
     return 0;
 }
 
+/* The normal force of a disk (material mi, radius ri) on one of material
+ * mj and radius rj at the gap between their surfaces [N], repulsive
+ * positive: the overlap's force (gap < 0), and an adhesive law's pull
+ * across its tail (docs/model.md §5), so that a wetting face presses
+ * with what the grain feels. */
+static double face_force(const struct materials *mt, int32_t mi, double ri, int32_t mj, double rj, double gap)
+{
+    const struct pair_law *law = materials_law(mt, mi, mj);
+    double ell, e, f, w, k;
+    if (gap < 0)
+        return overlap_force(mt, mi, ri, mj, rj, -gap);
+    if (!(law->adhesion > 0) || law->kind != PAIR_REPULSIVE)
+        return 0;
+    e = materials_adhesion_energy(law, ri, rj, ri + rj, &ell);
+    if (gap >= ell)
+        return 0;
+    pair_adhesion(gap, ell, e, &f, &w, &k);
+    return f;
+}
+
 struct pressing { const struct materials *mt; int32_t material; double r, sum; };
 
 static void visit_pressing(void *ctx, const struct particles *p, size_t j, double dx, double dy)
@@ -407,7 +428,8 @@ struct face_ctx {
 
 /* A growing disk within GROWTH_WET of its radii of grain j's surface wets
  * the angles it subtends at the grain's centre, and presses it with its
- * repulsive normal force. */
+ * normal force (face_force: an adhesion's pull beyond GROWTH_WET radii is
+ * not counted). */
 static void visit_face(void *ctx, const struct particles *p, size_t j, double dx, double dy)
 {
     struct face_ctx *q = ctx;
@@ -434,7 +456,7 @@ static void visit_face(void *ctx, const struct particles *p, size_t j, double dx
     r->id = q->id;
     r->lo = th - w;
     r->hi = th + w;
-    r->force = gap < 0 ? overlap_force(q->mt, q->material, q->r, p->material[j], p->radius[j], -gap) : 0;
+    r->force = face_force(q->mt, q->material, q->r, p->material[j], p->radius[j], gap);
     r->R = p->radius[j];
 }
 

@@ -100,6 +100,23 @@ static int motion_of(const struct growth_book *b, const struct particles *p, siz
     return p->motion[j] == MOTION_DEAD && j < b->n ? (int)b->motion0[j] : (int)p->motion[j];
 }
 
+/* A contact or repulsive law's energy between disks of radii ri, rj at
+ * distance r > 0, as the contact loop counts it: the normal spring under
+ * overlap, and an adhesive law's binding -e there and its tail beyond
+ * (docs/model.md §5). */
+static double contact_energy(const struct pair_law *law, const struct material *mi, double ri,
+                             const struct material *mj, double rj, double r)
+{
+    double sigma = ri + rj, ell, e = materials_adhesion_energy(law, ri, rj, sigma, &ell), f, w, k;
+    if (r < sigma)
+        return 0.5 * materials_contact_kn(law, mi, ri, mj, rj) * (sigma - r) * (sigma - r) - e;
+    if (e > 0 && r < sigma + ell) {
+        pair_adhesion(r - sigma, ell, e, &f, &w, &k);
+        return w;
+    }
+    return 0.0;
+}
+
 /* The Mie law's energy with its overlap spring at distance r (1 / r:
  * rinv) within the cutoff for contact distance sigma, as pair_mie_spring
  * (pair.h) gives it. */
@@ -148,16 +165,17 @@ static double pair_change(const struct growth_book *b, const struct materials *m
     if (law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE) {
         const struct material *mi = &mt->m[p->material[i]], *mj = &mt->m[p->material[j]];
         double s1 = p->radius[i] + p->radius[j], s0 = before ? b->r0[i] + b->r0[j] : 0;
-        /* two disks on one centre have no normal: the contact loop skips them */
-        now = now && r2 < s1 * s1 && r2 > 0;
-        before = before && r2 < s0 * s0 && r2 > 0;
+        /* two disks on one centre have no normal: the contact loop skips
+         * them; the law reaches cutoff2 sigma^2 (1, or the adhesion's) */
+        now = now && r2 < law->cutoff2 * s1 * s1 && r2 > 0;
+        before = before && r2 < law->cutoff2 * s0 * s0 && r2 > 0;
         if (!now && !before)
             return 0.0;
         r = sqrt(r2);
         if (now)
-            w += 0.5 * materials_contact_kn(law, mi, p->radius[i], mj, p->radius[j]) * (s1 - r) * (s1 - r);
+            w += contact_energy(law, mi, p->radius[i], mj, p->radius[j], r);
         if (before)
-            w -= 0.5 * materials_contact_kn(law, mi, b->r0[i], mj, b->r0[j]) * (s0 - r) * (s0 - r);
+            w -= contact_energy(law, mi, b->r0[i], mj, b->r0[j], r);
     }
     return w;
 }
@@ -285,8 +303,9 @@ static double reach_factor(const struct growth_book *b, const struct materials *
         double fm;
         if (!(b->materials[k] & (UINT64_C(1) << (m < 63 ? m : 63))))
             continue;
-        fm = law->kind == PAIR_MIE ? law->cutoff_factor
-             : law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE ? 1.0 : 0.0;
+        fm = law->kind == PAIR_MIE || law->kind == PAIR_CONTACT || law->kind == PAIR_REPULSIVE
+                 ? law->cutoff_factor /* a contact law's 1, or its adhesion's reach */
+                 : 0.0;
         f = fm > f ? fm : f;
     }
     return f;

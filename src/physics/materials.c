@@ -162,6 +162,18 @@ int materials_init(struct materials *mt, struct params *p)
             raise_to(&mt->m[ia].ks_pair_max, pp->ks);
             raise_to(&mt->m[ib].ks_pair_max, pp->ks);
         }
+        /* adhesion (params_validate allows it on a repulsive law between an
+         * attracting material and one that does not): the contact list
+         * reaches (1 + range) sigma */
+        if (params_is_set(s, "adhesion") && pp->adhesion > 0) {
+            struct pair_law *ab = &mt->law[(size_t)ia * n + (size_t)ib], *ba = &mt->law[(size_t)ib * n + (size_t)ia];
+            ab->adhesion = ba->adhesion = pp->adhesion;
+            ab->adhesion_range = ba->adhesion_range = pp->adhesion_range;
+            ab->adhesive_first = mt->m[ia].attraction;
+            ba->adhesive_first = mt->m[ib].attraction;
+            ab->cutoff_factor = ba->cutoff_factor = 1.0 + pp->adhesion_range;
+            ab->cutoff2 = ba->cutoff2 = ab->cutoff_factor * ab->cutoff_factor;
+        }
         if (kind == PAIR_MIE && !(l.gamma * l.correction > 0)) {
             const struct param_origin *o = params_origin(s, params_is_set(s, "law") ? "law" : "gamma");
             params_error(p, o->line ? o->file : s->file, o->line ? o->line : s->line, s->name, "law",
