@@ -129,19 +129,25 @@ def test_without_adhesion_the_law_is_todays(run_dem2d, tmp_path):
      "only used by law = repulsive"),
     ("[pair.quartz.hydrate]\nlaw = contact\nadhesion = 0.01\nadhesion_range = 0.05\n", "adhesion =", "adhesion",
      "only used by law = repulsive"),
+    ("[pair.quartz.quartz2]\nadhesion = 0.01\nadhesion_range = 0.05\n", "adhesion =", "adhesion",
+     "only used by law = repulsive"),
+    ("[pair.hydrate.hydrate2]\nlaw = repulsive\nadhesion = 0.01\nadhesion_range = 0.05\n", "adhesion =",
+     "adhesion", "both materials attract"),
     ("[pair.quartz.hydrate]\nadhesion = 0.01\n", "adhesion =", "adhesion_range", "required with adhesion"),
     ("[pair.quartz.hydrate]\nadhesion_range = 0.05\n", "adhesion_range =", "adhesion_range",
      "has no effect without adhesion"),
     ("[pair.quartz.hydrate]\nadhesion_range = 0.05\nadhesion = 0\n[run]\nbogus = 1\n", "bogus =", "bogus", "unknown key"),
-    ("[pair.quartz.hydrate]\nadhesion = 0.01\nadhesion_range = 1.5\n", "adhesion_range =", "adhesion_range", ""),
-    ("[pair.quartz.hydrate]\nadhesion = 0.01\nadhesion_range = 0\n", "adhesion_range =", "adhesion_range", ""),
-    ("[pair.quartz.hydrate]\nadhesion = -0.01\nadhesion_range = 0.05\n", "adhesion =", "adhesion", ""),
+    ("[pair.quartz.hydrate]\nadhesion = 0.01\nadhesion_range = 1.5\n", "adhesion_range =", "adhesion_range", "1.5"),
+    ("[pair.quartz.hydrate]\nadhesion = 0.01\nadhesion_range = 0\n", "adhesion_range =", "adhesion_range", "0"),
+    ("[pair.quartz.hydrate]\nadhesion = -0.01\nadhesion_range = 0.05\n", "adhesion =", "adhesion", "-0.01"),
+    ("[pair.quartz.hydrate]\nadhesion = nan\nadhesion_range = 0.05\n", "adhesion =", "adhesion", "nan"),
 ])
 def test_bad_adhesion(pair, at, key, words, run_dem2d, tmp_path):
     """Each names the file, the line of the key it concerns and the key,
     and nothing is written."""
     rows = f"x,y,radius,material\n0,0,{RG},quartz\n{3 * RG},0,{RH},hydrate\n"
-    case(tmp_path, rows, pair=pair, extra_mat="[material.hydrate2]\ndensity = 920\ngamma = 0.078\n")
+    case(tmp_path, rows, pair=pair, extra_mat="[material.hydrate2]\ndensity = 920\ngamma = 0.078\n"
+         "[material.quartz2]\ndensity = 2650\nattraction = false\nkn = 1e9\n")
     res = run_dem2d(["case.ini", "-o", "out", "--quiet"], cwd=tmp_path)
     assert res.returncode != 0
     line = next(n for n, t in enumerate((tmp_path / "case.ini").read_text().splitlines(), 1) if t.startswith(at))
@@ -284,3 +290,32 @@ def test_the_tail_on_two_threads_is_the_tail_on_one(run_dem2d, tmp_path):
     assert np.abs(a["pe"] - b["pe"]).max() <= 1e-12 * np.abs(a["pe"]).max()
     # the tail pulls: a ring disk in it feels the grain's pull toward the grain
     assert np.any(a["pe"] < 0)
+
+
+def test_dt_auto_holds_the_tail_before_the_disk_is_in_it(run_dem2d, tmp_path):
+    """A short tail (q = 0.005) is far stiffer than the pair's kn: under
+    dt = auto a hydrate disk flying into it takes steps sized for the tail
+    from its first step, before it is in it (the step was the pair kn's
+    until then, a hundred times too long: a review found the balance
+    jump by 1e-6 J at the first step inside), and its energy error then
+    falls with dt_safety as the integrator's does (measured: 0.17, 0.024,
+    0.011 of the binding at 0.8, 0.4, 0.2)."""
+    rg, rh, q, w = 2e-6, 1e-6, 0.005, 0.06
+    sigma = rg + rh
+    e, ell = binding(rh, sigma, w, q)
+    rows = f"x,y,radius,material,motion,vx\n0,0,{rg},quartz,fixed,0\n{sigma + 1.5 * ell!r},0,{rh},hydrate,free,-0.1\n"
+    pair = f"[pair.quartz.hydrate]\nkn = {KN}\nadhesion = {w}\nadhesion_range = {q}\n"
+    m = RHO_H * np.pi * rh ** 2
+    k_tail = 6 * e / ell ** 2
+    assert k_tail > 1000 * KN
+    errs = []
+    for safety, steps in ((0.8, 20000), (0.2, 80000)):
+        d = tmp_path / str(safety)
+        d.mkdir()
+        case(d, rows, steps=steps, dt="auto", pair=pair)
+        log = run(run_dem2d, d, "--set", f"run.dt_safety={safety}")
+        assert log["mie"][0] == 0                      # it starts outside the tail
+        assert log["dt"][0] <= safety * np.sqrt(m / k_tail) * (1 + 1e-9)
+        assert log["mie"].min() < -0.99 * e            # and falls into it
+        errs.append(np.abs(log["balance"] - log["balance"][0]).max() / e)
+    assert errs[1] < 0.02 and errs[0] / errs[1] > 8, errs

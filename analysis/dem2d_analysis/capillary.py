@@ -790,6 +790,7 @@ def drop_angle(snap, hydrate="hydrate", bins=72, exclude=None):
     cos_t = min(1.0, max(-1.0, cos_t))
     gap = float(np.min(np.hypot(x - gx, y - gy) - R - r))
     return {"theta_deg": math.degrees(math.acos(cos_t)), "cos_theta": cos_t, "rho": rho, "R": R, "gap": gap,
+            "grain_material": names[p["material"][k]],
             "gap_over_r": gap / float(np.mean(r)), "n_drop": int(len(drop)), "phi": phi,
             "free_bins": int(np.count_nonzero(free))}
 
@@ -810,9 +811,7 @@ def contact_angle(run, hydrate="hydrate", from_step=None, bins=72, exclude=None)
     theta = math.degrees(math.acos(min(1.0, max(-1.0, cos_m))))
     # the error of theta from that of cos theta (d theta = d cos / sin theta)
     sin_t = math.sqrt(max(1e-12, 1 - cos_m * cos_m))
-    names = chosen[-1].materials["name"]
-    grains = sorted({names[m] for m in chosen[-1].particles["material"] if names[m] != hydrate})
-    adh = adhesion_params(run.config, grains[0], hydrate) if grains else None
+    adh = adhesion_params(run.config, rows[-1]["grain_material"], hydrate)
     return {"run": str(run.path), "theta_deg": theta, "theta_se_deg": math.degrees(cos_se / sin_t),
             "cos_theta": cos_m, "cos_theta_se": cos_se, "rho": float(np.mean([t["rho"] for t in rows])),
             "R_grain": rows[-1]["R"], "gap": gap_m, "gap_se": gap_se,

@@ -594,10 +594,10 @@ static int face_pass(struct growth *g, const struct particles *p, const struct m
     f->pressure = sum_a > 0 ? sum_f / sum_a : 0;
     f->sum_force = sum_f;
     f->sum_arc = sum_a;
-    f->all = fmax(-1, 1 - f->pressure / g->p_cap);
+    f->all = fmin(1, fmax(-1, 1 - f->pressure / g->p_cap));
     for (k = 0; k < f->n_rec; k++) {
         const struct growth_face_rec *r = &f->rec[k];
-        double fs = f->arc[r->slot] > 0 ? fmax(-1, 1 - f->force[r->slot] / f->arc[r->slot] / g->p_cap) : 1;
+        double fs = f->arc[r->slot] > 0 ? fmin(1, fmax(-1, 1 - f->force[r->slot] / f->arc[r->slot] / g->p_cap)) : 1;
         if (fs < f->factor[r->disk])
             f->factor[r->disk] = fs;
     }

@@ -185,10 +185,61 @@ double integrate_unbalanced(const struct particles *p, const struct domain_param
     return count > 0 ? sum / count : 0.0;
 }
 
+/* The stiffest an adhesive law's tail (docs/model.md §5) can be for disk i
+ * against a disk of material b: 6 e / l^2 = 12 pi W a^2 / (q^3 sigma^3),
+ * sigma = r_i + r_b, with the radii of b that make it largest (rmin_b in
+ * sigma; a = r_i when i attracts, else rmax_b): the step must hold the
+ * tail before the disk is in it, as it holds a pair's kn before contact. */
+static double tail_stiffness(const struct pair_law *law, int i_attracts, double ri, double rmin_b, double rmax_b)
+{
+    double a = i_attracts ? ri : rmax_b, q = law->adhesion_range, sigma = ri + rmin_b;
+    return 12.0 * 3.14159265358979323846 * law->adhesion * a * a / (q * q * q * sigma * sigma * sigma);
+}
+
+/* The shortest step the tails of the adhesive laws allow the free disks
+ * (INFINITY without adhesion): per law (a, b), one scan for the two
+ * materials' radii, then each free disk of either against the stiffest
+ * tail the other can give it; sqrt(m / max(k, k_tail)) is the smaller of
+ * sqrt(m / k) and sqrt(m / k_tail), so the bound joins the disks' own
+ * steps as a minimum. */
+static double tail_step(const struct particles *p, const struct materials *mt)
+{
+    size_t a, b, j, n = mt->n;
+    double best = INFINITY;
+    for (a = 0; a < n; a++)
+        for (b = a; b < n; b++) {
+            const struct pair_law *law = &mt->law[a * n + b];
+            double rmin[2] = {INFINITY, INFINITY}, rmax[2] = {0, 0};
+            if (!(law->adhesion > 0))
+                continue;
+            for (j = 0; j < p->n; j++) {
+                int side = p->material[j] == (int)a ? 0 : p->material[j] == (int)b ? 1 : -1;
+                if (side < 0)
+                    continue;
+                rmin[side] = p->radius[j] < rmin[side] ? p->radius[j] : rmin[side];
+                rmax[side] = p->radius[j] > rmax[side] ? p->radius[j] : rmax[side];
+            }
+            if (!(rmax[0] > 0 && rmax[1] > 0))
+                continue;
+            for (j = 0; j < p->n; j++) {
+                int side = p->material[j] == (int)a ? 0 : p->material[j] == (int)b ? 1 : -1;
+                /* law (a, b) says whether a attracts; for a disk of b, the law (b, a) */
+                int attracts = side == 0 ? law->adhesive_first : !law->adhesive_first;
+                double k;
+                if (side < 0 || p->motion[j] != MOTION_FREE)
+                    continue;
+                k = tail_stiffness(law, attracts, p->radius[j], rmin[1 - side], rmax[1 - side]);
+                if (k > 0 && p->mass[j] < best * best * k)
+                    best = sqrt(p->mass[j] / k);
+            }
+        }
+    return best;
+}
+
 double integrate_critical_dt(const struct particles *p, const struct materials *mt, double safety)
 {
     size_t i;
-    double best = INFINITY;
+    double best = tail_step(p, mt);
     for (i = 0; i < p->n; i++) {
         const struct material *m;
         double k, kr;

@@ -73,10 +73,11 @@ void materials_derive(struct materials *mt)
     for (a = 0; a < n; a++)
         for (b = a; b < n; b++) {
             const struct pair_law *l = &mt->law[a * n + b];
+            /* every law's reach: a contact law's 1, or its adhesion's 1 + range */
+            if (l->kind != PAIR_NONE && l->cutoff_factor > mt->max_cutoff_factor)
+                mt->max_cutoff_factor = l->cutoff_factor;
             if (l->kind != PAIR_MIE)
                 continue;
-            if (l->cutoff_factor > mt->max_cutoff_factor)
-                mt->max_cutoff_factor = l->cutoff_factor;
             n_mie++;
             mt->one_mie = (int)(a * n + b);
         }
