@@ -141,6 +141,9 @@ def test_without_adhesion_the_law_is_todays(run_dem2d, tmp_path):
     ("[pair.quartz.hydrate]\nadhesion = 0.01\nadhesion_range = 0\n", "adhesion_range =", "adhesion_range", "0"),
     ("[pair.quartz.hydrate]\nadhesion = -0.01\nadhesion_range = 0.05\n", "adhesion =", "adhesion", "-0.01"),
     ("[pair.quartz.hydrate]\nadhesion = nan\nadhesion_range = 0.05\n", "adhesion =", "adhesion", "nan"),
+    ("[pair.quartz.hydrate]\nadhesion = 1e300\nadhesion_range = 1e-300\n", "adhesion =", "adhesion", "1e300"),
+    ("[pair.quartz.hydrate]\nadhesion = 0.04\nadhesion_range = 1e-300\n", "adhesion_range =", "adhesion_range",
+     "1e-300"),
 ])
 def test_bad_adhesion(pair, at, key, words, run_dem2d, tmp_path):
     """Each names the file, the line of the key it concerns and the key,

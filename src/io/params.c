@@ -163,14 +163,14 @@ static const struct param_key pair_keys[] = {
     {"ks", PARAM_REAL, OFF(pair_params, ks), NULL, 0, BIG, PARAM_OPTIONAL, "N/m", NULL,
      "shear stiffness of the pair's contacts (law = contact, or repulsive with friction), instead of the two "
      "disks' ks in series (a hydrate has ks = 0 unless given)"},
-    {"adhesion", PARAM_REAL, OFF(pair_params, adhesion), NULL, 0, BIG, PARAM_OPTIONAL, "J/m^2", NULL,
+    {"adhesion", PARAM_REAL, OFF(pair_params, adhesion), NULL, 0, 1e3, PARAM_OPTIONAL, "J/m^2", NULL,
      "law = repulsive: the work of adhesion W that wets the grain, an attraction over the last adhesion_range "
      "of the contact distance that binds the attracting disk of radius a by 2 pi W a^2 / l at contact "
-     "(l = adhesion_range * sigma); its contact angle is measured, not set (docs/model.md §5); default: none"},
-    {"adhesion_range", PARAM_REAL, OFF(pair_params, adhesion_range), NULL, 0, 1,
-     PARAM_OPTIONAL | PARAM_MIN_OPEN, "1", NULL,
-     "the reach of adhesion beyond contact as a fraction of the contact distance sigma (required with "
-     "adhesion)"},
+     "(l = adhesion_range * sigma); its contact angle is measured, not set (docs/model.md §5); at most 1e3, "
+     "a thousand times any mineral's; default: none"},
+    {"adhesion_range", PARAM_REAL, OFF(pair_params, adhesion_range), NULL, 1e-4, 1, PARAM_OPTIONAL, "1", NULL,
+     "the reach of adhesion beyond contact as a fraction of the contact distance sigma, 1e-4 to 1 (required "
+     "with adhesion; the shortest tails need the shortest steps: dt = auto follows)"},
 };
 
 #define W_OFF(field) OFF(wall_params, field)
