@@ -61,13 +61,15 @@ struct materials {
     int one_mie;           /**< the index in law of the only Mie law (a, b and b, a being one),
                                 -1 when there are several or none: then every pair of the Mie
                                 list follows it */
+    int adhesive;          /**< some law has an adhesion (docs/model.md §5): the contact loop looks
+                                beyond contact */
     double max_overlap;    /**< [run] max_overlap: an overlap beyond this fraction of the smaller
                                 radius is reported as a blow-up (0: not checked) */
 };
 
 /** Problems of the pair table are added to p's errors (DEM2D_EINPUT). */
 int materials_init(struct materials *mt, struct params *p);
-/** Set what follows from the law table: max_cutoff_factor, one_mie. */
+/** Set what follows from the law table: max_cutoff_factor, one_mie, adhesive. */
 void materials_derive(struct materials *mt);
 void materials_free(struct materials *mt);
 /** Index of a material by name, -1 if unknown. */

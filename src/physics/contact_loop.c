@@ -124,6 +124,24 @@ static inline void sink_row_add(struct sink *s, size_t i, const double *v)
         row[k] += v[k];
 }
 
+/* One pair's shares vi, vj (a value per field) into i's and j's rows: a
+ * thread's sums, or the particles' arrays, field by field, i then j (a
+ * field the arrays do not keep, NULL, is left out). */
+static inline void sink_pair_add(struct sink *s, size_t i, size_t j, const double *vi, const double *vj)
+{
+    int k;
+    if (s->slot_of) {
+        sink_row_add(s, i, vi);
+        sink_row_add(s, j, vj);
+        return;
+    }
+    for (k = 0; k < N_FIELDS; k++)
+        if (s->f[k]) {
+            s->f[k][i] += vi[k];
+            s->f[k][j] += vj[k];
+        }
+}
+
 /* A frictional (or spring-only) contact between disks i and j, the latter
  * shifted by the periodic image (dx, dy = x_i - x_j). */
 static inline int contact_pair(const struct particles *p, const struct materials *mt, const struct pair_law *law,
@@ -169,7 +187,7 @@ static inline int contact_pair(const struct particles *p, const struct materials
         double ell;
         e_bind = -materials_adhesion_energy(law, ri, rj, ri + rj, &ell);
     }
-    if (s->slot_of) {
+    {
         /* what i gains, j loses (a - b and a + (-b) are the same double) */
         double w = 0.5 * (res.w_spring + res.w_shear + e_bind);
         double vi[N_FIELDS], vj[N_FIELDS];
@@ -189,33 +207,7 @@ static inline int contact_pair(const struct particles *p, const struct materials
         vj[F_PE] = w;
         vj[F_STIFF] = kn;
         vj[F_STIFF_ROT] = ks * rj * rj;
-        sink_row_add(s, i, vi);
-        sink_row_add(s, j, vj);
-    } else {
-        /* straight into the particles' arrays, as the serial loop always did */
-        double **f = s->f;
-        f[F_FX][i] += fsx;
-        f[F_FY][i] += fsy;
-        f[F_FX][j] -= fsx;
-        f[F_FY][j] -= fsy;
-        f[F_FDX][i] += res.fd * nx;
-        f[F_FDY][i] += res.fd * ny;
-        f[F_FDX][j] -= res.fd * nx;
-        f[F_FDY][j] -= res.fd * ny;
-        f[F_TORQUE][i] -= ai * res.fs;
-        f[F_TORQUE][j] -= aj * res.fs;
-        if (f[F_PE]) {
-            f[F_PE][i] += 0.5 * (res.w_spring + res.w_shear + e_bind);
-            f[F_PE][j] += 0.5 * (res.w_spring + res.w_shear + e_bind);
-        }
-        if (f[F_STIFF]) {
-            f[F_STIFF][i] += kn;
-            f[F_STIFF][j] += kn;
-        }
-        if (f[F_STIFF_ROT]) {
-            f[F_STIFF_ROT][i] += ks * ri * ri;
-            f[F_STIFF_ROT][j] += ks * rj * rj;
-        }
+        sink_pair_add(s, i, j, vi, vj);
     }
     tot->spring += res.w_spring;
     tot->shear += res.w_shear;
@@ -245,7 +237,7 @@ static inline void adhesion_pair(const struct particles *p, const struct pair_la
     pair_adhesion(r - sigma, ell, e, &fn, &w, &k);
     fx = fn * dx / r;
     fy = fn * dy / r;
-    if (s->slot_of) {
+    {
         double vi[N_FIELDS] = {0}, vj[N_FIELDS] = {0};
         vi[F_FX] = fx;
         vi[F_FY] = fy;
@@ -253,22 +245,7 @@ static inline void adhesion_pair(const struct particles *p, const struct pair_la
         vi[F_STIFF] = vj[F_STIFF] = k;
         vj[F_FX] = -fx;
         vj[F_FY] = -fy;
-        sink_row_add(s, i, vi);
-        sink_row_add(s, j, vj);
-    } else {
-        double **f = s->f;
-        f[F_FX][i] += fx;
-        f[F_FY][i] += fy;
-        f[F_FX][j] -= fx;
-        f[F_FY][j] -= fy;
-        if (f[F_PE]) {
-            f[F_PE][i] += 0.5 * w;
-            f[F_PE][j] += 0.5 * w;
-        }
-        if (f[F_STIFF]) {
-            f[F_STIFF][i] += k;
-            f[F_STIFF][j] += k;
-        }
+        sink_pair_add(s, i, j, vi, vj);
     }
     tot->mie += w;
     if (what & FORCES_ENERGY) {
@@ -335,8 +312,8 @@ static int contact_rows(const struct particles *p, const struct neighbours *nb, 
                 continue;
             if (r2 >= sigma * sigma) {
                 /* only an adhesive repulsive law acts beyond contact */
-                const struct pair_law *law = materials_law(mt, p->material[i], p->material[j]);
-                if (law->adhesion > 0 && r2 < law->cutoff2 * sigma * sigma) {
+                const struct pair_law *law = mt->adhesive ? materials_law(mt, p->material[i], p->material[j]) : NULL;
+                if (law && law->adhesion > 0 && r2 < law->cutoff2 * sigma * sigma) {
                     acc.n_pairs++;
                     adhesion_pair(p, law, what, i, j, dx, dy, sqrt(r2), s, &acc);
                 }

@@ -206,6 +206,8 @@ static double tail_step(const struct particles *p, const struct materials *mt)
 {
     size_t a, b, j, n = mt->n;
     double best = INFINITY;
+    if (!mt->adhesive)
+        return best;
     for (a = 0; a < n; a++)
         for (b = a; b < n; b++) {
             const struct pair_law *law = &mt->law[a * n + b];

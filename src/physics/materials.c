@@ -69,6 +69,7 @@ void materials_derive(struct materials *mt)
     size_t a, b, n = mt->n, n_mie = 0;
     mt->max_cutoff_factor = 1.0;
     mt->one_mie = -1;
+    mt->adhesive = 0;
     /* the upper half of the table ([pair.A.B] sets both halves) */
     for (a = 0; a < n; a++)
         for (b = a; b < n; b++) {
@@ -76,6 +77,7 @@ void materials_derive(struct materials *mt)
             /* every law's reach: a contact law's 1, or its adhesion's 1 + range */
             if (l->kind != PAIR_NONE && l->cutoff_factor > mt->max_cutoff_factor)
                 mt->max_cutoff_factor = l->cutoff_factor;
+            mt->adhesive |= l->adhesion > 0;
             if (l->kind != PAIR_MIE)
                 continue;
             n_mie++;
