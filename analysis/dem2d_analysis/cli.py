@@ -527,6 +527,17 @@ def parser():
         if png:
             c.add_argument("--png", metavar="FILE", help="draw the figure into FILE")
 
+    def hydrate_window(c, ini, material, many=False):
+        """The arguments of a measurement over a hydrate run's last snapshots:
+        its run directory (or several), the material and the first step."""
+        if many:
+            c.add_argument("dirs", metavar="DIR", nargs="+", help=f"run directories ({ini})")
+        else:
+            c.add_argument("dir", metavar="DIR", help=f"run directory ({ini})")
+        c.add_argument("--hydrate", default="hydrate", help=f"{material} (default hydrate)")
+        c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
+        outputs(c, png=False)
+
     c = command("shells", cmd_shells, "close-packed lattice sums of the paper's 3.1: the work "
                 "to pull a probe off K shells, over the one-shell value")
     c.add_argument("--kmax", type=int, default=10, help="shells 1..KMAX (default 10)")
@@ -621,33 +632,21 @@ def parser():
     c = command("pore-stress", cmd_pore_stress, "the hydrate's normal stress on the grains of a rigid pore "
                 "(configs/paper/pore_rigid.ini) over the arc it wets, p_face, beside the pore's capillary radius "
                 "r_c at the saturation reached")
-    c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/pore_rigid.ini)")
-    c.add_argument("--hydrate", default="hydrate", help="the growing material (default hydrate)")
-    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
-    outputs(c, png=False)
+    hydrate_window(c, "configs/paper/pore_rigid.ini", "the growing material")
 
     c = command("laplace", cmd_laplace, "a free hydrate cluster's pressure inside minus outside by the virial "
                 "(configs/paper/laplace.ini), its radius R and gamma_eff = dp R")
-    c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/laplace.ini)")
-    c.add_argument("--hydrate", default="hydrate", help="the cluster's material (default hydrate)")
-    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
-    outputs(c, png=False)
+    hydrate_window(c, "configs/paper/laplace.ini", "the cluster's material")
 
     c = command("contact-angle", cmd_contact_angle, "a hydrate drop's contact angle on its grain "
                 "(configs/paper/contact_angle.ini): the angle its free face, a circle, meets the grain with")
-    c.add_argument("dir", metavar="DIR", help="run directory (configs/paper/contact_angle.ini)")
-    c.add_argument("--hydrate", default="hydrate", help="the drop's material (default hydrate)")
-    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
-    outputs(c, png=False)
+    hydrate_window(c, "configs/paper/contact_angle.ini", "the drop's material")
 
     c = command("laplace-slit", cmd_laplace_slit, "hydrate bridges between two flat walls w apart "
                 "(configs/paper/laplace_slit.ini): each one's force on the walls and length; with two lengths at "
                 "a width their pressure p and p w/2, and with two widths the gamma and delta of "
                 "p = gamma / (w/2 - delta)")
-    c.add_argument("dirs", metavar="DIR", nargs="+", help="run directories (configs/paper/laplace_slit.ini)")
-    c.add_argument("--hydrate", default="hydrate", help="the bridge's material (default hydrate)")
-    c.add_argument("--from-step", type=int, help="average from this snapshot on (default: the last third)")
-    outputs(c, png=False)
+    hydrate_window(c, "configs/paper/laplace_slit.ini", "the bridge's material", many=True)
 
     c = command("texture-map", cmd_texture_map, "tabulate the texture campaign (configs/campaigns "
                 "texture): opening, texture and boundary per grain size and effective stress")
